@@ -1,0 +1,44 @@
+# glint: relative-localization middleware for UAV teams (BSD-3-Clause, see LICENSE).
+cmake_minimum_required(VERSION 3.16)
+project(glint VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+add_compile_options(-Wall -Wextra)
+# All executables land in build/bin so scripts and tests find them in one place.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(GLINT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(GLINT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(spdlog REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Java 11 COMPONENTS Development)
+include(cmake/FindLCMRobust.cmake)
+
+# Headers are included by folder: #include "estimator/trilateration.hpp".
+include_directories(${CMAKE_SOURCE_DIR})
+
+add_subdirectory(lcmtypes)
+add_subdirectory(vision)
+add_subdirectory(estimator)
+add_subdirectory(controller)
+add_subdirectory(sim)
+add_subdirectory(agents)
+
+if(GLINT_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  include(GoogleTest)
+  add_subdirectory(test)
+endif()

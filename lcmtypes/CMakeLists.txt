@@ -1,0 +1,60 @@
+# lcmtypes/: the message set (package glint), generated C++ headers and Java classes, the
+# types jar for lcm-spy, and glint_runtime: the bus wrapper and process runtime every
+# process shares.
+file(GLOB GLINT_LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
+set(GLINT_LCM_CPP_DIR ${CMAKE_CURRENT_BINARY_DIR}/cpp)
+set(GLINT_LCM_JAVA_DIR ${CMAKE_CURRENT_BINARY_DIR}/java)
+
+set(GLINT_LCM_HEADERS)
+set(GLINT_LCM_JAVA_SOURCES)
+foreach(lcm_file ${GLINT_LCM_FILES})
+  get_filename_component(type_name ${lcm_file} NAME_WE)
+  list(APPEND GLINT_LCM_HEADERS ${GLINT_LCM_CPP_DIR}/glint/${type_name}.hpp)
+  list(APPEND GLINT_LCM_JAVA_SOURCES ${GLINT_LCM_JAVA_DIR}/glint/${type_name}.java)
+endforeach()
+
+# Regenerated whenever any .lcm file changes.
+add_custom_command(
+  OUTPUT ${GLINT_LCM_HEADERS}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${GLINT_LCM_CPP_DIR}
+  COMMAND ${LCM_GEN_EXECUTABLE} --cpp --cpp-std c++11 --cpp-hpath ${GLINT_LCM_CPP_DIR} ${GLINT_LCM_FILES}
+  DEPENDS ${GLINT_LCM_FILES}
+  COMMENT "lcm-gen: C++ headers"
+  VERBATIM)
+add_custom_target(glint_lcmtypes_cpp DEPENDS ${GLINT_LCM_HEADERS})
+
+add_library(glint_lcmtypes INTERFACE)
+add_dependencies(glint_lcmtypes glint_lcmtypes_cpp)
+target_include_directories(glint_lcmtypes INTERFACE ${GLINT_LCM_CPP_DIR})
+target_link_libraries(glint_lcmtypes INTERFACE glint::lcm)
+# LCM trap 1: GCC 12 miscompiles lcm_coretypes.h float/double decoding under strict aliasing.
+target_compile_options(glint_lcmtypes INTERFACE -fno-strict-aliasing)
+
+# Java classes and the types jar for lcm-spy.
+if(Java_FOUND AND LCM_JAR)
+  include(UseJava)
+  add_custom_command(
+    OUTPUT ${GLINT_LCM_JAVA_SOURCES}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${GLINT_LCM_JAVA_DIR}
+    COMMAND ${LCM_GEN_EXECUTABLE} --java --jpath ${GLINT_LCM_JAVA_DIR} ${GLINT_LCM_FILES}
+    DEPENDS ${GLINT_LCM_FILES}
+    COMMENT "lcm-gen: Java classes"
+    VERBATIM)
+  add_jar(glint_types_jar
+    SOURCES ${GLINT_LCM_JAVA_SOURCES}
+    INCLUDE_JARS ${LCM_JAR}
+    OUTPUT_NAME glint_types
+    OUTPUT_DIR ${CMAKE_BINARY_DIR}/share/java)
+  set(GLINT_TYPES_JAR ${CMAKE_BINARY_DIR}/share/java/glint_types.jar CACHE INTERNAL "")
+else()
+  message(WARNING "Java or lcm.jar missing: the lcm-spy types jar is not built")
+endif()
+
+add_library(glint_runtime STATIC
+  runtime/bus.cpp
+  runtime/process.cpp
+  runtime/multicast_route.cpp)
+target_link_libraries(glint_runtime PUBLIC glint_lcmtypes spdlog::spdlog CLI11::CLI11 Threads::Threads)
+
+add_executable(glint-status tools/status_main.cpp)
+target_link_libraries(glint-status PRIVATE glint_runtime)

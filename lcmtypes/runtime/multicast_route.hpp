@@ -1,0 +1,13 @@
+// Does this host route multicast? LCM's udpm backend needs a route for 224.0.0.0/4 (LCM-NOTES
+// trap 2); a host whose only interface is lo usually has none.
+#pragma once
+#include <string>
+
+namespace glint::runtime {
+
+// True when /proc/net/route has a route covering 239.255.76.67 (a multicast route or default).
+bool hasMulticastRoute(const std::string& proc_net_route = "/proc/net/route");
+// The one command that fixes it, to quote in error messages.
+inline constexpr const char* kMulticastRouteFix = "sudo ip route add 224.0.0.0/4 dev lo";
+
+}  // namespace glint::runtime

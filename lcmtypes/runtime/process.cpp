@@ -1,0 +1,126 @@
+#include "lcmtypes/runtime/process.hpp"
+
+#include <glint/status_t.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <csignal>
+#include <iostream>
+
+namespace glint::runtime {
+
+namespace {
+void onSignal(int) { Process::stopFlag() = true; }
+}  // namespace
+
+std::atomic<bool>& Process::stopFlag() {
+  static std::atomic<bool> flag{false};
+  return flag;
+}
+
+int64_t wallClockMicros() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
+  app.add_option("--lcm-url", options.lcm_url,
+                 "LCM URL (default: $LCM_DEFAULT_URL, else " + std::string(kDefaultLcmUrl) + ")");
+  app.add_option("--log-level", options.log_level, "trace|debug|info|warn|error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  if (with_id) app.add_option("--id", options.id, "agent id (>= 0)")->required()->check(CLI::NonNegativeNumber);
+}
+
+std::string channel(const std::string& base, int id) { return base + "_" + std::to_string(id); }
+
+std::string statusChannel(const std::string& process_name, int id) {
+  std::string base = process_name.rfind("glint-", 0) == 0 ? process_name.substr(6) : process_name;
+  std::transform(base.begin(), base.end(), base.begin(), [](unsigned char c) {
+    return c == '-' ? '_' : static_cast<char>(std::toupper(c));
+  });
+  return "STATUS_" + base + "_" + (id < 0 ? std::string("ALL") : std::to_string(id));
+}
+
+Process::Process(std::string name, const ProcessOptions& options)
+    : name_(std::move(name)), options_(options) {
+  auto logger = spdlog::stderr_color_mt(name_ + (options_.id >= 0 ? "[" + std::to_string(options_.id) + "]" : ""));
+  logger->set_pattern("%H:%M:%S.%e %^%l%$ %n: %v");
+  logger->set_level(spdlog::level::from_str(options_.log_level));
+  spdlog::set_default_logger(logger);
+
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+
+  const std::string url = resolveLcmUrl(options_.lcm_url);
+  bus_ = std::make_unique<Bus>(url);
+  status_channel_ = statusChannel(name_, options_.id);
+  start_wall_us_ = last_beat_wall_us_ = wallClockMicros();
+  bus_->addTimer(std::chrono::milliseconds(1000), [this] {
+    publishHeartbeat(degraded_ ? status_t::STATE_DEGRADED : status_t::STATE_RUNNING);
+  });
+  spdlog::info("started on {}", url);
+}
+
+Process::~Process() = default;
+
+void Process::publishHeartbeat(int8_t state) {
+  const int64_t now_us = wallClockMicros();
+  const auto& c = bus_->counters();
+  const double period_s = std::max(1e-3, (now_us - last_beat_wall_us_) * 1e-6);
+  status_t msg;
+  msg.utime = now_us;
+  msg.sender_id = options_.id;
+  msg.process = name_;
+  msg.state = state;
+  msg.uptime_s = (now_us - start_wall_us_) * 1e-6;
+  msg.last_message_utime = c.last_message_utime;
+  msg.messages_received = c.received;
+  msg.messages_published = c.published;
+  msg.decode_errors = c.decode_errors;
+  msg.rejected_inputs = c.rejected;
+  msg.dropped = c.dropped;
+  msg.receive_rate_hz = (c.received - last_received_) / period_s;
+  msg.publish_rate_hz = (c.published - last_published_) / period_s;
+  msg.detail = detail_;
+  last_received_ = c.received;
+  last_published_ = c.published;
+  last_beat_wall_us_ = now_us;
+  bus_->publish(status_channel_, msg);
+}
+
+int Process::run() {
+  publishHeartbeat(status_t::STATE_STARTING);
+  const int status = bus_->run(&stopFlag());
+  publishHeartbeat(status_t::STATE_STOPPING);
+  const auto& c = bus_->counters();
+  spdlog::info("stopped: received {}, published {}, decode errors {}, rejected {}, dropped {}, handler errors {}",
+               c.received, c.published, c.decode_errors, c.rejected, c.dropped, c.handler_errors);
+  return status < 0 ? 1 : 0;
+}
+
+int processMain(const std::string& name, int argc, char** argv,
+                const std::function<void(CLI::App&)>& add_options,
+                const std::function<void(Process&)>& setup, bool with_id) {
+  CLI::App app{name + " (glint)"};
+  ProcessOptions options;
+  addCommonOptions(app, options, with_id);
+  if (add_options) add_options(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    Process process(name, options);
+    if (setup) setup(process);
+    return process.run();
+  } catch (const std::exception& e) {
+    std::cerr << name << ": error: " << e.what() << "\n";
+    return 2;
+  }
+}
+
+}  // namespace glint::runtime

@@ -1,0 +1,71 @@
+// What every glint process shares: common options (--lcm-url, --id, --config, --log-level),
+// spdlog logging tagged with the process and agent id, SIGINT/SIGTERM for a clean stop, the bus,
+// and a 1 Hz status heartbeat on STATUS_<NAME>_<id>.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "lcmtypes/runtime/bus.hpp"
+
+namespace glint::runtime {
+
+struct ProcessOptions {
+  std::string lcm_url;           // empty: $LCM_DEFAULT_URL, else kDefaultLcmUrl
+  int id = -1;                   // agent id; -1 for swarm-wide processes
+  std::string log_level = "info";
+};
+
+// Adds --lcm-url, --log-level and (when with_id) --id to app.
+void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id = true);
+
+// "glint-estimator", 3 -> "STATUS_ESTIMATOR_3"; id -1 -> "STATUS_ESTIMATOR_ALL".
+std::string statusChannel(const std::string& process_name, int id);
+// Channel names of the message set: channel("ODOM", 2) -> "ODOM_2".
+std::string channel(const std::string& base, int id);
+
+class Process {
+ public:
+  Process(std::string name, const ProcessOptions& options);
+  ~Process();
+
+  Bus& bus() { return *bus_; }
+  const std::string& name() const { return name_; }
+  int id() const { return options_.id; }
+
+  // Runs the loop until SIGINT/SIGTERM (or the end of a file:// log). Returns the exit code.
+  int run();
+  // Set by the signal handler; tests and tools may set it too.
+  static std::atomic<bool>& stopFlag();
+
+  void setDetail(std::string detail) { detail_ = std::move(detail); }
+  void setDegraded(bool degraded) { degraded_ = degraded; }
+
+ private:
+  void publishHeartbeat(int8_t state);
+
+  std::string name_;
+  ProcessOptions options_;
+  std::unique_ptr<Bus> bus_;
+  std::string status_channel_;
+  std::string detail_;
+  bool degraded_ = false;
+  int64_t start_wall_us_ = 0;
+  int64_t last_received_ = 0, last_published_ = 0, last_beat_wall_us_ = 0;
+};
+
+// main() for a glint process: parses the command line (CLI11), builds the Process and calls
+// setup(process) to subscribe and add timers, then runs it. Any start-up error is printed as one
+// clear line and gives exit code 2; a clean stop gives 0.
+int processMain(const std::string& name, int argc, char** argv,
+                const std::function<void(CLI::App&)>& add_options,
+                const std::function<void(Process&)>& setup, bool with_id = true);
+
+int64_t wallClockMicros();
+
+}  // namespace glint::runtime

@@ -1,0 +1,6 @@
+# Tests: one folder per module, each with its own CMakeLists.txt.
+foreach(module lcmtypes estimator vision controller sim agents)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

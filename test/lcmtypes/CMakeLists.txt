@@ -1,0 +1,9 @@
+add_executable(test_lcmtypes test_messages.cpp test_bus.cpp)
+target_link_libraries(test_lcmtypes PRIVATE glint_runtime GTest::gtest_main)
+gtest_discover_tests(test_lcmtypes DISCOVERY_TIMEOUT 30)
+
+add_executable(test_processes test_processes.cpp)
+target_link_libraries(test_processes PRIVATE glint_runtime GTest::gtest_main)
+target_compile_definitions(test_processes PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_processes glint-sim glint-agent glint-estimator glint-controller)
+gtest_discover_tests(test_processes DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS multiprocess)

@@ -1,0 +1,193 @@
+// Processes over udpm inside a private network namespace: heartbeats cross, malformed input is
+// counted and never stops a process, SIGTERM stops every process cleanly within 1 s, a missing
+// multicast route gives the fix, and a log written by lcm-logger is read by the file backend.
+#include <gtest/gtest.h>
+
+#include <glint/odometry_t.hpp>
+#include <glint/status_t.hpp>
+#include <glint/uwb_range_t.hpp>
+
+#include <cstdio>
+#include <map>
+
+#include "lcmtypes/runtime/bus.hpp"
+#include "process_harness.hpp"
+
+using glint::runtime::Bus;
+using glint::testing::Child;
+using namespace std::chrono_literals;
+
+namespace {
+
+class InNamespace : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string why = glint::testing::enterPrivateNetworkNamespace();
+    if (!why.empty()) GTEST_SKIP() << "multi-process tests skipped: " << why;
+  }
+  std::string logPath(const std::string& name) const { return ::testing::TempDir() + "/" + name + ".log"; }
+};
+
+// Spins the bus until pred() holds or the timeout passes.
+template <class Pred>
+bool spinUntil(Bus& bus, Pred pred, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!pred()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    bus.spinOnce(20);
+  }
+  return true;
+}
+
+glint::odometry_t odometry(int64_t utime) {
+  glint::odometry_t o{};
+  o.utime = utime;
+  o.sender_id = 1;
+  o.vel_mps[0] = 0.1;
+  o.height_m = 1.0;
+  return o;
+}
+
+}  // namespace
+
+TEST_F(InNamespace, TwoProcessesOverUdpm) {
+  Child agent({glint::testing::binDir() + "/glint-agent", "--id", "1", "--lcm-url", glint::testing::kTestLcmUrl},
+              logPath("agent_udpm"));
+  Bus bus(glint::testing::kTestLcmUrl);
+  glint::status_t last{};
+  int beats = 0;
+  bus.subscribe<glint::status_t>("STATUS_AGENT_1", [&](const glint::status_t& s, const std::string&) {
+    last = s;
+    ++beats;
+  }, 100);
+  ASSERT_TRUE(spinUntil(bus, [&] { return beats >= 1; }, 3000ms)) << "no heartbeat from glint-agent";
+  for (int k = 0; k < 10; ++k) bus.publish("ODOM_1", odometry(1000000 + 10000 * k));
+  ASSERT_TRUE(spinUntil(bus, [&] { return last.messages_received >= 10; }, 3000ms))
+      << "the agent saw " << last.messages_received << " of 10 odometry messages";
+  EXPECT_EQ(last.process, "glint-agent");
+  EXPECT_EQ(last.sender_id, 1);
+  EXPECT_EQ(last.decode_errors, 0);
+  EXPECT_EQ(last.last_message_utime, 1090000);
+  agent.signal(SIGTERM);
+  EXPECT_EQ(agent.waitExit(1000ms), 0);
+}
+
+TEST_F(InNamespace, MalformedMessagesAreCountedLoggedOnceAndSurvived) {
+  Child agent({glint::testing::binDir() + "/glint-agent", "--id", "1", "--lcm-url", glint::testing::kTestLcmUrl},
+              logPath("agent_malformed"));
+  Bus bus(glint::testing::kTestLcmUrl);
+  glint::status_t last{};
+  int beats = 0;
+  bus.subscribe<glint::status_t>("STATUS_AGENT_1", [&](const glint::status_t& s, const std::string&) {
+    last = s;
+    ++beats;
+  }, 100);
+  ASSERT_TRUE(spinUntil(bus, [&] { return beats >= 1; }, 3000ms));
+  const uint8_t garbage[5] = {0xde, 0xad, 0xbe, 0xef, 0x00};
+  for (int k = 0; k < 5; ++k) bus.lcm().publish("ODOM_1", garbage, sizeof(garbage));
+  glint::uwb_range_t foreign{};
+  bus.publish("ODOM_1", foreign);
+  bus.publish("ODOM_1", odometry(5000000));
+  ASSERT_TRUE(spinUntil(bus, [&] { return last.decode_errors >= 6 && last.messages_received >= 1; }, 3000ms))
+      << "decode errors " << last.decode_errors;
+  EXPECT_EQ(last.decode_errors, 6);
+  EXPECT_EQ(last.messages_received, 1);
+  EXPECT_TRUE(agent.alive());
+  agent.signal(SIGTERM);
+  EXPECT_EQ(agent.waitExit(1000ms), 0);
+  EXPECT_EQ(glint::testing::countOccurrences(agent.output(), "malformed or foreign message on channel ODOM_1"), 1)
+      << agent.output();
+}
+
+class StopsOnSigterm : public InNamespace, public ::testing::WithParamInterface<std::vector<std::string>> {};
+
+TEST_P(StopsOnSigterm, WithinOneSecond) {
+  std::vector<std::string> argv = GetParam();
+  const std::string name = argv[0];
+  argv[0] = glint::testing::binDir() + "/" + name;
+  argv.push_back("--lcm-url");
+  argv.push_back(glint::testing::kTestLcmUrl);
+  Bus bus(glint::testing::kTestLcmUrl);
+  int beats = 0;
+  bus.subscribe<glint::status_t>("STATUS_.*", [&](const glint::status_t& s, const std::string&) {
+    if (s.process == name) ++beats;
+  }, 100);
+  Child child(argv, logPath(name + "_sigterm"));
+  ASSERT_TRUE(spinUntil(bus, [&] { return beats >= 1; }, 5000ms)) << name << " never sent a heartbeat\n"
+                                                                   << child.output();
+  std::this_thread::sleep_for(200ms);
+  const auto start = std::chrono::steady_clock::now();
+  child.signal(SIGTERM);
+  const int code = child.waitExit(1000ms);
+  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(code, 0) << name << " did not exit 0 within 1 s of SIGTERM\n" << child.output();
+  EXPECT_LT(stop_s, 1.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryProcess, StopsOnSigterm,
+    ::testing::Values(std::vector<std::string>{"glint-sim"},
+                      std::vector<std::string>{"glint-agent", "--id", "0"},
+                      std::vector<std::string>{"glint-estimator", "--id", "0"},
+                      std::vector<std::string>{"glint-controller", "--id", "0", "--leader"}),
+    [](const ::testing::TestParamInfo<std::vector<std::string>>& info) {
+      std::string n = info.param[0].substr(6);
+      for (auto& c : n) if (c == '-') c = '_';
+      return n;
+    });
+
+TEST_F(InNamespace, MissingMulticastRouteNamesTheFix) {
+  // A further namespace of its own: lo down, no route at all.
+  Child agent({"unshare", "--net", glint::testing::binDir() + "/glint-agent", "--id", "1", "--lcm-url",
+               "udpm://239.255.76.67:7667?ttl=0"},
+              logPath("agent_noroute"));
+  EXPECT_EQ(agent.waitExit(3000ms), 2);
+  EXPECT_NE(agent.output().find("ip route add 224.0.0.0/4 dev lo"), std::string::npos) << agent.output();
+}
+
+TEST_F(InNamespace, QueueCapacityBoundsAnUnhandledQueue) {
+  Bus receiver(glint::testing::kTestLcmUrl);
+  Bus sender(glint::testing::kTestLcmUrl);
+  int got = 0;
+  receiver.subscribe<glint::odometry_t>("ODOM_9", [&](const glint::odometry_t&, const std::string&) { ++got; }, 5);
+  for (int k = 0; k < 50; ++k) sender.publish("ODOM_9", odometry(k));
+  std::this_thread::sleep_for(300ms);  // LCM's receive thread queues while nobody handles
+  while (receiver.spinOnce(50) > 0) {}
+  EXPECT_GE(got, 1);
+  EXPECT_LE(got, 6);  // the capacity, plus one in flight
+}
+
+TEST_F(InNamespace, FileBackendReadsAnLcmLoggerLog) {
+  const std::string log_file = ::testing::TempDir() + "/glint_logger_test.lcmlog";
+  std::remove(log_file.c_str());
+  Child logger({"lcm-logger", "-f", "--lcm-url=" + std::string(glint::testing::kTestLcmUrl), "-c", "UWB_RANGE", log_file},
+               logPath("lcm_logger"));
+  std::this_thread::sleep_for(500ms);  // let it subscribe
+  {
+    Bus bus(glint::testing::kTestLcmUrl);
+    for (int k = 0; k < 25; ++k) {
+      glint::uwb_range_t r{};
+      r.utime = 2000000 + 4000 * k;
+      r.initiator_id = k % 5;
+      r.responder_id = (k + 1) % 5;
+      r.range_m = 1.0 + 0.1 * k;
+      bus.publish("UWB_RANGE", r);
+      bus.publish("NOT_LOGGED", r);
+      std::this_thread::sleep_for(2ms);
+    }
+  }
+  std::this_thread::sleep_for(300ms);
+  logger.signal(SIGINT);
+  ASSERT_EQ(logger.waitExit(2000ms), 0) << logger.output();
+
+  Bus bus("file://" + log_file + "?speed=0");
+  std::vector<glint::uwb_range_t> got;
+  bus.subscribe<glint::uwb_range_t>("UWB_RANGE", [&](const glint::uwb_range_t& r, const std::string&) {
+    got.push_back(r);
+  }, 1000);
+  EXPECT_EQ(bus.run(), 1);
+  ASSERT_EQ(got.size(), 25u);
+  EXPECT_EQ(got.front().utime, 2000000);
+  EXPECT_DOUBLE_EQ(got.back().range_m, 1.0 + 0.1 * 24);
+  EXPECT_EQ(bus.counters().decode_errors, 0);
+}
