@@ -1,4 +1,6 @@
-# sim/: the algorithm library (library.cmake) and its process.
-include(${CMAKE_CURRENT_SOURCE_DIR}/library.cmake OPTIONAL)
+# sim/: the world simulator library (library.cmake) and the glint-sim process.
+include(${CMAKE_CURRENT_SOURCE_DIR}/library.cmake)
+target_compile_definitions(glint_sim PUBLIC GLINT_DEFAULT_CONFIG_DIR="${CMAKE_SOURCE_DIR}/config")
+
 add_executable(glint-sim sim_main.cpp)
-target_link_libraries(glint-sim PRIVATE glint_runtime)
+target_link_libraries(glint-sim PRIVATE glint_runtime glint_sim)

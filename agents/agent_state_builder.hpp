@@ -1,0 +1,78 @@
+// Builds the 10 Hz agent-state broadcast from the aircraft's odometry and the ranges it takes
+// part in, on message time: a broadcast is due whenever odometry time crosses the next period
+// boundary. Velocity is the mean over the period (what the receiver integrates).
+#pragma once
+
+#include <glint/agent_state_t.hpp>
+#include <glint/odometry_t.hpp>
+#include <glint/uwb_range_t.hpp>
+
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace glint::agents {
+
+class AgentStateBuilder {
+ public:
+  AgentStateBuilder(int id, int64_t period_us) : id_(id), period_us_(period_us) {}
+
+  // Returns why the sample was refused, or an empty string.
+  std::string addOdometry(const odometry_t& odom) {
+    if (odom.utime <= last_odom_utime_) return "odometry out of order";
+    for (double v : odom.vel_mps)
+      if (!std::isfinite(v)) return "odometry velocity not finite";
+    if (!std::isfinite(odom.height_m) || !std::isfinite(odom.yaw_rad)) return "odometry height/yaw not finite";
+    if (last_odom_utime_ >= 0) {
+      const double dt_s = (odom.utime - last_odom_utime_) * 1e-6;
+      for (int a = 0; a < 3; ++a) displacement_m_[a] += odom.vel_mps[a] * dt_s;
+      integrated_s_ += dt_s;
+    }
+    last_odom_utime_ = odom.utime;
+    latest_ = odom;
+    return {};
+  }
+
+  std::string addRange(const uwb_range_t& range) {
+    if (range.initiator_id != id_ && range.responder_id != id_) return {};  // not ours: ignore quietly
+    if (!std::isfinite(range.range_m) || range.range_m <= 0) return "range not finite or not positive";
+    if (range.utime <= last_range_utime_) return "range out of order";
+    last_range_utime_ = range.utime;
+    ranges_.push_back(range);
+    return {};
+  }
+
+  // The broadcast due at the latest odometry time, if a period boundary was crossed.
+  std::optional<agent_state_t> takeDue() {
+    if (last_odom_utime_ < 0) return std::nullopt;
+    if (next_due_utime_ < 0) next_due_utime_ = (last_odom_utime_ / period_us_ + 1) * period_us_;
+    if (last_odom_utime_ < next_due_utime_) return std::nullopt;
+    agent_state_t msg{};
+    msg.utime = last_odom_utime_;
+    msg.sender_id = id_;
+    for (int a = 0; a < 3; ++a)
+      msg.vel_mps[a] = integrated_s_ > 0 ? displacement_m_[a] / integrated_s_ : latest_.vel_mps[a];
+    msg.height_m = latest_.height_m;
+    msg.yaw_rad = latest_.yaw_rad;
+    msg.yaw_rate_radps = latest_.yaw_rate_radps;
+    msg.ranges = std::move(ranges_);
+    msg.num_ranges = static_cast<int32_t>(msg.ranges.size());
+    ranges_.clear();
+    displacement_m_[0] = displacement_m_[1] = displacement_m_[2] = 0;
+    integrated_s_ = 0;
+    while (next_due_utime_ <= last_odom_utime_) next_due_utime_ += period_us_;
+    return msg;
+  }
+
+ private:
+  int id_;
+  int64_t period_us_;
+  int64_t last_odom_utime_ = -1, last_range_utime_ = -1, next_due_utime_ = -1;
+  odometry_t latest_{};
+  double displacement_m_[3] = {0, 0, 0};
+  double integrated_s_ = 0;
+  std::vector<uwb_range_t> ranges_;
+};
+
+}  // namespace glint::agents

@@ -1,0 +1,237 @@
+// glint (BSD-3-Clause): CSV front ends of the estimator tools.
+#include "estimator/csv_io.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <istream>
+#include <map>
+#include <ostream>
+
+namespace glint::estimator {
+
+std::vector<std::string> splitCsvLine(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  auto push = [&]() {
+    size_t b = cur.find_first_not_of(" \t\r");
+    size_t e = cur.find_last_not_of(" \t\r");
+    out.push_back(b == std::string::npos ? std::string() : cur.substr(b, e - b + 1));
+    cur.clear();
+  };
+  for (char ch : line) {
+    if (ch == ',') push(); else cur.push_back(ch);
+  }
+  push();
+  return out;
+}
+
+std::optional<double> parseNumber(const std::string& field) {
+  if (field.empty()) return std::nullopt;
+  char* end = nullptr;
+  const double v = std::strtod(field.c_str(), &end);
+  if (end == field.c_str() || *end != '\0') return std::nullopt;
+  return v;
+}
+
+namespace {
+
+std::string fmt(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+}  // namespace
+
+int runTrilaterateCsv(std::istream& in, std::ostream& out, std::ostream& err,
+                      const TrilaterationOptions& options) {
+  out << "case,x,y,z,status\n";
+  struct Case {
+    std::string name;
+    std::vector<Eigen::Vector3d> anchors;
+    std::vector<double> ranges;
+    bool bad = false;
+  };
+  int written = 0;
+  std::optional<Case> cur;
+  auto flush = [&]() {
+    if (!cur) return;
+    TrilaterationResult r;
+    if (cur->bad) {
+      r.status = TrilaterationStatus::kInvalid;
+    } else {
+      r = trilaterate(cur->anchors, cur->ranges, options);
+      if (r.status != TrilaterationStatus::kOk) err << "case " << cur->name << ": " << toString(r.status)
+                                                   << ": " << r.reason << "\n";
+    }
+    out << cur->name << ",";
+    if (r.status == TrilaterationStatus::kOk || r.status == TrilaterationStatus::kAmbiguous)
+      out << fmt(r.p_m.x()) << "," << fmt(r.p_m.y()) << "," << fmt(r.p_m.z());
+    else
+      out << ",,";
+    out << "," << toString(r.status) << "\n";
+    ++written;
+    cur.reset();
+  };
+  std::string line;
+  long lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const auto f = splitCsvLine(line);
+    if (f.size() == 1 && f[0].empty()) continue;
+    if (lineno == 1 && !f.empty() && f[0] == "case") continue;  // header
+    const std::string name = f[0];
+    if (!cur || cur->name != name) {
+      flush();
+      cur = Case{name, {}, {}, false};
+    }
+    if (f.size() != 5) {
+      err << "case " << name << ": line " << lineno << ": expected 5 fields, got " << f.size() << "\n";
+      cur->bad = true;
+      continue;
+    }
+    double v[4];
+    bool ok = true;
+    for (int k = 0; k < 4; ++k) {
+      const auto x = parseNumber(f[k + 1]);
+      if (!x) ok = false; else v[k] = *x;
+    }
+    if (!ok) {
+      err << "case " << name << ": line " << lineno << ": unparsable number\n";
+      cur->bad = true;
+      continue;
+    }
+    cur->anchors.emplace_back(v[0], v[1], v[2]);
+    cur->ranges.push_back(v[3]);
+  }
+  flush();
+  return written;
+}
+
+namespace {
+
+struct PoseColumns {
+  std::map<std::string, size_t> idx;
+  bool has(const std::string& k) const { return idx.count(k) > 0; }
+};
+
+// Parses one data row; false with a reason when a required field is not a number.
+bool parsePoseRow(const std::vector<std::string>& f, const PoseColumns& cols, RangeStep* s,
+                  std::string* reason) {
+  auto get = [&](const char* k, double* v) {
+    const size_t i = cols.idx.at(k);
+    if (i >= f.size()) return false;
+    const auto x = parseNumber(f[i]);
+    if (!x) return false;
+    *v = *x;
+    return true;
+  };
+  const char* req[] = {"t", "vix", "viy", "viz", "vjx", "vjy", "vjz", "range"};
+  double v[8];
+  for (int k = 0; k < 8; ++k)
+    if (!get(req[k], &v[k])) {
+      *reason = std::string("field '") + req[k] + "' missing or not a number";
+      return false;
+    }
+  s->t_s = v[0];
+  s->v_i_mps = Eigen::Vector3d(v[1], v[2], v[3]);
+  s->v_j_mps = Eigen::Vector3d(v[4], v[5], v[6]);
+  s->range_m = v[7];
+  s->z_i_m.reset();
+  s->z_j_m.reset();
+  double z;
+  if (cols.has("zi") && get("zi", &z)) s->z_i_m = z;
+  if (cols.has("zj") && get("zj", &z)) s->z_j_m = z;
+  return true;
+}
+
+bool readPoseHeader(std::istream& in, PoseColumns* cols, std::ostream* err) {
+  std::string line;
+  if (!std::getline(in, line)) {
+    if (err) *err << "empty input: expected a header with t,vix,viy,viz,vjx,vjy,vjz,range\n";
+    return false;
+  }
+  const auto f = splitCsvLine(line);
+  for (size_t i = 0; i < f.size(); ++i) cols->idx[f[i]] = i;
+  for (const char* k : {"t", "vix", "viy", "viz", "vjx", "vjy", "vjz", "range"})
+    if (!cols->has(k)) {
+      if (err) *err << "header lacks column '" << k << "'\n";
+      return false;
+    }
+  return true;
+}
+
+}  // namespace
+
+std::vector<RangeStep> readPoseCsv(std::istream& in) {
+  std::vector<RangeStep> out;
+  PoseColumns cols;
+  if (!readPoseHeader(in, &cols, nullptr)) return out;
+  std::string line, reason;
+  while (std::getline(in, line)) {
+    const auto f = splitCsvLine(line);
+    if (f.size() == 1 && f[0].empty()) continue;
+    RangeStep s;
+    if (parsePoseRow(f, cols, &s, &reason)) out.push_back(s);
+  }
+  return out;
+}
+
+int runPoseCsv(std::istream& in, std::ostream& out, std::ostream& err, const std::string& kind,
+               const PairwiseParams& params, int every) {
+  auto est = makePairwiseEstimator(kind, params);
+  if (!est) {
+    err << "unknown estimator '" << kind << "' (aml|ekf)\n";
+    return 2;
+  }
+  PoseColumns cols;
+  if (!readPoseHeader(in, &cols, &err)) return 2;
+  every = std::max(every, 1);
+  out << "t,px,py,pz,yaw_deg,cost\n";
+  auto emit = [&](const std::string& t) {
+    const PoseEstimate e = est->estimate();
+    out << t << ",";
+    if (e.valid) {
+      double yaw_deg = e.yaw_rad * 180.0 / M_PI;
+      if (yaw_deg >= 360.0) yaw_deg -= 360.0;
+      out << fmt(e.p_m.x()) << "," << fmt(e.p_m.y()) << "," << fmt(e.p_m.z()) << "," << fmt(yaw_deg)
+          << "," << fmt(e.cost);
+    } else {
+      out << ",,,,";
+    }
+    out << "\n";
+  };
+  std::string line, pending_line, reason;
+  std::vector<std::string> prev;
+  long row = -1;  // data row index
+  long lineno = 1;
+  bool last_emitted = false;
+  std::string last_t;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const auto f = splitCsvLine(line);
+    if (f.size() == 1 && f[0].empty()) continue;
+    ++row;
+    const size_t ti = cols.idx.at("t");
+    const std::string t_text = ti < f.size() ? f[ti] : std::string();
+    last_t = t_text;
+    RangeStep s;
+    if (!parsePoseRow(f, cols, &s, &reason)) {
+      err << "row " << row + 1 << " (line " << lineno << "): " << reason << "\n";
+    } else if (!est->update(s, &reason)) {
+      err << "row " << row + 1 << " (line " << lineno << ", t=" << t_text << "): rejected: " << reason << "\n";
+    } else if (!reason.empty()) {
+      err << "row " << row + 1 << " (line " << lineno << ", t=" << t_text << "): " << reason << "\n";
+    }
+    last_emitted = false;
+    if (row >= 1 && row % every == 0) {
+      emit(t_text);
+      last_emitted = true;
+    }
+  }
+  if (row >= 0 && !last_emitted) emit(last_t);
+  return 0;
+}
+
+}  // namespace glint::estimator

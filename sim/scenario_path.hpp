@@ -1,0 +1,19 @@
+// Where scenarios live: a path as given, else config/scenarios/NAME.yaml under $GLINT_CONFIG_DIR
+// or the source tree's config/ (compiled in).
+#pragma once
+#include <fstream>
+#include <string>
+
+namespace glint::sim {
+
+inline std::string configDir() {
+  if (const char* env = std::getenv("GLINT_CONFIG_DIR"); env != nullptr && *env != '\0') return env;
+  return GLINT_DEFAULT_CONFIG_DIR;
+}
+
+inline std::string resolveScenarioPath(const std::string& name_or_path) {
+  if (std::ifstream(name_or_path).good()) return name_or_path;
+  return configDir() + "/scenarios/" + name_or_path + ".yaml";
+}
+
+}  // namespace glint::sim

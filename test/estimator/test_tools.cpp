@@ -1,0 +1,182 @@
+// The CSV contracts of glint-trilaterate and glint-pose (issue 3), in-process and through the binaries.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "estimator/csv_io.hpp"
+#include "flight_sim.hpp"
+
+namespace ge = glint::estimator;
+
+namespace {
+
+std::vector<std::vector<std::string>> parseCsv(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) rows.push_back(ge::splitCsvLine(line));
+  return rows;
+}
+
+std::string runBinary(const std::string& cmd, const std::string& input, std::string* err_text) {
+  const auto dir = std::filesystem::temp_directory_path();
+  const auto in_path = dir / ("glint_est_in_" + std::to_string(::getpid()) + ".csv");
+  const auto err_path = dir / ("glint_est_err_" + std::to_string(::getpid()) + ".txt");
+  std::ofstream(in_path) << input;
+  const std::string full = cmd + " < " + in_path.string() + " 2> " + err_path.string();
+  FILE* p = ::popen(full.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while (p && (n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  if (p) ::pclose(p);
+  std::ifstream e(err_path);
+  std::stringstream es;
+  es << e.rdbuf();
+  if (err_text) *err_text = es.str();
+  std::filesystem::remove(in_path);
+  std::filesystem::remove(err_path);
+  return out;
+}
+
+const char* kTrilatInput =
+    "case,x,y,z,range\n"
+    "good,0,0,0,2.1656407827707715\n"
+    "good,4,0,0,2.947880594596735\n"
+    "good,0,4,0,3.3301651610693423\n"
+    "good,0,0,3,2.7730849247724096\n"
+    "broken,0,0,0,1\n"
+    "broken,4,zero,0,1\n"
+    "broken,0,4,0,1\n"
+    "line,0,0,0,1\n"
+    "line,1,0,0,1\n"
+    "line,2,0,0,1.5\n"
+    "line,3,0,0,2.5\n"
+    "nan,0,0,0,nan\n"
+    "nan,4,0,0,1\n"
+    "nan,0,4,0,1\n"
+    "nan,0,0,3,1\n"
+    "flat,0,0,0,2.1656407827707715\n"
+    "flat,4,0,0,2.947880594596735\n"
+    "flat,0,4,0,3.3301651610693423\n"
+    "flat,4,4,0,3.8845849199110063\n"
+    "neg,0,0,0,1\n"
+    "neg,4,0,0,-1\n"
+    "neg,0,4,0,1\n"
+    "neg,0,0,3,1\n"
+    "short,0,0,0,1\n";
+
+}  // namespace
+
+TEST(TrilaterateCsv, ContractStatusesOrderAndEmptyCoordinates) {
+  std::istringstream in(kTrilatInput);
+  std::ostringstream out, err;
+  const int n = ge::runTrilaterateCsv(in, out, err, {});
+  EXPECT_EQ(n, 7);
+  const auto rows = parseCsv(out.str());
+  ASSERT_EQ(rows.size(), 8u);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"case", "x", "y", "z", "status"}));
+  const std::vector<std::pair<std::string, std::string>> want = {
+      {"good", "ok"},    {"broken", "invalid"},   {"line", "degenerate"}, {"nan", "invalid"},
+      {"flat", "ambiguous"}, {"neg", "invalid"}, {"short", "degenerate"}};
+  for (size_t k = 0; k < want.size(); ++k) {
+    ASSERT_EQ(rows[k + 1].size(), 5u);
+    EXPECT_EQ(rows[k + 1][0], want[k].first);
+    EXPECT_EQ(rows[k + 1][4], want[k].second) << want[k].first;
+    const bool has_xyz = want[k].second == "ok" || want[k].second == "ambiguous";
+    EXPECT_EQ(rows[k + 1][1].empty(), !has_xyz) << want[k].first;
+  }
+  EXPECT_NEAR(std::stod(rows[1][1]), 1.5, 1e-6);
+  EXPECT_NEAR(std::stod(rows[1][2]), 1.2, 1e-6);
+  EXPECT_NEAR(std::stod(rows[1][3]), 1.0, 1e-6);
+  for (const char* c : {"broken", "line", "nan", "flat", "neg", "short"})
+    EXPECT_NE(err.str().find(std::string("case ") + c), std::string::npos) << c;
+}
+
+TEST(TrilaterateCsv, HeaderIsOptional) {
+  std::string text = kTrilatInput;
+  text = text.substr(text.find('\n') + 1);
+  std::istringstream in(text);
+  std::ostringstream out, err;
+  EXPECT_EQ(ge::runTrilaterateCsv(in, out, err, {}), 7);
+}
+
+TEST(PoseCsv, ContractEveryKLastRowBadRowsAndAccuracy) {
+  glint::test::FlightConfig cfg;
+  cfg.seed = 8;
+  cfg.sigma_range_m = 0.1;
+  cfg.sigma_vel_mps = 0.05;
+  cfg.yaw_true_rad = 211.3 * M_PI / 180.0;
+  cfg.heights = true;
+  const auto fl = glint::test::simulateFlight(cfg);
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "range,t,zj,vix,viy,viz,vjx,vjy,vjz,zi\n";  // any column order
+  for (size_t k = 0; k < fl.steps.size(); ++k) {
+    const auto& s = fl.steps[k];
+    csv << s.range_m << "," << s.t_s << "," << *s.z_j_m << "," << s.v_i_mps.x() << "," << s.v_i_mps.y()
+        << "," << s.v_i_mps.z() << "," << s.v_j_mps.x() << "," << s.v_j_mps.y() << "," << s.v_j_mps.z()
+        << "," << *s.z_i_m << "\n";
+    if (k == 100) csv << "-1," << s.t_s + 0.05 << ",0,0,0,0,0,0,0,0\n";      // negative range
+    if (k == 150) csv << "3," << s.t_s << ",0,0,0,0,0,0,0,0\n";               // repeated time
+    if (k == 200) csv << "abc," << s.t_s + 0.05 << ",0,0,0,0,0,0,0,0\n";      // not a number
+  }
+  std::istringstream in(csv.str());
+  std::ostringstream out, err;
+  ASSERT_EQ(ge::runPoseCsv(in, out, err, "aml", {}, 10), 0);
+  const auto rows = parseCsv(out.str());
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"t", "px", "py", "pz", "yaw_deg", "cost"}));
+  const long data_rows = static_cast<long>(fl.steps.size()) + 3;  // 304: rows 10, 20, …, 300 and 303
+  EXPECT_EQ(rows.size(), 1u + 30u + 1u);
+  EXPECT_EQ(rows.back()[0], std::to_string(fl.steps.back().t_s).substr(0, 2));
+  (void)data_rows;
+  for (size_t k = 1; k < rows.size(); ++k) {
+    ASSERT_EQ(rows[k].size(), 6u);
+    const double yaw = std::stod(rows[k][4]);
+    EXPECT_GE(yaw, 0.0);
+    EXPECT_LT(yaw, 360.0);
+  }
+  const auto& last = rows.back();
+  const Eigen::Vector3d p(std::stod(last[1]), std::stod(last[2]), std::stod(last[3]));
+  EXPECT_LT((p - fl.p_true_m.back()).norm(), 0.4);
+  EXPECT_LT(glint::test::headingErrorDeg(std::stod(last[4]) * M_PI / 180, cfg.yaw_true_rad), 3.0);
+  EXPECT_NE(err.str().find("not positive"), std::string::npos) << err.str();
+  EXPECT_NE(err.str().find("time not increasing"), std::string::npos);
+  EXPECT_NE(err.str().find("not a number"), std::string::npos);
+  // The EKF answers in the same format.
+  std::istringstream in2(csv.str());
+  std::ostringstream out2, err2;
+  ASSERT_EQ(ge::runPoseCsv(in2, out2, err2, "ekf", {}, 10), 0);
+  EXPECT_EQ(parseCsv(out2.str()).size(), rows.size());
+}
+
+TEST(PoseCsv, MissingColumnIsAnError) {
+  std::istringstream in("t,vix,viy,viz,vjx,vjy,range\n0,0,0,0,0,0,1\n");
+  std::ostringstream out, err;
+  EXPECT_EQ(ge::runPoseCsv(in, out, err, "aml", {}, 1), 2);
+  EXPECT_NE(err.str().find("vjz"), std::string::npos);
+}
+
+TEST(Binaries, TrilaterateAndPoseRun) {
+  std::string err;
+  const std::string out = runBinary(std::string(GLINT_TRILATERATE_EXE) + " --method ml", kTrilatInput, &err);
+  const auto rows = parseCsv(out);
+  ASSERT_EQ(rows.size(), 8u);
+  EXPECT_EQ(rows[1][4], "ok");
+  EXPECT_NE(err.find("case broken"), std::string::npos);
+  for (const char* m : {"aml", "dos"}) {
+    const auto r = parseCsv(runBinary(std::string(GLINT_TRILATERATE_EXE) + " --method " + m, kTrilatInput, nullptr));
+    ASSERT_EQ(r.size(), 8u) << m;
+    EXPECT_NEAR(std::stod(r[1][1]), 1.5, 1e-6) << m;
+  }
+  const std::string pose_in =
+      "t,vix,viy,viz,vjx,vjy,vjz,range\n0,0,0,0,0,0,0,3\n0.1,1,0,0,0,1,0,3.1\n0.2,1,0,0,0,1,0,3.2\n";
+  const auto pr = parseCsv(runBinary(std::string(GLINT_POSE_EXE) + " --tau 10 --every 1 --estimator aml", pose_in, &err));
+  ASSERT_EQ(pr.size(), 3u);
+  EXPECT_EQ(pr[0][0], "t");
+  EXPECT_EQ(pr[1][0], "0.1");
+  EXPECT_EQ(pr[2][0], "0.2");
+}
