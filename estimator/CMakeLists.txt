@@ -1,5 +1,7 @@
 # estimator/: UWB trilateration, the relative pose estimator, the EKF baseline (library.cmake),
-# and the glint-estimator process around them.
-include(${CMAKE_CURRENT_SOURCE_DIR}/library.cmake OPTIONAL)
+# the per-observer swarm estimator, and the glint-estimator process around them.
+include(${CMAKE_CURRENT_SOURCE_DIR}/library.cmake)
+target_sources(glint_estimator PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/swarm_estimator.cpp)
+
 add_executable(glint-estimator estimator_main.cpp)
-target_link_libraries(glint-estimator PRIVATE glint_runtime)
+target_link_libraries(glint-estimator PRIVATE glint_runtime glint_estimator)

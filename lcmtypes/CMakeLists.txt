@@ -53,7 +53,8 @@ endif()
 add_library(glint_runtime STATIC
   runtime/bus.cpp
   runtime/process.cpp
-  runtime/multicast_route.cpp)
+  runtime/multicast_route.cpp
+  runtime/child_process.cpp)
 target_link_libraries(glint_runtime PUBLIC glint_lcmtypes spdlog::spdlog CLI11::CLI11 Threads::Threads)
 
 add_executable(glint-status tools/status_main.cpp)
