@@ -1,0 +1,3 @@
+add_executable(test_agents test_pipeline.cpp)
+target_link_libraries(test_agents PRIVATE glint_lcmtypes glint_estimator glint_sim GTest::gtest_main)
+gtest_discover_tests(test_agents DISCOVERY_TIMEOUT 30)
