@@ -37,6 +37,9 @@ struct LaunchOptions {
   int64_t seed = -1;
   std::string out_dir;
   std::string estimator = "aml";
+  // 8 s rather than the estimator default of 15 s: with the simulated odometry bias (~0.5 m of
+  // integrated error a minute, as in paper 001) a shorter memory tracks better in hover.
+  double tau_s = 8.0;
   bool record = true;
   glint::runtime::ProcessOptions process;
 };
@@ -78,6 +81,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed", opt.seed, "random seed (default: the scenario's)");
   app.add_option("--out", opt.out_dir, "run folder (default runs/<scenario>-<time>)");
   app.add_option("--estimator", opt.estimator, "UWB estimator of every agent: aml or ekf")->check(CLI::IsMember({"aml", "ekf"}));
+  app.add_option("--tau", opt.tau_s, "forgetting time constant of every UWB estimator, s");
   app.add_flag("!--no-record", opt.record, "do not record the run with lcm-logger");
   CLI11_PARSE(app, argc, argv);
 
@@ -126,7 +130,9 @@ int main(int argc, char** argv) {
   for (int id = 0; id < n; ++id) {
     const std::string sid = std::to_string(id);
     start("glint-agent-" + sid, {bin_dir + "/glint-agent", "--id", sid, "--lcm-url", url_arg});
-    start("glint-estimator-" + sid, {bin_dir + "/glint-estimator", "--id", sid, "--lcm-url", url_arg, "--estimator", opt.estimator});
+    std::vector<std::string> est{bin_dir + "/glint-estimator", "--id", sid, "--lcm-url", url_arg, "--estimator", opt.estimator};
+    if (opt.tau_s > 0) { est.push_back("--tau"); est.push_back(std::to_string(opt.tau_s)); }
+    start("glint-estimator-" + sid, est);
     std::vector<std::string> ctl{bin_dir + "/glint-controller", "--id", sid, "--lcm-url", url_arg};
     if (id == scenario.leader_id) {
       ctl.push_back("--leader");

@@ -1,0 +1,154 @@
+// glint-reflect CALIB [--samples N] [--seed S]: the reflection estimator (paper 000) on measured
+// pixels. Contract (issue 5, item 7):
+//   stdin : CSV with the header t,z_o,roll,pitch,d_row,d_col,r_row,r_col,v_row,v_col,h_row,h_col,
+//           one frame a row (observer height above the surface in m, roll and pitch in rad, the
+//           direct centroid, the reflection centroid, the reflection's farthest pixels vertically
+//           and horizontally). Empty reflection fields: a frame without a reflection. (Extension:
+//           r given with v and h empty: a reflection without extents, Table I's spread.)
+//   stdout: CSV t,x,y,z, the particle filter's estimate after each frame, in the observer's
+//           gravity-aligned frame (origin at the camera, x forward, y left, z up); x,y,z empty
+//           until the filter has its first reflection.
+//   A bad row: stderr names it (line number and reason), no output row, the run continues.
+// Parameters: Table I's outdoor preset (x_m 40 m, z_m 10 m, alpha_d = v_d = 3 deg), the only one
+// whose extent covers both the indoor 2-10 m and the outdoor > 30 m tracks.
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "estimator/csv_io.hpp"
+#include "estimator/reflection.hpp"
+#include "vision/camera_frames.hpp"
+#include "vision/ocam_model.hpp"
+
+namespace ge = glint::estimator;
+namespace gv = glint::vision;
+
+namespace {
+
+const std::vector<std::string> kColumns = {"t",     "z_o",   "roll",  "pitch", "d_row", "d_col",
+                                           "r_row", "r_col", "v_row", "v_col", "h_row", "h_col"};
+
+std::string fmt(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6f", v);
+  return buf;
+}
+
+int run(const gv::OcamModel& model, int samples, std::uint64_t seed) {
+  ge::ReflectionParams params = ge::ReflectionParams::outdoor();
+  params.samples = samples;
+  ge::ReflectionEstimator est(params, {}, seed);
+
+  std::map<std::string, int> col;  // column name -> field index
+  for (int i = 0; i < static_cast<int>(kColumns.size()); ++i) col[kColumns[i]] = i;  // no header
+  std::cout << "t,x,y,z\n";
+  std::string line;
+  int line_no = 0;
+  bool first = true;
+  while (std::getline(std::cin, line)) {
+    ++line_no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    auto f = ge::splitCsvLine(line);
+    if (first) {
+      first = false;
+      if (!ge::parseNumber(f[0])) {  // a header: map the columns by name, any order
+        col.clear();
+        for (int i = 0; i < static_cast<int>(f.size()); ++i) col[f[i]] = i;
+        for (const auto& c : kColumns) {
+          if (!col.count(c)) {
+            std::cerr << "glint-reflect: header lacks column '" << c << "'\n";
+            return 2;
+          }
+        }
+        continue;
+      }
+    }
+    auto bad = [&](const std::string& why) {
+      std::cerr << "glint-reflect: line " << line_no << ": " << why << "\n";
+    };
+    auto field = [&](const std::string& name) -> std::string {
+      const int i = col[name];
+      return i < static_cast<int>(f.size()) ? f[i] : std::string();
+    };
+    double v[12];
+    bool present[12];
+    std::string err;
+    for (int i = 0; i < 12 && err.empty(); ++i) {
+      const std::string s = field(kColumns[i]);
+      present[i] = !s.empty();
+      if (!present[i]) {
+        if (i < 6) err = "missing " + kColumns[i];
+        continue;
+      }
+      const auto x = ge::parseNumber(s);
+      if (!x) err = "'" + s + "' is not a number (" + kColumns[i] + ")";
+      else if (!std::isfinite(*x)) err = kColumns[i] + " is not finite";
+      else v[i] = *x;
+    }
+    if (!err.empty()) {
+      bad(err);
+      continue;
+    }
+    const bool has_r = present[6] && present[7];
+    const bool has_vh = present[8] && present[9] && present[10] && present[11];
+    const bool any_vh = present[8] || present[9] || present[10] || present[11];
+    if ((present[6] != present[7]) || (any_vh && !has_vh) || (any_vh && !has_r)) {
+      bad("incomplete reflection fields");
+      continue;
+    }
+    const double roll = v[2], pitch = v[3];
+    ge::ReflectionMeasurement m;
+    m.z_o_m = v[1];
+    m.direct = gv::pixelToGravity(model, v[4], v[5], roll, pitch);
+    m.has_reflection = has_r;
+    if (has_r) {
+      m.reflection = gv::pixelToGravity(model, v[6], v[7], roll, pitch);
+      m.has_extents = has_vh;
+      if (has_vh) {
+        m.reflection_v = gv::pixelToGravity(model, v[8], v[9], roll, pitch);
+        m.reflection_h = gv::pixelToGravity(model, v[10], v[11], roll, pitch);
+      }
+    }
+    const auto res = est.update(v[0], m);
+    if (res.status == ge::FrameStatus::kRejected) {
+      bad(res.reason);
+      continue;
+    }
+    std::cout << fmt(v[0]) << ',';
+    if (res.estimate.valid) {
+      const auto& p = res.estimate.position_m;
+      std::cout << fmt(p.x()) << ',' << fmt(p.y()) << ',' << fmt(p.z()) << '\n';
+    } else {
+      std::cout << ",,\n";
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Reflection-based relative localisation (paper 000) on measured pixels: "
+               "CSV frames on stdin, t,x,y,z on stdout"};
+  std::string calib;
+  int samples = 1000;
+  std::uint64_t seed = 1;
+  app.add_option("CALIB", calib, "OCamCalib calibration file")->required();
+  app.add_option("--samples", samples, "samples on the reflection cone per frame (n, Table I)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--seed", seed, "random seed (the run is deterministic for a seed)");
+  CLI11_PARSE(app, argc, argv);
+  std::ios::sync_with_stdio(false);
+  try {
+    const auto model = gv::OcamModel::fromFile(calib);
+    return run(model, samples, seed);
+  } catch (const std::exception& e) {
+    std::cerr << "glint-reflect: " << e.what() << "\n";
+    return 2;
+  }
+}

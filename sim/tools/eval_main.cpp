@@ -1,0 +1,592 @@
+// glint-eval LOG [--out DIR] [--processes FILE] [--scenario-name NAME] [--no-plots]
+//
+// The offline evaluation of a recorded run (paper 001, Sec. IV): reads an lcm-logger log
+// (TRUTH, REL_POSE_<i>, FORMATION, STATUS_*), computes the relative localization error (Eq. 33),
+// the relative heading error, the formation control error (Eq. 34), the convergence time and the
+// per-source, per-axis mean absolute errors (sim/eval.hpp), and writes into DIR (default: the
+// log's folder) summary.json, relative_error.csv, errors_over_time.csv, formation_error.csv,
+// trajectories.csv and, unless --no-plots, PNG plots made by scripts/plot_run.py.
+//
+// Message time only: t_s = utime * 1e-6 - the first TRUTH utime. A message that fails to decode
+// is counted (per channel, in summary.json) and skipped.
+//
+// Exit codes: 0 written (plots may have been skipped with a warning), 1 the log cannot be
+// evaluated (unreadable, no TRUTH), 2 bad usage or an output that cannot be written.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <lcm/lcm-cpp.hpp>
+#include <nlohmann/json.hpp>
+
+#include <glint/formation_t.hpp>
+#include <glint/relative_poses_t.hpp>
+#include <glint/status_t.hpp>
+#include <glint/truth_t.hpp>
+
+#include "sim/eval.hpp"
+
+#ifndef GLINT_SCRIPTS_DIR
+#define GLINT_SCRIPTS_DIR "scripts"
+#endif
+
+extern char** environ;
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+namespace ev = glint::eval;
+
+namespace {
+
+struct Options {
+  std::string log_path;
+  std::string out_dir;
+  std::string processes_path;
+  std::string scenario_name;
+  bool no_plots = false;
+};
+
+// Everything read from the log.
+struct LogContents {
+  std::vector<ev::TruthSample> truth;
+  std::vector<ev::Estimate> estimates;  // valid, not stale, finite
+  std::vector<ev::FormationShape> shapes;
+  std::map<std::string, glint::status_t> last_status;  // per STATUS_* channel
+  std::map<std::string, int64_t> messages;             // per channel
+  std::map<std::string, int64_t> decode_errors;        // per channel
+  int64_t events = 0;
+  int64_t poses_total = 0, poses_invalid = 0, poses_stale = 0, poses_non_finite = 0, poses_self = 0;
+  std::set<int> observers;
+};
+
+// Decodes one event into msg; false (and counted) when it does not decode.
+template <typename Msg>
+bool decode(const lcm::LogEvent& event, Msg& msg, LogContents& log) {
+  bool ok = false;
+  try {
+    ok = event.datalen >= 0 && msg.decode(event.data, 0, event.datalen) >= 0;
+  } catch (const std::exception&) {  // e.g. a corrupt array length: a huge resize
+    ok = false;
+  }
+  if (!ok) ++log.decode_errors[event.channel];
+  return ok;
+}
+
+// "REL_POSE_3" -> 3; nullopt for anything else.
+std::optional<int> relPoseObserver(const std::string& channel) {
+  static const std::string prefix = "REL_POSE_";
+  if (channel.size() <= prefix.size() || channel.compare(0, prefix.size(), prefix) != 0) return std::nullopt;
+  const std::string digits = channel.substr(prefix.size());
+  if (digits.size() > 9 || !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+    return std::nullopt;
+  }
+  return std::stoi(digits);
+}
+
+bool finiteAll(const double* v, int n) {
+  for (int k = 0; k < n; ++k) {
+    if (!std::isfinite(v[k])) return false;
+  }
+  return true;
+}
+
+void handleTruth(const glint::truth_t& msg, LogContents& log) {
+  ev::TruthSample sample;
+  sample.utime = msg.utime;
+  for (int k = 0; k < msg.num_agents; ++k) {
+    ev::AgentTruth a;
+    a.position_m = Eigen::Vector3d(msg.position_m[k][0], msg.position_m[k][1], msg.position_m[k][2]);
+    a.yaw_rad = msg.yaw_rad[k];
+    a.frame_yaw_rad = msg.frame_yaw_rad[k];
+    sample.agents[msg.agent_id[k]] = a;  // non-finite entries are dropped by TruthTrack
+  }
+  log.truth.push_back(std::move(sample));
+}
+
+void handleFormation(const glint::formation_t& msg, LogContents& log) {
+  ev::FormationShape shape;
+  shape.utime = msg.utime;
+  shape.leader_id = msg.leader_id;
+  for (int k = 0; k < msg.num_agents; ++k) {
+    if (msg.offset_m[k].size() != 3 || !finiteAll(msg.offset_m[k].data(), 3)) continue;
+    shape.offsets_m[msg.agent_id[k]] = Eigen::Vector3d(msg.offset_m[k][0], msg.offset_m[k][1], msg.offset_m[k][2]);
+  }
+  // The sim repeats its shape every second: keep only changes.
+  if (!log.shapes.empty()) {
+    const auto& prev = log.shapes.back();
+    if (prev.leader_id == shape.leader_id && prev.offsets_m.size() == shape.offsets_m.size() &&
+        std::equal(prev.offsets_m.begin(), prev.offsets_m.end(), shape.offsets_m.begin(),
+                   [](const auto& a, const auto& b) { return a.first == b.first && a.second == b.second; })) {
+      return;
+    }
+  }
+  log.shapes.push_back(std::move(shape));
+}
+
+void handleRelPoses(int observer, const glint::relative_poses_t& msg, LogContents& log) {
+  log.observers.insert(observer);
+  for (const auto& pose : msg.poses) {
+    ++log.poses_total;
+    if (!pose.valid) {
+      ++log.poses_invalid;
+      continue;
+    }
+    if (pose.stale) {
+      ++log.poses_stale;
+      continue;
+    }
+    if (!finiteAll(pose.position_m, 3) || !std::isfinite(pose.yaw_rad)) {
+      ++log.poses_non_finite;
+      continue;
+    }
+    if (pose.target_id == observer) {
+      ++log.poses_self;
+      continue;
+    }
+    ev::Estimate est;
+    est.utime = pose.utime > 0 ? pose.utime : msg.utime;  // the time the estimate refers to
+    est.observer = observer;
+    est.target = pose.target_id;
+    est.source = ev::sourceFromCode(pose.source);
+    est.position_m = Eigen::Vector3d(pose.position_m[0], pose.position_m[1], pose.position_m[2]);
+    est.yaw_rad = pose.yaw_rad;
+    log.estimates.push_back(est);
+  }
+}
+
+bool readLog(const std::string& path, LogContents& log, std::string& error) {
+  lcm::LogFile file(path, "r");
+  if (!file.good()) {
+    error = "cannot open the log " + path;
+    return false;
+  }
+  while (const lcm::LogEvent* event = file.readNextEvent()) {
+    ++log.events;
+    const std::string& channel = event->channel;
+    ++log.messages[channel];
+    if (channel == "TRUTH") {
+      glint::truth_t msg;
+      if (decode(*event, msg, log)) handleTruth(msg, log);
+    } else if (channel == "FORMATION") {
+      glint::formation_t msg;
+      if (decode(*event, msg, log)) handleFormation(msg, log);
+    } else if (const auto observer = relPoseObserver(channel)) {
+      glint::relative_poses_t msg;
+      if (decode(*event, msg, log)) handleRelPoses(*observer, msg, log);
+    } else if (channel.rfind("STATUS_", 0) == 0) {
+      glint::status_t msg;
+      if (decode(*event, msg, log)) log.last_status[channel] = msg;
+    }
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Output helpers
+// ---------------------------------------------------------------------------------------------
+
+json opt(const std::optional<double>& v) { return v && std::isfinite(*v) ? json(*v) : json(nullptr); }
+json vec3(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+std::string num(double v, int decimals = 4) {
+  if (!std::isfinite(v)) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+std::string showOpt(const std::optional<double>& v, const char* unit, int decimals = 3) {
+  return v ? num(*v, decimals) + " " + unit : std::string("-");
+}
+
+class CsvFile {
+ public:
+  CsvFile(const fs::path& path, const std::string& header) : path_(path), out_(path) {
+    if (!out_) throw std::runtime_error("cannot write " + path.string());
+    out_ << header << '\n';
+  }
+  std::ofstream& out() { return out_; }
+  void close() {
+    out_.close();
+    if (!out_) throw std::runtime_error("error writing " + path_.string());
+  }
+
+ private:
+  fs::path path_;
+  std::ofstream out_;
+};
+
+void writeJson(const fs::path& path, const json& j) {
+  std::ofstream out(path);
+  out << j.dump(2) << '\n';
+  out.close();
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+// Runs argv (searched on PATH) and waits; the exit code, or -1 if it could not start or was killed.
+int runProgram(const std::vector<std::string>& args, bool quiet) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (quiet) {
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  }
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return -1;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return -1;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// A Python 3 with matplotlib and numpy: $GLINT_PYTHON, else python3 on PATH, else /usr/bin/python3
+// (a pyenv or venv python3 on PATH often lacks Debian's python3-matplotlib).
+std::optional<std::string> findPython() {
+  std::vector<std::string> candidates;
+  if (const char* env = std::getenv("GLINT_PYTHON"); env && *env) candidates.emplace_back(env);
+  candidates.emplace_back("python3");
+  candidates.emplace_back("/usr/bin/python3");
+  for (const auto& py : candidates) {
+    if (runProgram({py, "-c", "import matplotlib, numpy"}, true) == 0) return py;
+  }
+  return std::nullopt;
+}
+
+fs::path scriptsDir() {
+  if (const char* env = std::getenv("GLINT_SCRIPTS_DIR"); env && *env) return env;
+  return GLINT_SCRIPTS_DIR;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+json readProcesses(const std::string& path) {
+  json out = {{"started", 0}, {"crashed", 0}};
+  if (path.empty()) return out;
+  try {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error("cannot open");
+    const json j = json::parse(in);
+    out["started"] = j.at("started").get<int>();
+    out["crashed"] = j.at("crashed").get<int>();
+    if (j.contains("names")) out["names"] = j.at("names");
+    for (const auto& [key, value] : j.items()) {
+      if (!out.contains(key)) out[key] = value;  // anything else the launcher noted
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "glint-eval: warning: --processes %s: %s (processes left at zero)\n", path.c_str(), e.what());
+    out["error"] = std::string(e.what());
+  }
+  return out;
+}
+
+json statusJson(const glint::status_t& s) {
+  return {{"process", s.process},
+          {"sender_id", s.sender_id},
+          {"state", static_cast<int>(s.state)},
+          {"uptime_s", s.uptime_s},
+          {"messages_received", s.messages_received},
+          {"messages_published", s.messages_published},
+          {"decode_errors", s.decode_errors},
+          {"rejected_inputs", s.rejected_inputs},
+          {"dropped", s.dropped},
+          {"receive_rate_hz", s.receive_rate_hz},
+          {"publish_rate_hz", s.publish_rate_hz},
+          {"detail", s.detail}};
+}
+
+int run(const Options& options) {
+  LogContents log;
+  std::string error;
+  if (!readLog(options.log_path, log, error)) {
+    std::fprintf(stderr, "glint-eval: %s\n", error.c_str());
+    return 1;
+  }
+  if (log.truth.empty()) {
+    std::fprintf(stderr, "glint-eval: %s holds no decodable TRUTH message (%lld events): nothing to evaluate against\n",
+                 options.log_path.c_str(), static_cast<long long>(log.events));
+    return 1;
+  }
+
+  const ev::TruthTrack truth(std::move(log.truth));
+  const int64_t t0_utime = truth.firstUtime();
+  const double duration_s = static_cast<double>(truth.lastUtime() - t0_utime) / 1e6;
+  const ev::EvalParams params;
+  const ev::RunReport report = ev::evaluateRun(truth, log.estimates, log.shapes, t0_utime, params);
+
+  fs::path out_dir = options.out_dir.empty() ? fs::path(options.log_path).parent_path() : fs::path(options.out_dir);
+  if (out_dir.empty()) out_dir = ".";
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "glint-eval: cannot create %s: %s\n", out_dir.c_str(), ec.message().c_str());
+    return 2;
+  }
+
+  // --- relative_error.csv: every evaluated estimate, long format (errors in W, Eq. 33).
+  {
+    std::vector<const ev::EstimateError*> rows;
+    for (const auto& e : report.errors) rows.push_back(&e);
+    std::stable_sort(rows.begin(), rows.end(), [](const auto* a, const auto* b) {
+      return std::tie(a->t_s, a->observer, a->target) < std::tie(b->t_s, b->observer, b->target);
+    });
+    CsvFile csv(out_dir / "relative_error.csv",
+                "t_s,observer,target,source,err_x,err_y,err_z,err_norm_m,heading_err_deg");
+    for (const auto* e : rows) {
+      csv.out() << num(e->t_s, 3) << ',' << e->observer << ',' << e->target << ',' << ev::sourceName(e->source) << ','
+                << num(e->err_world_m.x()) << ',' << num(e->err_world_m.y()) << ',' << num(e->err_world_m.z()) << ','
+                << num(e->err_norm_m) << ',' << num(e->heading_err_deg, 3) << '\n';
+    }
+    csv.close();
+  }
+
+  // --- errors_over_time.csv: the primary source's per-time means on the 0.1 s grid, with the
+  // formation error of the TRUTH samples in each bin.
+  {
+    struct Row {
+      std::optional<double> rel, ma, heading, formation;
+      int pairs = 0, formation_n = 0;
+      double formation_sum = 0.0;
+    };
+    std::map<long long, Row> grid;
+    if (report.has_primary) {
+      const auto& src = report.sources.at(report.primary);
+      for (std::size_t k = 0; k < src.bins.size(); ++k) {
+        Row& row = grid[std::llround(src.bins[k].t_s / params.bin_s)];
+        row.rel = src.bins[k].rel_err_m;
+        row.ma = src.rel_err_ma_m[k];
+        row.heading = src.bins[k].heading_err_deg;
+        row.pairs = src.bins[k].num_pairs;
+      }
+    }
+    for (std::size_t k = 0; k < report.formation.t_s.size(); ++k) {
+      Row& row = grid[std::llround(report.formation.t_s[k] / params.bin_s)];
+      row.formation_sum += report.formation.mean_err_m[k];
+      ++row.formation_n;
+    }
+    CsvFile csv(out_dir / "errors_over_time.csv",
+                "t_s,rel_err_mean_m,rel_err_ma2s_m,heading_err_mean_deg,formation_err_m,num_pairs");
+    for (const auto& [key, row] : grid) {
+      csv.out() << num(static_cast<double>(key) * params.bin_s, 1) << ',' << (row.rel ? num(*row.rel) : "") << ','
+                << (row.ma ? num(*row.ma) : "") << ',' << (row.heading ? num(*row.heading, 3) : "") << ','
+                << (row.formation_n ? num(row.formation_sum / row.formation_n) : "") << ',' << row.pairs << '\n';
+    }
+    csv.close();
+  }
+
+  // --- formation_error.csv: Eq. 34 per follower at every TRUTH sample.
+  {
+    CsvFile csv(out_dir / "formation_error.csv", "t_s,id,err_m");
+    for (std::size_t k = 0; k < report.formation.t_s.size(); ++k) {
+      for (const auto& [id, err_m] : report.formation.err_m[k]) {
+        csv.out() << num(report.formation.t_s[k], 3) << ',' << id << ',' << num(err_m) << '\n';
+      }
+    }
+    csv.close();
+  }
+
+  // --- trajectories.csv: TRUTH positions in W.
+  {
+    CsvFile csv(out_dir / "trajectories.csv", "t_s,id,x,y,z,yaw_rad");
+    for (const auto& sample : truth.samples()) {
+      const std::string t = num(static_cast<double>(sample.utime - t0_utime) / 1e6, 3);
+      for (const auto& [id, a] : sample.agents) {
+        csv.out() << t << ',' << id << ',' << num(a.position_m.x()) << ',' << num(a.position_m.y()) << ','
+                  << num(a.position_m.z()) << ',' << num(a.yaw_rad) << '\n';
+      }
+    }
+    csv.close();
+  }
+
+  // --- summary.json
+  json summary;
+  summary["scenario"] = options.scenario_name.empty() ? "unknown" : options.scenario_name;
+  summary["log"] = fs::absolute(options.log_path).lexically_normal().string();
+  const std::vector<int> ids = truth.ids();
+  summary["agents"] = ids.size();
+  summary["agent_ids"] = ids;
+  summary["duration_s"] = duration_s;
+  summary["t0_utime"] = t0_utime;
+  summary["convergence_time_s"] = opt(report.convergence_time_s);
+  summary["convergence"] = {
+      {"source", report.has_primary ? json(ev::sourceName(report.primary)) : json(nullptr)},
+      {"threshold_m", params.convergence_threshold_m},
+      {"moving_average_window_s", params.moving_average_window_s},
+      {"definition",
+       "earliest time after which the trailing 2 s moving average of the per-time mean relative error "
+       "(over all observer/target pairs, 0.1 s bins, source above: fused if present, else uwb) stays "
+       "below the threshold to the end of the run"}};
+
+  std::optional<double> rel_mean, rel_after, heading_mean, heading_after;
+  if (report.has_primary) {
+    const auto& src = report.sources.at(report.primary);
+    rel_mean = src.rel_err_mean_m;
+    rel_after = src.rel_err_after_m;
+    heading_mean = src.heading_err_mean_deg;
+    heading_after = src.heading_err_after_deg;
+  }
+  summary["relative_error_m"] = {{"mean", opt(rel_mean)}, {"after_convergence", opt(rel_after)}};
+  summary["heading_error_deg"] = {{"mean", opt(heading_mean)}, {"after_convergence", opt(heading_after)}};
+  summary["formation_error_m"] = {{"mean", opt(report.formation_err_mean_m)},
+                                  {"after_convergence", opt(report.formation_err_after_m)}};
+
+  json mae = json::object(), mae_after = json::object(), sources = json::object();
+  for (const auto& [source, src] : report.sources) {
+    const std::string name = ev::sourceName(source);
+    mae[name] = vec3(src.mae_m);
+    mae_after[name] = src.mae_after_m ? vec3(*src.mae_after_m) : json(nullptr);
+    json pairs = json::array();
+    for (const auto& [pair, err_m] : src.pair_mean_err_m) {
+      pairs.push_back({{"observer", pair.first}, {"target", pair.second}, {"mean_err_m", err_m}});
+    }
+    sources[name] = {{"num_estimates", src.num_estimates},
+                     {"convergence_time_s", opt(src.convergence_time_s)},
+                     {"relative_error_m", {{"mean", opt(src.rel_err_mean_m)}, {"after_convergence", opt(src.rel_err_after_m)}}},
+                     {"heading_error_deg",
+                      {{"mean", opt(src.heading_err_mean_deg)}, {"after_convergence", opt(src.heading_err_after_deg)}}},
+                     {"mae_m", vec3(src.mae_m)},
+                     {"pairs", pairs}};
+  }
+  summary["mae_m"] = mae;
+  summary["mae_after_convergence_m"] = mae_after;
+  summary["sources"] = sources;
+
+  summary["processes"] = readProcesses(options.processes_path);
+  summary["num_estimates"] = report.errors.size();
+  summary["estimates"] = {{"poses_total", log.poses_total},
+                          {"invalid", log.poses_invalid},
+                          {"stale", log.poses_stale},
+                          {"non_finite", log.poses_non_finite},
+                          {"self", log.poses_self},
+                          {"without_truth", report.estimates_without_truth},
+                          {"evaluated", report.errors.size()},
+                          {"observers", log.observers}};
+
+  json formation = nullptr;
+  if (!log.shapes.empty()) {
+    const auto& shape = log.shapes.back();
+    json offsets = json::object();
+    for (const auto& [id, f] : shape.offsets_m) offsets[std::to_string(id)] = vec3(f);
+    formation = {{"leader_id", shape.leader_id}, {"offsets_m", offsets}, {"num_changes", log.shapes.size()}};
+    if (report.formation.last) {
+      const auto& last = *report.formation.last;
+      json targets = json::object();
+      for (const auto& [id, p] : last.target_world_m) targets[std::to_string(id)] = vec3(p);
+      formation["final_yaw_deg"] = last.yaw_rad * 180.0 / M_PI;
+      formation["final_targets_world_m"] = targets;
+    }
+  }
+  summary["formation"] = formation;
+
+  int64_t decode_total = 0;
+  for (const auto& [channel, n] : log.decode_errors) decode_total += n;
+  summary["decode_errors"] = {{"total", decode_total}, {"per_channel", log.decode_errors}};
+  summary["messages"] = log.messages;
+  json heartbeats = json::object();
+  for (const auto& [channel, s] : log.last_status) heartbeats[channel] = statusJson(s);
+  summary["heartbeats"] = heartbeats;
+  summary["frames"] = {
+      {"relative_error.csv", "err_x/y/z: Rz(frame_yaw_i) p_hat_ij - (p_j - p_i), world frame W (Eq. 33)"},
+      {"mae_m", "mean |p_hat_ij - Rz(-frame_yaw_i)(p_j - p_i)| per axis, observer frame L_i"},
+      {"trajectories.csv", "TRUTH positions, world frame W"},
+      {"formation_error_m", "Eq. 34, leader-anchored, best-fitting formation yaw, mean over followers"}};
+  json files = json::array({"summary.json", "relative_error.csv", "errors_over_time.csv", "formation_error.csv",
+                            "trajectories.csv"});
+  summary["files"] = files;
+  summary["plots"] = json::array();
+  try {
+    writeJson(out_dir / "summary.json", summary);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "glint-eval: %s\n", e.what());
+    return 2;
+  }
+
+  // --- plots
+  if (!options.no_plots) {
+    static const char* const kPlots[] = {"trajectories.png", "relative_error.png", "formation_error.png",
+                                         "errors_over_time.png"};
+    for (const char* png : kPlots) fs::remove(out_dir / png, ec);  // no stale plots of an earlier run
+    const fs::path script = scriptsDir() / "plot_run.py";
+    const auto python = fs::exists(script) ? findPython() : std::nullopt;
+    if (!fs::exists(script)) {
+      std::fprintf(stderr, "glint-eval: warning: %s not found (set GLINT_SCRIPTS_DIR): no plots\n", script.c_str());
+    } else if (!python) {
+      std::fprintf(stderr,
+                   "glint-eval: warning: no python3 with matplotlib and numpy (apt-get install python3-matplotlib "
+                   "python3-numpy, or set GLINT_PYTHON): no plots; JSON and CSV written\n");
+    } else {
+      const int rc = runProgram({*python, script.string(), out_dir.string()}, false);
+      if (rc != 0) std::fprintf(stderr, "glint-eval: warning: %s exited with %d: plots may be missing\n", script.c_str(), rc);
+      json plots = json::array();
+      for (const char* png : kPlots) {
+        if (fs::exists(out_dir / png)) plots.push_back(png);
+      }
+      summary["plots"] = plots;
+      try {
+        writeJson(out_dir / "summary.json", summary);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "glint-eval: %s\n", e.what());
+        return 2;
+      }
+    }
+  }
+
+  std::printf("glint-eval: %s, %zu agents, %.1f s, %zu estimates (%s)\n", summary["scenario"].get<std::string>().c_str(),
+              ids.size(), duration_s, report.errors.size(),
+              report.has_primary ? ev::sourceName(report.primary) : "no estimates");
+  std::printf("  convergence time   %s\n", showOpt(report.convergence_time_s, "s", 1).c_str());
+  std::printf("  relative error     mean %s, after convergence %s\n", showOpt(rel_mean, "m").c_str(),
+              showOpt(rel_after, "m").c_str());
+  std::printf("  heading error      mean %s, after convergence %s\n", showOpt(heading_mean, "deg", 1).c_str(),
+              showOpt(heading_after, "deg", 1).c_str());
+  std::printf("  formation error    mean %s, after convergence %s\n", showOpt(report.formation_err_mean_m, "m").c_str(),
+              showOpt(report.formation_err_after_m, "m").c_str());
+  if (decode_total > 0) std::printf("  decode errors      %lld (skipped)\n", static_cast<long long>(decode_total));
+  std::printf("  written to %s\n", out_dir.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  CLI::App app{"glint-eval: relative localization, heading and formation errors of a recorded run"};
+  app.add_option("LOG", options.log_path, "LCM log written by lcm-logger")->required();
+  app.add_option("--out", options.out_dir, "output folder (default: the log's folder)");
+  app.add_option("--processes", options.processes_path,
+                 "JSON {\"started\": N, \"crashed\": M, \"names\": [...]} from the launcher");
+  app.add_option("--scenario-name", options.scenario_name, "scenario name for summary.json");
+  app.add_flag("--no-plots", options.no_plots, "write JSON and CSV only");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  try {
+    return run(options);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "glint-eval: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,73 @@
+// Speed of the rendered UV camera: one 752x480 frame with 4 transmitters in view (Release, one
+// core). Issue 5: the renderer must hold 60 Hz (<= 16 ms a frame); target <= 3 ms.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <vector>
+
+#include "sim/camera_renderer.hpp"
+#include "vision/ocam_model.hpp"
+
+using namespace glint::sim;
+
+namespace {
+
+const char* kCalib = GLINT_SOURCE_DIR "/config/cameras/calib_results_bf_uv_fe.txt";
+
+std::vector<TransmitterState> fourTransmitters() {
+  std::vector<TransmitterState> tx;
+  const double ranges[4] = {3.0, 6.0, 10.0, 15.0}, az[4] = {-0.8, -0.2, 0.3, 0.9};
+  for (int i = 0; i < 4; ++i) {
+    TransmitterState t;
+    t.id = i;
+    t.pose.position_m = {ranges[i] * std::cos(az[i]), ranges[i] * std::sin(az[i]), 1.2 + 0.3 * i};
+    t.pose.yaw_rad = 0.7 * i;
+    tx.push_back(t);
+  }
+  return tx;
+}
+
+void runBench(benchmark::State& state, CameraRenderConfig cfg) {
+  const auto model = glint::vision::OcamModel::fromFile(kCalib);
+  cfg.lamps.push_back({Eigen::Vector3d(7.0, -4.0, 3.2), 6.0, true});
+  cfg.lamps.push_back({Eigen::Vector3d(5.0, 3.5, 2.8), 4.0, true});
+  cfg.markers = MarkerLayout::arms(4, 0.35, 0.0, /*isotropic=*/true);  // all 16 LEDs facing the camera
+  CameraRenderer r(model, cfg);  // no blink codes: every LED lit, the worst case
+  BodyPose o;
+  o.position_m = {0.0, 0.0, 1.3};
+  auto tx = fourTransmitters();
+  RenderedFrame f;
+  std::int64_t k = 0;
+  for (auto _ : state) {
+    r.render(o, tx, k, f);
+    k = (k + 1) % 64;
+    benchmark::DoNotOptimize(f.image.data);
+  }
+  // What the last frame held: lit LEDs and reflections with a visible peak.
+  int leds = 0, reflections = 0;
+  for (const auto& s : f.spots) {
+    if (!s.lit || s.peak_dn < 1.0) continue;
+    leds += s.kind == SpotKind::Led;
+    reflections += s.kind == SpotKind::Reflection;
+  }
+  state.counters["leds"] = leds;
+  state.counters["reflections"] = reflections;
+}
+
+void BM_RenderFrame4TxPvc(benchmark::State& state) { runBench(state, CameraRenderConfig{}); }
+
+void BM_RenderFrame4TxRoughWaterSun(benchmark::State& state) {
+  CameraRenderConfig cfg;
+  cfg.surface = SurfaceConfig::waterRough();
+  cfg.sun.enabled = true;
+  cfg.sun.azimuth_rad = 0.5;
+  cfg.sun.elevation_rad = 0.3;
+  runBench(state, cfg);
+}
+
+}  // namespace
+
+BENCHMARK(BM_RenderFrame4TxPvc)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_RenderFrame4TxRoughWaterSun)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+
+BENCHMARK_MAIN();
