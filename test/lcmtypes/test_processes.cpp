@@ -4,11 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <glint/odometry_t.hpp>
+#include <glint/relative_poses_t.hpp>
+#include <glint/truth_t.hpp>
 #include <glint/status_t.hpp>
 #include <glint/uwb_range_t.hpp>
 
 #include <cstdio>
+#include <fstream>
 #include <map>
+#include <sstream>
 
 #include "lcmtypes/runtime/bus.hpp"
 #include "process_harness.hpp"
@@ -190,4 +194,44 @@ TEST_F(InNamespace, FileBackendReadsAnLcmLoggerLog) {
   EXPECT_EQ(got.front().utime, 2000000);
   EXPECT_DOUBLE_EQ(got.back().range_m, 1.0 + 0.1 * 24);
   EXPECT_EQ(bus.counters().decode_errors, 0);
+}
+
+// The main job's launcher: a short swarm run records a log and stops every process cleanly;
+// a process that dies stops the run with exit code 1 and its name.
+TEST_F(InNamespace, LaunchRunsASwarmAndStopsCleanly) {
+  const std::string out = ::testing::TempDir() + "/glint_launch_ok";
+  Child launch({glint::testing::binDir() + "/glint-launch", "--lcm-url", glint::testing::kTestLcmUrl, "--agents", "3",
+                "--duration", "6", "--speed", "3", "--out", out},
+               logPath("launch_ok"));
+  ASSERT_EQ(launch.waitExit(30000ms), 0) << launch.output();
+  std::ifstream processes(out + "/processes.json");
+  std::stringstream text;
+  text << processes.rdbuf();
+  EXPECT_NE(text.str().find("\"started\": 10"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("\"crashed\": 0"), std::string::npos) << text.str();
+  // The log holds the swarm's traffic: read it back through the file backend.
+  Bus bus("file://" + out + "/swarm.lcmlog?speed=0");
+  int poses = 0, truth = 0;
+  bus.subscribe<glint::relative_poses_t>("REL_POSE_[0-9]+", [&](const glint::relative_poses_t&, const std::string&) { ++poses; }, 10000);
+  bus.subscribe<glint::truth_t>("TRUTH", [&](const glint::truth_t&, const std::string&) { ++truth; }, 10000);
+  EXPECT_EQ(bus.run(), 1);
+  EXPECT_GT(truth, 200);   // 50 Hz over 6 s of simulated time
+  EXPECT_GT(poses, 120);   // 3 observers at 10 Hz
+  EXPECT_EQ(bus.counters().decode_errors, 0);
+}
+
+TEST_F(InNamespace, LaunchNamesAProcessThatDies) {
+  const std::string out = ::testing::TempDir() + "/glint_launch_dies";
+  Child launch({glint::testing::binDir() + "/glint-launch", "--lcm-url", glint::testing::kTestLcmUrl, "--agents", "3",
+                "--duration", "60", "--speed", "1", "--out", out},
+               logPath("launch_dies"));
+  Bus bus(glint::testing::kTestLcmUrl);
+  bool estimator_up = false;
+  bus.subscribe<glint::status_t>("STATUS_ESTIMATOR_1", [&](const glint::status_t&, const std::string&) { estimator_up = true; }, 100);
+  ASSERT_TRUE(spinUntil(bus, [&] { return estimator_up; }, 10000ms)) << launch.output();
+  std::this_thread::sleep_for(1000ms);
+  ASSERT_EQ(std::system("pkill -KILL -f 'glint-estimato[r] --id 1 '"), 0);
+  EXPECT_EQ(launch.waitExit(10000ms), 1) << launch.output();
+  EXPECT_NE(launch.output().find("glint-estimator-1"), std::string::npos) << launch.output();
+  EXPECT_NE(launch.output().find("killed by signal 9"), std::string::npos) << launch.output();
 }
