@@ -1,7 +1,13 @@
-// glint-estimator --id I [--estimator aml|ekf] [--tau S]: the relative poses of every neighbour
-// of aircraft I. Subscribes every AGENT_STATE_<j> (velocity, height, yaw, ranges) and publishes
-// REL_POSE_<I> (source uwb) each time its own broadcast arrives (10 Hz, message time). A
-// neighbour that falls silent is reported stale. The logic is EstimatorNode's.
+// glint-estimator --id I [--estimator aml|ekf] [--tau S] [--calib FILE ...]: the relative poses
+// of every neighbour of aircraft I. Subscribes every AGENT_STATE_<j> (velocity, height, yaw,
+// ranges) and publishes REL_POSE_<I> (source uwb) each time its own broadcast arrives (10 Hz,
+// message time). A neighbour that falls silent is reported stale.
+//
+// With --calib (the camera's OCamCalib file) it also subscribes BLOBS_<I> (the aircraft's own
+// camera) and adds, per identified transmitter, the reflection estimate (paper 000) and the
+// UVDAR-like marker-spacing baseline to REL_POSE_<I> (sources reflection, marker_baseline; frame
+// L_I, rotated from the camera's gravity-aligned frame by I's odometry yaw). The logic is
+// EstimatorNode's.
 #include "estimator/estimator_node.hpp"
 #include "lcmtypes/runtime/process.hpp"
 
@@ -10,6 +16,8 @@ using glint::runtime::Process;
 int main(int argc, char** argv) {
   glint::estimator::SwarmEstimatorParams params;
   std::unique_ptr<glint::estimator::EstimatorNode> node;
+  std::string calib, reflection_preset = "indoor";
+  double marker_spacing_m = 0.35, mount_pitch_deg = 0.0;
   return glint::runtime::processMain(
       "glint-estimator", argc, argv,
       [&](CLI::App& app) {
@@ -17,6 +25,12 @@ int main(int argc, char** argv) {
             ->check(CLI::IsMember({"aml", "ekf"}));
         app.add_option("--tau", params.pairwise.tau_s, "forgetting time constant, s")->check(CLI::PositiveNumber);
         app.add_option("--stale-after", params.stale_after_s, "message time without data before a neighbour is stale, s");
+        app.add_option("--calib", calib, "camera calibration (OCamCalib): turns on the camera path (BLOBS_<id>)");
+        app.add_option("--reflection", reflection_preset, "reflection estimator parameters, Table I: indoor or outdoor")
+            ->check(CLI::IsMember({"indoor", "outdoor"}));
+        app.add_option("--marker-spacing", marker_spacing_m, "marker baseline: spacing of the transmitters' LEDs, m")
+            ->check(CLI::PositiveNumber);
+        app.add_option("--camera-pitch-deg", mount_pitch_deg, "camera mount pitch, degrees down from body x");
       },
       [&](Process& process) {
         const int self_id = process.id();
@@ -30,6 +44,20 @@ int main(int argc, char** argv) {
           for (const auto& why : node->onAgentState(msg, &out)) bus.reject(channel, why);
           for (const auto& poses : out) bus.publish(out_channel, poses);
         }, 2000);
-        process.setDetail("estimator " + params.kind);
+        std::string detail = "estimator " + params.kind;
+        if (!calib.empty()) {
+          glint::estimator::CameraEstimationParams cam;
+          cam.reflection = reflection_preset == "outdoor" ? glint::estimator::ReflectionParams::outdoor()
+                                                          : glint::estimator::ReflectionParams::indoor();
+          cam.baseline.marker_spacing_m = marker_spacing_m;
+          cam.mount_pitch_rad = mount_pitch_deg * M_PI / 180.0;
+          cam.seed = static_cast<std::uint64_t>(self_id) + 1;
+          node->enableCamera(glint::vision::OcamModel::fromFile(calib), cam);
+          bus.subscribe<glint::blob_observation_t>(glint::runtime::channel("BLOBS", self_id), [&](const glint::blob_observation_t& msg, const std::string& channel) {
+            for (const auto& why : node->onBlobs(msg)) bus.reject(channel, why);
+          }, 600);
+          detail += ", camera (" + reflection_preset + ")";
+        }
+        process.setDetail(detail);
       });
 }

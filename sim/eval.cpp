@@ -372,4 +372,92 @@ RunReport evaluateRun(const TruthTrack& truth, const std::vector<Estimate>& esti
   return run;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Reflection vs marker baseline
+// ---------------------------------------------------------------------------------------------
+
+SignedRankTest wilcoxonSignedRank(const std::vector<double>& differences) {
+  SignedRankTest t;
+  std::vector<double> d;
+  for (double x : differences) {
+    if (!std::isfinite(x)) continue;
+    if (x == 0.0) ++t.zeros;
+    else d.push_back(x);
+  }
+  t.n = static_cast<int>(d.size());
+  if (t.n == 0) return t;
+  std::vector<std::size_t> order(d.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) { return std::abs(d[i]) < std::abs(d[j]); });
+  double tie_term = 0.0;  // sum of (t^3 - t) over tie groups
+  for (std::size_t k = 0; k < order.size();) {
+    std::size_t e = k;
+    while (e + 1 < order.size() && std::abs(d[order[e + 1]]) == std::abs(d[order[k]])) ++e;
+    const double rank = 0.5 * static_cast<double>(k + e) + 1.0;  // mid-rank, 1-based
+    const double g = static_cast<double>(e - k + 1);
+    tie_term += g * g * g - g;
+    for (std::size_t q = k; q <= e; ++q) (d[order[q]] > 0 ? t.w_plus : t.w_minus) += rank;
+    k = e + 1;
+  }
+  const double n = t.n;
+  const double mean = n * (n + 1.0) / 4.0;
+  const double var = n * (n + 1.0) * (2.0 * n + 1.0) / 24.0 - tie_term / 48.0;
+  if (!(var > 0.0)) return t;
+  const double sigma = std::sqrt(var);
+  const double diff = t.w_plus - mean;
+  const double cc = diff > 0 ? -0.5 : (diff < 0 ? 0.5 : 0.0);  // continuity correction towards 0
+  t.z = (diff + cc) / sigma;
+  const auto phi = [](double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); };  // standard normal CDF
+  t.p_two_sided = std::min(1.0, 2.0 * phi(-std::abs(t.z)));
+  t.p_less = phi((diff + 0.5) / sigma);  // P(W+ <= observed) under H0, continuity-corrected
+  return t;
+}
+
+PairedSources compareSources(const std::vector<EstimateError>& errors, Source a, Source b, double max_dt_s) {
+  PairedSources out;
+  out.a = a;
+  out.b = b;
+  std::map<std::pair<int, int>, std::vector<const EstimateError*>> bs;
+  for (const auto& e : errors)
+    if (e.source == b) bs[{e.observer, e.target}].push_back(&e);
+  for (auto& [key, v] : bs)
+    std::sort(v.begin(), v.end(), [](const EstimateError* x, const EstimateError* y) { return x->t_s < y->t_s; });
+  std::map<const EstimateError*, bool> used;
+  std::vector<double> diffs[3];
+  for (const auto& e : errors) {
+    if (e.source != a) continue;
+    const auto it = bs.find({e.observer, e.target});
+    if (it == bs.end()) continue;
+    const EstimateError* best = nullptr;
+    for (const auto* c : it->second) {
+      if (used[c] || std::abs(c->t_s - e.t_s) > max_dt_s) continue;
+      if (!best || std::abs(c->t_s - e.t_s) < std::abs(best->t_s - e.t_s)) best = c;
+    }
+    if (!best) continue;
+    used[best] = true;
+    ++out.pairs;
+    const Eigen::Vector3d ea = e.err_local_m.cwiseAbs(), eb = best->err_local_m.cwiseAbs();
+    out.mae_a_m += ea;
+    out.mae_b_m += eb;
+    for (int k = 0; k < 3; ++k) diffs[k].push_back(ea[k] - eb[k]);
+  }
+  if (out.pairs > 0) {
+    out.mae_a_m /= out.pairs;
+    out.mae_b_m /= out.pairs;
+  }
+  for (int k = 0; k < 3; ++k) out.axis[k] = wilcoxonSignedRank(diffs[k]);
+  return out;
+}
+
+double maxTrackedRange(const TruthTrack& truth, const std::vector<Estimate>& estimates, Source source) {
+  double best = 0.0;
+  for (const auto& e : estimates) {
+    if (e.source != source || e.observer == e.target) continue;
+    const auto o = truth.at(e.observer, e.utime);
+    const auto t = truth.at(e.target, e.utime);
+    if (o && t) best = std::max(best, (t->position_m - o->position_m).norm());
+  }
+  return best;
+}
+
 }  // namespace glint::eval

@@ -207,4 +207,36 @@ RunReport evaluateRun(const TruthTrack& truth, const std::vector<Estimate>& esti
                       const std::vector<FormationShape>& shapes, int64_t t0_utime,
                       const EvalParams& params = EvalParams{});
 
+// ---------------------------------------------------------------------------------------------
+// Reflection vs marker baseline (paper 000, Table III)
+// ---------------------------------------------------------------------------------------------
+
+// Wilcoxon signed-rank test of paired differences d_k = a_k - b_k against "median 0": zero
+// differences dropped, ties given mid-ranks, the normal approximation with the tie correction
+// and a continuity correction (fine for n >~ 20). p_less: one-sided, H1 "a tends to be smaller".
+struct SignedRankTest {
+  int n = 0;            // non-zero differences used
+  int zeros = 0;        // dropped
+  double w_plus = 0.0;  // rank sum of the positive differences
+  double w_minus = 0.0;
+  double z = 0.0;       // (w_plus - n(n+1)/4 -+ 0.5) / sigma
+  double p_two_sided = 1.0;
+  double p_less = 1.0;
+};
+SignedRankTest wilcoxonSignedRank(const std::vector<double>& differences);
+
+// Estimates of source a paired with those of source b of the same (observer, target) nearest in
+// time (within max_dt_s, each b used once): per-axis absolute errors (frame L_i) side by side.
+struct PairedSources {
+  Source a = Source::kReflection, b = Source::kMarkerBaseline;
+  int pairs = 0;
+  Eigen::Vector3d mae_a_m = Eigen::Vector3d::Zero();  // over the pairs only
+  Eigen::Vector3d mae_b_m = Eigen::Vector3d::Zero();
+  SignedRankTest axis[3];  // on |err_a| - |err_b| per axis
+};
+PairedSources compareSources(const std::vector<EstimateError>& errors, Source a, Source b, double max_dt_s = 0.075);
+
+// Largest true observer-target distance at which `source` produced an estimate (0 if none).
+double maxTrackedRange(const TruthTrack& truth, const std::vector<Estimate>& estimates, Source source);
+
 }  // namespace glint::eval

@@ -156,6 +156,32 @@ void validateScenario(const Scenario& s, const std::string& src) {
                                       " at index " + std::to_string(i) + ")");
     if (!a.position_m.allFinite() || !std::isfinite(a.yaw_rad)) fail("agents", "non-finite value");
     if (a.position_m.z() < 0.0) fail("agents[" + std::to_string(i) + "].position_m", "below the floor");
+    for (std::size_t k = 0; k < a.path.size(); ++k) {
+      const auto& w = a.path[k];
+      const std::string f = "agents[" + std::to_string(i) + "].path[" + std::to_string(k) + "]";
+      if (!std::isfinite(w.t_s) || w.t_s < 0.0 || !w.position_m.allFinite()) fail(f, "need t_s >= 0 and a finite position");
+      if (w.position_m.z() < 0.0) fail(f, "below the floor");
+      if (k > 0 && !(w.t_s > a.path[k - 1].t_s)) fail(f, "t_s must increase along the path");
+    }
+  }
+  const auto& c = s.camera;
+  if (c.enabled) {
+    for (int o : c.observers) {
+      if (o < 0 || o >= n) fail("camera.observers", "not an agent id: " + std::to_string(o));
+    }
+    if (!(c.frame_rate_hz > 0.0 && c.frame_rate_hz <= 1000.0)) fail("camera.frame_rate_hz", "must be in (0, 1000]");
+    if (!(c.exposure_ms > 0.0)) fail("camera.exposure_ms", "must be > 0");
+    if (c.threshold < 0 || c.threshold > 254) fail("camera.threshold", "must be in 0..254");
+    if (c.sigma < 0 || c.sigma > 254) fail("camera.sigma", "must be in 0..254");
+    if (!(c.marker_spacing_m > 0.0)) fail("camera.marker_spacing_m", "must be > 0");
+    if (!(c.led_intensity_scale > 0.0)) fail("camera.led_intensity_scale", "must be > 0");
+    const auto one_of = [](const std::string& v, std::initializer_list<const char*> ok) {
+      return std::any_of(ok.begin(), ok.end(), [&](const char* o) { return v == o; });
+    };
+    if (!one_of(c.surface, {"floor-pvc", "floor-tiles", "water-calm", "water-rough", "none"}))
+      fail("camera.surface", "one of floor-pvc, floor-tiles, water-calm, water-rough, none");
+    if (!one_of(c.markers, {"compact", "arms"})) fail("camera.markers", "compact or arms");
+    if (!one_of(c.reflection, {"indoor", "outdoor"})) fail("camera.reflection", "indoor or outdoor");
   }
   if (static_cast<int>(s.formation_offsets_m.size()) != n) {
     fail("formation.offsets_m", "need one offset per agent (" + std::to_string(n) + "), got " +
@@ -283,7 +309,8 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
   }
   if (!root || root.IsNull()) r.fail("(file)", "empty scenario");
   r.checkKeys(root, "", {"name", "description", "seed", "duration_s", "leader_id", "num_agents",
-                         "formation", "agents", "takeoff", "rates", "noise", "dynamics", "layout"});
+                         "formation", "agents", "takeoff", "rates", "noise", "dynamics", "layout",
+                         "camera"});
 
   Scenario s;
   try {
@@ -324,7 +351,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
       const std::string f = "agents[" + std::to_string(i) + "]";
       const YAML::Node a = agents[i];
       r.checkKeys(a, f, {"id", "position_m", "yaw_rad", "yaw_deg", "frame_yaw_offset_rad",
-                         "frame_yaw_offset_deg"});
+                         "frame_yaw_offset_deg", "path"});
       AgentInit init;
       init.id = a["id"] ? static_cast<int>(r.integer(a["id"], f + ".id")) : static_cast<int>(i);
       if (!a["position_m"]) r.fail(f + ".position_m", "missing", a);
@@ -332,6 +359,18 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
       r.optAngle(a, "yaw", f + ".", &init.yaw_rad);
       double off = 0.0;
       if (r.optAngle(a, "frame_yaw_offset", f + ".", &off)) init.frame_yaw_offset_rad = off;
+      if (const YAML::Node p = a["path"]) {
+        if (!p.IsSequence()) r.fail(f + ".path", "expected a list of {t_s, position_m}", p);
+        for (std::size_t k = 0; k < p.size(); ++k) {
+          const std::string fk = f + ".path[" + std::to_string(k) + "]";
+          r.checkKeys(p[k], fk, {"t_s", "position_m"});
+          if (!p[k]["t_s"] || !p[k]["position_m"]) r.fail(fk, "needs t_s and position_m", p[k]);
+          Waypoint w;
+          w.t_s = r.number(p[k]["t_s"], fk + ".t_s");
+          w.position_m = r.vec3(p[k]["position_m"], fk + ".position_m");
+          init.path.push_back(w);
+        }
+      }
       s.agents.push_back(init);
     }
     if (root["num_agents"] &&
@@ -422,8 +461,53 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
     r.optNumber(n, "command_timeout_s", p, &d.command_timeout_s);
     r.optNumber(n, "takeoff_gain_1ps", p, &d.takeoff_gain_1ps);
   }
+  if (const YAML::Node n = root["camera"]) {
+    r.checkKeys(n, "camera", {"enabled", "observers", "calibration", "frame_rate_hz", "mount_pitch_rad",
+                              "mount_pitch_deg", "exposure_ms", "threshold", "sigma", "surface", "markers",
+                              "marker_spacing_m", "led_intensity_scale", "reflection"});
+    CameraScenario& c = s.camera;
+    c.enabled = true;
+    if (n["enabled"]) c.enabled = r.boolean(n["enabled"], "camera.enabled");
+    if (const YAML::Node o = n["observers"]) {
+      if (!o.IsSequence()) r.fail("camera.observers", "expected a list of agent ids", o);
+      for (std::size_t k = 0; k < o.size(); ++k)
+        c.observers.push_back(static_cast<int>(r.integer(o[k], "camera.observers[" + std::to_string(k) + "]")));
+    }
+    const auto str = [&](const char* key, std::string* out) {
+      if (const YAML::Node v = n[key]) {
+        if (!v.IsScalar()) r.fail(std::string("camera.") + key, "expected a string", v);
+        *out = v.Scalar();
+      }
+    };
+    str("calibration", &c.calibration);
+    str("surface", &c.surface);
+    str("markers", &c.markers);
+    str("reflection", &c.reflection);
+    r.optNumber(n, "frame_rate_hz", "camera.", &c.frame_rate_hz);
+    r.optAngle(n, "mount_pitch", "camera.", &c.mount_pitch_rad);
+    r.optNumber(n, "exposure_ms", "camera.", &c.exposure_ms);
+    r.optNumber(n, "marker_spacing_m", "camera.", &c.marker_spacing_m);
+    r.optNumber(n, "led_intensity_scale", "camera.", &c.led_intensity_scale);
+    if (n["threshold"]) c.threshold = static_cast<int>(r.integer(n["threshold"], "camera.threshold"));
+    if (n["sigma"]) c.sigma = static_cast<int>(r.integer(n["sigma"], "camera.sigma"));
+  }
   validateScenario(s, source_name);
   return s;
+}
+
+Eigen::Vector3d pathPosition(const std::vector<Waypoint>& path, double t_s, Eigen::Vector3d* vel_mps) {
+  if (vel_mps) vel_mps->setZero();
+  if (path.empty()) return Eigen::Vector3d::Zero();
+  if (t_s <= path.front().t_s) return path.front().position_m;
+  for (std::size_t k = 1; k < path.size(); ++k) {
+    if (t_s <= path[k].t_s) {
+      const double dt = path[k].t_s - path[k - 1].t_s;
+      const Eigen::Vector3d v = (path[k].position_m - path[k - 1].position_m) / dt;
+      if (vel_mps) *vel_mps = v;
+      return path[k - 1].position_m + v * (t_s - path[k - 1].t_s);
+    }
+  }
+  return path.back().position_m;
 }
 
 Scenario loadScenario(const std::string& path) {

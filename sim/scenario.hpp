@@ -74,11 +74,43 @@ struct Layout {
   double min_separation_m = 0.8;    // along straight paths start -> target
 };
 
+// A scripted flight: the aircraft flies through these points (piecewise linear in time, holding
+// the last one), ignoring velocity commands. Used by the reflection scenarios, whose observer
+// hovers and whose transmitter flies out and back along the camera's view.
+struct Waypoint {
+  double t_s = 0.0;                                      // s since the start of the run
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // world
+};
+
 struct AgentInit {
   int id = 0;
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // world
   double yaw_rad = 0.0;                                  // world heading
   std::optional<double> frame_yaw_offset_rad;            // unset: drawn from the seed
+  std::vector<Waypoint> path;  // world; empty: flown by its controller's commands
+};
+
+// The rendered UV camera and the scene it sees (paper 000). Simulation settings for the camera
+// back end of glint-agent (renderer + detector) and the reflection/baseline estimators of
+// glint-estimator; glint-launch hands them to both.
+struct CameraScenario {
+  bool enabled = false;
+  std::vector<int> observers;     // ids of the aircraft that carry a camera
+  std::string calibration = "cameras/calib_results_bf_uv_fe.txt";  // OCamCalib, relative to config/
+  double frame_rate_hz = 60.0;
+  double mount_pitch_rad = 0.0;   // camera pitched down from body x (> 0: down)
+  double exposure_ms = 10.0;
+  int threshold = 40;             // detector binarization (pixel value)
+  int sigma = 40;                 // detector's reflection-extent threshold
+  // Surface: floor-pvc, floor-tiles, water-calm, water-rough, none (sim/camera_renderer.hpp).
+  std::string surface = "floor-pvc";
+  // Markers of every transmitter: compact (one LED array, micro UAV) or arms (LEDs on the arm
+  // tips, marker_spacing_m apart, as UVDAR).
+  std::string markers = "arms";
+  double marker_spacing_m = 0.35;
+  double led_intensity_scale = 1.0;  // multiplies the UVDAR LED intensity (high-power LEDs)
+  // Reflection estimator parameters (Table I): indoor or outdoor.
+  std::string reflection = "indoor";
 };
 
 struct Scenario {
@@ -97,9 +129,18 @@ struct Scenario {
   NoiseParams noise;
   DynamicsParams dynamics;
   Layout layout;
+  CameraScenario camera;
 
   int numAgents() const { return static_cast<int>(agents.size()); }
+  bool hasCamera(int id) const {
+    for (int o : camera.observers) if (o == id) return camera.enabled;
+    return false;
+  }
 };
+
+// The scripted position of a path at t_s (piecewise linear, clamped to its ends) and the path's
+// velocity there (zero outside it). path must be non-empty and sorted by t_s.
+Eigen::Vector3d pathPosition(const std::vector<Waypoint>& path, double t_s, Eigen::Vector3d* vel_mps = nullptr);
 
 // Reads and validates a scenario file. Throws ScenarioError("<path>: <field>: <problem>").
 Scenario loadScenario(const std::string& path);

@@ -140,8 +140,15 @@ void World::integrate(double dt_s) {
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     Agent& a = agents_[i];
     Eigen::Vector3d v_cmd = Eigen::Vector3d::Zero();  // world
+    const auto& path = scenario_.agents[i].path;
     if (takeoff) {
       v_cmd.z() = d.takeoff_gain_1ps * (scenario_.takeoff_height_m - a.p.z());
+    } else if (!path.empty()) {
+      // Scripted flight (a scenario path): feed-forward of the path's velocity plus a position
+      // loop on it; velocity commands are ignored.
+      Eigen::Vector3d v_path;
+      const Eigen::Vector3d p_path = pathPosition(path, timeSinceStart_s(), &v_path);
+      v_cmd = v_path + d.takeoff_gain_1ps * (p_path - a.p);
     } else if (commandActive(static_cast<int>(i))) {
       v_cmd = rotZ(frameYawOffset(a), a.cmd_own);  // own frame -> world
     }  // else hover: zero velocity

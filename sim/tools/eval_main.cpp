@@ -468,6 +468,31 @@ int run(const Options& options) {
                      {"pairs", pairs}};
   }
   summary["mae_m"] = mae;
+  // Paper 000, Table III: the reflection estimate against the marker-spacing baseline, paired
+  // in time per (observer, target); Wilcoxon signed-rank on |err| per axis (frame L_i).
+  if (report.sources.count(ev::Source::kReflection)) {
+    summary["max_tracked_range_m"] = {
+        {"reflection", ev::maxTrackedRange(truth, log.estimates, ev::Source::kReflection)},
+        {"marker_baseline", ev::maxTrackedRange(truth, log.estimates, ev::Source::kMarkerBaseline)}};
+  }
+  if (report.sources.count(ev::Source::kReflection) && report.sources.count(ev::Source::kMarkerBaseline)) {
+    const ev::PairedSources cmp = ev::compareSources(report.errors, ev::Source::kReflection, ev::Source::kMarkerBaseline);
+    json p_two = json::array(), p_less = json::array(), z = json::array();
+    for (const auto& t : cmp.axis) {
+      p_two.push_back(t.n > 0 ? json(t.p_two_sided) : json(nullptr));
+      p_less.push_back(t.n > 0 ? json(t.p_less) : json(nullptr));
+      z.push_back(t.z);
+    }
+    summary["reflection_vs_baseline"] = {
+        {"pairs", cmp.pairs},
+        {"mae_reflection_m", vec3(cmp.mae_a_m)},
+        {"mae_marker_baseline_m", vec3(cmp.mae_b_m)},
+        {"wilcoxon_p", p_two},
+        {"wilcoxon_p_reflection_smaller", p_less},
+        {"wilcoxon_z", z},
+        {"test", "Wilcoxon signed-rank on |err_reflection| - |err_baseline| per axis (x, y, z), pairs nearest in "
+                 "time (<= 75 ms) per observer-target, normal approximation with tie and continuity corrections"}};
+  }
   summary["mae_after_convergence_m"] = mae_after;
   summary["sources"] = sources;
 

@@ -129,9 +129,20 @@ int main(int argc, char** argv) {
   const std::string url_arg = url;
   for (int id = 0; id < n; ++id) {
     const std::string sid = std::to_string(id);
-    start("glint-agent-" + sid, {bin_dir + "/glint-agent", "--id", sid, "--lcm-url", url_arg});
+    std::vector<std::string> agent{bin_dir + "/glint-agent", "--id", sid, "--lcm-url", url_arg};
     std::vector<std::string> est{bin_dir + "/glint-estimator", "--id", sid, "--lcm-url", url_arg, "--estimator", opt.estimator};
     if (opt.tau_s > 0) { est.push_back("--tau"); est.push_back(std::to_string(opt.tau_s)); }
+    if (scenario.hasCamera(id)) {
+      // The scenario gives this aircraft a (simulated) camera: the agent renders it, the
+      // estimator adds the reflection and marker-baseline estimates.
+      const auto& c = scenario.camera;
+      agent.insert(agent.end(), {"--camera", "--scenario", glint::sim::resolveScenarioPath(opt.scenario)});
+      const std::string calib = c.calibration.front() == '/' ? c.calibration : glint::sim::configDir() + "/" + c.calibration;
+      est.insert(est.end(), {"--calib", calib, "--reflection", c.reflection, "--marker-spacing",
+                             std::to_string(c.marker_spacing_m), "--camera-pitch-deg",
+                             std::to_string(c.mount_pitch_rad * 180.0 / M_PI)});
+    }
+    start("glint-agent-" + sid, agent);
     start("glint-estimator-" + sid, est);
     std::vector<std::string> ctl{bin_dir + "/glint-controller", "--id", sid, "--lcm-url", url_arg};
     if (id == scenario.leader_id) {

@@ -1,8 +1,9 @@
 // Helpers for multi-process tests: a private network namespace for the whole test process (so
-// nothing leaves the machine and parallel tests cannot hear each other), and child processes
-// with their stderr kept in a file.
+// nothing leaves the machine and parallel tests cannot hear each other), the InNamespace fixture
+// that enters it, and child processes with their stderr kept in a file.
 #pragma once
 
+#include <gtest/gtest.h>
 #include <sched.h>
 #include <unistd.h>
 
@@ -39,6 +40,19 @@ inline std::string binDir() {
 }
 
 using Child = glint::runtime::ChildProcess;
+
+// A test that runs inside the private network namespace (skipped when it cannot be entered).
+class InNamespace : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string why = enterPrivateNetworkNamespace();
+    if (!why.empty()) GTEST_SKIP() << "multi-process tests skipped: " << why;
+  }
+  // Unique per test process: several builds may run the suite at once.
+  std::string logPath(const std::string& name) const {
+    return ::testing::TempDir() + "/" + name + "_" + std::to_string(getpid()) + ".log";
+  }
+};
 
 inline int countOccurrences(const std::string& text, const std::string& needle) {
   int n = 0;

@@ -23,14 +23,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-class InNamespace : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const std::string why = glint::testing::enterPrivateNetworkNamespace();
-    if (!why.empty()) GTEST_SKIP() << "multi-process tests skipped: " << why;
-  }
-  std::string logPath(const std::string& name) const { return ::testing::TempDir() + "/" + name + ".log"; }
-};
+using glint::testing::InNamespace;  // process_harness.hpp
 
 // Spins the bus until pred() holds or the timeout passes.
 template <class Pred>
@@ -162,7 +155,7 @@ TEST_F(InNamespace, QueueCapacityBoundsAnUnhandledQueue) {
 }
 
 TEST_F(InNamespace, FileBackendReadsAnLcmLoggerLog) {
-  const std::string log_file = ::testing::TempDir() + "/glint_logger_test.lcmlog";
+  const std::string log_file = ::testing::TempDir() + "/glint_logger_test_" + std::to_string(getpid()) + ".lcmlog";
   std::remove(log_file.c_str());
   Child logger({"lcm-logger", "-f", "--lcm-url=" + std::string(glint::testing::kTestLcmUrl), "-c", "UWB_RANGE", log_file},
                logPath("lcm_logger"));
@@ -199,7 +192,7 @@ TEST_F(InNamespace, FileBackendReadsAnLcmLoggerLog) {
 // The main job's launcher: a short swarm run records a log and stops every process cleanly;
 // a process that dies stops the run with exit code 1 and its name.
 TEST_F(InNamespace, LaunchRunsASwarmAndStopsCleanly) {
-  const std::string out = ::testing::TempDir() + "/glint_launch_ok";
+  const std::string out = ::testing::TempDir() + "/glint_launch_ok_" + std::to_string(getpid());
   Child launch({glint::testing::binDir() + "/glint-launch", "--lcm-url", glint::testing::kTestLcmUrl, "--agents", "3",
                 "--duration", "6", "--speed", "3", "--out", out},
                logPath("launch_ok"));
@@ -221,7 +214,7 @@ TEST_F(InNamespace, LaunchRunsASwarmAndStopsCleanly) {
 }
 
 TEST_F(InNamespace, LaunchNamesAProcessThatDies) {
-  const std::string out = ::testing::TempDir() + "/glint_launch_dies";
+  const std::string out = ::testing::TempDir() + "/glint_launch_dies_" + std::to_string(getpid());
   Child launch({glint::testing::binDir() + "/glint-launch", "--lcm-url", glint::testing::kTestLcmUrl, "--agents", "3",
                 "--duration", "60", "--speed", "1", "--out", out},
                logPath("launch_dies"));

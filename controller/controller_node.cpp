@@ -1,0 +1,102 @@
+#include "controller/controller_node.hpp"
+
+#include <cmath>
+#include <utility>
+
+namespace glint::controller {
+
+bool sameShape(const FormationShape& a, const FormationShape& b) {
+  if (a.leader_id != b.leader_id || a.offsets_m.size() != b.offsets_m.size()) return false;
+  for (const auto& [id, off] : a.offsets_m) {
+    auto it = b.offsets_m.find(id);
+    if (it == b.offsets_m.end() || (it->second - off).norm() > 1e-9) return false;
+  }
+  return true;
+}
+
+namespace {
+
+ControllerParams withLeaderHold(const ControllerNodeOptions& options) {
+  ControllerParams p = options.params;
+  p.leader_hold_position = options.leader && options.leader_hold;
+  return p;
+}
+
+}  // namespace
+
+ControllerNode::ControllerNode(int self_id, ControllerNodeOptions options)
+    : options_(std::move(options)), controller_(self_id, withLeaderHold(options_)) {
+  last_command_.reason = "no command yet";
+}
+
+std::vector<std::string> ControllerNode::onFormation(const glint::formation_t& msg, FormationUpdate* update) {
+  if (update != nullptr) *update = FormationUpdate{};
+  if (msg.num_agents != static_cast<int>(msg.agent_id.size()) || msg.offset_m.size() != msg.agent_id.size())
+    return {"formation with inconsistent counts"};
+  FormationShape shape;
+  shape.leader_id = options_.leader ? controller_.selfId() : msg.leader_id;
+  for (int k = 0; k < msg.num_agents; ++k) {
+    const Eigen::Vector3d offset(msg.offset_m[k][0], msg.offset_m[k][1], msg.offset_m[k][2]);  // frame F
+    if (!offset.allFinite()) return {"formation offset not finite"};
+    shape.offsets_m[msg.agent_id[k]] = offset;
+  }
+  if (update != nullptr) update->leader_mismatch = options_.leader && msg.leader_id != controller_.selfId();
+  if (controller_.hasShape() && sameShape(controller_.shape(), shape)) return {};
+  controller_.setShape(shape);
+  if (update != nullptr) update->changed = true;
+  return {};
+}
+
+std::vector<std::string> ControllerNode::onOdometry(const glint::odometry_t& msg, std::vector<glint::velocity_cmd_t>* out) {
+  const Eigen::Vector3d vel_mps(msg.vel_mps[0], msg.vel_mps[1], msg.vel_mps[2]);  // frame L_i
+  if (!vel_mps.allFinite() || !std::isfinite(msg.height_m)) return {"odometry not finite"};
+  if (msg.utime <= last_odom_utime_) return {"odometry out of order"};
+  if (first_odom_utime_ < 0) first_odom_utime_ = msg.utime;
+  if (last_odom_utime_ >= 0) own_position_m_.head<2>() += vel_mps.head<2>() * ((msg.utime - last_odom_utime_) * 1e-6);
+  own_position_m_.z() = msg.height_m;
+  last_odom_utime_ = msg.utime;
+  if (!options_.leader) return {};
+  if (msg.utime < next_leader_utime_) return {};  // the leader commands at 10 Hz of message time
+  next_leader_utime_ = msg.utime + 100000;
+  const bool anchoring = (msg.utime - first_odom_utime_) * 1e-6 < options_.anchor_after_s;
+  if (anchoring) controller_.resetLeaderAnchor();  // e.g. during take-off: anchor once it is up
+  const auto cmd = controller_.compute(
+      msg.utime, {}, options_.leader_hold ? std::optional<Eigen::Vector3d>(own_position_m_) : std::nullopt);
+  const auto m = emit(cmd, msg.utime);
+  if (out != nullptr) out->push_back(m);
+  return {};
+}
+
+std::vector<std::string> ControllerNode::onRelativePoses(const glint::relative_poses_t& msg,
+                                                         std::vector<glint::velocity_cmd_t>* out) {
+  if (options_.leader) return {};
+  std::vector<NeighbourEstimate> estimates;
+  for (const auto& p : msg.poses) {
+    if (p.stale) continue;
+    NeighbourEstimate e;
+    e.id = p.target_id;
+    e.rel_position_m = Eigen::Vector3d(p.position_m[0], p.position_m[1], p.position_m[2]);  // frame L_i
+    e.utime = p.utime;
+    e.valid = p.valid;
+    estimates.push_back(e);
+  }
+  if (msg.num_poses != static_cast<int>(msg.poses.size())) return {"inconsistent pose count"};
+  const auto m = emit(controller_.compute(msg.utime, estimates), msg.utime);
+  if (out != nullptr) out->push_back(m);
+  return {};
+}
+
+glint::velocity_cmd_t ControllerNode::emit(const VelocityCommand& cmd, int64_t utime) {
+  glint::velocity_cmd_t msg{};
+  msg.utime = utime;
+  msg.sender_id = controller_.selfId();
+  msg.target_id = controller_.selfId();
+  msg.mode = cmd.hovering() ? glint::velocity_cmd_t::MODE_HOVER : glint::velocity_cmd_t::MODE_VELOCITY;
+  for (int a = 0; a < 3; ++a) msg.vel_mps[a] = cmd.vel_mps[a];  // frame L_i
+  msg.yaw_rate_radps = 0.0;
+  last_command_ = cmd;
+  ++commands_;
+  return msg;
+}
+
+}  // namespace glint::controller
