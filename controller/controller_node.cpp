@@ -1,5 +1,7 @@
 #include "controller/controller_node.hpp"
 
+#include <set>
+
 #include <cmath>
 #include <utility>
 
@@ -70,9 +72,18 @@ std::vector<std::string> ControllerNode::onOdometry(const glint::odometry_t& msg
 std::vector<std::string> ControllerNode::onRelativePoses(const glint::relative_poses_t& msg,
                                                          std::vector<glint::velocity_cmd_t>* out) {
   if (options_.leader) return {};
+  // One estimate per neighbour: the fused one where there is one, else UWB (reflection and
+  // marker-baseline poses see only what is in the camera's view).
+  std::set<int> fused_valid;
+  for (const auto& p : msg.poses)
+    if (p.source == glint::relative_pose_t::SOURCE_FUSED && p.valid && !p.stale) fused_valid.insert(p.target_id);
   std::vector<NeighbourEstimate> estimates;
   for (const auto& p : msg.poses) {
     if (p.stale) continue;
+    const bool fused = p.source == glint::relative_pose_t::SOURCE_FUSED;
+    const bool uwb = p.source == glint::relative_pose_t::SOURCE_UWB;
+    if (!fused && !uwb) continue;
+    if (uwb && fused_valid.count(p.target_id) > 0) continue;
     NeighbourEstimate e;
     e.id = p.target_id;
     e.rel_position_m = Eigen::Vector3d(p.position_m[0], p.position_m[1], p.position_m[2]);  // frame L_i
