@@ -2,6 +2,7 @@
 # the per-observer swarm estimator, and the glint-estimator process around them.
 include(${CMAKE_CURRENT_SOURCE_DIR}/library.cmake)
 target_sources(glint_estimator PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/swarm_estimator.cpp)
+target_sources(glint_estimator PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/joint_refiner.cpp)
 
 # The estimator node: glint messages in and out, no transport (used live, in replay, in tests).
 add_library(glint_estimator_node STATIC estimator_node.cpp)

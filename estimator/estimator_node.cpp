@@ -25,7 +25,7 @@ namespace {
 
 glint::relative_pose_t toPose(int self_id, int64_t utime, const NeighbourPose& n) {
   glint::relative_pose_t p{};
-  p.utime = utime;
+  p.utime = n.utime >= 0 ? n.utime : utime;  // a joint pose refers to t_N, up to 0.5 s back
   p.sender_id = self_id;
   p.target_id = n.id;
   p.source = glint::relative_pose_t::SOURCE_UWB;

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include "estimator/joint_refiner.hpp"
 
 namespace glint::estimator {
 
@@ -33,26 +36,38 @@ std::vector<std::string> SwarmEstimator::addAgentState(const AgentStateSample& s
   }
   // The first broadcast covers one nominal period (its velocity is the mean over it).
   const int64_t start = track.covered_utime >= 0 ? track.covered_utime : state.utime - 100000;
-  track.segments.push_back(Segment{start, state.utime, state.vel_mps, state.height_m});
+  Eigen::Vector3d cum_start_m = Eigen::Vector3d::Zero();
+  if (!track.segments.empty()) {
+    const Segment& last = track.segments.back();
+    cum_start_m = last.cum_start_m + last.vel_mps * ((last.end_utime - last.start_utime) * 1e-6);
+  }
+  track.segments.push_back(Segment{start, state.utime, state.vel_mps, state.height_m, cum_start_m});
   track.covered_utime = state.utime;
   latest_utime_ = std::max(latest_utime_, state.utime);
 
-  if (state.id == self_id_) {
-    for (const auto& r : state.ranges) {
-      const int other = r.id_a == self_id_ ? r.id_b : (r.id_b == self_id_ ? r.id_a : -1);
-      if (other < 0 || other == self_id_) continue;  // not ours
-      if (!std::isfinite(r.range_m) || r.range_m <= 0) {
-        reasons.push_back("range not finite or not positive");
-        continue;
-      }
-      Pair& p = pair(other);
-      if (r.utime <= p.newest_range_utime) {
-        reasons.push_back("range out of order");
-        continue;
-      }
-      p.newest_range_utime = r.utime;
-      p.queue.push_back(r);
+  for (const auto& r : state.ranges) {
+    if (r.id_a != state.id && r.id_b != state.id) continue;  // not the sender's: ignore quietly
+    if (r.id_a == r.id_b) continue;
+    if (!std::isfinite(r.range_m) || r.range_m <= 0) {
+      reasons.push_back("range not finite or not positive");
+      continue;
     }
+    if (params_.joint) {
+      // Both ends report a range: keep one. The copies should agree; if not, the smaller wins
+      // whichever arrives first (NLOS errors are positive), so arrival order still does not matter.
+      const RangeKey key{r.utime, std::min(r.id_a, r.id_b), std::max(r.id_a, r.id_b)};
+      const auto [it, inserted] = joint_ranges_.emplace(key, JointRangeRecord{r.range_m});
+      if (!inserted && r.range_m < it->second.range_m) it->second = JointRangeRecord{r.range_m};
+    }
+    if (state.id != self_id_) continue;  // the pairwise estimators take the observer's own ranges
+    const int other = r.id_a == self_id_ ? r.id_b : r.id_a;
+    Pair& p = pair(other);
+    if (r.utime <= p.newest_range_utime) {
+      reasons.push_back("range out of order");
+      continue;
+    }
+    p.newest_range_utime = r.utime;
+    p.queue.push_back(r);
   }
   processQueue(&reasons);
   return reasons;
@@ -122,6 +137,12 @@ void SwarmEstimator::processQueue(std::vector<std::string>* reasons) {
   }
   // Forget velocity no pending or future range can need (keep 5 s of margin).
   int64_t keep_from = latest_utime_ - 5000000;
+  const int64_t joint_keep_us = static_cast<int64_t>((params_.joint_window_s + params_.stale_after_s + 1.0) * 1e6);
+  if (params_.joint) {
+    keep_from = std::min(keep_from, latest_utime_ - joint_keep_us);
+    joint_ranges_.erase(joint_ranges_.begin(),
+                        joint_ranges_.lower_bound(RangeKey{latest_utime_ - joint_keep_us, -1, -1}));
+  }
   for (const auto& [id, p] : pairs_) {
     if (p.last_range_utime >= 0) keep_from = std::min(keep_from, p.last_range_utime);
     if (!p.queue.empty()) keep_from = std::min(keep_from, p.queue.front().utime);
@@ -132,19 +153,291 @@ void SwarmEstimator::processQueue(std::vector<std::string>* reasons) {
 
 std::vector<NeighbourPose> SwarmEstimator::estimates(int64_t now_utime) {
   std::vector<NeighbourPose> out;
+  std::vector<bool> have_pairwise;
   const int64_t stale_us = static_cast<int64_t>(params_.stale_after_s * 1e6);
   for (auto& [id, p] : pairs_) {
     NeighbourPose n;
     n.id = id;
-    n.pose = p.estimator->estimate();
     const int64_t last = p.last_range_utime;
     n.age_s = last >= 0 ? (now_utime - last) * 1e-6 : 0.0;
     const auto track = tracks_.find(id);
     const bool silent = track == tracks_.end() || now_utime - track->second.covered_utime > stale_us;
     n.stale = last < 0 || now_utime - last > stale_us || silent;
+    n.source = params_.joint ? "pairwise" : "joint off";
     out.push_back(n);
   }
+  // The pairwise solve (AML: a full heading search) is only run when its result is used: always
+  // without the joint refinement, else to start or check the joint solution and for fallbacks.
+  const auto ensurePairwise = [&](size_t k) {
+    if (have_pairwise[k]) return;
+    out[k].pose = pairs_.at(out[k].id).estimator->estimate();
+    have_pairwise[k] = true;
+  };
+  have_pairwise.assign(out.size(), false);
+  if (params_.joint) refineJointly(ensurePairwise, &out);
+  for (size_t k = 0; k < out.size(); ++k)
+    if (!out[k].joint) ensurePairwise(k);
   return out;
+}
+
+bool SwarmEstimator::cumulativeAt(const AgentTrack& track, int64_t utime, Eigen::Vector3d* cum_m) {
+  if (track.segments.empty() || utime < track.segments.front().start_utime || utime > track.covered_utime)
+    return false;
+  // First segment whose end is at or after utime: it covers (start, end] ∋ utime.
+  const auto it = std::lower_bound(track.segments.begin(), track.segments.end(), utime,
+                                   [](const Segment& s, int64_t t) { return s.end_utime < t; });
+  if (it == track.segments.end()) return false;
+  *cum_m = it->cum_start_m + it->vel_mps * ((utime - it->start_utime) * 1e-6);
+  return true;
+}
+
+namespace {
+
+Eigen::Vector3d rotateZ(double yaw_rad, const Eigen::Vector3d& v) {
+  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
+  return Eigen::Vector3d(c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z());
+}
+
+}  // namespace
+
+void SwarmEstimator::refineJointly(const std::function<void(size_t)>& ensure_pairwise,
+                                   std::vector<NeighbourPose>* out) {
+  const auto self_it = tracks_.find(self_id_);
+  if (self_it == tracks_.end()) return;
+  const AgentTrack& self_track = self_it->second;
+  const int64_t max_lag_us = static_cast<int64_t>(params_.joint_max_lag_s * 1e6);
+  const int64_t window_us = static_cast<int64_t>(params_.joint_window_s * 1e6);
+  const double tau_s = params_.joint_tau_s > 0 ? params_.joint_tau_s : params_.pairwise.tau_s;
+
+  // Candidates: fresh neighbours with velocity up to near the observer's and a starting point
+  // (the last joint solution or a valid pairwise estimate).
+  std::vector<int> ids;  // ascending (out follows pairs_, ordered by id)
+  std::map<int, size_t> out_index;
+  for (size_t k = 0; k < out->size(); ++k) {
+    NeighbourPose& n = (*out)[k];
+    out_index[n.id] = k;
+    if (n.stale) {
+      n.source = "stale";
+      joint_memory_.erase(n.id);
+      continue;
+    }
+    if (tracks_.at(n.id).covered_utime < self_track.covered_utime - max_lag_us) {
+      n.source = "neighbour velocity late";
+      continue;
+    }
+    if (!joint_memory_.count(n.id)) {
+      ensure_pairwise(k);
+      if (!n.pose.valid) {
+        n.source = "no pairwise estimate to start from";
+        continue;
+      }
+    }
+    ids.push_back(n.id);
+  }
+
+  // The ranges of the window among the candidates; neighbours with too few drop out (which can
+  // thin the others, hence the loop).
+  std::vector<JointRange>& ranges = joint_scratch_;  // reused: no reallocation at 10 Hz
+  std::vector<int> counts;
+  int64_t t_n = self_track.covered_utime;
+  std::vector<Eigen::Vector3d> cum_now;  // by index, 0 = observer
+  for (int attempt = 0; attempt < 4 && !ids.empty(); ++attempt) {
+    std::map<int, int> index;  // agent id → index
+    index[self_id_] = 0;
+    t_n = self_track.covered_utime;
+    for (size_t k = 0; k < ids.size(); ++k) {
+      index[ids[k]] = static_cast<int>(k) + 1;
+      t_n = std::min(t_n, tracks_.at(ids[k]).covered_utime);
+    }
+    cum_now.assign(ids.size() + 1, Eigen::Vector3d::Zero());
+    bool ok = true;
+    for (const auto& [id, a] : index) ok = ok && cumulativeAt(tracks_.at(id), t_n, &cum_now[a]);
+    if (!ok) {
+      ids.clear();
+      break;
+    }
+    ranges.clear();
+    counts.assign(ids.size() + 1, 0);
+    const auto first = joint_ranges_.upper_bound(RangeKey{t_n - window_us, std::numeric_limits<int>::max(), 0});
+    for (auto it = first; it != joint_ranges_.end() && std::get<0>(it->first) <= t_n; ++it) {
+      const auto [utime, lo, hi] = it->first;
+      const auto ia = index.find(lo), ib = index.find(hi);
+      if (ia == index.end() || ib == index.end()) continue;
+      JointRangeRecord& rec = it->second;
+      if (!rec.have_cum) {
+        rec.have_cum = cumulativeAt(tracks_.at(lo), utime, &rec.cum_lo_m) &&
+                       cumulativeAt(tracks_.at(hi), utime, &rec.cum_hi_m);
+        if (!rec.have_cum) continue;
+      }
+      JointRange r;
+      r.a = ia->second;
+      r.b = ib->second;
+      r.range_m = rec.range_m;
+      r.dt_s = (t_n - utime) * 1e-6;
+      r.weight = std::exp(-r.dt_s / tau_s);
+      r.disp_a_m = cum_now[r.a] - rec.cum_lo_m;
+      r.disp_b_m = cum_now[r.b] - rec.cum_hi_m;
+      ranges.push_back(r);
+      ++counts[r.a];
+      ++counts[r.b];
+    }
+    std::vector<int> kept;
+    for (size_t k = 0; k < ids.size(); ++k) {
+      if (counts[k + 1] >= params_.joint_min_ranges) kept.push_back(ids[k]);
+      else (*out)[out_index[ids[k]]].source = "too few ranges";
+    }
+    const bool stable = kept.size() == ids.size();
+    ids = kept;
+    if (stable) break;
+    if (attempt == 3) ids.clear();
+  }
+  if (ids.empty()) return;
+  const int m = static_cast<int>(ids.size());
+  const Eigen::Vector3d cum_self_now = cum_now[0];
+
+  // Heights at each neighbour broadcast of the window, the observer's interpolated to that time.
+  std::vector<JointHeight> heights;
+  if (params_.joint_height_sigma_m > 0) {
+    for (int a = 1; a <= m; ++a) {
+      const AgentTrack& track = tracks_.at(ids[a - 1]);
+      for (const auto& seg : track.segments) {
+        if (seg.end_utime <= t_n - window_us || seg.end_utime > t_n) continue;
+        const auto own = std::lower_bound(self_track.segments.begin(), self_track.segments.end(), seg.end_utime,
+                                          [](const Segment& s, int64_t t) { return s.end_utime < t; });
+        Eigen::Vector3d cum_0;
+        if (own == self_track.segments.end() || seg.end_utime <= own->start_utime ||
+            !cumulativeAt(self_track, seg.end_utime, &cum_0))
+          continue;
+        const double h_0 = own->height_m - own->vel_mps.z() * ((own->end_utime - seg.end_utime) * 1e-6);
+        const Eigen::Vector3d cum_a = seg.cum_start_m + seg.vel_mps * ((seg.end_utime - seg.start_utime) * 1e-6);
+        JointHeight h;
+        h.a = a;
+        h.dz_m = seg.height_m - h_0;
+        h.weight = std::exp(-(t_n - seg.end_utime) * 1e-6 / tau_s);
+        h.disp_a_z_m = (cum_now[a] - cum_a).z();
+        h.disp_0_z_m = (cum_self_now - cum_0).z();
+        heights.push_back(h);
+      }
+    }
+  }
+
+  // Once per check period (message time) the solution is compared with the pairwise estimates
+  // and with other starting points; in between it is only warm-started.
+  const int64_t period_us = std::max<int64_t>(1, static_cast<int64_t>(params_.joint_check_period_s * 1e6));
+  const bool check = t_n / period_us != last_check_utime_ / period_us || last_check_utime_ < 0;
+  if (check) last_check_utime_ = t_n;
+
+  // The pairwise estimate of a neighbour carried from its latest range to t_N by both odometries.
+  const auto pairwiseAtTn = [&](int a) {
+    const int id = ids[a];
+    NeighbourPose& n = (*out)[out_index[id]];
+    ensure_pairwise(out_index[id]);
+    JointAgentState st;
+    st.p_m = n.pose.p_m;
+    st.yaw_rad = n.pose.yaw_rad;
+    Eigen::Vector3d cum_self_then, cum_then;
+    const int64_t t_pw = pairs_.at(id).last_range_utime;
+    if (cumulativeAt(self_track, t_pw, &cum_self_then) && cumulativeAt(tracks_.at(id), t_pw, &cum_then))
+      st.p_m += rotateZ(n.pose.yaw_rad, cum_now[a + 1] - cum_then) - (cum_self_now - cum_self_then);
+    return st;
+  };
+
+  // Starting point: the last joint solution carried to t_N (with its bias), else pairwise.
+  std::vector<JointAgentState> solution(m);
+  bool cold = false;
+  for (int a = 0; a < m; ++a) {
+    const auto mem = joint_memory_.find(ids[a]);
+    if (mem != joint_memory_.end() && mem->second.t_utime <= t_n && mem->second.t_utime > t_n - window_us) {
+      const JointMemory& jm = mem->second;
+      const Eigen::Vector3d bias(jm.bias_mps.x(), jm.bias_mps.y(), 0.0);
+      const Eigen::Vector3d d = cum_now[a + 1] - jm.cum_other_m - bias * ((t_n - jm.t_utime) * 1e-6);
+      solution[a].p_m = jm.p_m + rotateZ(jm.yaw_rad, d) - (cum_self_now - jm.cum_self_m);
+      solution[a].yaw_rad = jm.yaw_rad;
+      solution[a].bias_mps = jm.bias_mps;
+    } else {
+      solution[a] = pairwiseAtTn(a);
+      cold = true;
+    }
+  }
+
+  JointRefinerParams rp;
+  rp.range_sigma_m = params_.pairwise.range_sigma_m;
+  rp.height_sigma_m = params_.joint_height_sigma_m > 0 ? params_.joint_height_sigma_m : 1.0;
+  rp.robust_k_sigma = params_.joint_robust_k_sigma;
+  rp.bias_sigma_mps = params_.joint_bias_sigma_mps;
+  rp.max_iterations = cold ? params_.joint_cold_iterations : params_.joint_max_iterations;
+
+  // Basin check: with little motion the cost has other minima (a mirrored swarm, a neighbour
+  // turned round). Solve from the pairwise estimates and from the mirror image of the current
+  // solution on a thinned set of ranges and move there if its cost is clearly lower.
+  if (check && !cold && params_.joint_restarts) {
+    std::vector<JointRange> thin;
+    for (size_t k = 0; k < ranges.size(); k += static_cast<size_t>(std::max(1, params_.joint_restart_thinning)))
+      thin.push_back(ranges[k]);
+    JointRefinerParams tp = rp;
+    tp.max_iterations = params_.joint_restart_iterations;
+    const JointRefiner thin_refiner(tp);
+    std::vector<std::vector<JointAgentState>> starts;
+    std::vector<JointAgentState> pw(m), mirror = solution;
+    for (int a = 0; a < m; ++a) {
+      pw[a] = pairwiseAtTn(a);
+      mirror[a].p_m.y() = -mirror[a].p_m.y();
+      mirror[a].yaw_rad = -mirror[a].yaw_rad;
+      mirror[a].bias_mps.y() = -mirror[a].bias_mps.y();
+    }
+    starts.push_back(pw);
+    starts.push_back(mirror);
+    // The current solution gets the same treatment on the thinned set: a fair comparison.
+    std::vector<JointAgentState> current = solution;
+    const double current_cost = thin_refiner.solve(thin, heights, &current).cost;
+    double best_cost = current_cost - params_.joint_restart_margin;
+    for (auto& start : starts) {
+      const double c = thin_refiner.solve(thin, heights, &start).cost;
+      if (c < best_cost) {
+        best_cost = c;
+        solution = start;
+        rp.max_iterations = params_.joint_cold_iterations;
+      }
+    }
+  }
+
+  const JointRefiner refiner(rp);
+  const JointResult res = refiner.solve(ranges, heights, &solution);
+
+  for (int a = 0; a < m; ++a) {
+    const int id = ids[a];
+    NeighbourPose& n = (*out)[out_index[id]];
+    const double cost_joint = refiner.observerPairCost(ranges, solution, a + 1);
+    if (check || cold) {
+      std::vector<JointAgentState> pw = solution;
+      pw[a] = pairwiseAtTn(a);
+      const double cost_pairwise = n.pose.valid ? refiner.observerPairCost(ranges, pw, a + 1)
+                                                : std::numeric_limits<double>::infinity();
+      if (cost_joint > params_.joint_fallback_cost_ratio * cost_pairwise + params_.joint_fallback_cost_slack) {
+        n.source = "joint cost worse than pairwise";
+        joint_memory_.erase(id);  // restart from the pairwise estimate next time
+        continue;
+      }
+    }
+    joint_memory_[id] = JointMemory{solution[a].p_m, solution[a].yaw_rad, solution[a].bias_mps, t_n, cum_self_now,
+                                    cum_now[a + 1]};
+    // A warm-started solve runs a few iterations per call and so tracks the optimum over calls:
+    // only a large last step means it is still far from it.
+    if (!res.converged && res.last_step > params_.joint_tracking_step) {
+      n.source = "joint not converged";
+      continue;
+    }
+    n.joint = true;
+    n.utime = t_n;
+    n.source = "joint";
+    n.pose.valid = true;
+    n.pose.p_m = solution[a].p_m;
+    n.pose.yaw_rad = std::fmod(solution[a].yaw_rad + 2 * M_PI, 2 * M_PI);
+    n.pose.cov = res.cov[a];
+    n.pose.cost = cost_joint;
+    n.pose.num_ranges = counts[a + 1];
+    n.pose.heading_margin = 0.0;  // not computed by the joint solve
+  }
 }
 
 }  // namespace glint::estimator

@@ -5,16 +5,30 @@
 // Timing: each broadcast carries the mean velocity over the period that ends at its utime, so a
 // range taken at t can only be integrated once both ends' broadcasts cover t. Ranges wait in a
 // queue until then, which keeps the result independent of message arrival order across agents.
+//
+// Joint refinement (params.joint, on by default): the pairwise estimates only use the observer's
+// own ranges. Every broadcast also carries the ranges between neighbours (j–k), so estimates()
+// refines all neighbours together from every range in a sliding window and the heights
+// (JointRefiner: positions, headings and relative odometry biases, Cauchy loss), initialised from
+// the pairwise estimates and warm-started from its last solution. Once a second (message time) it
+// is checked: restarted from the pairwise estimates and from its mirror image (the lowest cost
+// wins: with little motion there are other minima) and compared with the pairwise estimate on the
+// observer's own ranges (much worse → that neighbour falls back to pairwise, NeighbourPose::source
+// says why). The pairwise solve itself only runs when its result is needed. This matters most
+// when the swarm holds still and the pairwise heading is barely observable.
 #pragma once
 
 #include <Eigen/Core>
 
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
+#include "estimator/joint_refiner.hpp"
 #include "estimator/pose_estimator.hpp"
 
 namespace glint::estimator {
@@ -38,9 +52,13 @@ struct AgentStateSample {
 
 struct NeighbourPose {
   int id = 0;
-  PoseEstimate pose;     // j relative to the observer, in L_observer
+  PoseEstimate pose;     // j relative to the observer, in L_observer; joint: at t_N, the latest time
+                         // all agents in the solve have velocity for (≤ joint_max_lag_s old)
   bool stale = false;    // no fresh range or broadcast within the stale timeout
   double age_s = 0.0;    // message time since the newest range with this neighbour
+  bool joint = false;    // pose from the joint refinement; false: the pairwise estimate
+  int64_t utime = -1;    // µs, message time the pose refers to (joint: t_N); -1: the time asked for
+  std::string source;    // "joint", or why the pairwise estimate is used ("joint off", "too few ranges", ...)
 };
 
 struct SwarmEstimatorParams {
@@ -48,6 +66,30 @@ struct SwarmEstimatorParams {
   PairwiseParams pairwise;
   double stale_after_s = 2.0;    // message time without ranges / broadcasts → stale
   bool use_heights = true;       // pin Δz from both heights (poor vertical motion)
+  // Joint refinement over the whole swarm's ranges (see the file comment).
+  bool joint = true;
+  double joint_window_s = 20.0;       // ranges and heights older than this (before t_N) are dropped
+  double joint_tau_s = 30.0;          // forgetting weight exp(−(t_N − t)/τ); ≤ 0: pairwise.tau_s
+                                      // (the bias unknowns let it be longer than the pairwise τ)
+  double joint_robust_k_sigma = 3.0;  // Cauchy scale in range σ (pairwise.range_sigma_m)
+  double joint_height_sigma_m = 0.05; // noise of h_j − h_i; ≤ 0 ignores the heights
+  double joint_bias_sigma_mps = 0.02; // prior of each neighbour's odometry bias relative to the
+                                      // observer's (x, y unknowns); ≤ 0: no bias unknowns
+  int joint_max_iterations = 4;       // per estimates() call when warm-started (it tracks over calls)
+  int joint_cold_iterations = 30;     // when (re)initialised from the pairwise estimates
+  double joint_tracking_step = 0.02;  // not converged (→ pairwise) if the last step exceeds this (m, rad)
+  int joint_min_ranges = 40;          // ranges involving a neighbour in the window, else pairwise
+  double joint_max_lag_s = 0.5;       // neighbour's velocity must cover t_N − this, else pairwise
+  // Fallback when the joint solution fits the observer–j ranges much worse than the pairwise one:
+  // cost_joint > ratio·cost_pairwise + slack (σ-normalised robust costs).
+  double joint_fallback_cost_ratio = 1.5;
+  double joint_fallback_cost_slack = 10.0;
+  double joint_check_period_s = 1.0;  // message time between checks against pairwise / restarts
+  bool joint_restarts = true;         // at each check, also solve from the pairwise estimates and
+                                      // the mirror image; keep the lowest cost
+  int joint_restart_thinning = 8;     // the restarts use every n-th range (time budget)
+  int joint_restart_iterations = 15;
+  double joint_restart_margin = 2.0;  // σ-normalised cost a restart must gain to be taken
 };
 
 class SwarmEstimator {
@@ -55,8 +97,9 @@ class SwarmEstimator {
   SwarmEstimator(int self_id, SwarmEstimatorParams params);
 
   // Adds one broadcast (own or a neighbour's). Returns the reasons of anything refused
-  // (empty: all accepted). Ranges are taken from the observer's own broadcasts only, so a range
-  // reported by both ends is used once.
+  // (empty: all accepted). The pairwise estimators take ranges from the observer's own broadcasts
+  // only; the joint refinement keeps every agent's, deduplicated by (utime, pair) since both ends
+  // report each range.
   std::vector<std::string> addAgentState(const AgentStateSample& state);
 
   // Estimates of every neighbour heard so far, at message time now_utime.
@@ -70,6 +113,7 @@ class SwarmEstimator {
     int64_t start_utime, end_utime;
     Eigen::Vector3d vel_mps;
     double height_m;
+    Eigen::Vector3d cum_start_m;  // displacement from the first broadcast's start to start_utime, own frame
   };
   struct AgentTrack {
     std::deque<Segment> segments;
@@ -85,13 +129,37 @@ class SwarmEstimator {
   // Mean velocity of agent id over (from, to], from its piecewise-constant broadcasts.
   bool meanVelocity(const AgentTrack& track, int64_t from_utime, int64_t to_utime, Eigen::Vector3d* vel_mps,
                     double* height_m) const;
+  // Cumulative own-frame displacement of the track at t (within its segments); false outside.
+  static bool cumulativeAt(const AgentTrack& track, int64_t utime, Eigen::Vector3d* cum_m);
   void processQueue(std::vector<std::string>* reasons);
   Pair& pair(int neighbour_id);
+  // Runs the joint refinement on top of the pairwise poses in *out (same order as pairs_).
+  // ensure_pairwise(k) fills (*out)[k].pose from the pairwise estimator (run only when needed).
+  void refineJointly(const std::function<void(size_t)>& ensure_pairwise, std::vector<NeighbourPose>* out);
+
+  // A range of any two agents, deduplicated by (utime, lower id, higher id).
+  using RangeKey = std::tuple<int64_t, int, int>;
+  struct JointRangeRecord {
+    double range_m;
+    bool have_cum = false;                                        // cumulative ends known
+    Eigen::Vector3d cum_lo_m = Eigen::Vector3d::Zero(), cum_hi_m = Eigen::Vector3d::Zero();
+  };
+  struct JointMemory {  // last joint solution of a neighbour, for the warm start
+    Eigen::Vector3d p_m;    // L_self at t_utime
+    double yaw_rad;
+    Eigen::Vector2d bias_mps;  // odometry bias relative to the observer's, L_other
+    int64_t t_utime;
+    Eigen::Vector3d cum_self_m, cum_other_m;  // cumulative displacements at t_utime
+  };
 
   int self_id_;
   SwarmEstimatorParams params_;
   std::map<int, AgentTrack> tracks_;
   std::map<int, Pair> pairs_;
+  std::map<RangeKey, JointRangeRecord> joint_ranges_;  // ordered: sums do not depend on arrival order
+  std::map<int, JointMemory> joint_memory_;
+  int64_t last_check_utime_ = -1;
+  std::vector<JointRange> joint_scratch_;  // the ranges of one solve  // t_N of the latest check against pairwise / other starts
   int64_t latest_utime_ = -1;
 };
 

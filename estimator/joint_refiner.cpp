@@ -1,0 +1,225 @@
+#include "estimator/joint_refiner.hpp"
+
+#include <cmath>
+
+namespace glint::estimator {
+namespace {
+
+Eigen::Matrix3d rotZ(double yaw_rad) {
+  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
+  Eigen::Matrix3d r;
+  r << c, -s, 0, s, c, 0, 0, 0, 1;
+  return r;
+}
+
+Eigen::Matrix3d rotZDerivative(double yaw_rad) {  // dR_z/dψ
+  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
+  Eigen::Matrix3d r;
+  r << -s, -c, 0, c, -s, 0, 0, 0, 0;
+  return r;
+}
+
+struct Frames {  // per agent: position at t_N, R_z(ψ), dR_z/dψ, bias (observer: 0, I, 0, 0)
+  std::vector<Eigen::Vector3d> p, b;
+  std::vector<Eigen::Matrix3d> R, dR;
+};
+
+constexpr int kBlock = 6;  // (x, y, z, ψ, b_x, b_y) per neighbour
+
+Frames frames(const std::vector<JointAgentState>& states) {
+  Frames f;
+  const size_t n = states.size() + 1;
+  f.p.assign(n, Eigen::Vector3d::Zero());
+  f.b.assign(n, Eigen::Vector3d::Zero());
+  f.R.assign(n, Eigen::Matrix3d::Identity());
+  f.dR.assign(n, Eigen::Matrix3d::Zero());
+  for (size_t a = 1; a < n; ++a) {
+    f.p[a] = states[a - 1].p_m;
+    f.b[a] << states[a - 1].bias_mps, 0.0;
+    f.R[a] = rotZ(states[a - 1].yaw_rad);
+    f.dR[a] = rotZDerivative(states[a - 1].yaw_rad);
+  }
+  return f;
+}
+
+// p_a(t_k) − p_b(t_k), L_0.
+Eigen::Vector3d delta(const Frames& f, const JointRange& r) {
+  return f.p[r.a] - f.R[r.a] * (r.disp_a_m - f.b[r.a] * r.dt_s) - f.p[r.b] + f.R[r.b] * (r.disp_b_m - f.b[r.b] * r.dt_s);
+}
+
+// Cauchy: ρ(s) = c²/2·log(1 + s/c²) of the squared normalised residual s; IRLS weight ρ'(s).
+double cauchy(double s, double c2) { return 0.5 * c2 * std::log1p(s / c2); }
+double cauchyWeight(double s, double c2) { return 1.0 / (1.0 + s / c2); }
+
+}  // namespace
+
+double JointRefiner::observerPairCost(const std::vector<JointRange>& ranges,
+                                      const std::vector<JointAgentState>& states, int with) const {
+  const Frames f = frames(states);
+  const double c2 = params_.robust_k_sigma * params_.robust_k_sigma;
+  double total = 0.0;
+  for (const auto& r : ranges) {
+    if (!((r.a == 0 && r.b == with) || (r.b == 0 && r.a == with))) continue;
+    const double e = (delta(f, r).norm() - r.range_m) / params_.range_sigma_m;
+    total += r.weight * cauchy(e * e, c2);
+  }
+  return total;
+}
+
+JointResult JointRefiner::solve(const std::vector<JointRange>& ranges, const std::vector<JointHeight>& heights,
+                                std::vector<JointAgentState>* states) const {
+  JointResult result;
+  const int m = static_cast<int>(states->size());
+  const int n = kBlock * m;
+  const bool with_bias = params_.bias_sigma_mps > 0;
+  const double c2 = params_.robust_k_sigma * params_.robust_k_sigma;
+  const double inv_sd = 1.0 / params_.range_sigma_m, inv_sh = 1.0 / params_.height_sigma_m;
+  Eigen::MatrixXd H(n, n), H_trial(n, n);
+  std::vector<Eigen::Matrix<double, 2 * kBlock, 2 * kBlock>> pair_acc(
+      (m + 1) * (m + 1), Eigen::Matrix<double, 2 * kBlock, 2 * kBlock>::Zero());
+  Eigen::VectorXd g(n), g_trial(n);
+  double lambda = 1e-3;
+
+  // Normal equations JᵀWJ, Jᵀ W e at state s (IRLS weights for the Cauchy loss) and the cost
+  // there, in one pass over the data: a trial step's cost comes with its linearisation.
+  auto linearise = [&](const std::vector<JointAgentState>& s, Eigen::MatrixXd& Hs, Eigen::VectorXd& gs) {
+    const Frames f = frames(s);
+    Hs.setZero();
+    gs.setZero();
+    double total = 0.0;
+    Eigen::Matrix<double, 2 * kBlock, 1> J;
+    J.setZero();
+    // Planar rotations written out: R_z(ψ)·v and dR_z/dψ·v = (−(Rv)_y, (Rv)_x, 0) share one product.
+    std::vector<double> cos_yaw(m + 1, 1.0), sin_yaw(m + 1, 0.0);
+    for (int a = 1; a <= m; ++a) {
+      cos_yaw[a] = f.R[a](0, 0);
+      sin_yaw[a] = f.R[a](1, 0);
+    }
+    for (const auto& r : ranges) {
+      const double ca = cos_yaw[r.a], sa = sin_yaw[r.a], cb = cos_yaw[r.b], sb = sin_yaw[r.b];
+      const double dax = r.disp_a_m.x() - f.b[r.a].x() * r.dt_s, day = r.disp_a_m.y() - f.b[r.a].y() * r.dt_s;
+      const double dbx = r.disp_b_m.x() - f.b[r.b].x() * r.dt_s, dby = r.disp_b_m.y() - f.b[r.b].y() * r.dt_s;
+      const double qax = ca * dax - sa * day, qay = sa * dax + ca * day;  // R_a·D_a, L_0
+      const double qbx = cb * dbx - sb * dby, qby = sb * dbx + cb * dby;
+      const double dx = f.p[r.a].x() - qax - f.p[r.b].x() + qbx;
+      const double dy = f.p[r.a].y() - qay - f.p[r.b].y() + qby;
+      const double dz = f.p[r.a].z() - r.disp_a_m.z() - f.p[r.b].z() + r.disp_b_m.z();
+      const double norm = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double e = (norm - r.range_m) * inv_sd;
+      total += r.weight * cauchy(e * e, c2);
+      if (norm < 1e-6) continue;  // direction undefined: no information
+      const double k = inv_sd / norm;
+      const double ux = dx * k, uy = dy * k, uz = dz * k;  // unit direction / σ
+      const double w = r.weight * cauchyWeight(e * e, c2);
+      // d e/d p_a = uᵀ/σ, d e/d ψ_a = −uᵀ R'_a D_a/σ, d e/d b_a = uᵀ R_a Δt/σ; b's end with the opposite sign.
+      J(0) = ux;
+      J(1) = uy;
+      J(2) = uz;
+      J(3) = ux * qay - uy * qax;
+      J(kBlock + 0) = -ux;
+      J(kBlock + 1) = -uy;
+      J(kBlock + 2) = -uz;
+      J(kBlock + 3) = uy * qbx - ux * qby;
+      if (with_bias) {
+        J(4) = (ca * ux + sa * uy) * r.dt_s;
+        J(5) = (ca * uy - sa * ux) * r.dt_s;
+        J(kBlock + 4) = -(cb * ux + sb * uy) * r.dt_s;
+        J(kBlock + 5) = -(cb * uy - sb * ux) * r.dt_s;
+      }
+      if (r.a > 0) gs.segment<kBlock>(kBlock * (r.a - 1)) += w * e * J.head<kBlock>();
+      if (r.b > 0) gs.segment<kBlock>(kBlock * (r.b - 1)) += w * e * J.tail<kBlock>();
+      // Lower triangle only, per pair of agents; scattered into H once below.
+      // The observer's half of J is zero: skip it.
+      Eigen::Matrix<double, 2 * kBlock, 2 * kBlock>& acc = pair_acc[r.a * (m + 1) + r.b];
+      const int i0 = r.a > 0 ? 0 : kBlock, i1 = r.b > 0 ? 2 * kBlock : kBlock;
+      for (int k = i0; k < i1; ++k) {
+        const double wj = w * J(k);
+        for (int i = k; i < i1; ++i) acc(i, k) += wj * J(i);
+      }
+    }
+    for (int a = 0; a <= m; ++a) {
+      for (int b = 0; b <= m; ++b) {
+        Eigen::Matrix<double, 2 * kBlock, 2 * kBlock>& acc = pair_acc[a * (m + 1) + b];
+        acc.triangularView<Eigen::StrictlyUpper>() = acc.transpose();
+        const int idx[2] = {a - 1, b - 1};
+        for (int i = 0; i < 2; ++i)
+          for (int k = 0; k < 2; ++k)
+            if (idx[i] >= 0 && idx[k] >= 0)
+              Hs.block<kBlock, kBlock>(kBlock * idx[i], kBlock * idx[k]) += acc.block<kBlock, kBlock>(kBlock * i, kBlock * k);
+        acc.setZero();
+      }
+    }
+    for (const auto& h : heights) {
+      const double e = (h.dz_m - (f.p[h.a].z() - h.disp_a_z_m + h.disp_0_z_m)) * inv_sh;
+      const int z = kBlock * (h.a - 1) + 2;  // d e/d z_a = −1/σ_h
+      gs(z) += h.weight * e * -inv_sh;
+      Hs(z, z) += h.weight * inv_sh * inv_sh;
+      total += h.weight * 0.5 * e * e;
+    }
+    for (int a = 0; a < m; ++a) {
+      for (int k = 4; k < 6; ++k) {
+        const int j = kBlock * a + k;
+        if (with_bias) {  // prior b ~ N(0, σ_b²)
+          const double inv_sb2 = 1.0 / (params_.bias_sigma_mps * params_.bias_sigma_mps);
+          Hs(j, j) += inv_sb2;
+          gs(j) += inv_sb2 * s[a].bias_mps(k - 4);
+          total += 0.5 * inv_sb2 * s[a].bias_mps(k - 4) * s[a].bias_mps(k - 4);
+        } else {
+          Hs(j, j) = 1.0;  // fixed at zero: the step is 0
+        }
+      }
+    }
+    return total;
+  };
+
+  double current = linearise(*states, H, g);
+  for (int it = 0; it < params_.max_iterations; ++it) {
+    result.iterations = it + 1;
+    bool accepted = false;
+    for (int attempt = 0; attempt < 8 && !accepted; ++attempt) {
+      Eigen::MatrixXd A = H;
+      for (int k = 0; k < n; ++k) A(k, k) += lambda * std::max(H(k, k), 1e-6);
+      const Eigen::VectorXd step = A.ldlt().solve(-g);
+      if (!step.allFinite()) {
+        lambda *= 10;
+        continue;
+      }
+      std::vector<JointAgentState> trial = *states;
+      for (int a = 0; a < m; ++a) {
+        trial[a].p_m += step.segment<3>(kBlock * a);
+        trial[a].yaw_rad += step(kBlock * a + 3);
+        trial[a].bias_mps += step.segment<2>(kBlock * a + 4);
+      }
+      const double c = linearise(trial, H_trial, g_trial);
+      if (c <= current) {
+        *states = trial;
+        H.swap(H_trial);
+        g.swap(g_trial);
+        const double decrease = current - c;
+        current = c;
+        lambda = std::max(lambda * 0.3, 1e-7);
+        accepted = true;
+        result.last_step = step.cwiseAbs().maxCoeff();
+        // Small step, or a cost that barely moves (flat directions in hold take small steps).
+        if (step.cwiseAbs().maxCoeff() < params_.converged_step || decrease < params_.converged_cost_decrease * (1.0 + c))
+          result.converged = true;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!accepted) {  // no descent at any damping: at a minimum to numerical precision
+      result.converged = true;
+      break;
+    }
+    if (result.converged) break;
+  }
+  for (auto& s : *states) s.yaw_rad = std::remainder(s.yaw_rad, 2 * M_PI);
+  result.cost = current;
+  // Covariance (JᵀWJ)⁻¹ at the solution (H is its linearisation), σ-normalised residuals: m², rad².
+  const Eigen::MatrixXd cov = H.ldlt().solve(Eigen::MatrixXd::Identity(n, n));
+  result.cov.resize(m);
+  for (int a = 0; a < m; ++a) result.cov[a] = cov.block<4, 4>(kBlock * a, kBlock * a);
+  return result;
+}
+
+}  // namespace glint::estimator

@@ -1,0 +1,79 @@
+// Joint refinement of one observer's view of the whole swarm: every range between any two agents
+// (observer–neighbour and neighbour–neighbour) and every pair of heights in a window, solved
+// together by Levenberg–Marquardt with a robust (Cauchy) loss. No LCM, no storage: the caller
+// (SwarmEstimator) builds the problem from the broadcasts.
+//
+// Model, all at the latest time t_N: agent 0 is the observer (p = 0, ψ = 0, frame L_0); agent a ≥ 1
+// has unknown position p_a (L_0) and heading ψ_a (L_a in L_0). With D_a(t) = ∫_t^{t_N} v_a in L_a,
+//   p_a(t) = p_a − R_z(ψ_a)·(D_a(t) − b_a·(t_N − t)),
+// b_a an unknown constant odometry bias (x, y, L_a) of a relative to the observer's, whose own is
+// the gauge (a common velocity of all agents changes no range), with a zero-mean prior σ_b.
+//   range residual     ‖p_a(t_k) − p_b(t_k)‖ − d_k                         (σ_d, Cauchy)
+//   height residual    (h_a − h_0)(t) − (p_a(t) − p_0(t))_z                  (σ_h, quadratic)
+// Each residual carries a forgetting weight exp(−(t_N − t)/τ).
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <vector>
+
+namespace glint::estimator {
+
+struct JointRange {
+  int a = 0, b = 0;                               // agent indices (0 = observer)
+  double range_m = 0.0;
+  double weight = 1.0;                            // forgetting weight
+  double dt_s = 0.0;                              // t_N − t_k
+  Eigen::Vector3d disp_a_m = Eigen::Vector3d::Zero();  // D_a(t_k): a's displacement t_k → t_N, L_a
+  Eigen::Vector3d disp_b_m = Eigen::Vector3d::Zero();  // same for b, L_b
+};
+
+struct JointHeight {
+  int a = 1;                                      // neighbour index (≥ 1)
+  double dz_m = 0.0;                              // h_a(t) − h_0(t)
+  double weight = 1.0;
+  double disp_a_z_m = 0.0, disp_0_z_m = 0.0;      // z of D_a(t), D_0(t)
+};
+
+struct JointRefinerParams {
+  double range_sigma_m = 0.10;
+  double height_sigma_m = 0.05;
+  double robust_k_sigma = 3.0;    // Cauchy scale c = k·σ_d (NLOS outliers are +0.5..3 m)
+  double bias_sigma_mps = 0.02;   // prior of each neighbour's relative odometry bias; ≤ 0: no bias unknowns
+  int max_iterations = 5;
+  double converged_step = 1e-3;   // max |Δx| (m, rad) of the last accepted step, or
+  double converged_cost_decrease = 1e-6;  // its cost decrease relative to the cost
+};
+
+struct JointAgentState {
+  Eigen::Vector3d p_m = Eigen::Vector3d::Zero();  // L_0, at t_N
+  double yaw_rad = 0.0;                           // L_a in L_0
+  Eigen::Vector2d bias_mps = Eigen::Vector2d::Zero();  // odometry bias relative to the observer's, L_a
+};
+
+struct JointResult {
+  bool converged = false;
+  int iterations = 0;
+  double last_step = 0.0;                         // max |Δx| of the last accepted step (m, rad)
+  double cost = 0.0;                              // robust cost at the solution (σ-normalised)
+  std::vector<Eigen::Matrix4d> cov;               // per neighbour (x, y, z, yaw), index a−1
+};
+
+class JointRefiner {
+ public:
+  explicit JointRefiner(JointRefinerParams params) : params_(params) {}
+
+  // Refines states[0..M−1] (neighbours 1..M) in place from the given initial values.
+  JointResult solve(const std::vector<JointRange>& ranges, const std::vector<JointHeight>& heights,
+                    std::vector<JointAgentState>* states) const;
+
+  // Robust cost (σ-normalised) of the ranges between the observer and neighbour `with` only, at
+  // states: compares a joint solution with the pairwise one on the data the pairwise one saw.
+  double observerPairCost(const std::vector<JointRange>& ranges, const std::vector<JointAgentState>& states,
+                          int with) const;
+
+ private:
+  JointRefinerParams params_;
+};
+
+}  // namespace glint::estimator
