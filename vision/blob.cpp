@@ -24,6 +24,42 @@ void binarize(const cv::Mat& mono8, int threshold, cv::Mat& lit) {
   cv::threshold(mono8, lit, threshold, 255, cv::THRESH_BINARY);
 }
 
+namespace {
+
+// Intensity-weighted centroid of component `label` (labels of the full frame, band rows filled),
+// scanning only its box. Weight w = value - threshold, an integer >= 1 for every lit pixel:
+//  - subtracting the threshold removes the pedestal that every lit pixel shares. With w = value
+//    the pedestal (>= threshold DN on each pixel) pulls the estimate back toward the plain mean of
+//    the binary mask, whose quantisation is what limits small blobs (3-9 px) to ~0.4-0.5 px worst
+//    case; the faint edge pixels just above the threshold are the noisiest and the most
+//    quantised, and (value - threshold) gives them the least say.
+//  - it stays strictly positive on the mask (lit means value > threshold), so the sum never
+//    vanishes and a binary-valued blob (all pixels equal) gives exactly the unweighted mean.
+// Sums are exact 64-bit integers relative to the box corner; one division at the end.
+void weightedCentroid(const cv::Mat& mono8, const cv::Mat& labels, int label, int threshold, Blob& b) {
+  std::int64_t sw = 0, swr = 0, swc = 0;
+  for (int dr = 0; dr < b.box.height; ++dr) {
+    const int row = b.box.row + dr;
+    const std::int32_t* lab = labels.ptr<std::int32_t>(row) + b.box.col;
+    const std::uint8_t* val = mono8.ptr<std::uint8_t>(row) + b.box.col;
+    std::int64_t rw = 0, rwc = 0;
+    for (int dc = 0; dc < b.box.width; ++dc) {
+      if (lab[dc] != label) continue;
+      const int w = static_cast<int>(val[dc]) - threshold;
+      rw += w;
+      rwc += static_cast<std::int64_t>(w) * dc;
+    }
+    sw += rw;
+    swr += rw * dr;
+    swc += rwc;
+  }
+  const double inv = 1.0 / static_cast<double>(sw);  // sw >= area_px >= 1
+  b.row = b.box.row + static_cast<double>(swr) * inv;
+  b.col = b.box.col + static_cast<double>(swc) * inv;
+}
+
+}  // namespace
+
 void BlobExtractor::extract(const cv::Mat& mono8, int threshold, std::vector<Blob>& out,
                             int min_area_px) {
   out.clear();
@@ -57,12 +93,10 @@ void BlobExtractor::extract(const cv::Mat& mono8, int threshold, std::vector<Blo
     for (int label = 1; label < n; ++label) {
       const int* s = stats_.ptr<int>(label);
       if (s[cv::CC_STAT_AREA] < min_area_px) continue;
-      const double* c = centroids_.ptr<double>(label);
       Blob b;
-      b.col = c[0];  // OpenCV centroids are (x, y) = (col, row)
-      b.row = c[1] + r;
       b.area_px = s[cv::CC_STAT_AREA];
       b.box = {s[cv::CC_STAT_TOP] + r, s[cv::CC_STAT_LEFT], s[cv::CC_STAT_HEIGHT], s[cv::CC_STAT_WIDTH]};
+      weightedCentroid(mono8, labels_, label, threshold, b);
       band.label_to_blob[static_cast<std::size_t>(label)] = static_cast<int>(out.size());
       out.push_back(b);
     }

@@ -1,6 +1,6 @@
 // Blobs: bright connected regions of a mono8 UV image. Pixels are (row, col), 0-based, rows
-// pointing down; a centroid is the mean of its pixels' indices (pixel centres at integers, the
-// convention OCamCalib uses too).
+// pointing down (pixel centres at integers, the convention OCamCalib uses too); a centroid is
+// the mean of its lit pixels' indices weighted by (value - threshold), see blob.cpp.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -22,7 +22,7 @@ struct Box {
 };
 
 struct Blob {
-  double row = 0.0, col = 0.0;  // centroid, px
+  double row = 0.0, col = 0.0;  // centroid, px, weighted by (value - threshold)
   int area_px = 0;              // lit pixels
   Box box;
   BlobClass cls = BlobClass::Unknown;

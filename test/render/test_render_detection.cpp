@@ -1,6 +1,7 @@
 // The detector (vision/detector) on rendered frames: issue 5's "Rendered frames" must-show.
 //   - >= 99 % of the LEDs that are 4 px or more from every other light found, centroid error
-//     <= 0.3 px, no false positives;
+//     <= 0.3 px (max, over every found LED), no false positives; an LED whose blob merged with
+//     another LED's (possible just over 4 px apart when saturated) counts as missed;
 //   - reflections classed as reflections, lamps as background, blobs near the sun suppressed;
 //   - ids decoded within one code period of the first sighting, also with one frame dropped.
 // An LED "in the image" is one whose rendered peak clears the threshold by a margin (arm LEDs
@@ -76,7 +77,8 @@ const Blob* nearestBlob(const std::vector<Blob>& blobs, double row, double col, 
 
 struct Stats {
   int expected = 0, found = 0, false_pos = 0, blobs = 0;
-  double max_err = 0.0, sum_err = 0.0;
+  int merged = 0;  // expected LEDs whose nearest blob also holds another LED (counted as missed)
+  double max_err = 0.0, sum_err = 0.0, merged_max_err = 0.0;
   std::vector<double> errs;
   double percentile(double q) const {
     if (errs.empty()) return 0.0;
@@ -88,10 +90,11 @@ struct Stats {
   double refl_sum_err = 0.0;
   void print(const char* name) const {
     std::printf("[%s] LEDs expected %d found %d (%.2f %%), centroid error mean %.3f p95 %.3f p99 %.3f "
-                "max %.3f px, false positives %d of %d blobs; reflections %d/%d found, mean error %.3f px\n",
+                "max %.3f px, merged with another LED %d (max error %.3f px), false positives %d of %d blobs; "
+                "reflections %d/%d found, mean error %.3f px\n",
                 name, expected, found, expected ? 100.0 * found / expected : 0.0,
-                found ? sum_err / found : 0.0, percentile(0.95), percentile(0.99), max_err, false_pos, blobs, refl_found, refl_expected,
-                refl_found ? refl_sum_err / refl_found : 0.0);
+                found ? sum_err / found : 0.0, percentile(0.95), percentile(0.99), max_err, merged, merged_max_err,
+                false_pos, blobs, refl_found, refl_expected, refl_found ? refl_sum_err / refl_found : 0.0);
   }
 };
 
@@ -115,14 +118,35 @@ void score(const RenderedFrame& f, const std::vector<Blob>& blobs, Stats& st) {
       ++st.expected;
       const Blob* b = nearestBlob(blobs, s.row_px, s.col_px, 1.0);
       if (!b) continue;
-      ++st.found;
+      // Merged: another LED bright enough to be lit sits inside this blob's box (two saturated
+      // LEDs a little over 4 px apart can touch above the threshold). Connected components
+      // cannot split them, so no centroid of the blob is this LED's: a miss, not a found LED.
+      bool merged = false;
+      for (std::size_t j = 0; j < f.spots.size() && !merged; ++j) {
+        const RenderedSpot& o = f.spots[j];
+        if (j == i || o.kind != SpotKind::Led || !isLight(o) || o.peak_dn <= kThreshold) continue;
+        merged = o.row_px >= b->box.row - 0.5 && o.row_px <= b->box.bottom() + 0.5 &&
+                 o.col_px >= b->box.col - 0.5 && o.col_px <= b->box.right() + 0.5;
+      }
       const double e = std::hypot(b->row - s.row_px, b->col - s.col_px);
+      if (merged) {
+        ++st.merged;
+        st.merged_max_err = std::max(st.merged_max_err, e);
+        continue;
+      }
+      ++st.found;
       st.sum_err += e;
       st.errs.push_back(e);
       st.max_err = std::max(st.max_err, e);
       if (e > 0.3 && std::getenv("GLINT_RENDER_DEBUG"))
         std::printf("  err %.2f at (%.1f, %.1f) peak %.0f sigma %.2f area %d box %dx%d range %.1f\n", e, s.row_px,
                     s.col_px, s.peak_dn, s.sigma_major_px, b->area_px, b->box.height, b->box.width, s.range_m);
+      if (e > 0.3 && std::getenv("GLINT_RENDER_DEBUG"))
+        for (const auto& o : f.spots)
+          if (&o != &s && isLight(o) && std::hypot(o.row_px - s.row_px, o.col_px - s.col_px) < 10.0)
+            std::printf("    near: %s at (%.1f, %.1f) peak %.0f sigma %.2f, %.2f px away\n", toString(o.kind),
+                        o.row_px, o.col_px, o.peak_dn, o.sigma_major_px,
+                        std::hypot(o.row_px - s.row_px, o.col_px - s.col_px));
     } else if (s.kind == SpotKind::Reflection) {
       ++st.refl_expected;
       const Blob* b = nearestBlob(blobs, s.row_px, s.col_px, 0.5 * s.sigma_major_px + 1.5);
@@ -177,8 +201,11 @@ TEST(RenderedFrames, LedsFoundWithSubPixelCentroids) {
   st.print("pvc floor");
   ASSERT_GT(st.expected, 1000);
   EXPECT_GE(st.found, 0.99 * st.expected);
-  EXPECT_LE(st.sum_err / st.found, 0.2);
-  EXPECT_LE(st.percentile(0.95), 0.3);
+  // The must-show: every found LED's intensity-weighted centroid within 0.3 px.
+  EXPECT_LE(st.max_err, 0.3);
+  EXPECT_LE(st.sum_err / st.found, 0.1);
+  EXPECT_LE(st.percentile(0.95), 0.15);
+  EXPECT_LE(st.merged, 0.005 * st.expected);
   EXPECT_EQ(st.false_pos, 0);
   EXPECT_GE(st.refl_found, 0.98 * st.refl_expected);
 }
@@ -190,8 +217,11 @@ TEST(RenderedFrames, LedsFoundOverRoughWater) {
   st.print("rough water");
   ASSERT_GT(st.expected, 500);
   EXPECT_GE(st.found, 0.99 * st.expected);
-  EXPECT_LE(st.sum_err / st.found, 0.2);
-  EXPECT_LE(st.percentile(0.95), 0.3);
+  // The must-show: every found LED's intensity-weighted centroid within 0.3 px.
+  EXPECT_LE(st.max_err, 0.3);
+  EXPECT_LE(st.sum_err / st.found, 0.1);
+  EXPECT_LE(st.percentile(0.95), 0.15);
+  EXPECT_LE(st.merged, 0.005 * st.expected);
   EXPECT_EQ(st.false_pos, 0);
 }
 

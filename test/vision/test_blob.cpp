@@ -27,6 +27,7 @@ TEST(Blob, LitStrictlyAboveThreshold) {
 
 TEST(Blob, CentroidsAreasAndBoxesExact) {
   cv::Mat img = blank();
+  // Each blob has one value, so the (value - threshold) weighting gives the plain mean.
   // 3x5 rectangle, rows 100..102, cols 200..204: centroid (101, 202), area 15.
   img(cv::Rect(200, 100, 5, 3)).setTo(200);
   // L shape: (300,50),(301,50),(302,50),(302,51): centroid (301.25, 50.25).
@@ -63,6 +64,36 @@ TEST(Blob, CentroidsAreasAndBoxesExact) {
   }
   // Minimum area filter.
   EXPECT_EQ(findBlobs(img, 50, 3).size(), 2u);
+}
+
+TEST(Blob, CentroidWeightedByValueAboveThreshold) {
+  cv::Mat img = blank();
+  // Row of three: 60, 100, 140 over threshold 50 -> weights 10, 50, 90 on cols 10, 11, 12:
+  // col = (10*10 + 50*11 + 90*12) / 150 = 11.5333...; the plain mean would be 11.
+  img.at<uint8_t>(200, 10) = 60;
+  img.at<uint8_t>(200, 11) = 100;
+  img.at<uint8_t>(200, 12) = 140;
+  // A 2x2 block with one bright pixel, diagonal-connected tail: weights 1, 1, 1, 201 at
+  // (300,400),(300,401),(301,400),(301,401) and 5 at (302,402) (8-connected).
+  img.at<uint8_t>(300, 400) = 51;
+  img.at<uint8_t>(300, 401) = 51;
+  img.at<uint8_t>(301, 400) = 51;
+  img.at<uint8_t>(301, 401) = 251;
+  img.at<uint8_t>(302, 402) = 55;
+  const auto blobs = findBlobs(img, 50);
+  ASSERT_EQ(blobs.size(), 2u);
+  EXPECT_DOUBLE_EQ(blobs[0].row, 200.0);
+  EXPECT_NEAR(blobs[0].col, 1730.0 / 150.0, 1e-12);
+  EXPECT_EQ(blobs[0].area_px, 3);
+  // Area and box are the mask's, unweighted.
+  EXPECT_EQ(blobs[1].area_px, 5);
+  EXPECT_EQ(blobs[1].box.row, 300);
+  EXPECT_EQ(blobs[1].box.col, 400);
+  EXPECT_EQ(blobs[1].box.height, 3);
+  EXPECT_EQ(blobs[1].box.width, 3);
+  const double sw = 1 + 1 + 1 + 201 + 5;
+  EXPECT_NEAR(blobs[1].row, (300.0 * 2 + 301.0 * 202 + 302.0 * 5) / sw, 1e-12);
+  EXPECT_NEAR(blobs[1].col, (400.0 * 2 + 401.0 * 202 + 402.0 * 5) / sw, 1e-12);
 }
 
 TEST(Blob, DiscCentroidSubpixel) {
@@ -124,6 +155,17 @@ TEST(Blob, BandsMatchFullFrameLabelling) {
     ASSERT_EQ(static_cast<int>(blobs.size()), n - 1);
     // Label order differs (GRANA scans 2x2 blocks from each band's first row): compare the
     // components pixel by pixel through blobAt.
+    // Reference centroids: each label's pixels weighted by (value - threshold), full frame.
+    std::vector<double> sw(static_cast<std::size_t>(n), 0.0), swr = sw, swc = sw;
+    for (int r = 0; r < img.rows; ++r)
+      for (int c = 0; c < img.cols; ++c) {
+        const int l = labels.at<int>(r, c);
+        if (l == 0) continue;
+        const double w = img.at<uint8_t>(r, c) - 40.0;
+        sw[static_cast<std::size_t>(l)] += w;
+        swr[static_cast<std::size_t>(l)] += w * r;
+        swc[static_cast<std::size_t>(l)] += w * c;
+      }
     int checked = 0;
     for (int r = 0; r < img.rows; ++r)
       for (int c = 0; c < img.cols; ++c) {
@@ -137,8 +179,9 @@ TEST(Blob, BandsMatchFullFrameLabelling) {
         ASSERT_EQ(b.box.col, stats.at<int>(l, cv::CC_STAT_LEFT));
         ASSERT_EQ(b.box.height, stats.at<int>(l, cv::CC_STAT_HEIGHT));
         ASSERT_EQ(b.box.width, stats.at<int>(l, cv::CC_STAT_WIDTH));
-        ASSERT_NEAR(b.row, centroids.at<double>(l, 1), 1e-9);
-        ASSERT_NEAR(b.col, centroids.at<double>(l, 0), 1e-9);
+        const auto li = static_cast<std::size_t>(l);
+        ASSERT_NEAR(b.row, swr[li] / sw[li], 1e-9);
+        ASSERT_NEAR(b.col, swc[li] / sw[li], 1e-9);
         ++checked;
       }
     EXPECT_EQ(checked, cv::countNonZero(lit));
