@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -25,6 +26,8 @@ ChildProcess::ChildProcess(std::vector<std::string> argv, std::string log_path)
       close(fd);
     }
     setpgid(0, 0);  // its own group: a Ctrl-C meant for the parent does not hit it twice
+    prctl(PR_SET_PDEATHSIG, SIGTERM);  // and it stops if the parent dies without stopping it
+    if (getppid() == 1) _exit(127);    // the parent died before prctl took effect
     std::vector<char*> args;
     for (auto& a : argv_) args.push_back(a.data());
     args.push_back(nullptr);
