@@ -223,7 +223,9 @@ TEST_F(InNamespace, LaunchNamesAProcessThatDies) {
   bus.subscribe<glint::status_t>("STATUS_ESTIMATOR_1", [&](const glint::status_t&, const std::string&) { estimator_up = true; }, 100);
   ASSERT_TRUE(spinUntil(bus, [&] { return estimator_up; }, 10000ms)) << launch.output();
   std::this_thread::sleep_for(1000ms);
-  ASSERT_EQ(std::system("pkill -KILL -f 'glint-estimato[r] --id 1 '"), 0);
+  // Only this launcher's child: other tests may run swarms at the same time.
+  const std::string kill = "pkill -KILL -P " + std::to_string(launch.pid()) + " -f 'glint-estimato[r] --id 1 '";
+  ASSERT_EQ(std::system(kill.c_str()), 0);
   EXPECT_EQ(launch.waitExit(10000ms), 1) << launch.output();
   EXPECT_NE(launch.output().find("glint-estimator-1"), std::string::npos) << launch.output();
   EXPECT_NE(launch.output().find("killed by signal 9"), std::string::npos) << launch.output();
