@@ -6,6 +6,7 @@ target_sources(glint_estimator PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/joint_refiner
 
 # The estimator node: glint messages in and out, no transport (used live, in replay, in tests).
 add_library(glint_estimator_node STATIC estimator_node.cpp)
+target_sources(glint_estimator_node PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/pose_fusion.cpp)  # UWB + reflection fusion (issue 6)
 target_link_libraries(glint_estimator_node PUBLIC glint_estimator glint_lcmtypes glint_vision)  # glint_vision: the camera model (onBlobs)
 
 add_executable(glint-estimator estimator_main.cpp)

@@ -8,14 +8,25 @@
 // UVDAR-like marker-spacing baseline to REL_POSE_<I> (sources reflection, marker_baseline; frame
 // L_I, rotated from the camera's gravity-aligned frame by I's odometry yaw). The logic is
 // EstimatorNode's.
+//
+// Every REL_POSE_<I> also carries one pose of source fused per neighbour (the UWB pose and the
+// reflection estimate fused, estimator/pose_fusion.hpp); without a camera it is the UWB pose. The
+// sources a neighbour's fused pose rests on are logged (info) every 10 s as shares, e.g.
+// "fused pose of 2 over the last 10 s: reflection+range (gated) 12%, uwb+reflection+range 88%".
 #include "estimator/estimator_node.hpp"
 #include "lcmtypes/runtime/process.hpp"
+
+#include <map>
+#include <string>
 
 using glint::runtime::Process;
 
 int main(int argc, char** argv) {
   glint::estimator::SwarmEstimatorParams params;
+  std::string joint_mode = "auto";
   std::unique_ptr<glint::estimator::EstimatorNode> node;
+  std::map<int, std::map<std::string, int>> fused_sources;  // per neighbour: broadcasts per source set
+  int64_t fused_log_utime = -1;
   std::string calib, reflection_preset = "indoor";
   double marker_spacing_m = 0.35, mount_pitch_deg = 0.0;
   return glint::runtime::processMain(
@@ -24,6 +35,10 @@ int main(int argc, char** argv) {
         app.add_option("--estimator", params.kind, "UWB pose estimator: aml (paper 001) or ekf (baseline)")
             ->check(CLI::IsMember({"aml", "ekf"}));
         app.add_option("--tau", params.pairwise.tau_s, "forgetting time constant, s")->check(CLI::PositiveNumber);
+        app.add_option("--joint", joint_mode,
+                       "joint refinement over the whole swarm's ranges: on, off (pairwise only, as paper 001), "
+                       "or auto (on for aml, off for the ekf baseline)")
+            ->check(CLI::IsMember({"auto", "on", "off"}));
         app.add_option("--stale-after", params.stale_after_s, "message time without data before a neighbour is stale, s");
         app.add_option("--calib", calib, "camera calibration (OCamCalib): turns on the camera path (BLOBS_<id>)");
         app.add_option("--reflection", reflection_preset, "reflection estimator parameters, Table I: indoor or outdoor")
@@ -33,6 +48,7 @@ int main(int argc, char** argv) {
         app.add_option("--camera-pitch-deg", mount_pitch_deg, "camera mount pitch, degrees down from body x");
       },
       [&](Process& process) {
+        params.joint = joint_mode == "on" || (joint_mode == "auto" && params.kind == "aml");
         const int self_id = process.id();
         node = std::make_unique<glint::estimator::EstimatorNode>(self_id, params);
         auto& bus = process.bus();
@@ -43,6 +59,24 @@ int main(int argc, char** argv) {
           std::vector<glint::relative_poses_t> out;
           for (const auto& why : node->onAgentState(msg, &out)) bus.reject(channel, why);
           for (const auto& poses : out) bus.publish(out_channel, poses);
+          if (out.empty()) return;
+          // Which sources each neighbour's fused pose used: counted per broadcast, logged as a
+          // share per neighbour every 10 s of message time.
+          for (const auto& [target, f] : node->lastFusion())
+            ++fused_sources[target][glint::estimator::fusionSourcesName(f.sources) + (f.gated ? " (gated)" : "")];
+          if (fused_log_utime < 0) fused_log_utime = msg.utime;
+          if (msg.utime - fused_log_utime >= 10'000'000) {
+            for (const auto& [target, counts] : fused_sources) {
+              int total = 0;
+              for (const auto& [what, n] : counts) total += n;
+              std::string line;
+              for (const auto& [what, n] : counts)
+                line += (line.empty() ? "" : ", ") + what + " " + std::to_string(100 * n / std::max(total, 1)) + "%";
+              spdlog::info("fused pose of {} over the last 10 s: {}", target, line);
+            }
+            fused_sources.clear();
+            fused_log_utime = msg.utime;
+          }
         }, 2000);
         std::string detail = "estimator " + params.kind;
         if (!calib.empty()) {

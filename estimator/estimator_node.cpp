@@ -227,6 +227,97 @@ void EstimatorNode::appendCameraPoses(int64_t utime, glint::relative_poses_t* po
   }
 }
 
+void EstimatorNode::appendFusedPoses(int64_t utime, const std::vector<NeighbourPose>& uwb,
+                                     glint::relative_poses_t* poses) {
+  // Per neighbour: its UWB pose (if valid and not stale) and its reflection estimate (if recent).
+  std::map<int, std::optional<UwbInput>> uwb_in;
+  std::map<int, std::optional<ReflectionInput>> refl_in;
+  std::map<int, std::pair<bool, double>> stale_age;  // the UWB's stale flag and age
+  for (const auto& n : uwb) {
+    stale_age[n.id] = {n.stale, n.age_s};
+    auto& slot = uwb_in[n.id];
+    if (!n.pose.valid || n.stale) continue;
+    UwbInput u;
+    u.utime = utime;
+    u.p_m = n.pose.p_m;
+    u.yaw_rad = n.pose.yaw_rad;
+    u.cov = n.pose.cov;
+    u.cost = n.pose.cost;
+    u.heading_margin = n.pose.heading_margin;
+    u.num_measurements = n.pose.num_ranges;
+    slot = u;
+  }
+  if (camera_) {
+    const int64_t max_age_us = static_cast<int64_t>(camera_->params.max_estimate_age_s * 1e6);
+    for (const auto& [id, t] : camera_->targets) {
+      auto& slot = refl_in[id];
+      if (!t.has_reflection || utime - t.reflection_utime > max_age_us) continue;
+      ReflectionInput r;
+      r.utime = t.reflection_utime;
+      r.p_m = t.reflection_L_m;
+      r.cov_m2 = t.reflection_cov_L;
+      r.num_measurements = t.reflection_frames;
+      slot = r;
+    }
+  }
+  // The range term: median of the own ranges with each neighbour over the last 0.3 s.
+  constexpr int64_t kRangeWindowUs = 300'000;
+  std::map<int, RangeInput> range_in;
+  for (auto& [id, rs] : own_ranges_m_) {
+    rs.erase(std::remove_if(rs.begin(), rs.end(), [&](const auto& x) { return utime - x.first > kRangeWindowUs; }),
+             rs.end());
+    if (rs.empty()) continue;
+    std::vector<double> v;
+    v.reserve(rs.size());
+    int64_t newest = rs.front().first;
+    for (const auto& [u, r] : rs) {
+      v.push_back(r);
+      newest = std::max(newest, u);
+    }
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    range_in[id] = RangeInput{newest, v[v.size() / 2]};
+  }
+  std::map<int, bool> ids;  // every neighbour either source knows, in id order
+  for (const auto& [id, u] : uwb_in) ids[id] = true;
+  for (const auto& [id, r] : refl_in) ids[id] = true;
+  last_fusion_.clear();
+  for (const auto& [id, unused] : ids) {
+    (void)unused;
+    const auto u_it = uwb_in.find(id);
+    const auto r_it = refl_in.find(id);
+    const std::optional<UwbInput> u = u_it != uwb_in.end() ? u_it->second : std::nullopt;
+    const std::optional<ReflectionInput> r = r_it != refl_in.end() ? r_it->second : std::nullopt;
+    const auto g_it = range_in.find(id);
+    const std::optional<RangeInput> g = g_it != range_in.end() ? std::optional<RangeInput>(g_it->second) : std::nullopt;
+    const FusedPose f = fusion_.fuse(id, u, r, g);
+    last_fusion_[id] = f;
+    glint::relative_pose_t p{};
+    p.utime = utime;
+    p.sender_id = swarm_.selfId();
+    p.target_id = id;
+    p.source = glint::relative_pose_t::SOURCE_FUSED;
+    p.valid = f.valid;
+    const auto sa = stale_age.find(id);
+    // Stale only when no source is left (the UWB fell silent and nothing in view).
+    p.stale = !f.valid && sa != stale_age.end() && sa->second.first;
+    if (f.valid) {
+      for (int a = 0; a < 3; ++a) p.position_m[a] = f.p_m[a];
+      p.yaw_rad = f.yaw_rad;
+      for (int rr = 0; rr < 4; ++rr)
+        for (int c = 0; c < 4; ++c) p.covariance[4 * rr + c] = f.cov(rr, c);
+      p.cost = f.cost;
+      p.heading_margin = f.heading_margin;
+      p.num_measurements = f.num_measurements;
+    }
+    // Age: of the freshest source used.
+    double age_s = sa != stale_age.end() ? sa->second.second : 0.0;
+    if ((f.sources & kFusedReflection) != 0 && r) age_s = (utime - r->utime) * 1e-6;
+    if ((f.sources & kFusedUwb) != 0 && sa != stale_age.end()) age_s = std::min(age_s, sa->second.second);
+    p.age_s = age_s;
+    poses->poses.push_back(p);
+  }
+}
+
 std::vector<std::string> EstimatorNode::onAgentState(const glint::agent_state_t& msg,
                                                      std::vector<glint::relative_poses_t>* out) {
   auto reasons = swarm_.addAgentState(toSample(msg));
@@ -235,13 +326,21 @@ std::vector<std::string> EstimatorNode::onAgentState(const glint::agent_state_t&
     own_utime_ = msg.utime;
     own_yaw_rad_ = msg.yaw_rad;
     own_yaw_rate_radps_ = msg.yaw_rate_radps;
+    const int self = swarm_.selfId();
+    for (const auto& rg : msg.ranges) {
+      if (!std::isfinite(rg.range_m) || rg.range_m <= 0) continue;
+      const int other = rg.initiator_id == self ? rg.responder_id : (rg.responder_id == self ? rg.initiator_id : -1);
+      if (other >= 0 && other != self) own_ranges_m_[other].emplace_back(rg.utime, rg.range_m);
+    }
   }
   if (msg.sender_id == swarm_.selfId() && out != nullptr) {
     glint::relative_poses_t poses{};
     poses.utime = msg.utime;
     poses.sender_id = swarm_.selfId();
-    for (const auto& n : swarm_.estimates(msg.utime)) poses.poses.push_back(toPose(swarm_.selfId(), msg.utime, n));
+    const std::vector<NeighbourPose> uwb = swarm_.estimates(msg.utime);
+    for (const auto& n : uwb) poses.poses.push_back(toPose(swarm_.selfId(), msg.utime, n));
     if (camera_) appendCameraPoses(msg.utime, &poses);
+    appendFusedPoses(msg.utime, uwb, &poses);
     poses.num_poses = static_cast<int32_t>(poses.poses.size());
     out->push_back(std::move(poses));
   }

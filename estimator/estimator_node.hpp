@@ -11,6 +11,14 @@
 // frame time (from its own AGENT_STATE; yaw in L_i of the body, the camera looks along body x
 // pitched down by the mount) and adds them to REL_POSE_<id> as extra poses, one per target and
 // source (SOURCE_REFLECTION, SOURCE_MARKER_BASELINE). The camera is assumed at the body origin.
+//
+// Fusion (issue 6, pose_fusion.hpp): after them, one SOURCE_FUSED pose per neighbour, the UWB pose
+// and the reflection estimate fused (frame L_i, message time). Its covariance is the fused one;
+// cost is the fusion objective (the pair's squared Mahalanobis disagreement; the UWB cost when
+// UWB alone, 0 reflection alone); num_measurements is the sum over the sources used; a
+// reflection-only estimate has yaw 0 with variance pi^2. The range term is the median of the
+// observer's own ranges with the neighbour over the last 0.3 s of its broadcasts. Which sources a fused pose used is in
+// lastFusion() (glint-estimator logs each change per neighbour), not in the message.
 #pragma once
 
 #include <glint/agent_state_t.hpp>
@@ -24,6 +32,7 @@
 #include <vector>
 
 #include "estimator/marker_baseline.hpp"
+#include "estimator/pose_fusion.hpp"
 #include "estimator/reflection.hpp"
 #include "estimator/swarm_estimator.hpp"
 #include "vision/ocam_model.hpp"
@@ -65,15 +74,23 @@ class EstimatorNode {
 
   int selfId() const { return swarm_.selfId(); }
 
+  // The fusion of each neighbour at the last own broadcast (which sources, gated or not).
+  const std::map<int, FusedPose>& lastFusion() const { return last_fusion_; }
+
  private:
   struct Camera;
   void appendCameraPoses(int64_t utime, glint::relative_poses_t* poses);
+  void appendFusedPoses(int64_t utime, const std::vector<NeighbourPose>& uwb, glint::relative_poses_t* poses);
 
   SwarmEstimator swarm_;
   std::unique_ptr<Camera> camera_;
   // The observer's own heading (frame L_i) from its agent state.
   std::optional<int64_t> own_utime_;
   double own_yaw_rad_ = 0.0, own_yaw_rate_radps_ = 0.0;
+  PoseFusion fusion_;
+  // The observer's own UWB ranges per neighbour (from its broadcasts), for the fusion's range term.
+  std::map<int, std::vector<std::pair<int64_t, double>>> own_ranges_m_;
+  std::map<int, FusedPose> last_fusion_;
 };
 
 }  // namespace glint::estimator

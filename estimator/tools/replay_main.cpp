@@ -64,6 +64,7 @@ struct ReplayOptions {
   std::string estimator = "aml";
   // glint-launch's value (sim/tools/launch_main.cpp): 8 s rather than the estimator's own 15 s.
   double tau_s = 8.0;
+  std::string joint = "auto";  // as glint-estimator --joint
   bool controllers = false;
   std::string scenario;         // the run's: cameras, and (--controllers) leader and anchor delay
   int leader_id = -1;           // --controllers: -1 = the scenario's, else the log's FORMATION
@@ -217,6 +218,7 @@ int replay(const ReplayOptions& opt) {
   glint::estimator::SwarmEstimatorParams params;
   params.kind = opt.estimator;
   params.pairwise.tau_s = asLaunched(opt.tau_s);
+  params.joint = opt.joint == "on" || (opt.joint == "auto" && params.kind == "aml");
   std::optional<glint::sim::Scenario> scenario;
   if (!opt.scenario.empty()) {
     try {
@@ -476,6 +478,8 @@ int main(int argc, char** argv) {
   app.add_option("--out", opt.out_path, "output log (overwritten)")->required();
   app.add_option("--estimator", opt.estimator, "UWB pose estimator of every aircraft: aml (paper 001) or ekf")
       ->check(CLI::IsMember({"aml", "ekf"}));
+  app.add_option("--joint", opt.joint, "joint refinement: auto (on for aml), on, off")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
   app.add_option("--tau", opt.tau_s, "forgetting time constant of every UWB estimator, s (glint-launch's 8 s)")
       ->check(CLI::PositiveNumber);
   app.add_flag("--controllers", opt.controllers, "also run the formation controllers (CMD_VEL_<i>)");

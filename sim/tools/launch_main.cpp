@@ -40,6 +40,7 @@ struct LaunchOptions {
   // 8 s rather than the estimator default of 15 s: with the simulated odometry bias (~0.5 m of
   // integrated error a minute, as in paper 001) a shorter memory tracks better in hover.
   double tau_s = 8.0;
+  std::string joint = "auto";  // glint-estimator --joint
   bool record = true;
   glint::runtime::ProcessOptions process;
 };
@@ -82,6 +83,8 @@ int main(int argc, char** argv) {
   app.add_option("--out", opt.out_dir, "run folder (default runs/<scenario>-<time>)");
   app.add_option("--estimator", opt.estimator, "UWB estimator of every agent: aml or ekf")->check(CLI::IsMember({"aml", "ekf"}));
   app.add_option("--tau", opt.tau_s, "forgetting time constant of every UWB estimator, s");
+  app.add_option("--joint", opt.joint, "joint refinement of every estimator: auto (on for aml, off for ekf), on, off")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
   app.add_flag("!--no-record", opt.record, "do not record the run with lcm-logger");
   CLI11_PARSE(app, argc, argv);
 
@@ -132,6 +135,8 @@ int main(int argc, char** argv) {
     std::vector<std::string> agent{bin_dir + "/glint-agent", "--id", sid, "--lcm-url", url_arg};
     std::vector<std::string> est{bin_dir + "/glint-estimator", "--id", sid, "--lcm-url", url_arg, "--estimator", opt.estimator};
     if (opt.tau_s > 0) { est.push_back("--tau"); est.push_back(std::to_string(opt.tau_s)); }
+    est.push_back("--joint");
+    est.push_back(opt.joint);
     if (scenario.hasCamera(id)) {
       // The scenario gives this aircraft a (simulated) camera: the agent renders it, the
       // estimator adds the reflection and marker-baseline estimates.
