@@ -52,17 +52,6 @@ std::uint64_t splitmix64(std::uint64_t x) {
 
 }  // namespace
 
-double fresnelReflectance(double theta_i_rad, double n_incident, double n_transmit) {
-  const double ci = std::cos(theta_i_rad);
-  const double si = std::sin(theta_i_rad);
-  const double st = n_incident / n_transmit * si;  // Snell
-  if (st >= 1.0) return 1.0;                       // total internal reflection
-  const double ct = std::sqrt(1.0 - st * st);
-  const double rs = (n_incident * ci - n_transmit * ct) / (n_incident * ci + n_transmit * ct);
-  const double rp = (n_transmit * ci - n_incident * ct) / (n_transmit * ci + n_incident * ct);
-  return 0.5 * (rs * rs + rp * rp);  // Eq. 1 with the squares the conversion lost
-}
-
 ReflectionParams ReflectionParams::indoor() { return ReflectionParams{}; }
 
 ReflectionParams ReflectionParams::outdoor() {

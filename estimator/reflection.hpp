@@ -20,6 +20,8 @@
 //    be z_m - z_o (z_m = the transmitter's maximum height above the surface), not z_m.
 #pragma once
 
+#include "vision/fresnel.hpp"
+
 #include <Eigen/Core>
 
 #include <cmath>
@@ -36,7 +38,7 @@ inline constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
 // Reflectance of unpolarised light at a smooth interface (Eq. 1 with its squares restored,
 // Snell's law for the transmission angle). Total internal reflection gives 1.
-double fresnelReflectance(double theta_i_rad, double n_incident, double n_transmit);
+using glint::vision::fresnelReflectance;  // vision/fresnel.hpp
 
 enum class AlphaRMode {
   kMeasured,  // alpha_r = measured vertical spread (>= min_half_width_rad); default

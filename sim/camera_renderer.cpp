@@ -109,17 +109,6 @@ SurfaceConfig SurfaceConfig::none() {
 
 // ---- free functions ------------------------------------------------------------------------
 
-double fresnelReflectance(double incidence_rad, double n_incident, double n_transmit) {
-  const double ci = std::cos(incidence_rad);
-  const double si = std::sin(incidence_rad);
-  const double st = n_incident / n_transmit * si;  // Snell
-  if (st >= 1.0) return 1.0;                       // total internal reflection
-  const double ct = std::sqrt(1.0 - st * st);
-  const double rs = (n_incident * ci - n_transmit * ct) / (n_incident * ci + n_transmit * ct);
-  const double rp = (n_transmit * ci - n_incident * ct) / (n_transmit * ci + n_incident * ct);
-  return 0.5 * (rs * rs + rp * rp);
-}
-
 double uvdarIntensity(double distance_m, double cos_angle) {
   const double d = distance_m + 0.0154;
   return std::max(0.0, cos_angle) * (1.34 + 31.47 / (d * d));

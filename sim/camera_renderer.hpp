@@ -40,6 +40,8 @@
 //   - Deterministic: a frame depends only on (config incl. seed, poses, frame_index).
 #pragma once
 
+#include "vision/fresnel.hpp"
+
 #include <opencv2/core.hpp>
 
 #include <Eigen/Core>
@@ -226,7 +228,7 @@ std::vector<TransmitterState> transmittersFromTruth(const TruthEvent& truth, int
 // Unpolarised Fresnel reflectance R = (r_s^2 + r_p^2) / 2 from medium n_i into n_t at incidence
 // angle incidence_rad (from the normal), Snell's law for the transmitted angle; 1 under total
 // internal reflection.
-double fresnelReflectance(double incidence_rad, double n_incident, double n_transmit);
+using glint::vision::fresnelReflectance;  // vision/fresnel.hpp
 // The UVDAR simulator's LED intensity: max(0, cos_angle) (1.34 + 31.47 / (d + 0.0154)^2).
 double uvdarIntensity(double distance_m, double cos_angle);
 // R_world_body for Z-Y-X (yaw, pitch, roll).
