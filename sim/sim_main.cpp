@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "lcmtypes/runtime/process.hpp"
+#include "sim/messages.hpp"
 #include "sim/scenario.hpp"
 #include "sim/scenario_path.hpp"
 #include "sim/world.hpp"
@@ -92,41 +93,9 @@ class SimProcess {
 
   void publish(const glint::sim::StepEvents& events) {
     auto& bus = process_.bus();
-    for (const auto& r : events.ranges) {
-      glint::uwb_range_t msg{};
-      msg.utime = r.utime;
-      msg.sender_id = -1;
-      msg.initiator_id = r.id_a;
-      msg.responder_id = r.id_b;
-      msg.range_m = r.range_m;
-      bus.publish("UWB_RANGE", msg);
-    }
-    for (const auto& o : events.odometry) {
-      glint::odometry_t msg{};
-      msg.utime = o.utime;
-      msg.sender_id = o.id;
-      for (int a = 0; a < 3; ++a) msg.vel_mps[a] = o.vel_mps[a];
-      msg.height_m = o.height_m;
-      msg.roll_rad = o.roll_rad;
-      msg.pitch_rad = o.pitch_rad;
-      msg.yaw_rad = o.yaw_rad;
-      msg.yaw_rate_radps = o.yaw_rate_radps;
-      bus.publish(glint::runtime::channel("ODOM", o.id), msg);
-    }
-    for (const auto& t : events.truth) {
-      glint::truth_t msg{};
-      msg.utime = t.utime;
-      msg.sender_id = -1;
-      msg.num_agents = static_cast<int32_t>(t.agents.size());
-      for (const auto& a : t.agents) {
-        msg.agent_id.push_back(a.id);
-        msg.position_m.push_back({a.position_m.x(), a.position_m.y(), a.position_m.z()});
-        msg.vel_mps.push_back({a.vel_mps.x(), a.vel_mps.y(), a.vel_mps.z()});
-        msg.yaw_rad.push_back(a.yaw_rad);
-        msg.frame_yaw_rad.push_back(a.frame_yaw_offset_rad);
-      }
-      bus.publish("TRUTH", msg);
-    }
+    for (const auto& r : events.ranges) bus.publish("UWB_RANGE", glint::sim::toMessage(r));
+    for (const auto& o : events.odometry) bus.publish(glint::runtime::channel("ODOM", o.id), glint::sim::toMessage(o));
+    for (const auto& t : events.truth) bus.publish("TRUTH", glint::sim::toMessage(t));
   }
 
   Process& process_;

@@ -1,5 +1,5 @@
 add_executable(test_agents test_pipeline.cpp)
-target_link_libraries(test_agents PRIVATE glint_lcmtypes glint_estimator glint_sim GTest::gtest_main)
+target_link_libraries(test_agents PRIVATE glint_lcmtypes glint_estimator_node glint_sim GTest::gtest_main)
 gtest_discover_tests(test_agents DISCOVERY_TIMEOUT 30)
 
 # Time per SwarmEstimator::estimates() call, pairwise vs joint (not a ctest test).

@@ -9,6 +9,7 @@
 
 #include "agents/agent_state_builder.hpp"
 #include "estimator/swarm_estimator.hpp"
+#include "sim/messages.hpp"
 #include "sim/scenario.hpp"
 #include "sim/scenario_path.hpp"
 #include "sim/world.hpp"
@@ -35,20 +36,11 @@ std::vector<Batch> record(bool hold, double duration_s) {
     for (int id = 0; id < n; ++id) world.setVelocityCommand(id, cmd[id], world.utime());
     const auto events = world.step(0.002);
     for (const auto& r : events.ranges) {
-      glint::uwb_range_t m{};
-      m.utime = r.utime;
-      m.initiator_id = r.id_a;
-      m.responder_id = r.id_b;
-      m.range_m = r.range_m;
+      const auto m = glint::sim::toMessage(r);
       for (auto& b : builders) b.addRange(m);
     }
     for (const auto& o : events.odometry) {
-      glint::odometry_t m{};
-      m.utime = o.utime;
-      m.sender_id = o.id;
-      for (int a = 0; a < 3; ++a) m.vel_mps[a] = o.vel_mps[a];
-      m.height_m = o.height_m;
-      m.yaw_rad = o.yaw_rad;
+      const auto m = glint::sim::toMessage(o);
       builders[o.id].addOdometry(m);
       if (auto msg = builders[o.id].takeDue()) {
         glint::estimator::AgentStateSample s;

@@ -8,23 +8,16 @@
 #include <random>
 
 #include "agents/agent_state_builder.hpp"
+#include "estimator/estimator_node.hpp"
 #include "estimator/swarm_estimator.hpp"
+#include "sim/messages.hpp"
 #include "sim/scenario.hpp"
 #include "sim/scenario_path.hpp"
 #include "sim/world.hpp"
 
 namespace {
 
-glint::estimator::AgentStateSample toSample(const glint::agent_state_t& msg) {
-  glint::estimator::AgentStateSample s;
-  s.utime = msg.utime;
-  s.id = msg.sender_id;
-  s.vel_mps = Eigen::Vector3d(msg.vel_mps[0], msg.vel_mps[1], msg.vel_mps[2]);
-  s.height_m = msg.height_m;
-  s.yaw_rad = msg.yaw_rad;
-  for (const auto& r : msg.ranges) s.ranges.push_back({r.utime, r.initiator_id, r.responder_id, r.range_m});
-  return s;
-}
+using glint::estimator::toSample;  // as the estimator process converts its input
 
 struct PipelineResult {
   std::vector<double> position_errors_m;  // last 10 s, every neighbour
@@ -71,11 +64,7 @@ PipelineResult fly(const std::string& kind, uint64_t seed, double duration_s, bo
     for (int id = 0; id < n; ++id) world.setVelocityCommand(id, cmd[id], world.utime());
     const auto events = world.step(0.002);
     for (const auto& r : events.ranges) {
-      glint::uwb_range_t m{};
-      m.utime = r.utime;
-      m.initiator_id = r.id_a;
-      m.responder_id = r.id_b;
-      m.range_m = r.range_m;
+      const auto m = glint::sim::toMessage(r);
       for (auto& b : builders) {
         const std::string why = b.addRange(m);
         if (!why.empty()) ++result.rejected_ranges;  // agents flying through each other: d <= 0
@@ -83,12 +72,7 @@ PipelineResult fly(const std::string& kind, uint64_t seed, double duration_s, bo
       }
     }
     for (const auto& o : events.odometry) {
-      glint::odometry_t m{};
-      m.utime = o.utime;
-      m.sender_id = o.id;
-      for (int a = 0; a < 3; ++a) m.vel_mps[a] = o.vel_mps[a];
-      m.height_m = o.height_m;
-      m.yaw_rad = o.yaw_rad;
+      const auto m = glint::sim::toMessage(o);
       EXPECT_TRUE(builders[o.id].addOdometry(m).empty());
       if (auto state = builders[o.id].takeDue()) pending.push_back(*state);
     }
