@@ -26,15 +26,19 @@ find_package(Threads REQUIRED)
 find_package(Java 11 COMPONENTS Development)
 include(cmake/FindLCMRobust.cmake)
 
-# Headers are included by folder: #include "estimator/trilateration.hpp".
-include_directories(${CMAKE_SOURCE_DIR})
+include(cmake/GlintRooms.cmake)
 
+# The rooms, lowest layer first (ARCHITECTURE.md draws the arrows between them). A room's
+# libraries link only the rooms below it; the swarm-wide tools (swarm/) may use everything.
 add_subdirectory(lcmtypes)
+add_subdirectory(runtime)
+add_subdirectory(geometry)
 add_subdirectory(vision)
 add_subdirectory(estimator)
 add_subdirectory(controller)
 add_subdirectory(sim)
 add_subdirectory(agents)
+add_subdirectory(swarm)
 
 if(GLINT_BUILD_TESTS)
   find_package(GTest REQUIRED)

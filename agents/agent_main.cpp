@@ -12,7 +12,7 @@
 
 #include "agents/agent_state_builder.hpp"
 #include "agents/camera_front_end.hpp"
-#include "lcmtypes/runtime/process.hpp"
+#include "runtime/process.hpp"
 #include "sim/scenario.hpp"
 #include "sim/scenario_path.hpp"
 

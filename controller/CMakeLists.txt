@@ -1,7 +1,9 @@
-# controller/: the formation controller library (library.cmake) and the glint-controller process.
-include(${CMAKE_CURRENT_SOURCE_DIR}/library.cmake)
+# controller/: the formation controller (glint_controller, Eigen only), the controller node
+# (glint messages in and out, no transport) and the glint-controller process.
+add_library(glint_controller STATIC formation_controller.cpp)
+glint_room(glint_controller controller)
+target_link_libraries(glint_controller PUBLIC glint_geometry Eigen3::Eigen)
 
-# The controller node: glint messages in and out, no transport (used live and in glint-replay).
 add_library(glint_controller_node STATIC controller_node.cpp)
 target_link_libraries(glint_controller_node PUBLIC glint_controller glint_lcmtypes)
 

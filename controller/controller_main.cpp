@@ -9,7 +9,7 @@
 #include <glint/velocity_cmd_t.hpp>
 
 #include "controller/controller_node.hpp"
-#include "lcmtypes/runtime/process.hpp"
+#include "runtime/process.hpp"
 
 using glint::runtime::Process;
 

@@ -1,14 +1,33 @@
-# estimator/: UWB trilateration, the relative pose estimator, the EKF baseline (library.cmake),
-# the per-observer swarm estimator, and the glint-estimator process around them.
-include(${CMAKE_CURRENT_SOURCE_DIR}/library.cmake)
-target_sources(glint_estimator PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/swarm_estimator.cpp)
-target_sources(glint_estimator PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/joint_refiner.cpp)
+# estimator/: the localizer (glint_estimator: UWB trilateration, the pairwise pose estimators,
+# the swarm estimator and joint refinement, the reflection estimator, the marker baseline and the
+# fusion; Eigen only: no LCM, no OpenCV), the estimator node (glint messages in and out, no
+# transport) and the glint-estimator process, plus the CSV tools.
+add_library(glint_estimator STATIC
+  range_qcqp.cpp
+  trilateration.cpp
+  aml_pose_estimator.cpp
+  ekf_pose_estimator.cpp
+  csv_io.cpp
+  swarm_estimator.cpp
+  joint_refiner.cpp
+  reflection.cpp
+  marker_baseline.cpp
+  pose_fusion.cpp)
+glint_room(glint_estimator estimator)
+target_link_libraries(glint_estimator PUBLIC glint_geometry Eigen3::Eigen)
 
-# The estimator node: glint messages in and out, no transport (used live, in replay, in tests).
+# The node turns pixels into bearings with the camera model, hence glint_vision.
 add_library(glint_estimator_node STATIC estimator_node.cpp)
-target_sources(glint_estimator_node PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/pose_fusion.cpp)  # UWB + reflection fusion (issue 6)
-target_link_libraries(glint_estimator_node PUBLIC glint_estimator glint_lcmtypes glint_vision)  # glint_vision: the camera model (onBlobs)
+target_link_libraries(glint_estimator_node PUBLIC glint_estimator glint_lcmtypes glint_vision)
 
 add_executable(glint-estimator estimator_main.cpp)
 target_link_libraries(glint-estimator PRIVATE glint_runtime glint_estimator_node)
-include(${CMAKE_CURRENT_SOURCE_DIR}/replay.cmake)
+
+add_executable(glint-trilaterate tools/trilaterate_main.cpp)
+target_link_libraries(glint-trilaterate PRIVATE glint_estimator CLI11::CLI11)
+
+add_executable(glint-pose tools/pose_main.cpp)
+target_link_libraries(glint-pose PRIVATE glint_estimator CLI11::CLI11)
+
+add_executable(glint-reflect tools/reflect_main.cpp)
+target_link_libraries(glint-reflect PRIVATE glint_estimator glint_vision CLI11::CLI11)

@@ -14,7 +14,7 @@
 // sources a neighbour's fused pose rests on are logged (info) every 10 s as shares, e.g.
 // "fused pose of 2 over the last 10 s: reflection+range (gated) 12%, uwb+reflection+range 88%".
 #include "estimator/estimator_node.hpp"
-#include "lcmtypes/runtime/process.hpp"
+#include "runtime/process.hpp"
 
 #include <map>
 #include <string>

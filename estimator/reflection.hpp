@@ -20,7 +20,7 @@
 //    be z_m - z_o (z_m = the transmitter's maximum height above the surface), not z_m.
 #pragma once
 
-#include "vision/fresnel.hpp"
+#include "geometry/fresnel.hpp"
 
 #include <Eigen/Core>
 

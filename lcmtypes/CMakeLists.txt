@@ -1,6 +1,5 @@
-# lcmtypes/: the message set (package glint), generated C++ headers and Java classes, the
-# types jar for lcm-spy, and glint_runtime: the bus wrapper and process runtime every
-# process shares.
+# lcmtypes/: the message set (package glint) only: generated C++ headers, Java classes and the
+# types jar for lcm-spy. The bus and the process runtime are in runtime/.
 file(GLOB GLINT_LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
 set(GLINT_LCM_CPP_DIR ${CMAKE_CURRENT_BINARY_DIR}/cpp)
 set(GLINT_LCM_JAVA_DIR ${CMAKE_CURRENT_BINARY_DIR}/java)
@@ -49,13 +48,3 @@ if(Java_FOUND AND LCM_JAR)
 else()
   message(WARNING "Java or lcm.jar missing: the lcm-spy types jar is not built")
 endif()
-
-add_library(glint_runtime STATIC
-  runtime/bus.cpp
-  runtime/process.cpp
-  runtime/multicast_route.cpp
-  runtime/child_process.cpp)
-target_link_libraries(glint_runtime PUBLIC glint_lcmtypes spdlog::spdlog CLI11::CLI11 Threads::Threads)
-
-add_executable(glint-status tools/status_main.cpp)
-target_link_libraries(glint-status PRIVATE glint_runtime)

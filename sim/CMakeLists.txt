@@ -1,13 +1,12 @@
-# sim/: the world simulator library (library.cmake) and the glint-sim process.
-include(${CMAKE_CURRENT_SOURCE_DIR}/library.cmake)
+# sim/: the world simulator (dynamics, UWB ranging, odometry, truth, scenarios), the rendered UV
+# camera (glint_sim, no LCM) and the glint-sim process.
+add_library(glint_sim STATIC
+  scenario.cpp
+  world.cpp
+  camera_renderer.cpp)
+glint_room(glint_sim sim)
 target_compile_definitions(glint_sim PUBLIC GLINT_DEFAULT_CONFIG_DIR="${CMAKE_SOURCE_DIR}/config")
+target_link_libraries(glint_sim PUBLIC glint_geometry glint_vision Eigen3::Eigen yaml-cpp ${OpenCV_LIBS})
 
 add_executable(glint-sim sim_main.cpp)
 target_link_libraries(glint-sim PRIVATE glint_runtime glint_sim)
-
-# glint-eval: metrics of a recorded run (eval.cmake).
-include(${CMAKE_CURRENT_SOURCE_DIR}/eval.cmake OPTIONAL)
-
-find_package(nlohmann_json 3 REQUIRED)
-add_executable(glint-launch tools/launch_main.cpp)
-target_link_libraries(glint-launch PRIVATE glint_runtime glint_sim glint_controller nlohmann_json::nlohmann_json)

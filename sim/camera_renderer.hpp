@@ -40,7 +40,7 @@
 //   - Deterministic: a frame depends only on (config incl. seed, poses, frame_index).
 #pragma once
 
-#include "vision/fresnel.hpp"
+#include "geometry/fresnel.hpp"
 
 #include <opencv2/core.hpp>
 

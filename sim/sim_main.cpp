@@ -10,7 +10,7 @@
 
 #include <cmath>
 
-#include "lcmtypes/runtime/process.hpp"
+#include "runtime/process.hpp"
 #include "sim/messages.hpp"
 #include "sim/scenario.hpp"
 #include "sim/scenario_path.hpp"

@@ -13,7 +13,7 @@
 
 #include "agents/camera_front_end.hpp"
 #include "estimator/estimator_node.hpp"
-#include "sim/eval.hpp"
+#include "swarm/eval.hpp"
 
 namespace {
 

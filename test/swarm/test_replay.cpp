@@ -24,7 +24,7 @@
 #include <sstream>
 #include <tuple>
 
-#include "lcmtypes/runtime/bus.hpp"
+#include "runtime/bus.hpp"
 #include "process_harness.hpp"
 
 namespace fs = std::filesystem;

@@ -16,7 +16,7 @@
 #include <thread>
 #include <vector>
 
-#include "lcmtypes/runtime/child_process.hpp"
+#include "runtime/child_process.hpp"
 
 namespace glint::testing {
 

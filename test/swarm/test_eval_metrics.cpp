@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "sim/eval.hpp"
+#include "swarm/eval.hpp"
 
 namespace ev = glint::eval;
 

@@ -1,4 +1,4 @@
-#include "lcmtypes/runtime/child_process.hpp"
+#include "runtime/child_process.hpp"
 
 #include <fcntl.h>
 #include <signal.h>

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <map>
 
-#include "lcmtypes/runtime/process.hpp"
+#include "runtime/process.hpp"
 
 using glint::runtime::Process;
 

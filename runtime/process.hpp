@@ -11,7 +11,7 @@
 #include <memory>
 #include <string>
 
-#include "lcmtypes/runtime/bus.hpp"
+#include "runtime/bus.hpp"
 
 namespace glint::runtime {
 

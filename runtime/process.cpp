@@ -1,4 +1,4 @@
-#include "lcmtypes/runtime/process.hpp"
+#include "runtime/process.hpp"
 
 #include <glint/status_t.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>

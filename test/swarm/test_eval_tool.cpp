@@ -18,7 +18,7 @@
 #include <glint/relative_poses_t.hpp>
 #include <glint/truth_t.hpp>
 
-#include "sim/eval.hpp"
+#include "swarm/eval.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;

@@ -39,7 +39,7 @@
 #include <glint/status_t.hpp>
 #include <glint/truth_t.hpp>
 
-#include "sim/eval.hpp"
+#include "swarm/eval.hpp"
 
 #ifndef GLINT_SCRIPTS_DIR
 #define GLINT_SCRIPTS_DIR "scripts"

@@ -14,7 +14,7 @@
 #include <map>
 #include <sstream>
 
-#include "lcmtypes/runtime/bus.hpp"
+#include "runtime/bus.hpp"
 #include "process_harness.hpp"
 
 using glint::runtime::Bus;

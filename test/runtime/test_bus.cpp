@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "lcmtypes/runtime/bus.hpp"
-#include "lcmtypes/runtime/multicast_route.hpp"
-#include "lcmtypes/runtime/process.hpp"
+#include "runtime/bus.hpp"
+#include "runtime/multicast_route.hpp"
+#include "runtime/process.hpp"
 
 using glint::runtime::Bus;
 

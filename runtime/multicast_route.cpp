@@ -1,4 +1,4 @@
-#include "lcmtypes/runtime/multicast_route.hpp"
+#include "runtime/multicast_route.hpp"
 
 #include <cstdint>
 #include <fstream>

@@ -1,4 +1,4 @@
-#include "sim/eval.hpp"
+#include "swarm/eval.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -19,8 +19,8 @@
 #include <set>
 
 #include "controller/formation_controller.hpp"
-#include "lcmtypes/runtime/child_process.hpp"
-#include "lcmtypes/runtime/process.hpp"
+#include "runtime/child_process.hpp"
+#include "runtime/process.hpp"
 #include "sim/scenario.hpp"
 #include "sim/scenario_path.hpp"
 

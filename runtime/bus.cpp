@@ -1,4 +1,4 @@
-#include "lcmtypes/runtime/bus.hpp"
+#include "runtime/bus.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -6,7 +6,7 @@
 #include <cerrno>
 #include <cstdlib>
 
-#include "lcmtypes/runtime/multicast_route.hpp"
+#include "runtime/multicast_route.hpp"
 
 namespace glint::runtime {
 

@@ -1,0 +1,12 @@
+# runtime/: the bus (one interface; live LCM and log backends) and the process runtime every
+# glint process shares (options, logging, signals, heartbeats, child processes).
+add_library(glint_runtime STATIC
+  bus.cpp
+  process.cpp
+  multicast_route.cpp
+  child_process.cpp)
+glint_room(glint_runtime runtime)
+target_link_libraries(glint_runtime PUBLIC glint_lcmtypes spdlog::spdlog CLI11::CLI11 Threads::Threads)
+
+add_executable(glint-status tools/status_main.cpp)
+target_link_libraries(glint-status PRIVATE glint_runtime)

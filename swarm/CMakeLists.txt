@@ -1,0 +1,20 @@
+# swarm/: the swarm-wide tools, the one room that may use every other: glint-launch (start,
+# watch and stop a swarm), glint-replay (the processes offline over a log) and glint-eval (a
+# run's metrics against truth), with the evaluation library glint_eval.
+find_package(nlohmann_json 3 REQUIRED)
+
+add_library(glint_eval STATIC eval.cpp)
+glint_room(glint_eval swarm)
+target_link_libraries(glint_eval PUBLIC glint_controller Eigen3::Eigen)
+
+add_executable(glint-eval eval_main.cpp)
+target_link_libraries(glint-eval PRIVATE glint_eval glint_lcmtypes nlohmann_json::nlohmann_json CLI11::CLI11)
+# Where scripts/plot_run.py lives; $GLINT_SCRIPTS_DIR overrides it at run time.
+target_compile_definitions(glint-eval PRIVATE GLINT_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+
+add_executable(glint-launch launch_main.cpp)
+target_link_libraries(glint-launch PRIVATE glint_runtime glint_sim glint_controller nlohmann_json::nlohmann_json)
+
+add_executable(glint-replay replay_main.cpp)
+target_link_libraries(glint-replay PRIVATE glint_estimator_node glint_controller_node glint_sim glint_lcmtypes
+                      CLI11::CLI11 Threads::Threads)

@@ -1,0 +1,10 @@
+# The bus over memq and file://, and the processes over udpm inside a private network namespace.
+add_executable(test_runtime test_bus.cpp)
+target_link_libraries(test_runtime PRIVATE glint_runtime GTest::gtest_main)
+gtest_discover_tests(test_runtime DISCOVERY_TIMEOUT 30)
+
+add_executable(test_processes test_processes.cpp)
+target_link_libraries(test_processes PRIVATE glint_runtime GTest::gtest_main)
+target_compile_definitions(test_processes PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_processes glint-sim glint-agent glint-estimator glint-controller glint-launch)
+gtest_discover_tests(test_processes DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS multiprocess)
