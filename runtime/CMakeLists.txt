@@ -4,6 +4,8 @@ add_library(glint_runtime STATIC
   bus.cpp
   process.cpp
   multicast_route.cpp
+  log_file.cpp
+  log_bus.cpp
   child_process.cpp)
 glint_room(glint_runtime runtime)
 target_link_libraries(glint_runtime PUBLIC glint_lcmtypes spdlog::spdlog CLI11::CLI11 Threads::Threads)

@@ -1,10 +1,12 @@
-// The LCM bus every glint process talks through: typed subscriptions with an explicit queue
-// capacity, counted decode failures, rejects and drops, one loop for messages and timers.
-// Backends are LCM's own, chosen by URL: udpm:// (live), memq:// (in-process, tests) and
-// file://LOG?speed=0 (read a log as fast as possible; the loop ends at its end).
+// The bus every glint process talks through: one interface, two backends.
+//  - LcmBus: live LCM, by URL: udpm:// (the swarm), memq:// (one process, tests).
+//  - LogBus (runtime/log_bus.hpp): a recorded log, dispatched in log order on message time, and
+//    optionally a log written with what the processes publish (replay).
+// Process objects (estimator, controller, agent, simulator) take a Bus& and run unchanged on
+// either; openBus(url) picks the backend (file://LOG gives a LogBus).
+// Typed subscriptions take an explicit queue capacity; decoding happens here, so a malformed or
+// foreign message is counted and logged once per channel, never handed to a handler.
 #pragma once
-
-#include <lcm/lcm-cpp.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -16,9 +18,13 @@
 #include <unordered_set>
 #include <vector>
 
+namespace lcm {
+class LCM;
+}
+
 namespace glint::runtime {
 
-// ttl=0 keeps traffic on this host; recv_buf_size avoids losing large messages (LCM-NOTES trap 3).
+// ttl=0 keeps traffic on this host; recv_buf_size avoids losing large messages (docs/lcm.md).
 inline constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
 // Subscription queue depth unless a caller says otherwise (LCM's own default of 30 drops bursts).
 inline constexpr int kDefaultQueueCapacity = 1000;
@@ -43,37 +49,45 @@ struct BusCounters {
 
 class Bus {
  public:
-  // Throws BusError with the fix when LCM cannot start (for udpm: the missing multicast route).
-  explicit Bus(const std::string& url);
-  ~Bus();
+  virtual ~Bus() = default;
   Bus(const Bus&) = delete;
   Bus& operator=(const Bus&) = delete;
 
-  const std::string& url() const { return url_; }
-  bool isLogFile() const { return is_log_file_; }
+  virtual const std::string& url() const = 0;
+  // True for a backend whose input ends (a log): run() then returns 1 at its end.
+  virtual bool isLog() const = 0;
 
   // Handler for a decoded message; channel is the concrete channel it arrived on.
   template <class Msg>
   using Handler = std::function<void(const Msg& msg, const std::string& channel)>;
 
-  // channel_regex is anchored by LCM (^...$). queue_capacity is mandatory by design.
+  // channel_regex is anchored (^...$). queue_capacity is mandatory by design.
   template <class Msg>
   void subscribe(const std::string& channel_regex, Handler<Msg> handler, int queue_capacity);
 
   template <class Msg>
   void publish(const std::string& channel, const Msg& msg) {
-    if (lcm_->publish(channel, &msg) == 0) ++counters_.published;
+    const int size = msg.getEncodedSize();
+    if (size < 0) return;
+    encode_buffer_.resize(static_cast<std::size_t>(size));
+    if (msg.encode(encode_buffer_.data(), 0, size) < 0) return;
+    publishBytes(channel, encode_buffer_.data(), static_cast<uint32_t>(size));
+  }
+  // An already encoded message (tools, and tests that send garbage on purpose).
+  void publishBytes(const std::string& channel, const void* data, uint32_t size) {
+    if (sendBytes(channel, data, size)) ++counters_.published;
   }
 
-  // Wall-clock timers: heartbeats and watchdogs only; algorithm logic runs on message time.
-  void addTimer(std::chrono::milliseconds period, std::function<void()> callback);
+  // Periodic callbacks: on the wall clock for live buses (heartbeats, watchdogs), on message time
+  // for a log.
+  virtual void addTimer(std::chrono::milliseconds period, std::function<void()> callback) = 0;
 
-  // Handles messages and timers until requestStop(), *stop_flag, or the end of a log file.
-  // Returns 0 when stopped, 1 at the end of a log file, -1 on a bus error.
-  int run(const std::atomic<bool>* stop_flag = nullptr);
+  // Handles messages and timers until requestStop(), *stop_flag, or the end of a log.
+  // Returns 0 when stopped, 1 at the end of a log, -1 on a bus error.
+  virtual int run(const std::atomic<bool>* stop_flag = nullptr) = 0;
   // One step: waits up to timeout_ms for one message, fires due timers. >0 handled, 0 none,
   // <0 end of log / error.
-  int spinOnce(int timeout_ms);
+  virtual int spinOnce(int timeout_ms) = 0;
   void requestStop() { stop_requested_ = true; }
 
   // For handlers: count a refused input; the reason is logged the first time it is seen.
@@ -81,56 +95,91 @@ class Bus {
   void countDropped(int64_t n = 1) { counters_.dropped += n; }
   const BusCounters& counters() const { return counters_; }
 
-  lcm::LCM& lcm() { return *lcm_; }
+ protected:
+  Bus() = default;
+  using RawHandler = std::function<void(const void* data, uint32_t size, const std::string& channel)>;
+  virtual void subscribeBytes(const std::string& channel_regex, RawHandler handler, int queue_capacity) = 0;
+  virtual bool sendBytes(const std::string& channel, const void* data, uint32_t size) = 0;
+  bool stopRequested() const { return stop_requested_; }
+  void logOnce(const std::string& key, const std::string& text);
 
  private:
-  struct SubscriptionBase {
-    virtual ~SubscriptionBase() = default;
-    Bus* bus = nullptr;
-    lcm::Subscription* lcm_subscription = nullptr;
-    void onRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
-    virtual bool decodeAndHandle(const void* data, uint32_t size, const std::string& channel) = 0;
-  };
   template <class Msg>
-  struct Subscription final : SubscriptionBase {
-    Handler<Msg> handler;
-    bool decodeAndHandle(const void* data, uint32_t size, const std::string& channel) override {
-      Msg msg;
-      if (msg.decode(data, 0, size) < 0) return false;
-      bus->noteMessageTime(msg.utime);
-      handler(msg, channel);
-      return true;
-    }
-  };
+  void deliver(const Handler<Msg>& handler, const void* data, uint32_t size, const std::string& channel);
+  void countDecodeError(const std::string& channel);
+  void countHandlerError(const std::string& channel, const char* what);
+
+  BusCounters counters_;
+  std::unordered_set<std::string> logged_once_;
+  std::vector<uint8_t> encode_buffer_;
+  std::atomic<bool> stop_requested_{false};
+};
+
+// Live LCM: udpm:// or memq://. Throws BusError with the fix when LCM cannot start (for udpm:
+// the missing multicast route).
+class LcmBus final : public Bus {
+ public:
+  explicit LcmBus(const std::string& url);
+  ~LcmBus() override;
+
+  const std::string& url() const override { return url_; }
+  bool isLog() const override { return false; }
+  void addTimer(std::chrono::milliseconds period, std::function<void()> callback) override;
+  int run(const std::atomic<bool>* stop_flag = nullptr) override;
+  int spinOnce(int timeout_ms) override;
+
+ protected:
+  void subscribeBytes(const std::string& channel_regex, RawHandler handler, int queue_capacity) override;
+  bool sendBytes(const std::string& channel, const void* data, uint32_t size) override;
+
+ private:
+  struct Subscription;
   struct Timer {
     std::chrono::milliseconds period;
     std::chrono::steady_clock::time_point next;
     std::function<void()> callback;
   };
-
-  void attach(std::unique_ptr<SubscriptionBase> sub, const std::string& channel_regex, int capacity);
-  void noteMessageTime(int64_t utime) {
-    if (utime > counters_.last_message_utime) counters_.last_message_utime = utime;
-  }
   void fireDueTimers();
   int millisecondsToNextTimer() const;
-  void logOnce(const std::string& key, const std::string& text);
 
   std::string url_;
-  bool is_log_file_ = false;
   std::unique_ptr<lcm::LCM> lcm_;
-  std::vector<std::unique_ptr<SubscriptionBase>> subscriptions_;
+  std::vector<std::unique_ptr<Subscription>> subscriptions_;
   std::vector<Timer> timers_;
-  BusCounters counters_;
-  std::unordered_set<std::string> logged_once_;
-  std::atomic<bool> stop_requested_{false};
 };
+
+// The backend for a URL: file://PATH[?...] -> a LogBus reading PATH (no output log); anything
+// else -> LcmBus.
+std::unique_ptr<Bus> openBus(const std::string& url);
 
 template <class Msg>
 void Bus::subscribe(const std::string& channel_regex, Handler<Msg> handler, int queue_capacity) {
-  auto sub = std::make_unique<Subscription<Msg>>();
-  sub->handler = std::move(handler);
-  attach(std::move(sub), channel_regex, queue_capacity);
+  if (queue_capacity <= 0) throw BusError("queue capacity for " + channel_regex + " must be positive");
+  subscribeBytes(
+      channel_regex,
+      [this, h = std::move(handler)](const void* data, uint32_t size, const std::string& channel) {
+        deliver<Msg>(h, data, size, channel);
+      },
+      queue_capacity);
+}
+
+template <class Msg>
+void Bus::deliver(const Handler<Msg>& handler, const void* data, uint32_t size, const std::string& channel) {
+  Msg msg;
+  bool decoded = false;
+  try {
+    decoded = msg.decode(data, 0, static_cast<int>(size)) >= 0;
+  } catch (const std::exception&) {  // e.g. an inflated array count: the resize throws
+    decoded = false;
+  }
+  if (!decoded) return countDecodeError(channel);
+  if (msg.utime > counters_.last_message_utime) counters_.last_message_utime = msg.utime;
+  try {
+    handler(msg, channel);
+    ++counters_.received;
+  } catch (const std::exception& e) {
+    countHandlerError(channel, e.what());
+  }
 }
 
 }  // namespace glint::runtime

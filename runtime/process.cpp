@@ -55,7 +55,7 @@ Process::Process(std::string name, const ProcessOptions& options)
   std::signal(SIGTERM, onSignal);
 
   const std::string url = resolveLcmUrl(options_.lcm_url);
-  bus_ = std::make_unique<Bus>(url);
+  bus_ = openBus(url);
   status_channel_ = statusChannel(name_, options_.id);
   start_wall_us_ = last_beat_wall_us_ = wallClockMicros();
   bus_->addTimer(std::chrono::milliseconds(1000), [this] {

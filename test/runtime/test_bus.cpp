@@ -12,10 +12,14 @@
 #include <vector>
 
 #include "runtime/bus.hpp"
+#include "runtime/log_bus.hpp"
 #include "runtime/multicast_route.hpp"
 #include "runtime/process.hpp"
 
 using glint::runtime::Bus;
+using glint::runtime::LcmBus;
+using glint::runtime::LogBus;
+using glint::runtime::LogBusOptions;
 
 namespace {
 glint::uwb_range_t range(int64_t utime, double range_m) {
@@ -33,7 +37,7 @@ void drain(Bus& bus, int max_steps = 100) {
 }  // namespace
 
 TEST(BusMemq, TypedPublishSubscribe) {
-  Bus bus("memq://");
+  LcmBus bus("memq://");
   std::vector<double> got;
   std::string got_channel;
   bus.subscribe<glint::uwb_range_t>("UWB_.*", [&](const glint::uwb_range_t& r, const std::string& c) {
@@ -51,7 +55,7 @@ TEST(BusMemq, TypedPublishSubscribe) {
 }
 
 TEST(BusMemq, ChannelRegexIsAnchored) {
-  Bus bus("memq://");
+  LcmBus bus("memq://");
   int count = 0;
   bus.subscribe<glint::uwb_range_t>("UWB", [&](const glint::uwb_range_t&, const std::string&) { ++count; }, 10);
   bus.publish("UWB_RANGE", range(1, 1.0));
@@ -61,11 +65,11 @@ TEST(BusMemq, ChannelRegexIsAnchored) {
 }
 
 TEST(BusMemq, MalformedAndForeignMessagesAreCountedAndSkipped) {
-  Bus bus("memq://");
+  LcmBus bus("memq://");
   int good = 0;
   bus.subscribe<glint::uwb_range_t>("UWB_RANGE", [&](const glint::uwb_range_t&, const std::string&) { ++good; }, 100);
   const uint8_t garbage[7] = {1, 2, 3, 4, 5, 6, 7};
-  bus.lcm().publish("UWB_RANGE", garbage, sizeof(garbage));
+  bus.publishBytes("UWB_RANGE", garbage, sizeof(garbage));
   glint::odometry_t foreign{};
   bus.publish("UWB_RANGE", foreign);  // another type on this channel
   bus.publish("UWB_RANGE", range(3, 2.0));
@@ -76,7 +80,7 @@ TEST(BusMemq, MalformedAndForeignMessagesAreCountedAndSkipped) {
 }
 
 TEST(BusMemq, ThrowingHandlerDoesNotStopTheLoop) {
-  Bus bus("memq://");
+  LcmBus bus("memq://");
   int calls = 0;
   bus.subscribe<glint::uwb_range_t>("UWB_RANGE", [&](const glint::uwb_range_t& r, const std::string&) {
     ++calls;
@@ -91,7 +95,7 @@ TEST(BusMemq, ThrowingHandlerDoesNotStopTheLoop) {
 }
 
 TEST(BusMemq, RejectsAreCounted) {
-  Bus bus("memq://");
+  LcmBus bus("memq://");
   bus.subscribe<glint::uwb_range_t>("UWB_RANGE", [&](const glint::uwb_range_t& r, const std::string& c) {
     if (!std::isfinite(r.range_m)) bus.reject(c, "range is not finite");
   }, 100);
@@ -102,7 +106,7 @@ TEST(BusMemq, RejectsAreCounted) {
 
 TEST(BusMemq, QueueCapacityMustBePositive) {
   // memq:// in LCM 1.3.1 ignores queue capacities; the udpm suite checks that they bound the queue.
-  Bus bus("memq://");
+  LcmBus bus("memq://");
   EXPECT_THROW(bus.subscribe<glint::uwb_range_t>("X", [](const glint::uwb_range_t&, const std::string&) {}, 0),
                glint::runtime::BusError);
   EXPECT_THROW(bus.subscribe<glint::uwb_range_t>("X", [](const glint::uwb_range_t&, const std::string&) {}, -5),
@@ -110,7 +114,7 @@ TEST(BusMemq, QueueCapacityMustBePositive) {
 }
 
 TEST(BusMemq, TimersFireInTheLoop) {
-  Bus bus("memq://");
+  LcmBus bus("memq://");
   int ticks = 0;
   bus.addTimer(std::chrono::milliseconds(20), [&] {
     if (++ticks == 3) bus.requestStop();
@@ -175,8 +179,8 @@ TEST(BusFile, ReadsALogWrittenThroughLcm) {
       ASSERT_EQ(log.writeEvent(&event), 0);
     }
   }
-  Bus bus("file://" + path + "?speed=0");
-  EXPECT_TRUE(bus.isLogFile());
+  LogBus bus(LogBusOptions{path + "", "", ""});
+  EXPECT_TRUE(bus.isLog());
   std::vector<double> got;
   bus.subscribe<glint::uwb_range_t>("UWB_RANGE", [&](const glint::uwb_range_t& r, const std::string&) {
     got.push_back(r.range_m);
@@ -187,5 +191,5 @@ TEST(BusFile, ReadsALogWrittenThroughLcm) {
 }
 
 TEST(BusFile, MissingLogIsAClearError) {
-  EXPECT_THROW(Bus("file:///nonexistent/glint.lcmlog?speed=0"), glint::runtime::BusError);
+  EXPECT_THROW(glint::runtime::openBus("file:///nonexistent/glint.lcmlog?speed=0"), glint::runtime::BusError);
 }

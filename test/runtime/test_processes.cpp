@@ -15,9 +15,13 @@
 #include <sstream>
 
 #include "runtime/bus.hpp"
+#include "runtime/log_bus.hpp"
 #include "process_harness.hpp"
 
 using glint::runtime::Bus;
+using glint::runtime::LcmBus;
+using glint::runtime::LogBus;
+using glint::runtime::LogBusOptions;
 using glint::testing::Child;
 using namespace std::chrono_literals;
 
@@ -50,7 +54,7 @@ glint::odometry_t odometry(int64_t utime) {
 TEST_F(InNamespace, TwoProcessesOverUdpm) {
   Child agent({glint::testing::binDir() + "/glint-agent", "--id", "1", "--lcm-url", glint::testing::kTestLcmUrl},
               logPath("agent_udpm"));
-  Bus bus(glint::testing::kTestLcmUrl);
+  LcmBus bus(glint::testing::kTestLcmUrl);
   glint::status_t last{};
   int beats = 0;
   bus.subscribe<glint::status_t>("STATUS_AGENT_1", [&](const glint::status_t& s, const std::string&) {
@@ -72,7 +76,7 @@ TEST_F(InNamespace, TwoProcessesOverUdpm) {
 TEST_F(InNamespace, MalformedMessagesAreCountedLoggedOnceAndSurvived) {
   Child agent({glint::testing::binDir() + "/glint-agent", "--id", "1", "--lcm-url", glint::testing::kTestLcmUrl},
               logPath("agent_malformed"));
-  Bus bus(glint::testing::kTestLcmUrl);
+  LcmBus bus(glint::testing::kTestLcmUrl);
   glint::status_t last{};
   int beats = 0;
   bus.subscribe<glint::status_t>("STATUS_AGENT_1", [&](const glint::status_t& s, const std::string&) {
@@ -81,7 +85,7 @@ TEST_F(InNamespace, MalformedMessagesAreCountedLoggedOnceAndSurvived) {
   }, 100);
   ASSERT_TRUE(spinUntil(bus, [&] { return beats >= 1; }, 3000ms));
   const uint8_t garbage[5] = {0xde, 0xad, 0xbe, 0xef, 0x00};
-  for (int k = 0; k < 5; ++k) bus.lcm().publish("ODOM_1", garbage, sizeof(garbage));
+  for (int k = 0; k < 5; ++k) bus.publishBytes("ODOM_1", garbage, sizeof(garbage));
   glint::uwb_range_t foreign{};
   bus.publish("ODOM_1", foreign);
   bus.publish("ODOM_1", odometry(5000000));
@@ -104,7 +108,7 @@ TEST_P(StopsOnSigterm, WithinOneSecond) {
   argv[0] = glint::testing::binDir() + "/" + name;
   argv.push_back("--lcm-url");
   argv.push_back(glint::testing::kTestLcmUrl);
-  Bus bus(glint::testing::kTestLcmUrl);
+  LcmBus bus(glint::testing::kTestLcmUrl);
   int beats = 0;
   bus.subscribe<glint::status_t>("STATUS_.*", [&](const glint::status_t& s, const std::string&) {
     if (s.process == name) ++beats;
@@ -143,8 +147,8 @@ TEST_F(InNamespace, MissingMulticastRouteNamesTheFix) {
 }
 
 TEST_F(InNamespace, QueueCapacityBoundsAnUnhandledQueue) {
-  Bus receiver(glint::testing::kTestLcmUrl);
-  Bus sender(glint::testing::kTestLcmUrl);
+  glint::runtime::LcmBus receiver(glint::testing::kTestLcmUrl);
+  glint::runtime::LcmBus sender(glint::testing::kTestLcmUrl);
   int got = 0;
   receiver.subscribe<glint::odometry_t>("ODOM_9", [&](const glint::odometry_t&, const std::string&) { ++got; }, 5);
   for (int k = 0; k < 50; ++k) sender.publish("ODOM_9", odometry(k));
@@ -161,7 +165,7 @@ TEST_F(InNamespace, FileBackendReadsAnLcmLoggerLog) {
                logPath("lcm_logger"));
   std::this_thread::sleep_for(500ms);  // let it subscribe
   {
-    Bus bus(glint::testing::kTestLcmUrl);
+    LcmBus bus(glint::testing::kTestLcmUrl);
     for (int k = 0; k < 25; ++k) {
       glint::uwb_range_t r{};
       r.utime = 2000000 + 4000 * k;
@@ -177,7 +181,7 @@ TEST_F(InNamespace, FileBackendReadsAnLcmLoggerLog) {
   logger.signal(SIGINT);
   ASSERT_EQ(logger.waitExit(2000ms), 0) << logger.output();
 
-  Bus bus("file://" + log_file + "?speed=0");
+  LogBus bus(LogBusOptions{log_file + "", "", ""});
   std::vector<glint::uwb_range_t> got;
   bus.subscribe<glint::uwb_range_t>("UWB_RANGE", [&](const glint::uwb_range_t& r, const std::string&) {
     got.push_back(r);
@@ -203,7 +207,7 @@ TEST_F(InNamespace, LaunchRunsASwarmAndStopsCleanly) {
   EXPECT_NE(text.str().find("\"started\": 10"), std::string::npos) << text.str();
   EXPECT_NE(text.str().find("\"crashed\": 0"), std::string::npos) << text.str();
   // The log holds the swarm's traffic: read it back through the file backend.
-  Bus bus("file://" + out + "/swarm.lcmlog?speed=0");
+  LogBus bus(LogBusOptions{out + "/swarm.lcmlog", "", ""});
   int poses = 0, truth = 0;
   bus.subscribe<glint::relative_poses_t>("REL_POSE_[0-9]+", [&](const glint::relative_poses_t&, const std::string&) { ++poses; }, 10000);
   bus.subscribe<glint::truth_t>("TRUTH", [&](const glint::truth_t&, const std::string&) { ++truth; }, 10000);
@@ -218,7 +222,7 @@ TEST_F(InNamespace, LaunchNamesAProcessThatDies) {
   Child launch({glint::testing::binDir() + "/glint-launch", "--lcm-url", glint::testing::kTestLcmUrl, "--agents", "3",
                 "--duration", "60", "--speed", "1", "--out", out},
                logPath("launch_dies"));
-  Bus bus(glint::testing::kTestLcmUrl);
+  LcmBus bus(glint::testing::kTestLcmUrl);
   bool estimator_up = false;
   bus.subscribe<glint::status_t>("STATUS_ESTIMATOR_1", [&](const glint::status_t&, const std::string&) { estimator_up = true; }, 100);
   ASSERT_TRUE(spinUntil(bus, [&] { return estimator_up; }, 10000ms)) << launch.output();

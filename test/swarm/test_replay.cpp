@@ -286,7 +286,7 @@ TEST_F(Replay, LogplayerDrivesLiveEstimatorsToTheOfflinePoses) {
   const auto offline = posesIn(offline_log);
   ASSERT_GT(offline.size(), 400u);
 
-  Bus bus(glint::testing::kTestLcmUrl);
+  glint::runtime::LcmBus bus(glint::testing::kTestLcmUrl);
   std::map<PoseKey, glint::relative_pose_t> live;
   int recorded_channel_heard = 0;
   std::set<int> estimators_up;
