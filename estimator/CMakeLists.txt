@@ -20,8 +20,12 @@ target_link_libraries(glint_estimator PUBLIC glint_geometry Eigen3::Eigen)
 add_library(glint_estimator_node STATIC estimator_node.cpp)
 target_link_libraries(glint_estimator_node PUBLIC glint_estimator glint_lcmtypes glint_vision)
 
+# The process object: the node on a bus (live or log), with its settings and options.
+add_library(glint_estimator_process STATIC estimator_process.cpp)
+target_link_libraries(glint_estimator_process PUBLIC glint_estimator_node glint_runtime)
+
 add_executable(glint-estimator estimator_main.cpp)
-target_link_libraries(glint-estimator PRIVATE glint_runtime glint_estimator_node)
+target_link_libraries(glint-estimator PRIVATE glint_estimator_process)
 
 add_executable(glint-trilaterate tools/trilaterate_main.cpp)
 target_link_libraries(glint-trilaterate PRIVATE glint_estimator CLI11::CLI11)

@@ -16,4 +16,10 @@ inline std::string resolveScenarioPath(const std::string& name_or_path) {
   return configDir() + "/scenarios/" + name_or_path + ".yaml";
 }
 
+// The camera's calibration file: an absolute path as given, else relative to configDir().
+inline std::string calibrationPath(const std::string& calibration) {
+  if (!calibration.empty() && calibration.front() == '/') return calibration;
+  return configDir() + "/" + calibration;
+}
+
 }  // namespace glint::sim

@@ -5,7 +5,12 @@ find_package(nlohmann_json 3 REQUIRED)
 
 add_library(glint_eval STATIC eval.cpp)
 glint_room(glint_eval swarm)
-target_link_libraries(glint_eval PUBLIC glint_controller Eigen3::Eigen)
+target_link_libraries(glint_eval PUBLIC glint_controller glint_geometry Eigen3::Eigen)
+
+# The swarm configuration (scenario + overrides -> every process's settings) and the log scan.
+add_library(glint_swarm STATIC swarm_config.cpp log_scan.cpp)
+glint_room(glint_swarm swarm)
+target_link_libraries(glint_swarm PUBLIC glint_sim glint_estimator_process glint_controller_process glint_runtime)
 
 add_executable(glint-eval eval_main.cpp)
 target_link_libraries(glint-eval PRIVATE glint_eval glint_lcmtypes nlohmann_json::nlohmann_json CLI11::CLI11)
@@ -13,8 +18,7 @@ target_link_libraries(glint-eval PRIVATE glint_eval glint_lcmtypes nlohmann_json
 target_compile_definitions(glint-eval PRIVATE GLINT_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 
 add_executable(glint-launch launch_main.cpp)
-target_link_libraries(glint-launch PRIVATE glint_runtime glint_sim glint_controller nlohmann_json::nlohmann_json)
+target_link_libraries(glint-launch PRIVATE glint_swarm glint_eval nlohmann_json::nlohmann_json)
 
 add_executable(glint-replay replay_main.cpp)
-target_link_libraries(glint-replay PRIVATE glint_estimator_node glint_controller_node glint_sim glint_lcmtypes
-                      CLI11::CLI11 Threads::Threads)
+target_link_libraries(glint-replay PRIVATE glint_swarm)

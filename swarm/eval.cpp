@@ -257,6 +257,22 @@ std::optional<FormationError> formationError(const std::map<int, Eigen::Vector3d
   return out;
 }
 
+std::optional<FormationError> FormationErrorMean::add(const std::map<int, Eigen::Vector3d>& positions_world_m,
+                                                      const FormationShape& shape) {
+  auto fe = formationError(positions_world_m, shape);
+  if (fe && std::isfinite(fe->mean_err_m)) {
+    sum_m_ += fe->mean_err_m;
+    ++count_;
+    last_ = fe->mean_err_m;
+  }
+  return fe;
+}
+
+std::optional<double> FormationErrorMean::mean() const {
+  if (count_ == 0) return std::nullopt;
+  return sum_m_ / static_cast<double>(count_);
+}
+
 const FormationShape* shapeAt(const std::vector<FormationShape>& shapes, int64_t utime) {
   if (shapes.empty()) return nullptr;
   const auto it = std::upper_bound(shapes.begin(), shapes.end(), utime,
@@ -353,19 +369,20 @@ RunReport evaluateRun(const TruthTrack& truth, const std::vector<Estimate>& esti
   std::vector<FormationShape> shapes = shapes_in;
   std::stable_sort(shapes.begin(), shapes.end(),
                    [](const FormationShape& a, const FormationShape& b) { return a.utime < b.utime; });
+  FormationErrorMean formation_mean;
   for (const auto& sample : truth.samples()) {
     const FormationShape* shape = shapeAt(shapes, sample.utime);
     if (!shape) break;
     std::map<int, Eigen::Vector3d> positions_m;
     for (const auto& [id, a] : sample.agents) positions_m[id] = a.position_m;
-    auto fe = formationError(positions_m, *shape);
+    auto fe = formation_mean.add(positions_m, *shape);
     if (!fe) continue;
     run.formation.t_s.push_back(static_cast<double>(sample.utime - t0_utime) / 1e6);
     run.formation.mean_err_m.push_back(fe->mean_err_m);
     run.formation.err_m.push_back(fe->err_m);
     run.formation.last = std::move(fe);
   }
-  run.formation_err_mean_m = meanFrom(run.formation.t_s, run.formation.mean_err_m);
+  run.formation_err_mean_m = formation_mean.mean();
   if (run.convergence_time_s) {
     run.formation_err_after_m = meanFrom(run.formation.t_s, run.formation.mean_err_m, run.convergence_time_s);
   }

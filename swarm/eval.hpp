@@ -156,6 +156,22 @@ struct FormationError {
 std::optional<FormationError> formationError(const std::map<int, Eigen::Vector3d>& positions_world_m,
                                              const FormationShape& shape);
 
+// The run's mean formation error exactly as glint-eval's summary computes it (Eq. 34 per TRUTH
+// sample, summed in arrival order), kept sample by sample so that glint-launch's live progress
+// line shows the same number as summary.json.
+class FormationErrorMean {
+ public:
+  // The sample's error (nullopt without the leader or any follower); the mean takes it in.
+  std::optional<FormationError> add(const std::map<int, Eigen::Vector3d>& positions_world_m, const FormationShape& shape);
+  std::optional<double> mean() const;
+  std::optional<double> last() const { return last_; }
+
+ private:
+  double sum_m_ = 0.0;
+  std::size_t count_ = 0;
+  std::optional<double> last_;
+};
+
 // The shape in force at utime: the latest with shape.utime <= utime, else the first one;
 // nullptr if there is none. shapes must be sorted by utime.
 const FormationShape* shapeAt(const std::vector<FormationShape>& shapes, int64_t utime);

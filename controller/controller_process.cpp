@@ -1,0 +1,89 @@
+#include "controller/controller_process.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+
+#include <glint/odometry_t.hpp>
+#include <glint/relative_poses_t.hpp>
+
+#include "runtime/process.hpp"
+
+namespace glint::controller {
+
+namespace {
+
+std::string exact(double v) {  // %.17g: the same double on the other side
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+void addControllerOptions(CLI::App& app, ControllerNodeOptions& o) {
+  app.add_flag("--leader", o.leader, "this aircraft is the formation leader: it holds its place");
+  app.add_option("--anchor-after", o.anchor_after_s, "leader: seconds of message time before it anchors (take-off)");
+  app.add_option("--k-xy", o.params.k_xy_1ps, "horizontal gain, 1/s");
+  app.add_option("--k-z", o.params.k_z_1ps, "vertical gain, 1/s");
+  app.add_option("--v-max", o.params.v_sat_mps, "saturation of the command norm, m/s");
+  app.add_option("--timeout", o.params.estimate_timeout_s, "estimates older than this are ignored, s");
+}
+
+std::vector<std::string> controllerArgs(const ControllerNodeOptions& o) {
+  std::vector<std::string> a;
+  if (o.leader) a.insert(a.end(), {"--leader", "--anchor-after", exact(o.anchor_after_s)});
+  a.insert(a.end(), {"--k-xy", exact(o.params.k_xy_1ps), "--k-z", exact(o.params.k_z_1ps), "--v-max",
+                     exact(o.params.v_sat_mps), "--timeout", exact(o.params.estimate_timeout_s)});
+  return a;
+}
+
+ControllerProcess::ControllerProcess(runtime::Bus& bus, int self_id, const ControllerNodeOptions& options,
+                                     runtime::Process* process)
+    : bus_(bus), process_(process), node_(self_id, options), cmd_channel_(runtime::channel("CMD_VEL", self_id)) {
+  bus_.subscribe<glint::formation_t>(
+      "FORMATION", [this](const glint::formation_t& m, const std::string& c) { onFormation(m, c); }, 10);
+  bus_.subscribe<glint::relative_poses_t>(
+      runtime::channel("REL_POSE", self_id),
+      [this](const glint::relative_poses_t& m, const std::string& c) {
+        std::vector<glint::velocity_cmd_t> out;
+        handle(c, node_.onRelativePoses(m, &out), out);
+      },
+      100);
+  bus_.subscribe<glint::odometry_t>(
+      runtime::channel("ODOM", self_id),
+      [this](const glint::odometry_t& m, const std::string& c) {
+        std::vector<glint::velocity_cmd_t> out;
+        handle(c, node_.onOdometry(m, &out), out);
+      },
+      500);
+}
+
+void ControllerProcess::onFormation(const glint::formation_t& msg, const std::string& channel) {
+  FormationUpdate update;
+  handle(channel, node_.onFormation(msg, &update), {});
+  if (update.leader_mismatch && !warned_leader_) {
+    spdlog::warn("FORMATION names leader {}, but this controller was started with --leader", msg.leader_id);
+    warned_leader_ = true;
+  }
+  if (update.changed) {
+    const auto& shape = node_.controller().shape();
+    spdlog::info("formation: {} agents, leader {}", shape.offsets_m.size(), shape.leader_id);
+  }
+}
+
+void ControllerProcess::handle(const std::string& channel, const std::vector<std::string>& refused,
+                               const std::vector<glint::velocity_cmd_t>& out) {
+  for (const auto& why : refused) bus_.reject(channel, why);
+  for (const auto& msg : out) {
+    bus_.publish(cmd_channel_, msg);
+    const auto& cmd = node_.lastCommand();
+    if (cmd.hovering() && cmd.reason != last_reason_) spdlog::info("hover: {}", cmd.reason);
+    last_reason_ = cmd.hovering() ? cmd.reason : std::string();
+    if (process_ == nullptr) continue;
+    process_->setDegraded(cmd.hovering() && !node_.isLeader());
+    process_->setDetail(cmd.hovering() ? "hover: " + cmd.reason : std::string(toString(cmd.mode)));
+  }
+}
+
+}  // namespace glint::controller

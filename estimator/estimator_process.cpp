@@ -1,0 +1,112 @@
+#include "estimator/estimator_process.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "runtime/process.hpp"
+
+namespace glint::estimator {
+
+namespace {
+
+// %.17g: a double survives the trip through the command line bit for bit.
+std::string exact(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+SwarmEstimatorParams EstimatorSettings::resolvedSwarmParams() const {
+  SwarmEstimatorParams p = swarm;
+  p.joint = joint_mode == "on" || (joint_mode == "auto" && p.kind == "aml");
+  return p;
+}
+
+CameraEstimationParams EstimatorSettings::cameraParams(int self_id) const {
+  CameraEstimationParams cam;
+  cam.reflection = reflection_preset == "outdoor" ? ReflectionParams::outdoor() : ReflectionParams::indoor();
+  cam.baseline.marker_spacing_m = marker_spacing_m;
+  cam.mount_pitch_rad = mount_pitch_rad;
+  cam.seed = static_cast<std::uint64_t>(self_id) + 1;
+  return cam;
+}
+
+void addEstimatorOptions(CLI::App& app, EstimatorSettings& s) {
+  app.add_option("--estimator", s.swarm.kind, "UWB pose estimator: aml (paper 001) or ekf (baseline)")
+      ->check(CLI::IsMember({"aml", "ekf"}));
+  app.add_option("--tau", s.swarm.pairwise.tau_s, "forgetting time constant, s")->check(CLI::PositiveNumber);
+  app.add_option("--joint", s.joint_mode,
+                 "joint refinement over the whole swarm's ranges: on, off (pairwise only, as paper 001), "
+                 "or auto (on for aml, off for the ekf baseline)")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
+  app.add_option("--stale-after", s.swarm.stale_after_s, "message time without data before a neighbour is stale, s");
+  app.add_option("--calib", s.calibration_path, "camera calibration (OCamCalib): turns on the camera path (BLOBS_<id>)");
+  app.add_option("--reflection", s.reflection_preset, "reflection estimator parameters, Table I: indoor or outdoor")
+      ->check(CLI::IsMember({"indoor", "outdoor"}));
+  app.add_option("--marker-spacing", s.marker_spacing_m, "marker baseline: spacing of the transmitters' LEDs, m")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--camera-pitch", s.mount_pitch_rad, "camera mount pitch, rad down from body x");
+}
+
+std::vector<std::string> estimatorArgs(const EstimatorSettings& s) {
+  std::vector<std::string> a{"--estimator", s.swarm.kind,       "--tau",         exact(s.swarm.pairwise.tau_s),
+                             "--joint",     s.joint_mode,       "--stale-after", exact(s.swarm.stale_after_s)};
+  if (!s.calibration_path.empty()) {
+    a.insert(a.end(), {"--calib", s.calibration_path, "--reflection", s.reflection_preset, "--marker-spacing",
+                       exact(s.marker_spacing_m), "--camera-pitch", exact(s.mount_pitch_rad)});
+  }
+  return a;
+}
+
+EstimatorProcess::EstimatorProcess(runtime::Bus& bus, int self_id, const EstimatorSettings& settings,
+                                   runtime::Process* process)
+    : bus_(bus), node_(self_id, settings.resolvedSwarmParams()), out_channel_(runtime::channel("REL_POSE", self_id)) {
+  bus_.subscribe<glint::agent_state_t>(
+      "AGENT_STATE_[0-9]+", [this](const glint::agent_state_t& m, const std::string& c) { onAgentState(m, c); }, 2000);
+  std::string detail = "estimator " + settings.swarm.kind;
+  if (!settings.calibration_path.empty()) {
+    node_.enableCamera(vision::OcamModel::fromFile(settings.calibration_path), settings.cameraParams(self_id));
+    bus_.subscribe<glint::blob_observation_t>(
+        runtime::channel("BLOBS", self_id),
+        [this](const glint::blob_observation_t& msg, const std::string& channel) {
+          for (const auto& why : node_.onBlobs(msg)) bus_.reject(channel, why);
+        },
+        600);
+    detail += ", camera (" + settings.reflection_preset + ")";
+  }
+  if (process != nullptr) process->setDetail(detail);
+}
+
+void EstimatorProcess::onAgentState(const glint::agent_state_t& msg, const std::string& channel) {
+  if (channel != runtime::channel("AGENT_STATE", msg.sender_id))
+    return bus_.reject(channel, "sender id does not match the channel");
+  std::vector<glint::relative_poses_t> out;
+  for (const auto& why : node_.onAgentState(msg, &out)) bus_.reject(channel, why);
+  for (const auto& poses : out) bus_.publish(out_channel_, poses);
+  if (!out.empty()) logFusedSources(msg.utime);
+}
+
+// Which sources each neighbour's fused pose used: counted per own broadcast, logged as a share per
+// neighbour every 10 s of message time.
+void EstimatorProcess::logFusedSources(int64_t utime) {
+  for (const auto& [target, f] : node_.lastFusion())
+    ++fused_sources_[target][fusionSourcesName(f.sources) + (f.gated ? " (gated)" : "")];
+  if (fused_log_utime_ < 0) fused_log_utime_ = utime;
+  if (utime - fused_log_utime_ < 10'000'000) return;
+  for (const auto& [target, counts] : fused_sources_) {
+    int total = 0;
+    for (const auto& [what, n] : counts) total += n;
+    std::string line;
+    for (const auto& [what, n] : counts)
+      line += (line.empty() ? "" : ", ") + what + " " + std::to_string(100 * n / std::max(total, 1)) + "%";
+    spdlog::info("fused pose of {} over the last 10 s: {}", target, line);
+  }
+  fused_sources_.clear();
+  fused_log_utime_ = utime;
+}
+
+}  // namespace glint::estimator

@@ -1,0 +1,61 @@
+// The estimator process of one aircraft as an object on a bus: subscribes every AGENT_STATE_<j>
+// (and, with a camera, BLOBS_<id>), runs EstimatorNode, publishes REL_POSE_<id>. The same object
+// runs live (glint-estimator on an LcmBus) and offline (glint-replay on a LogBus).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "estimator/estimator_node.hpp"
+#include "runtime/bus.hpp"
+
+namespace glint::runtime {
+class Process;
+}
+
+namespace glint::estimator {
+
+// Everything that configures one aircraft's estimator. Numbers stay numbers: the launcher turns
+// them into arguments with toArgs (exact round trip), the replay uses them directly.
+struct EstimatorSettings {
+  SwarmEstimatorParams swarm;
+  std::string joint_mode = "auto";  // on | off | auto (on for aml, off for the ekf baseline)
+  // The camera path: on when calibration_path is set.
+  std::string calibration_path;
+  std::string reflection_preset = "indoor";  // indoor | outdoor (paper 000, Table I)
+  double marker_spacing_m = 0.35;
+  double mount_pitch_rad = 0.0;  // camera pitched down from body x
+
+  SwarmEstimatorParams resolvedSwarmParams() const;  // joint_mode applied
+  CameraEstimationParams cameraParams(int self_id) const;
+};
+
+// The command-line options of glint-estimator, bound to settings.
+void addEstimatorOptions(CLI::App& app, EstimatorSettings& settings);
+// The arguments that make glint-estimator run with exactly these settings.
+std::vector<std::string> estimatorArgs(const EstimatorSettings& settings);
+
+class EstimatorProcess {
+ public:
+  // process (may be null): where the status detail goes.
+  EstimatorProcess(runtime::Bus& bus, int self_id, const EstimatorSettings& settings,
+                   runtime::Process* process = nullptr);
+
+  const EstimatorNode& node() const { return node_; }
+
+ private:
+  void onAgentState(const glint::agent_state_t& msg, const std::string& channel);
+  void logFusedSources(int64_t utime);
+
+  runtime::Bus& bus_;
+  EstimatorNode node_;
+  std::string out_channel_;
+  std::map<int, std::map<std::string, int>> fused_sources_;  // per neighbour: broadcasts per source set
+  int64_t fused_log_utime_ = -1;
+};
+
+}  // namespace glint::estimator

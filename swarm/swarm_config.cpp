@@ -1,0 +1,64 @@
+#include "swarm/swarm_config.hpp"
+
+#include <cstdio>
+
+#include "sim/scenario_path.hpp"
+
+namespace glint::swarm {
+
+namespace {
+
+std::string exact(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+AircraftConfig defaultAircraft(int id, const SwarmOverrides& overrides, bool leader, double anchor_after_s) {
+  AircraftConfig a;
+  a.id = id;
+  a.estimator.swarm.kind = overrides.estimator;
+  a.estimator.swarm.pairwise.tau_s = overrides.tau_s.value_or(kSwarmTauS);
+  a.estimator.joint_mode = overrides.joint;
+  a.controller.leader = leader;
+  if (leader) a.controller.anchor_after_s = anchor_after_s;
+  return a;
+}
+
+SwarmConfig configureSwarm(const std::string& scenario_name_or_path, const SwarmOverrides& overrides) {
+  SwarmConfig config;
+  config.overrides = overrides;
+  config.scenario_path = sim::resolveScenarioPath(scenario_name_or_path);
+  config.scenario = sim::loadScenario(config.scenario_path);
+  sim::Scenario& s = config.scenario;
+  if (overrides.agents > 0) s = sim::resizeScenario(s, overrides.agents);
+  if (overrides.duration_s > 0) s.duration_s = overrides.duration_s;
+  if (overrides.seed >= 0) s.seed = static_cast<uint64_t>(overrides.seed);
+  // The leader anchors once the take-off is over (half a second after it).
+  const double anchor_after_s = s.takeoff_duration_s + 0.5;
+  for (int id = 0; id < s.numAgents(); ++id) {
+    AircraftConfig a = defaultAircraft(id, overrides, id == s.leader_id, anchor_after_s);
+    a.camera = s.hasCamera(id);
+    if (a.camera) {
+      const auto& c = s.camera;
+      a.estimator.calibration_path = sim::calibrationPath(c.calibration);
+      a.estimator.reflection_preset = c.reflection;
+      a.estimator.marker_spacing_m = c.marker_spacing_m;
+      a.estimator.mount_pitch_rad = c.mount_pitch_rad;
+    }
+    config.aircraft.push_back(std::move(a));
+  }
+  return config;
+}
+
+std::vector<std::string> simArgs(const SwarmConfig& config, double speed) {
+  std::vector<std::string> a{"--scenario", config.scenario_path, "--speed", exact(speed), "--duration",
+                             exact(config.scenario.duration_s)};
+  if (config.overrides.agents > 0) a.insert(a.end(), {"--agents", std::to_string(config.overrides.agents)});
+  if (config.overrides.seed >= 0) a.insert(a.end(), {"--seed", std::to_string(config.overrides.seed)});
+  return a;
+}
+
+}  // namespace glint::swarm

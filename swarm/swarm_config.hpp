@@ -1,0 +1,58 @@
+// One swarm configuration: a scenario plus the command line's overrides mapped, once, to every
+// process's settings — the simulator's, and per aircraft the estimator's (kind, forgetting time,
+// joint refinement, camera: calibration file, reflection preset, marker spacing, mount pitch) and
+// the controller's (leader, anchor delay). glint-launch turns them into arguments (exactly: each
+// room's toArgs), glint-replay builds the same process objects from them directly, so a replay
+// runs the live processes' exact parameters.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "controller/controller_node.hpp"
+#include "estimator/estimator_process.hpp"
+#include "sim/scenario.hpp"
+
+namespace glint::swarm {
+
+// What a user may override on the command line (unset: the scenario's or the swarm default).
+struct SwarmOverrides {
+  int agents = 0;                    // > 0: resize the scenario
+  double duration_s = 0.0;           // > 0
+  int64_t seed = -1;                 // >= 0
+  std::string estimator = "aml";     // aml | ekf
+  std::string joint = "auto";        // auto | on | off
+  std::optional<double> tau_s;       // forgetting time of every UWB estimator
+};
+
+// The swarm's forgetting time: shorter than the estimator's own default (15 s) because the
+// simulated odometry bias (about 0.5 m of integrated error a minute, as in paper 001) makes a
+// shorter memory track better in hover.
+inline constexpr double kSwarmTauS = 8.0;
+
+struct AircraftConfig {
+  int id = 0;
+  bool camera = false;                     // the scenario gives it a (simulated) camera
+  estimator::EstimatorSettings estimator;
+  controller::ControllerNodeOptions controller;
+};
+
+struct SwarmConfig {
+  sim::Scenario scenario;          // overrides applied
+  std::string scenario_path;       // the file it came from
+  SwarmOverrides overrides;
+  std::vector<AircraftConfig> aircraft;  // index = id
+};
+
+// Throws sim::ScenarioError (or std::runtime_error) with the file and field on a bad scenario.
+SwarmConfig configureSwarm(const std::string& scenario_name_or_path, const SwarmOverrides& overrides);
+
+// The settings of aircraft `id` when no scenario is known (a log of unknown origin): the swarm
+// defaults, no camera, follower unless leader.
+AircraftConfig defaultAircraft(int id, const SwarmOverrides& overrides, bool leader, double anchor_after_s);
+
+// The arguments of glint-sim for this configuration and real-time factor.
+std::vector<std::string> simArgs(const SwarmConfig& config, double speed);
+
+}  // namespace glint::swarm
