@@ -32,6 +32,7 @@ void Bus::logOnce(const std::string& key, const std::string& text) {
 
 void Bus::countDecodeError(const std::string& channel) {
   ++counters_.decode_errors;
+  ++decode_errors_per_channel_[channel];
   logOnce("decode:" + channel, "malformed or foreign message on channel " + channel +
                                    " (counted and skipped; further ones are only counted)");
 }

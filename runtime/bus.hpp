@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -94,6 +95,7 @@ class Bus {
   void reject(const std::string& channel, const std::string& reason);
   void countDropped(int64_t n = 1) { counters_.dropped += n; }
   const BusCounters& counters() const { return counters_; }
+  const std::map<std::string, int64_t>& decodeErrorsPerChannel() const { return decode_errors_per_channel_; }
 
  protected:
   Bus() = default;
@@ -110,6 +112,7 @@ class Bus {
   void countHandlerError(const std::string& channel, const char* what);
 
   BusCounters counters_;
+  std::map<std::string, int64_t> decode_errors_per_channel_;
   std::unordered_set<std::string> logged_once_;
   std::vector<uint8_t> encode_buffer_;
   std::atomic<bool> stop_requested_{false};

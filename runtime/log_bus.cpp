@@ -62,6 +62,7 @@ void LogBus::dispatch(const std::string& channel, const std::vector<uint8_t>& da
 int LogBus::spinOnce(int /*timeout_ms*/) {
   while (reader_.next(&record_)) {
     ++stats_.events_in;
+    ++stats_.events_per_channel[record_.channel];
     stats_.corrupt_records = reader_.corruptRecords();
     if (drop_) {
       auto [it, fresh] = dropped_channels_.emplace(record_.channel, false);

@@ -31,7 +31,6 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
-#include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
 
 #include <glint/formation_t.hpp>
@@ -39,6 +38,7 @@
 #include <glint/status_t.hpp>
 #include <glint/truth_t.hpp>
 
+#include "runtime/log_bus.hpp"
 #include "swarm/eval.hpp"
 
 #ifndef GLINT_SCRIPTS_DIR
@@ -69,23 +69,10 @@ struct LogContents {
   std::map<std::string, glint::status_t> last_status;  // per STATUS_* channel
   std::map<std::string, int64_t> messages;             // per channel
   std::map<std::string, int64_t> decode_errors;        // per channel
-  int64_t events = 0;
+  int64_t events = 0, corrupt_records = 0;
   int64_t poses_total = 0, poses_invalid = 0, poses_stale = 0, poses_non_finite = 0, poses_self = 0;
   std::set<int> observers;
 };
-
-// Decodes one event into msg; false (and counted) when it does not decode.
-template <typename Msg>
-bool decode(const lcm::LogEvent& event, Msg& msg, LogContents& log) {
-  bool ok = false;
-  try {
-    ok = event.datalen >= 0 && msg.decode(event.data, 0, event.datalen) >= 0;
-  } catch (const std::exception&) {  // e.g. a corrupt array length: a huge resize
-    ok = false;
-  }
-  if (!ok) ++log.decode_errors[event.channel];
-  return ok;
-}
 
 // "REL_POSE_3" -> 3; nullopt for anything else.
 std::optional<int> relPoseObserver(const std::string& channel) {
@@ -169,30 +156,32 @@ void handleRelPoses(int observer, const glint::relative_poses_t& msg, LogContent
   }
 }
 
+// The log read through the bus's log backend, the same path every process's input takes:
+// malformed messages are counted per channel by the bus, corrupt records by the log reader.
 bool readLog(const std::string& path, LogContents& log, std::string& error) {
-  lcm::LogFile file(path, "r");
-  if (!file.good()) {
-    error = "cannot open the log " + path;
+  std::unique_ptr<glint::runtime::LogBus> bus;
+  try {
+    bus = std::make_unique<glint::runtime::LogBus>(glint::runtime::LogBusOptions{path, "", ""});
+  } catch (const std::exception& e) {
+    error = e.what();
     return false;
   }
-  while (const lcm::LogEvent* event = file.readNextEvent()) {
-    ++log.events;
-    const std::string& channel = event->channel;
-    ++log.messages[channel];
-    if (channel == "TRUTH") {
-      glint::truth_t msg;
-      if (decode(*event, msg, log)) handleTruth(msg, log);
-    } else if (channel == "FORMATION") {
-      glint::formation_t msg;
-      if (decode(*event, msg, log)) handleFormation(msg, log);
-    } else if (const auto observer = relPoseObserver(channel)) {
-      glint::relative_poses_t msg;
-      if (decode(*event, msg, log)) handleRelPoses(*observer, msg, log);
-    } else if (channel.rfind("STATUS_", 0) == 0) {
-      glint::status_t msg;
-      if (decode(*event, msg, log)) log.last_status[channel] = msg;
-    }
-  }
+  bus->subscribe<glint::truth_t>("TRUTH", [&](const glint::truth_t& m, const std::string&) { handleTruth(m, log); }, 1);
+  bus->subscribe<glint::formation_t>(
+      "FORMATION", [&](const glint::formation_t& m, const std::string&) { handleFormation(m, log); }, 1);
+  bus->subscribe<glint::relative_poses_t>(
+      "REL_POSE_[0-9]+",
+      [&](const glint::relative_poses_t& m, const std::string& channel) {
+        if (const auto observer = relPoseObserver(channel)) handleRelPoses(*observer, m, log);
+      },
+      1);
+  bus->subscribe<glint::status_t>(
+      "STATUS_.*", [&](const glint::status_t& m, const std::string& channel) { log.last_status[channel] = m; }, 1);
+  bus->run();
+  log.events = bus->stats().events_in;
+  log.messages = bus->stats().events_per_channel;
+  log.decode_errors = bus->decodeErrorsPerChannel();
+  log.corrupt_records = bus->stats().corrupt_records;
   return true;
 }
 
@@ -315,6 +304,265 @@ json statusJson(const glint::status_t& s) {
           {"detail", s.detail}};
 }
 
+// --- relative_error.csv: every evaluated estimate, long format (errors in W, Eq. 33).
+void writeRelativeErrorCsv(const ev::RunReport& report, const fs::path& out_dir) {
+  std::vector<const ev::EstimateError*> rows;
+  for (const auto& e : report.errors) rows.push_back(&e);
+  std::stable_sort(rows.begin(), rows.end(), [](const auto* a, const auto* b) {
+    return std::tie(a->t_s, a->observer, a->target) < std::tie(b->t_s, b->observer, b->target);
+  });
+  CsvFile csv(out_dir / "relative_error.csv", "t_s,observer,target,source,err_x,err_y,err_z,err_norm_m,heading_err_deg");
+  for (const auto* e : rows) {
+    csv.out() << num(e->t_s, 3) << ',' << e->observer << ',' << e->target << ',' << ev::sourceName(e->source) << ','
+              << num(e->err_world_m.x()) << ',' << num(e->err_world_m.y()) << ',' << num(e->err_world_m.z()) << ','
+              << num(e->err_norm_m) << ',' << num(e->heading_err_deg, 3) << '\n';
+  }
+  csv.close();
+}
+
+// --- errors_over_time.csv: the primary source's per-time means on the 0.1 s grid, with the
+// formation error of the TRUTH samples in each bin.
+void writeErrorsOverTimeCsv(const ev::RunReport& report, const ev::EvalParams& params, const fs::path& out_dir) {
+  struct Row {
+    std::optional<double> rel, ma, heading;
+    int pairs = 0, formation_n = 0;
+    double formation_sum = 0.0;
+  };
+  std::map<long long, Row> grid;
+  if (report.has_primary) {
+    const auto& src = report.sources.at(report.primary);
+    for (std::size_t k = 0; k < src.bins.size(); ++k) {
+      Row& row = grid[std::llround(src.bins[k].t_s / params.bin_s)];
+      row.rel = src.bins[k].rel_err_m;
+      row.ma = src.rel_err_ma_m[k];
+      row.heading = src.bins[k].heading_err_deg;
+      row.pairs = src.bins[k].num_pairs;
+    }
+  }
+  for (std::size_t k = 0; k < report.formation.t_s.size(); ++k) {
+    Row& row = grid[std::llround(report.formation.t_s[k] / params.bin_s)];
+    row.formation_sum += report.formation.mean_err_m[k];
+    ++row.formation_n;
+  }
+  CsvFile csv(out_dir / "errors_over_time.csv",
+              "t_s,rel_err_mean_m,rel_err_ma2s_m,heading_err_mean_deg,formation_err_m,num_pairs");
+  for (const auto& [key, row] : grid) {
+    csv.out() << num(static_cast<double>(key) * params.bin_s, 1) << ',' << (row.rel ? num(*row.rel) : "") << ','
+              << (row.ma ? num(*row.ma) : "") << ',' << (row.heading ? num(*row.heading, 3) : "") << ','
+              << (row.formation_n ? num(row.formation_sum / row.formation_n) : "") << ',' << row.pairs << '\n';
+  }
+  csv.close();
+}
+
+// --- formation_error.csv (Eq. 34 per follower at every TRUTH sample) and trajectories.csv
+// (TRUTH positions in W).
+void writeFormationAndTrajectoryCsv(const ev::RunReport& report, const ev::TruthTrack& truth, int64_t t0_utime,
+                                    const fs::path& out_dir) {
+  CsvFile formation(out_dir / "formation_error.csv", "t_s,id,err_m");
+  for (std::size_t k = 0; k < report.formation.t_s.size(); ++k) {
+    for (const auto& [id, err_m] : report.formation.err_m[k])
+      formation.out() << num(report.formation.t_s[k], 3) << ',' << id << ',' << num(err_m) << '\n';
+  }
+  formation.close();
+  CsvFile csv(out_dir / "trajectories.csv", "t_s,id,x,y,z,yaw_rad");
+  for (const auto& sample : truth.samples()) {
+    const std::string t = num(static_cast<double>(sample.utime - t0_utime) / 1e6, 3);
+    for (const auto& [id, a] : sample.agents) {
+      csv.out() << t << ',' << id << ',' << num(a.position_m.x()) << ',' << num(a.position_m.y()) << ','
+                << num(a.position_m.z()) << ',' << num(a.yaw_rad) << '\n';
+    }
+  }
+  csv.close();
+}
+
+// The headline figures of the primary source (fused if present, else uwb).
+struct Headline {
+  std::optional<double> rel_mean, rel_after, heading_mean, heading_after;
+};
+
+Headline headline(const ev::RunReport& report) {
+  Headline h;
+  if (!report.has_primary) return h;
+  const auto& src = report.sources.at(report.primary);
+  h.rel_mean = src.rel_err_mean_m;
+  h.rel_after = src.rel_err_after_m;
+  h.heading_mean = src.heading_err_mean_deg;
+  h.heading_after = src.heading_err_after_deg;
+  return h;
+}
+
+// Per source: MAE, figures, and the pairs.
+void addSources(const ev::RunReport& report, json& summary) {
+  json mae = json::object(), mae_after = json::object(), sources = json::object();
+  for (const auto& [source, src] : report.sources) {
+    const std::string name = ev::sourceName(source);
+    mae[name] = vec3(src.mae_m);
+    mae_after[name] = src.mae_after_m ? vec3(*src.mae_after_m) : json(nullptr);
+    json pairs = json::array();
+    for (const auto& [pair, err_m] : src.pair_mean_err_m)
+      pairs.push_back({{"observer", pair.first}, {"target", pair.second}, {"mean_err_m", err_m}});
+    sources[name] = {{"num_estimates", src.num_estimates},
+                     {"convergence_time_s", opt(src.convergence_time_s)},
+                     {"relative_error_m", {{"mean", opt(src.rel_err_mean_m)}, {"after_convergence", opt(src.rel_err_after_m)}}},
+                     {"heading_error_deg",
+                      {{"mean", opt(src.heading_err_mean_deg)}, {"after_convergence", opt(src.heading_err_after_deg)}}},
+                     {"mae_m", vec3(src.mae_m)},
+                     {"pairs", pairs}};
+  }
+  summary["mae_m"] = mae;
+  summary["mae_after_convergence_m"] = mae_after;
+  summary["sources"] = sources;
+}
+
+// Paper 000, Table III: the reflection estimate against the marker-spacing baseline, paired in
+// time per (observer, target); Wilcoxon signed-rank on |err| per axis (frame L_i).
+void addReflectionComparison(const ev::RunReport& report, const ev::TruthTrack& truth, const LogContents& log,
+                             json& summary) {
+  if (!report.sources.count(ev::Source::kReflection)) return;
+  summary["max_tracked_range_m"] = {
+      {"reflection", ev::maxTrackedRange(truth, log.estimates, ev::Source::kReflection)},
+      {"marker_baseline", ev::maxTrackedRange(truth, log.estimates, ev::Source::kMarkerBaseline)}};
+  if (!report.sources.count(ev::Source::kMarkerBaseline)) return;
+  const ev::PairedSources cmp = ev::compareSources(report.errors, ev::Source::kReflection, ev::Source::kMarkerBaseline);
+  json p_two = json::array(), p_less = json::array(), z = json::array();
+  for (const auto& t : cmp.axis) {
+    p_two.push_back(t.n > 0 ? json(t.p_two_sided) : json(nullptr));
+    p_less.push_back(t.n > 0 ? json(t.p_less) : json(nullptr));
+    z.push_back(t.z);
+  }
+  summary["reflection_vs_baseline"] = {
+      {"pairs", cmp.pairs},
+      {"mae_reflection_m", vec3(cmp.mae_a_m)},
+      {"mae_marker_baseline_m", vec3(cmp.mae_b_m)},
+      {"wilcoxon_p", p_two},
+      {"wilcoxon_p_reflection_smaller", p_less},
+      {"wilcoxon_z", z},
+      {"test", "Wilcoxon signed-rank on |err_reflection| - |err_baseline| per axis (x, y, z), pairs nearest in "
+               "time (<= 75 ms) per observer-target, normal approximation with tie and continuity corrections"}};
+}
+
+json formationJson(const ev::RunReport& report, const LogContents& log) {
+  if (log.shapes.empty()) return nullptr;
+  const auto& shape = log.shapes.back();
+  json offsets = json::object();
+  for (const auto& [id, f] : shape.offsets_m) offsets[std::to_string(id)] = vec3(f);
+  json formation = {{"leader_id", shape.leader_id}, {"offsets_m", offsets}, {"num_changes", log.shapes.size()}};
+  if (report.formation.last) {
+    const auto& last = *report.formation.last;
+    json targets = json::object();
+    for (const auto& [id, p] : last.target_world_m) targets[std::to_string(id)] = vec3(p);
+    formation["final_yaw_deg"] = last.yaw_rad * 180.0 / M_PI;
+    formation["final_targets_world_m"] = targets;
+  }
+  return formation;
+}
+
+// What the log held besides the estimates: counts, decode errors, heartbeats.
+void addLogFacts(const ev::RunReport& report, const LogContents& log, const Options& options, json& summary) {
+  summary["processes"] = readProcesses(options.processes_path);
+  summary["num_estimates"] = report.errors.size();
+  summary["estimates"] = {{"poses_total", log.poses_total},
+                          {"invalid", log.poses_invalid},
+                          {"stale", log.poses_stale},
+                          {"non_finite", log.poses_non_finite},
+                          {"self", log.poses_self},
+                          {"without_truth", report.estimates_without_truth},
+                          {"evaluated", report.errors.size()},
+                          {"observers", log.observers}};
+  summary["formation"] = formationJson(report, log);
+  int64_t decode_total = 0;
+  for (const auto& [channel, n] : log.decode_errors) decode_total += n;
+  summary["decode_errors"] = {{"total", decode_total}, {"per_channel", log.decode_errors}};
+  summary["corrupt_log_records"] = log.corrupt_records;
+  summary["messages"] = log.messages;
+  json heartbeats = json::object();
+  for (const auto& [channel, s] : log.last_status) heartbeats[channel] = statusJson(s);
+  summary["heartbeats"] = heartbeats;
+}
+
+json summaryJson(const ev::RunReport& report, const ev::TruthTrack& truth, const LogContents& log,
+                 const ev::EvalParams& params, const Options& options) {
+  json summary;
+  summary["scenario"] = options.scenario_name.empty() ? "unknown" : options.scenario_name;
+  summary["log"] = fs::absolute(options.log_path).lexically_normal().string();
+  const std::vector<int> ids = truth.ids();
+  summary["agents"] = ids.size();
+  summary["agent_ids"] = ids;
+  summary["duration_s"] = static_cast<double>(truth.lastUtime() - truth.firstUtime()) / 1e6;
+  summary["t0_utime"] = truth.firstUtime();
+  summary["convergence_time_s"] = opt(report.convergence_time_s);
+  summary["convergence"] = {
+      {"source", report.has_primary ? json(ev::sourceName(report.primary)) : json(nullptr)},
+      {"threshold_m", params.convergence_threshold_m},
+      {"moving_average_window_s", params.moving_average_window_s},
+      {"definition",
+       "earliest time after which the trailing 2 s moving average of the per-time mean relative error "
+       "(over all observer/target pairs, 0.1 s bins, source above: fused if present, else uwb) stays "
+       "below the threshold to the end of the run"}};
+  const Headline h = headline(report);
+  summary["relative_error_m"] = {{"mean", opt(h.rel_mean)}, {"after_convergence", opt(h.rel_after)}};
+  summary["heading_error_deg"] = {{"mean", opt(h.heading_mean)}, {"after_convergence", opt(h.heading_after)}};
+  summary["formation_error_m"] = {{"mean", opt(report.formation_err_mean_m)},
+                                  {"after_convergence", opt(report.formation_err_after_m)}};
+  addSources(report, summary);
+  addReflectionComparison(report, truth, log, summary);
+  addLogFacts(report, log, options, summary);
+  summary["frames"] = {
+      {"relative_error.csv", "err_x/y/z: Rz(frame_yaw_i) p_hat_ij - (p_j - p_i), world frame W (Eq. 33)"},
+      {"mae_m", "mean |p_hat_ij - Rz(-frame_yaw_i)(p_j - p_i)| per axis, observer frame L_i"},
+      {"trajectories.csv", "TRUTH positions, world frame W"},
+      {"formation_error_m", "Eq. 34, leader-anchored, best-fitting formation yaw, mean over followers"}};
+  summary["files"] = json::array({"summary.json", "relative_error.csv", "errors_over_time.csv", "formation_error.csv",
+                                  "trajectories.csv"});
+  summary["plots"] = json::array();
+  return summary;
+}
+
+// PNG plots by scripts/plot_run.py; the ones made are listed in summary.json (written again).
+void writePlots(const fs::path& out_dir, json& summary) {
+  static const char* const kPlots[] = {"trajectories.png", "relative_error.png", "formation_error.png",
+                                       "errors_over_time.png"};
+  std::error_code ec;
+  for (const char* png : kPlots) fs::remove(out_dir / png, ec);  // no stale plots of an earlier run
+  const fs::path script = scriptsDir() / "plot_run.py";
+  const auto python = fs::exists(script) ? findPython() : std::nullopt;
+  if (!fs::exists(script)) {
+    std::fprintf(stderr, "glint-eval: warning: %s not found (set GLINT_SCRIPTS_DIR): no plots\n", script.c_str());
+    return;
+  }
+  if (!python) {
+    std::fprintf(stderr,
+                 "glint-eval: warning: no python3 with matplotlib and numpy (apt-get install python3-matplotlib "
+                 "python3-numpy, or set GLINT_PYTHON): no plots; JSON and CSV written\n");
+    return;
+  }
+  const int rc = runProgram({*python, script.string(), out_dir.string()}, false);
+  if (rc != 0) std::fprintf(stderr, "glint-eval: warning: %s exited with %d: plots may be missing\n", script.c_str(), rc);
+  json plots = json::array();
+  for (const char* png : kPlots) {
+    if (fs::exists(out_dir / png)) plots.push_back(png);
+  }
+  summary["plots"] = plots;
+  writeJson(out_dir / "summary.json", summary);
+}
+
+void printSummary(const ev::RunReport& report, const json& summary, const fs::path& out_dir) {
+  const Headline h = headline(report);
+  std::printf("glint-eval: %s, %zu agents, %.1f s, %zu estimates (%s)\n", summary["scenario"].get<std::string>().c_str(),
+              summary["agent_ids"].size(), summary["duration_s"].get<double>(), report.errors.size(),
+              report.has_primary ? ev::sourceName(report.primary) : "no estimates");
+  std::printf("  convergence time   %s\n", showOpt(report.convergence_time_s, "s", 1).c_str());
+  std::printf("  relative error     mean %s, after convergence %s\n", showOpt(h.rel_mean, "m").c_str(),
+              showOpt(h.rel_after, "m").c_str());
+  std::printf("  heading error      mean %s, after convergence %s\n", showOpt(h.heading_mean, "deg", 1).c_str(),
+              showOpt(h.heading_after, "deg", 1).c_str());
+  std::printf("  formation error    mean %s, after convergence %s\n", showOpt(report.formation_err_mean_m, "m").c_str(),
+              showOpt(report.formation_err_after_m, "m").c_str());
+  const int64_t decode_total = summary["decode_errors"]["total"].get<int64_t>();
+  if (decode_total > 0) std::printf("  decode errors      %lld (skipped)\n", static_cast<long long>(decode_total));
+  std::printf("  written to %s\n", out_dir.c_str());
+}
+
 int run(const Options& options) {
   LogContents log;
   std::string error;
@@ -327,10 +575,8 @@ int run(const Options& options) {
                  options.log_path.c_str(), static_cast<long long>(log.events));
     return 1;
   }
-
   const ev::TruthTrack truth(std::move(log.truth));
   const int64_t t0_utime = truth.firstUtime();
-  const double duration_s = static_cast<double>(truth.lastUtime() - t0_utime) / 1e6;
   const ev::EvalParams params;
   const ev::RunReport report = ev::evaluateRun(truth, log.estimates, log.shapes, t0_utime, params);
 
@@ -342,252 +588,19 @@ int run(const Options& options) {
     std::fprintf(stderr, "glint-eval: cannot create %s: %s\n", out_dir.c_str(), ec.message().c_str());
     return 2;
   }
-
-  // --- relative_error.csv: every evaluated estimate, long format (errors in W, Eq. 33).
-  {
-    std::vector<const ev::EstimateError*> rows;
-    for (const auto& e : report.errors) rows.push_back(&e);
-    std::stable_sort(rows.begin(), rows.end(), [](const auto* a, const auto* b) {
-      return std::tie(a->t_s, a->observer, a->target) < std::tie(b->t_s, b->observer, b->target);
-    });
-    CsvFile csv(out_dir / "relative_error.csv",
-                "t_s,observer,target,source,err_x,err_y,err_z,err_norm_m,heading_err_deg");
-    for (const auto* e : rows) {
-      csv.out() << num(e->t_s, 3) << ',' << e->observer << ',' << e->target << ',' << ev::sourceName(e->source) << ','
-                << num(e->err_world_m.x()) << ',' << num(e->err_world_m.y()) << ',' << num(e->err_world_m.z()) << ','
-                << num(e->err_norm_m) << ',' << num(e->heading_err_deg, 3) << '\n';
-    }
-    csv.close();
-  }
-
-  // --- errors_over_time.csv: the primary source's per-time means on the 0.1 s grid, with the
-  // formation error of the TRUTH samples in each bin.
-  {
-    struct Row {
-      std::optional<double> rel, ma, heading, formation;
-      int pairs = 0, formation_n = 0;
-      double formation_sum = 0.0;
-    };
-    std::map<long long, Row> grid;
-    if (report.has_primary) {
-      const auto& src = report.sources.at(report.primary);
-      for (std::size_t k = 0; k < src.bins.size(); ++k) {
-        Row& row = grid[std::llround(src.bins[k].t_s / params.bin_s)];
-        row.rel = src.bins[k].rel_err_m;
-        row.ma = src.rel_err_ma_m[k];
-        row.heading = src.bins[k].heading_err_deg;
-        row.pairs = src.bins[k].num_pairs;
-      }
-    }
-    for (std::size_t k = 0; k < report.formation.t_s.size(); ++k) {
-      Row& row = grid[std::llround(report.formation.t_s[k] / params.bin_s)];
-      row.formation_sum += report.formation.mean_err_m[k];
-      ++row.formation_n;
-    }
-    CsvFile csv(out_dir / "errors_over_time.csv",
-                "t_s,rel_err_mean_m,rel_err_ma2s_m,heading_err_mean_deg,formation_err_m,num_pairs");
-    for (const auto& [key, row] : grid) {
-      csv.out() << num(static_cast<double>(key) * params.bin_s, 1) << ',' << (row.rel ? num(*row.rel) : "") << ','
-                << (row.ma ? num(*row.ma) : "") << ',' << (row.heading ? num(*row.heading, 3) : "") << ','
-                << (row.formation_n ? num(row.formation_sum / row.formation_n) : "") << ',' << row.pairs << '\n';
-    }
-    csv.close();
-  }
-
-  // --- formation_error.csv: Eq. 34 per follower at every TRUTH sample.
-  {
-    CsvFile csv(out_dir / "formation_error.csv", "t_s,id,err_m");
-    for (std::size_t k = 0; k < report.formation.t_s.size(); ++k) {
-      for (const auto& [id, err_m] : report.formation.err_m[k]) {
-        csv.out() << num(report.formation.t_s[k], 3) << ',' << id << ',' << num(err_m) << '\n';
-      }
-    }
-    csv.close();
-  }
-
-  // --- trajectories.csv: TRUTH positions in W.
-  {
-    CsvFile csv(out_dir / "trajectories.csv", "t_s,id,x,y,z,yaw_rad");
-    for (const auto& sample : truth.samples()) {
-      const std::string t = num(static_cast<double>(sample.utime - t0_utime) / 1e6, 3);
-      for (const auto& [id, a] : sample.agents) {
-        csv.out() << t << ',' << id << ',' << num(a.position_m.x()) << ',' << num(a.position_m.y()) << ','
-                  << num(a.position_m.z()) << ',' << num(a.yaw_rad) << '\n';
-      }
-    }
-    csv.close();
-  }
-
-  // --- summary.json
   json summary;
-  summary["scenario"] = options.scenario_name.empty() ? "unknown" : options.scenario_name;
-  summary["log"] = fs::absolute(options.log_path).lexically_normal().string();
-  const std::vector<int> ids = truth.ids();
-  summary["agents"] = ids.size();
-  summary["agent_ids"] = ids;
-  summary["duration_s"] = duration_s;
-  summary["t0_utime"] = t0_utime;
-  summary["convergence_time_s"] = opt(report.convergence_time_s);
-  summary["convergence"] = {
-      {"source", report.has_primary ? json(ev::sourceName(report.primary)) : json(nullptr)},
-      {"threshold_m", params.convergence_threshold_m},
-      {"moving_average_window_s", params.moving_average_window_s},
-      {"definition",
-       "earliest time after which the trailing 2 s moving average of the per-time mean relative error "
-       "(over all observer/target pairs, 0.1 s bins, source above: fused if present, else uwb) stays "
-       "below the threshold to the end of the run"}};
-
-  std::optional<double> rel_mean, rel_after, heading_mean, heading_after;
-  if (report.has_primary) {
-    const auto& src = report.sources.at(report.primary);
-    rel_mean = src.rel_err_mean_m;
-    rel_after = src.rel_err_after_m;
-    heading_mean = src.heading_err_mean_deg;
-    heading_after = src.heading_err_after_deg;
-  }
-  summary["relative_error_m"] = {{"mean", opt(rel_mean)}, {"after_convergence", opt(rel_after)}};
-  summary["heading_error_deg"] = {{"mean", opt(heading_mean)}, {"after_convergence", opt(heading_after)}};
-  summary["formation_error_m"] = {{"mean", opt(report.formation_err_mean_m)},
-                                  {"after_convergence", opt(report.formation_err_after_m)}};
-
-  json mae = json::object(), mae_after = json::object(), sources = json::object();
-  for (const auto& [source, src] : report.sources) {
-    const std::string name = ev::sourceName(source);
-    mae[name] = vec3(src.mae_m);
-    mae_after[name] = src.mae_after_m ? vec3(*src.mae_after_m) : json(nullptr);
-    json pairs = json::array();
-    for (const auto& [pair, err_m] : src.pair_mean_err_m) {
-      pairs.push_back({{"observer", pair.first}, {"target", pair.second}, {"mean_err_m", err_m}});
-    }
-    sources[name] = {{"num_estimates", src.num_estimates},
-                     {"convergence_time_s", opt(src.convergence_time_s)},
-                     {"relative_error_m", {{"mean", opt(src.rel_err_mean_m)}, {"after_convergence", opt(src.rel_err_after_m)}}},
-                     {"heading_error_deg",
-                      {{"mean", opt(src.heading_err_mean_deg)}, {"after_convergence", opt(src.heading_err_after_deg)}}},
-                     {"mae_m", vec3(src.mae_m)},
-                     {"pairs", pairs}};
-  }
-  summary["mae_m"] = mae;
-  // Paper 000, Table III: the reflection estimate against the marker-spacing baseline, paired
-  // in time per (observer, target); Wilcoxon signed-rank on |err| per axis (frame L_i).
-  if (report.sources.count(ev::Source::kReflection)) {
-    summary["max_tracked_range_m"] = {
-        {"reflection", ev::maxTrackedRange(truth, log.estimates, ev::Source::kReflection)},
-        {"marker_baseline", ev::maxTrackedRange(truth, log.estimates, ev::Source::kMarkerBaseline)}};
-  }
-  if (report.sources.count(ev::Source::kReflection) && report.sources.count(ev::Source::kMarkerBaseline)) {
-    const ev::PairedSources cmp = ev::compareSources(report.errors, ev::Source::kReflection, ev::Source::kMarkerBaseline);
-    json p_two = json::array(), p_less = json::array(), z = json::array();
-    for (const auto& t : cmp.axis) {
-      p_two.push_back(t.n > 0 ? json(t.p_two_sided) : json(nullptr));
-      p_less.push_back(t.n > 0 ? json(t.p_less) : json(nullptr));
-      z.push_back(t.z);
-    }
-    summary["reflection_vs_baseline"] = {
-        {"pairs", cmp.pairs},
-        {"mae_reflection_m", vec3(cmp.mae_a_m)},
-        {"mae_marker_baseline_m", vec3(cmp.mae_b_m)},
-        {"wilcoxon_p", p_two},
-        {"wilcoxon_p_reflection_smaller", p_less},
-        {"wilcoxon_z", z},
-        {"test", "Wilcoxon signed-rank on |err_reflection| - |err_baseline| per axis (x, y, z), pairs nearest in "
-                 "time (<= 75 ms) per observer-target, normal approximation with tie and continuity corrections"}};
-  }
-  summary["mae_after_convergence_m"] = mae_after;
-  summary["sources"] = sources;
-
-  summary["processes"] = readProcesses(options.processes_path);
-  summary["num_estimates"] = report.errors.size();
-  summary["estimates"] = {{"poses_total", log.poses_total},
-                          {"invalid", log.poses_invalid},
-                          {"stale", log.poses_stale},
-                          {"non_finite", log.poses_non_finite},
-                          {"self", log.poses_self},
-                          {"without_truth", report.estimates_without_truth},
-                          {"evaluated", report.errors.size()},
-                          {"observers", log.observers}};
-
-  json formation = nullptr;
-  if (!log.shapes.empty()) {
-    const auto& shape = log.shapes.back();
-    json offsets = json::object();
-    for (const auto& [id, f] : shape.offsets_m) offsets[std::to_string(id)] = vec3(f);
-    formation = {{"leader_id", shape.leader_id}, {"offsets_m", offsets}, {"num_changes", log.shapes.size()}};
-    if (report.formation.last) {
-      const auto& last = *report.formation.last;
-      json targets = json::object();
-      for (const auto& [id, p] : last.target_world_m) targets[std::to_string(id)] = vec3(p);
-      formation["final_yaw_deg"] = last.yaw_rad * 180.0 / M_PI;
-      formation["final_targets_world_m"] = targets;
-    }
-  }
-  summary["formation"] = formation;
-
-  int64_t decode_total = 0;
-  for (const auto& [channel, n] : log.decode_errors) decode_total += n;
-  summary["decode_errors"] = {{"total", decode_total}, {"per_channel", log.decode_errors}};
-  summary["messages"] = log.messages;
-  json heartbeats = json::object();
-  for (const auto& [channel, s] : log.last_status) heartbeats[channel] = statusJson(s);
-  summary["heartbeats"] = heartbeats;
-  summary["frames"] = {
-      {"relative_error.csv", "err_x/y/z: Rz(frame_yaw_i) p_hat_ij - (p_j - p_i), world frame W (Eq. 33)"},
-      {"mae_m", "mean |p_hat_ij - Rz(-frame_yaw_i)(p_j - p_i)| per axis, observer frame L_i"},
-      {"trajectories.csv", "TRUTH positions, world frame W"},
-      {"formation_error_m", "Eq. 34, leader-anchored, best-fitting formation yaw, mean over followers"}};
-  json files = json::array({"summary.json", "relative_error.csv", "errors_over_time.csv", "formation_error.csv",
-                            "trajectories.csv"});
-  summary["files"] = files;
-  summary["plots"] = json::array();
   try {
+    writeRelativeErrorCsv(report, out_dir);
+    writeErrorsOverTimeCsv(report, params, out_dir);
+    writeFormationAndTrajectoryCsv(report, truth, t0_utime, out_dir);
+    summary = summaryJson(report, truth, log, params, options);
     writeJson(out_dir / "summary.json", summary);
+    if (!options.no_plots) writePlots(out_dir, summary);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "glint-eval: %s\n", e.what());
     return 2;
   }
-
-  // --- plots
-  if (!options.no_plots) {
-    static const char* const kPlots[] = {"trajectories.png", "relative_error.png", "formation_error.png",
-                                         "errors_over_time.png"};
-    for (const char* png : kPlots) fs::remove(out_dir / png, ec);  // no stale plots of an earlier run
-    const fs::path script = scriptsDir() / "plot_run.py";
-    const auto python = fs::exists(script) ? findPython() : std::nullopt;
-    if (!fs::exists(script)) {
-      std::fprintf(stderr, "glint-eval: warning: %s not found (set GLINT_SCRIPTS_DIR): no plots\n", script.c_str());
-    } else if (!python) {
-      std::fprintf(stderr,
-                   "glint-eval: warning: no python3 with matplotlib and numpy (apt-get install python3-matplotlib "
-                   "python3-numpy, or set GLINT_PYTHON): no plots; JSON and CSV written\n");
-    } else {
-      const int rc = runProgram({*python, script.string(), out_dir.string()}, false);
-      if (rc != 0) std::fprintf(stderr, "glint-eval: warning: %s exited with %d: plots may be missing\n", script.c_str(), rc);
-      json plots = json::array();
-      for (const char* png : kPlots) {
-        if (fs::exists(out_dir / png)) plots.push_back(png);
-      }
-      summary["plots"] = plots;
-      try {
-        writeJson(out_dir / "summary.json", summary);
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "glint-eval: %s\n", e.what());
-        return 2;
-      }
-    }
-  }
-
-  std::printf("glint-eval: %s, %zu agents, %.1f s, %zu estimates (%s)\n", summary["scenario"].get<std::string>().c_str(),
-              ids.size(), duration_s, report.errors.size(),
-              report.has_primary ? ev::sourceName(report.primary) : "no estimates");
-  std::printf("  convergence time   %s\n", showOpt(report.convergence_time_s, "s", 1).c_str());
-  std::printf("  relative error     mean %s, after convergence %s\n", showOpt(rel_mean, "m").c_str(),
-              showOpt(rel_after, "m").c_str());
-  std::printf("  heading error      mean %s, after convergence %s\n", showOpt(heading_mean, "deg", 1).c_str(),
-              showOpt(heading_after, "deg", 1).c_str());
-  std::printf("  formation error    mean %s, after convergence %s\n", showOpt(report.formation_err_mean_m, "m").c_str(),
-              showOpt(report.formation_err_after_m, "m").c_str());
-  if (decode_total > 0) std::printf("  decode errors      %lld (skipped)\n", static_cast<long long>(decode_total));
-  std::printf("  written to %s\n", out_dir.c_str());
+  printSummary(report, summary, out_dir);
   return 0;
 }
 

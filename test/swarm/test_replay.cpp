@@ -73,21 +73,23 @@ const RecordedRun& recordedRun() {
   static bool done = false;
   if (done) return run;
   done = true;
-  run.dir = ::testing::TempDir() + "/glint_replay_run";
+  // One run folder per build tree: parallel builds (or checkouts) must not share a recording.
+  const std::string tag = std::to_string(std::hash<std::string>{}(glint::testing::binDir()) % 1000000007u);
+  run.dir = ::testing::TempDir() + "/glint_replay_run_" + tag;
   run.log = run.dir + "/swarm.lcmlog";
-  const int lock = ::open((::testing::TempDir() + "/glint_replay_run.lock").c_str(), O_CREAT | O_RDWR, 0644);
+  const int lock = ::open((run.dir + ".lock").c_str(), O_CREAT | O_RDWR, 0644);
   if (lock >= 0) ::flock(lock, LOCK_EX);
   const std::string stamp = binariesStamp(), stamp_path = run.dir + "/stamp";
   if (readFile(stamp_path) != stamp) {
     fs::remove_all(run.dir);
     Child launch({glint::testing::binDir() + "/glint-launch", "--lcm-url", glint::testing::kTestLcmUrl, "--agents", "3",
                   "--duration", "8", "--speed", "4", "--out", run.dir},
-                 ::testing::TempDir() + "/replay_launch.log");
+                 run.dir + ".launch.log");
     if (launch.waitExit(40000ms) != 0) {
       run.error = "glint-launch failed:\n" + launch.output();
     } else {
       Child eval({glint::testing::binDir() + "/glint-eval", run.log, "--out", run.dir + "/eval-live", "--no-plots"},
-                 ::testing::TempDir() + "/replay_eval_live.log");
+                 run.dir + ".eval_live.log");
       if (eval.waitExit(30000ms) != 0) run.error = "glint-eval of the live log failed:\n" + eval.output();
     }
     if (run.error.empty()) std::ofstream(stamp_path) << stamp;
@@ -209,7 +211,7 @@ TEST_F(Replay, ReplayedFiguresMatchTheLiveRun) {
   std::string output;
   ASSERT_EQ(runReplay(run().log, r, {"--quiet"}, &output), 0) << output;
   Child eval({glint::testing::binDir() + "/glint-eval", r, "--out", run().dir + "/eval-replay", "--no-plots"},
-             ::testing::TempDir() + "/replay_eval_replay.log");
+             run().dir + ".eval_replay.log");
   ASSERT_EQ(eval.waitExit(30000ms), 0) << eval.output();
   const auto live = readJson(run().dir + "/eval-live/summary.json");
   const auto replay = readJson(run().dir + "/eval-replay/summary.json");
