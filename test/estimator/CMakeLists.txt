@@ -4,9 +4,8 @@ add_executable(glint_estimator_tests
   test_pose.cpp
   test_peer_vectors.cpp
   test_tools.cpp)
-target_link_libraries(glint_estimator_tests PRIVATE glint_estimator GTest::gtest_main)
+target_link_libraries(glint_estimator_tests PRIVATE glint_estimator glint_test_support GTest::gtest_main)
 target_compile_definitions(glint_estimator_tests PRIVATE
-  GLINT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
   GLINT_TRILATERATE_EXE="$<TARGET_FILE:glint-trilaterate>"
   GLINT_POSE_EXE="$<TARGET_FILE:glint-pose>")
 add_dependencies(glint_estimator_tests glint-trilaterate glint-pose)

@@ -1,12 +1,3 @@
-// Where ../shared is: env GLINT_SHARED_DIR, else the compile-time default next to the source tree.
+// Kept for the tests that include it: the data locations are in test/support/test_data.hpp.
 #pragma once
-#include <cstdlib>
-#include <filesystem>
-#include <string>
-
-namespace glint::test {
-inline std::filesystem::path sharedDir() {
-  if (const char* env = std::getenv("GLINT_SHARED_DIR"); env && *env) return env;
-  return GLINT_SHARED_DIR;
-}
-}  // namespace glint::test
+#include "test_data.hpp"

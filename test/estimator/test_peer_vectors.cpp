@@ -1,5 +1,6 @@
 // The recursion of Eqs. 27–31 against the authors' objective on a synthetic flight
-// (shared/data/peer-vectors: Q, c, e at four headings after every step).
+// (peer-vectors in the shared data folder, not redistributable: Q, c, e at four headings after
+// every step; see test/data/README.md).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -46,9 +47,9 @@ std::vector<QceRow> readQce(const std::filesystem::path& p) {
 }  // namespace
 
 TEST(PeerVectors, RecursionMatchesAuthorsObjective) {
-  const auto dir = glint::test::sharedDir() / "data" / "peer-vectors";
-  if (!std::filesystem::exists(dir / "qce.csv") || !std::filesystem::exists(dir / "flight.csv"))
-    GTEST_SKIP() << "peer vectors not found under " << dir << " (set GLINT_SHARED_DIR)";
+  const auto dir = glint::test::sharedDataDir() / "peer-vectors";
+  GLINT_SKIP_WITHOUT_SHARED(dir / "qce.csv");
+  GLINT_SKIP_WITHOUT_SHARED(dir / "flight.csv");
   std::ifstream fin(dir / "flight.csv");
   const auto steps = ge::readPoseCsv(fin);
   const auto rows = readQce(dir / "qce.csv");

@@ -4,9 +4,8 @@ add_executable(test_reflection
   test_reflection_filter.cpp
   test_marker_baseline.cpp
   test_reflection_accuracy.cpp)
-target_link_libraries(test_reflection PRIVATE glint_estimator glint_vision GTest::gtest_main)
+target_link_libraries(test_reflection PRIVATE glint_estimator glint_vision glint_test_support GTest::gtest_main)
 target_compile_definitions(test_reflection PRIVATE
-  GLINT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
   GLINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   GLINT_REFLECT_EXE="$<TARGET_FILE:glint-reflect>")
 add_dependencies(test_reflection glint-reflect)

@@ -1,18 +1,4 @@
-// The calibration the reflection tests use: the committed default (always present). Other real
-// calibrations under $GLINT_SHARED_DIR/data/ocamcalib (else the compile-time ../shared).
+// Kept for the tests that include it: defaultCalib() and the data locations are in
+// test/support/test_data.hpp.
 #pragma once
-#include <cstdlib>
-#include <filesystem>
-#include <string>
-
-namespace glint::test {
-inline std::string defaultCalib() {
-  return std::string(GLINT_SOURCE_DIR) + "/config/cameras/calib_results_bf_uv_fe.txt";
-}
-#ifdef GLINT_SHARED_DIR
-inline std::filesystem::path sharedDir() {
-  if (const char* env = std::getenv("GLINT_SHARED_DIR"); env && *env) return env;
-  return GLINT_SHARED_DIR;
-}
-#endif
-}  // namespace glint::test
+#include "test_data.hpp"

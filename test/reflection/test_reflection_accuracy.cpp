@@ -308,7 +308,7 @@ TEST(GlintReflect, BadRowsNamedRunContinues) {
 // The other real calibrations, when ../shared is there: the same indoor track at 5 m.
 TEST(ReflectionAccuracy, OtherRealCalibrations) {
   const auto dir = gt::sharedDir() / "data" / "ocamcalib";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no " << dir;
+  GLINT_SKIP_WITHOUT_SHARED(dir);
   int n = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".txt") continue;

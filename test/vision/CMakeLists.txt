@@ -7,9 +7,8 @@ add_executable(test_vision
   test_detector.cpp
   test_real_frames.cpp
   test_tools.cpp)
-target_link_libraries(test_vision PRIVATE glint_vision GTest::gtest_main)
+target_link_libraries(test_vision PRIVATE glint_vision glint_test_support GTest::gtest_main)
 target_compile_definitions(test_vision PRIVATE
-  GLINT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
   GLINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   GLINT_OCAM_BIN="$<TARGET_FILE:glint-ocam>"
   GLINT_DETECT_BIN="$<TARGET_FILE:glint-detect>")
@@ -19,7 +18,7 @@ gtest_discover_tests(test_vision TEST_PREFIX "vision." DISCOVERY_TIMEOUT 60)
 if(GLINT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(bench_vision bench_vision.cpp)
-  target_link_libraries(bench_vision PRIVATE glint_vision benchmark::benchmark)
+  target_link_libraries(bench_vision PRIVATE glint_vision glint_test_support benchmark::benchmark)
   target_compile_definitions(bench_vision PRIVATE
-    GLINT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared" GLINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    GLINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()

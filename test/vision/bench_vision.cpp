@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "test_data.hpp"
 #include "vision/blink_code.hpp"
 #include "vision/blob.hpp"
 #include "vision/detector.hpp"
@@ -65,10 +66,9 @@ void BM_World2Cam(benchmark::State& st) {
 BENCHMARK(BM_World2Cam);
 
 void BM_BinarizeCCL_RealFrame(benchmark::State& st) {
-  const char* env = std::getenv("GLINT_SHARED_DIR");
-  const fs::path p = fs::path(env ? env : GLINT_SHARED_DIR) / "data/uv-led-grid/image_01.jpg";
+  const fs::path p = glint::test::sharedDataDir() / "uv-led-grid" / "image_01.jpg";
   if (!fs::exists(p)) {
-    st.SkipWithError("real frame not found (set GLINT_SHARED_DIR)");
+    st.SkipWithError(glint::test::missingShared(p).c_str());
     return;
   }
   const cv::Mat img = cv::imread(p.string(), cv::IMREAD_GRAYSCALE);

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "test_data.hpp"
 #include "vision/ocam_model.hpp"
 
 namespace fs = std::filesystem;
@@ -17,12 +18,8 @@ using glint::vision::OcamParseError;
 
 namespace {
 
-fs::path sharedDir() {
-  if (const char* env = std::getenv("GLINT_SHARED_DIR")) return env;
-  return GLINT_SHARED_DIR;
-}
-
-fs::path calibDir() { return sharedDir() / "data" / "ocamcalib"; }
+// The three other real calibrations and the golden vectors are not redistributable (shared data).
+fs::path calibDir() { return glint::test::sharedDataDir() / "ocamcalib"; }
 
 std::string readText(const fs::path& p) {
   std::ifstream in(p);
@@ -31,10 +28,7 @@ std::string readText(const fs::path& p) {
   return ss.str();
 }
 
-#define REQUIRE_SHARED(path)                                                              \
-  if (!fs::exists(path))                                                                  \
-  GTEST_SKIP() << "shared data not found at " << (path)                                   \
-               << " (set GLINT_SHARED_DIR to the folder holding data/ocamcalib)"
+#define REQUIRE_SHARED(path) GLINT_SKIP_WITHOUT_SHARED(path)
 
 std::vector<std::vector<double>> readCsvSection(const fs::path& p, const std::string& marker) {
   std::ifstream in(p);
@@ -54,7 +48,8 @@ std::vector<std::vector<double>> readCsvSection(const fs::path& p, const std::st
   return rows;
 }
 
-const char* kDefault = GLINT_SOURCE_DIR "/config/cameras/calib_results_bf_uv_fe.txt";
+// The upstream file as copied into test/data (identical to the shipped config/cameras default).
+const std::string kDefault = (glint::test::testDataDir() / "ocamcalib" / "calib_results_bf_uv_fe.txt").string();
 
 }  // namespace
 

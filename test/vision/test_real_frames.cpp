@@ -1,4 +1,5 @@
-// Real UV LED frames (ctu-mrs/OCamCalib_UVDAR, GPL-3.0: read in place, never copied):
+// Real UV LED frames (ctu-mrs/OCamCalib_UVDAR, GPL-3.0: read in place from the shared data, never
+// copied into glint):
 // a 6x8 grid of UV LEDs, 48 in every frame, many only 1-2 px.
 #include <gtest/gtest.h>
 
@@ -7,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "test_data.hpp"
 #include "vision/blob.hpp"
 #include "vision/detector.hpp"
 
@@ -15,14 +17,13 @@ using namespace glint::vision;
 
 namespace {
 fs::path gridDir() {
-  const char* env = std::getenv("GLINT_SHARED_DIR");
-  return fs::path(env ? env : GLINT_SHARED_DIR) / "data" / "uv-led-grid";
+  return glint::test::sharedDataDir() / "uv-led-grid";
 }
 }  // namespace
 
 TEST(RealFrames, FortyEightLedsAtEveryThresholdFrom30To80) {
   const fs::path dir = gridDir();
-  if (!fs::exists(dir)) GTEST_SKIP() << "real frames not found at " << dir << " (set GLINT_SHARED_DIR)";
+  GLINT_SKIP_WITHOUT_SHARED(dir);
   BlobExtractor ex;
   std::vector<Blob> blobs;
   int images = 0;

@@ -11,6 +11,8 @@
 #include <string>
 #include <sys/wait.h>
 
+#include "test_data.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -74,9 +76,8 @@ TEST(Tools, OcamRejectsMalformedCalibration) {
 }
 
 TEST(Tools, DetectCsv) {
-  const char* env = std::getenv("GLINT_SHARED_DIR");
-  const fs::path img = fs::path(env ? env : GLINT_SHARED_DIR) / "data" / "uv-led-grid" / "image_01.jpg";
-  if (!fs::exists(img)) GTEST_SKIP() << "real frames not found at " << img << " (set GLINT_SHARED_DIR)";
+  const fs::path img = glint::test::sharedDataDir() / "uv-led-grid" / "image_01.jpg";
+  GLINT_SKIP_WITHOUT_SHARED(img);
   const ToolRun r = run(std::string(GLINT_DETECT_BIN) + " --threshold 50 " + img.string() + " /nonexistent.png", "");
   EXPECT_EQ(r.status, 1);  // the missing image
   std::istringstream in(r.out);
