@@ -18,11 +18,11 @@ struct RangeQcqpSolution {
   Eigen::Vector3d mirror_p_m = Eigen::Vector3d::Zero();
 };
 
-// Exact global minimiser of the problem above. Instead of the paper's degree-8 polynomial (whose two
-// leading coefficients cancel, MATH-NOTES) it substitutes r = d − w, which makes the constraint the
-// homogeneous |p|² − r² = 0, and solves the resulting one-constraint QCQP through its secular equation:
-// by the S-lemma (Moré 1993) the global minimiser is the unique KKT point whose multiplier keeps
-// Q' − λJ positive semidefinite, and on that interval the constraint is monotone in λ.
+// Exact global minimiser of the problem above. Instead of the paper's "degree-8" polynomial (its two
+// leading coefficients cancel, it is of degree 6: docs/math.md) it substitutes r = d − w, so that the
+// constraint is the homogeneous |p|² − r² = 0, and solves the resulting one-constraint QCQP through its
+// secular equation: by the S-lemma (Moré 1993) the global minimiser is the unique KKT point whose
+// multiplier keeps Q' − λJ positive semidefinite, and on that interval the constraint is monotone in λ.
 // Cost: one 3x3 eigen-decomposition plus a scalar root search (~0.3 µs).
 RangeQcqpSolution solveRangeQcqp(const Eigen::Matrix4d& Q, const Eigen::Vector4d& c, double e,
                                  double d_m);

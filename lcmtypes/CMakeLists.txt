@@ -26,7 +26,7 @@ add_library(glint_lcmtypes INTERFACE)
 add_dependencies(glint_lcmtypes glint_lcmtypes_cpp)
 target_include_directories(glint_lcmtypes INTERFACE ${GLINT_LCM_CPP_DIR})
 target_link_libraries(glint_lcmtypes INTERFACE glint::lcm)
-# LCM trap 1: GCC 12 miscompiles lcm_coretypes.h float/double decoding under strict aliasing.
+# GCC 12 miscompiles lcm_coretypes.h float/double decoding under strict aliasing (docs/lcm.md).
 target_compile_options(glint_lcmtypes INTERFACE -fno-strict-aliasing)
 
 # Java classes and the types jar for lcm-spy.

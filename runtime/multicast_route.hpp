@@ -1,5 +1,5 @@
-// Does this host route multicast? LCM's udpm backend needs a route for 224.0.0.0/4 (LCM-NOTES
-// trap 2); a host whose only interface is lo usually has none.
+// Does this host route multicast? LCM's udpm backend needs a route for 224.0.0.0/4 (docs/lcm.md);
+// a host whose only interface is lo usually has none.
 #pragma once
 #include <string>
 

@@ -49,7 +49,7 @@ glint_has_multicast_route() {
   ip route get 239.255.76.67 >/dev/null 2>&1
 }
 
-# LCM's udpm needs a multicast route (LCM-NOTES trap 2): add it to lo as root, else name the fix.
+# LCM's udpm needs a multicast route (docs/lcm.md): add it to lo as root, else name the fix.
 glint_ensure_multicast_route() {
   glint_has_multicast_route && return 0
   if [[ $(id -u) -eq 0 ]]; then

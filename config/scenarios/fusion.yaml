@@ -1,4 +1,4 @@
-# Issue 6, item 2: fusion of the UWB pose (paper 001) and the reflection estimate (paper 000).
+# Fusion of the UWB pose (paper 001) and the reflection estimate (paper 000).
 # Four aircraft over a PVC-like floor, one on each corner of a 4 m square, each facing the
 # square's centre with its UV fisheye camera, so the other three stay in view (adjacent ones about
 # 45 deg off the optical axis, 4 m away; the opposite one on the axis, 5.7 m away); all four carry

@@ -49,7 +49,8 @@ RunResult run(ge::PairwiseEstimator& est, const glint::test::Flight& fl) {
   return r;
 }
 
-// The must-show noisy configuration: σ_d 0.1 m, σ_v 0.05 m/s, 10 Hz, 30 s, heading off the grid.
+// The reference noisy configuration (docs/math.md, "What to expect"): σ_d 0.1 m, σ_v 0.05 m/s, 10 Hz,
+// 30 s, heading off the grid.
 FlightConfig noisyConfig(unsigned seed) {
   FlightConfig cfg;
   cfg.seed = seed;
@@ -194,7 +195,8 @@ TEST(PoseNoisy, AccuracyOverManySeeds) {
             << " p95 " << y95 << " deg\n[with heights] pos median " << quantile(pos_h, 0.5) << " p95 "
             << quantile(pos_h, 0.95) << " m; yaw median " << quantile(yaw_h, 0.5) << " p95 "
             << quantile(yaw_h, 0.95) << " deg\n";
-  // The system always has both heights (they pin Δz, MATH-NOTES): the must-show bounds hold there.
+  // The system always has both heights (they pin Δz, docs/math.md "The vertical offset"): the
+  // required bounds hold there.
   EXPECT_LE(quantile(pos_h, 0.5), 0.25);
   EXPECT_LE(quantile(pos_h, 0.95), 0.50);
   EXPECT_LE(quantile(yaw_h, 0.5), 3.0);

@@ -1,4 +1,5 @@
-// The CSV contracts of glint-trilaterate and glint-pose (issue 3), in-process and through the binaries.
+// The CSV contracts of glint-trilaterate and glint-pose (estimator/csv_io.hpp), in-process and through
+// the binaries.
 #include <gtest/gtest.h>
 
 #include <cstdio>

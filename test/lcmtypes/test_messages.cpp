@@ -1,5 +1,5 @@
 // Encode -> decode round trip of every message type, in the build type of the suite (Release):
-// guards against LCM trap 1 (GCC 12 zeroing doubles without -fno-strict-aliasing).
+// guards against GCC 12 zeroing decoded doubles without -fno-strict-aliasing (docs/lcm.md).
 #include <gtest/gtest.h>
 
 #include <glint/agent_state_t.hpp>

@@ -202,8 +202,9 @@ TEST_F(Replay, TwoOfflineReplaysAreByteIdentical) {
 // (b) glint-eval reads the replayed log; its figures match the live run's. The replay feeds
 // every EstimatorNode the AGENT_STATE sequence lcm-logger recorded, which on loopback is the
 // sequence each live estimator received (one multicast group, no drops at 30 messages/s), so the
-// poses are the live ones to the last bit unless a datagram was lost; 5 % (the bound) is
-// the test's limit, and the pose-by-pose comparison below shows how close it really is.
+// poses are the live ones to the last bit unless a datagram was lost; 5 % (the tolerance glint
+// promises for replayed figures) is the test's limit, and the pose-by-pose comparison below shows
+// how close it really is.
 TEST_F(Replay, ReplayedFiguresMatchTheLiveRun) {
   const std::string r = run().dir + "/replay_eval.lcmlog";
   std::string output;

@@ -39,7 +39,7 @@ TEST(CameraFrames, PixelDirectionsInTheBodyFrame) {
   EXPECT_NEAR(right.z(), 0.0, 1e-3);
   const Eigen::Vector3d left = pixelToBody(m, r0, c0 - 50);
   EXPECT_GT(left.y(), 0.1);
-  // ~0.22 deg/px near the centre (MATH-NOTES).
+  // ~0.22 deg/px near the centre (docs/math.md, camera model).
   const double deg_per_px = std::acos(pixelToBody(m, r0, c0 + 10).dot(centre)) * 180.0 / M_PI / 10.0;
   EXPECT_NEAR(deg_per_px, 0.22, 0.01);
 }
