@@ -29,9 +29,9 @@ inline std::string defaultCalib() {
 
 // The skip message of a test whose non-redistributable data is missing.
 inline std::string missingShared(const std::filesystem::path& path) {
-  return "skipped: needs " + path.string() +
-         ", data glint may not redistribute (it is not in test/data); point GLINT_SHARED_DIR at "
-         "the folder holding data/ to run it";
+  return "not found: " + path.string() +
+         " (real data glint may not redistribute, so it is not in test/data; set GLINT_SHARED_DIR "
+         "to the folder holding data/ to run this test)";
 }
 
 }  // namespace glint::test
