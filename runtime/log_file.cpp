@@ -96,6 +96,10 @@ LogWriter::~LogWriter() {
   if (file_ != nullptr) std::fclose(file_);
 }
 
+void LogWriter::flush() {
+  if (file_ != nullptr && std::fflush(file_) != 0) ok_ = false;
+}
+
 void LogWriter::write(int64_t timestamp_us, const std::string& channel, const void* data, uint32_t size) {
   if (file_ == nullptr) return;
   std::array<uint8_t, kHeaderBytes> h{};

@@ -57,6 +57,7 @@ class LogWriter {
   // Writes one record with the next event number.
   void write(int64_t timestamp_us, const std::string& channel, const void* data, uint32_t size);
   int64_t events() const { return next_event_; }
+  void flush();
 
  private:
   std::FILE* file_ = nullptr;
