@@ -4,14 +4,13 @@
 #include <stdexcept>
 #include <utility>
 
+#include "geometry/rotation.hpp"
+
 namespace glint::controller {
 
 namespace {
 
-Eigen::Vector3d rotZ(double yaw_rad, const Eigen::Vector3d& v) {
-  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
-  return {c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z()};
-}
+using geometry::rotZ;
 
 Eigen::Vector3d mean(const std::vector<Eigen::Vector3d>& v) {
   Eigen::Vector3d m = Eigen::Vector3d::Zero();

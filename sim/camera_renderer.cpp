@@ -10,19 +10,16 @@
 #include <random>
 #include <stdexcept>
 
+#include "geometry/rotation.hpp"
 #include "vision/camera_frames.hpp"
 
 namespace glint::sim {
 
 namespace {
 
-// SplitMix64: a stateless hash for per-frame offsets and per-id phases.
-std::uint64_t mix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
+// A stateless hash for per-frame noise offsets and per-id phases: a frame depends on its index
+// only, never on the order frames were rendered in.
+using geometry::splitmix64;
 
 Eigen::Vector2d slopeToward(const Eigen::Vector3d& led_m, const Eigen::Vector3d& cam_m,
                             const Eigen::Vector2d& q_m) {
@@ -181,13 +178,13 @@ CameraRenderer::CameraRenderer(const vision::OcamModel& model, CameraRenderConfi
   const std::size_t n = static_cast<std::size_t>(height_) * static_cast<std::size_t>(width_);
   noise_slack_ = static_cast<std::size_t>(width_) * 64 + 17;
   noise_.resize(n + noise_slack_);
-  std::mt19937_64 rng(mix64(cfg_.seed ^ 0x6E6F697365ULL));
+  std::mt19937_64 rng(splitmix64(cfg_.seed ^ 0x6E6F697365ULL));
   std::normal_distribution<double> normal(0.0, 1.0);
   for (auto& v : noise_) {
     const double x = cfg_.dark_level_dn + cfg_.read_noise_dn * normal(rng);
     v = static_cast<std::uint8_t>(std::clamp(std::lround(x), 0L, 255L));
   }
-  std::mt19937_64 wrng(mix64(cfg_.seed ^ 0x7761766573ULL));
+  std::mt19937_64 wrng(splitmix64(cfg_.seed ^ 0x7761766573ULL));
   std::uniform_real_distribution<double> uni(0.0, 2.0 * M_PI);
   for (std::size_t k = 0; k < cfg_.surface.waves.size(); ++k) wave_phase_.push_back(uni(wrng));
   acc_ = cv::Mat::zeros(height_, width_, CV_32FC1);
@@ -220,7 +217,7 @@ std::optional<Eigen::Vector2d> CameraRenderer::project(const BodyPose& observer,
 
 int CameraRenderer::codePhase(int transmitter_id) const {
   if (!codes_) return 0;
-  const std::uint64_t h = mix64(cfg_.seed * 0x2545F4914F6CDD1DULL + static_cast<std::uint64_t>(transmitter_id));
+  const std::uint64_t h = splitmix64(cfg_.seed * 0x2545F4914F6CDD1DULL + static_cast<std::uint64_t>(transmitter_id));
   return static_cast<int>(h % static_cast<std::uint64_t>(codes_->length()));
 }
 
@@ -415,7 +412,7 @@ void CameraRenderer::render(const BodyPose& observer, const std::vector<Transmit
   out.image.create(height_, width_, CV_8UC1);
   // Sensor background: the noise pattern at this frame's offset.
   const std::size_t offset =
-      static_cast<std::size_t>(mix64(cfg_.seed ^ mix64(static_cast<std::uint64_t>(frame_index))) % noise_slack_);
+      static_cast<std::size_t>(splitmix64(cfg_.seed ^ splitmix64(static_cast<std::uint64_t>(frame_index))) % noise_slack_);
   const std::size_t row_bytes = static_cast<std::size_t>(width_);
   for (int r = 0; r < height_; ++r)
     std::memcpy(out.image.ptr<std::uint8_t>(r), noise_.data() + offset + row_bytes * static_cast<std::size_t>(r),

@@ -4,24 +4,17 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "geometry/rotation.hpp"
+
 namespace glint::sim {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using geometry::rotZ;
+using geometry::wrapAngle;
+
+using geometry::kPi;
 constexpr double kGravity_mps2 = 9.81;
-
-double wrapAngle(double a) {
-  a = std::fmod(a + kPi, 2.0 * kPi);
-  if (a < 0.0) a += 2.0 * kPi;
-  return a - kPi;
-}
-
-// Rotation about z applied to the horizontal part.
-Eigen::Vector3d rotZ(double yaw_rad, const Eigen::Vector3d& v) {
-  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
-  return {c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z()};
-}
 
 void clampVelocity(const DynamicsParams& d, Eigen::Vector3d* v) {
   const double h = std::hypot(v->x(), v->y());
