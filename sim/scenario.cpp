@@ -295,11 +295,14 @@ Scenario resizeScenario(const Scenario& base, int num_agents) {
   return s;
 }
 
-Scenario parseScenario(const std::string& yaml_text, const std::string& source_name) {
-  const Reader r{source_name};
-  YAML::Node root;
+namespace {
+
+// parseScenario's steps, in the order the fields are read: each reads one top-level section of
+// the YAML into s (the later ones may rely on what the earlier ones read).
+
+YAML::Node loadYaml(const std::string& yaml_text, const std::string& source_name) {
   try {
-    root = YAML::Load(yaml_text);
+    return YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
     std::ostringstream os;
     os << source_name;
@@ -307,12 +310,9 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
     os << ": YAML syntax error: " << e.msg;
     throw ScenarioError(os.str());
   }
-  if (!root || root.IsNull()) r.fail("(file)", "empty scenario");
-  r.checkKeys(root, "", {"name", "description", "seed", "duration_s", "leader_id", "num_agents",
-                         "formation", "agents", "takeoff", "rates", "noise", "dynamics", "layout",
-                         "camera"});
+}
 
-  Scenario s;
+void readHeader(const Reader& r, YAML::Node& root, Scenario& s) {
   try {
     if (root["name"]) s.name = root["name"].as<std::string>();
     if (root["description"]) s.description = root["description"].as<std::string>();
@@ -325,54 +325,57 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
     s.seed = static_cast<uint64_t>(seed);
   }
   r.optNumber(root, "duration_s", "", &s.duration_s);
+}
 
-  if (const YAML::Node n = root["layout"]) {
-    r.checkKeys(n, "layout", {"spacing_m", "height_m", "start_offset_min_m", "start_offset_max_m",
-                              "formation_yaw_rad", "formation_yaw_deg", "takeoff",
-                              "takeoff_duration_s", "min_separation_m"});
-    Layout& l = s.layout;
-    r.optNumber(n, "spacing_m", "layout.", &l.spacing_m);
-    r.optNumber(n, "height_m", "layout.", &l.height_m);
-    r.optNumber(n, "start_offset_min_m", "layout.", &l.start_offset_min_m);
-    r.optNumber(n, "start_offset_max_m", "layout.", &l.start_offset_max_m);
-    r.optAngle(n, "formation_yaw", "layout.", &l.formation_yaw_rad);
-    if (n["takeoff"]) l.takeoff = r.boolean(n["takeoff"], "layout.takeoff");
-    r.optNumber(n, "takeoff_duration_s", "layout.", &l.takeoff_duration_s);
-    r.optNumber(n, "min_separation_m", "layout.", &l.min_separation_m);
-    if (!(l.spacing_m > 0.0)) r.fail("layout.spacing_m", "must be > 0", n);
-    if (!(l.start_offset_min_m >= 0.0 && l.start_offset_min_m <= l.start_offset_max_m)) {
-      r.fail("layout.start_offset_min_m", "need 0 <= min <= max", n);
+void readLayout(const Reader& r, const YAML::Node& n, Layout& l) {
+  r.checkKeys(n, "layout", {"spacing_m", "height_m", "start_offset_min_m", "start_offset_max_m",
+                            "formation_yaw_rad", "formation_yaw_deg", "takeoff",
+                            "takeoff_duration_s", "min_separation_m"});
+  r.optNumber(n, "spacing_m", "layout.", &l.spacing_m);
+  r.optNumber(n, "height_m", "layout.", &l.height_m);
+  r.optNumber(n, "start_offset_min_m", "layout.", &l.start_offset_min_m);
+  r.optNumber(n, "start_offset_max_m", "layout.", &l.start_offset_max_m);
+  r.optAngle(n, "formation_yaw", "layout.", &l.formation_yaw_rad);
+  if (n["takeoff"]) l.takeoff = r.boolean(n["takeoff"], "layout.takeoff");
+  r.optNumber(n, "takeoff_duration_s", "layout.", &l.takeoff_duration_s);
+  r.optNumber(n, "min_separation_m", "layout.", &l.min_separation_m);
+  if (!(l.spacing_m > 0.0)) r.fail("layout.spacing_m", "must be > 0", n);
+  if (!(l.start_offset_min_m >= 0.0 && l.start_offset_min_m <= l.start_offset_max_m)) {
+    r.fail("layout.start_offset_min_m", "need 0 <= min <= max", n);
+  }
+}
+
+AgentInit readAgent(const Reader& r, const YAML::Node& a, std::size_t i) {
+  const std::string f = "agents[" + std::to_string(i) + "]";
+  r.checkKeys(a, f, {"id", "position_m", "yaw_rad", "yaw_deg", "frame_yaw_offset_rad",
+                     "frame_yaw_offset_deg", "path"});
+  AgentInit init;
+  init.id = a["id"] ? static_cast<int>(r.integer(a["id"], f + ".id")) : static_cast<int>(i);
+  if (!a["position_m"]) r.fail(f + ".position_m", "missing", a);
+  init.position_m = r.vec3(a["position_m"], f + ".position_m");
+  r.optAngle(a, "yaw", f + ".", &init.yaw_rad);
+  double off = 0.0;
+  if (r.optAngle(a, "frame_yaw_offset", f + ".", &off)) init.frame_yaw_offset_rad = off;
+  if (const YAML::Node p = a["path"]) {
+    if (!p.IsSequence()) r.fail(f + ".path", "expected a list of {t_s, position_m}", p);
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      const std::string fk = f + ".path[" + std::to_string(k) + "]";
+      r.checkKeys(p[k], fk, {"t_s", "position_m"});
+      if (!p[k]["t_s"] || !p[k]["position_m"]) r.fail(fk, "needs t_s and position_m", p[k]);
+      Waypoint w;
+      w.t_s = r.number(p[k]["t_s"], fk + ".t_s");
+      w.position_m = r.vec3(p[k]["position_m"], fk + ".position_m");
+      init.path.push_back(w);
     }
   }
+  return init;
+}
 
+// The agents: an explicit list, or num_agents generated from the layout (read before).
+void readAgents(const Reader& r, YAML::Node& root, Scenario& s) {
   if (const YAML::Node agents = root["agents"]) {
     if (!agents.IsSequence() || agents.size() == 0) r.fail("agents", "expected a non-empty list", agents);
-    for (std::size_t i = 0; i < agents.size(); ++i) {
-      const std::string f = "agents[" + std::to_string(i) + "]";
-      const YAML::Node a = agents[i];
-      r.checkKeys(a, f, {"id", "position_m", "yaw_rad", "yaw_deg", "frame_yaw_offset_rad",
-                         "frame_yaw_offset_deg", "path"});
-      AgentInit init;
-      init.id = a["id"] ? static_cast<int>(r.integer(a["id"], f + ".id")) : static_cast<int>(i);
-      if (!a["position_m"]) r.fail(f + ".position_m", "missing", a);
-      init.position_m = r.vec3(a["position_m"], f + ".position_m");
-      r.optAngle(a, "yaw", f + ".", &init.yaw_rad);
-      double off = 0.0;
-      if (r.optAngle(a, "frame_yaw_offset", f + ".", &off)) init.frame_yaw_offset_rad = off;
-      if (const YAML::Node p = a["path"]) {
-        if (!p.IsSequence()) r.fail(f + ".path", "expected a list of {t_s, position_m}", p);
-        for (std::size_t k = 0; k < p.size(); ++k) {
-          const std::string fk = f + ".path[" + std::to_string(k) + "]";
-          r.checkKeys(p[k], fk, {"t_s", "position_m"});
-          if (!p[k]["t_s"] || !p[k]["position_m"]) r.fail(fk, "needs t_s and position_m", p[k]);
-          Waypoint w;
-          w.t_s = r.number(p[k]["t_s"], fk + ".t_s");
-          w.position_m = r.vec3(p[k]["position_m"], fk + ".position_m");
-          init.path.push_back(w);
-        }
-      }
-      s.agents.push_back(init);
-    }
+    for (std::size_t i = 0; i < agents.size(); ++i) s.agents.push_back(readAgent(r, agents[i], i));
     if (root["num_agents"] &&
         r.integer(root["num_agents"], "num_agents") != static_cast<long long>(agents.size())) {
       r.fail("num_agents", "disagrees with the length of agents", root["num_agents"]);
@@ -392,7 +395,10 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
   }
   std::sort(s.agents.begin(), s.agents.end(),
             [](const AgentInit& a, const AgentInit& b) { return a.id < b.id; });
+}
 
+// formation, leader_id, takeoff and rates.
+void readFormationAndTiming(const Reader& r, YAML::Node& root, Scenario& s) {
   if (const YAML::Node f = root["formation"]) {
     r.checkKeys(f, "formation", {"offsets_m", "yaw_rad", "yaw_deg"});
     const YAML::Node o = f["offsets_m"];
@@ -416,81 +422,102 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
     r.optNumber(n, "odometry_hz", "rates.", &s.rates.odometry_hz);
     r.optNumber(n, "truth_hz", "rates.", &s.rates.truth_hz);
   }
-  if (const YAML::Node n = root["noise"]) {
-    if (n.IsScalar() && n.Scalar() == "none") {
-      s.noise = NoiseParams::none();
-    } else {
-      r.checkKeys(n, "noise",
-                  {"range_sigma_m", "range_bias_m", "range_pair_bias_sigma_m", "range_outlier_prob",
-                   "range_outlier_min_m", "range_outlier_max_m", "range_drop_prob",
-                   "odom_vel_sigma_mps", "odom_bias_sigma_mps", "odom_bias_tau_s", "height_sigma_m",
-                   "attitude_sigma_rad", "yaw_sigma_rad", "yaw_rate_sigma_radps",
-                   "heading_drift_max_rad", "heading_drift_max_deg", "gust_sigma_mps2", "gust_tau_s",
-                   "gust_z_scale"});
-      NoiseParams& z = s.noise;
-      const std::string p = "noise.";
-      r.optNumber(n, "range_sigma_m", p, &z.range_sigma_m);
-      r.optNumber(n, "range_bias_m", p, &z.range_bias_m);
-      r.optNumber(n, "range_pair_bias_sigma_m", p, &z.range_pair_bias_sigma_m);
-      r.optNumber(n, "range_outlier_prob", p, &z.range_outlier_prob);
-      r.optNumber(n, "range_outlier_min_m", p, &z.range_outlier_min_m);
-      r.optNumber(n, "range_outlier_max_m", p, &z.range_outlier_max_m);
-      r.optNumber(n, "range_drop_prob", p, &z.range_drop_prob);
-      r.optNumber(n, "odom_vel_sigma_mps", p, &z.odom_vel_sigma_mps);
-      r.optNumber(n, "odom_bias_sigma_mps", p, &z.odom_bias_sigma_mps);
-      r.optNumber(n, "odom_bias_tau_s", p, &z.odom_bias_tau_s);
-      r.optNumber(n, "height_sigma_m", p, &z.height_sigma_m);
-      r.optNumber(n, "attitude_sigma_rad", p, &z.attitude_sigma_rad);
-      r.optNumber(n, "yaw_sigma_rad", p, &z.yaw_sigma_rad);
-      r.optNumber(n, "yaw_rate_sigma_radps", p, &z.yaw_rate_sigma_radps);
-      r.optAngle(n, "heading_drift_max", p, &z.heading_drift_max_rad);
-      r.optNumber(n, "gust_sigma_mps2", p, &z.gust_sigma_mps2);
-      r.optNumber(n, "gust_tau_s", p, &z.gust_tau_s);
-      r.optNumber(n, "gust_z_scale", p, &z.gust_z_scale);
+}
+
+// noise: "none", or a map of NoiseParams fields.
+void readNoise(const Reader& r, const YAML::Node& n, NoiseParams& z) {
+  if (n.IsScalar() && n.Scalar() == "none") {
+    z = NoiseParams::none();
+    return;
+  }
+  r.checkKeys(n, "noise",
+              {"range_sigma_m", "range_bias_m", "range_pair_bias_sigma_m", "range_outlier_prob",
+               "range_outlier_min_m", "range_outlier_max_m", "range_drop_prob",
+               "odom_vel_sigma_mps", "odom_bias_sigma_mps", "odom_bias_tau_s", "height_sigma_m",
+               "attitude_sigma_rad", "yaw_sigma_rad", "yaw_rate_sigma_radps",
+               "heading_drift_max_rad", "heading_drift_max_deg", "gust_sigma_mps2", "gust_tau_s",
+               "gust_z_scale"});
+  const std::string p = "noise.";
+  r.optNumber(n, "range_sigma_m", p, &z.range_sigma_m);
+  r.optNumber(n, "range_bias_m", p, &z.range_bias_m);
+  r.optNumber(n, "range_pair_bias_sigma_m", p, &z.range_pair_bias_sigma_m);
+  r.optNumber(n, "range_outlier_prob", p, &z.range_outlier_prob);
+  r.optNumber(n, "range_outlier_min_m", p, &z.range_outlier_min_m);
+  r.optNumber(n, "range_outlier_max_m", p, &z.range_outlier_max_m);
+  r.optNumber(n, "range_drop_prob", p, &z.range_drop_prob);
+  r.optNumber(n, "odom_vel_sigma_mps", p, &z.odom_vel_sigma_mps);
+  r.optNumber(n, "odom_bias_sigma_mps", p, &z.odom_bias_sigma_mps);
+  r.optNumber(n, "odom_bias_tau_s", p, &z.odom_bias_tau_s);
+  r.optNumber(n, "height_sigma_m", p, &z.height_sigma_m);
+  r.optNumber(n, "attitude_sigma_rad", p, &z.attitude_sigma_rad);
+  r.optNumber(n, "yaw_sigma_rad", p, &z.yaw_sigma_rad);
+  r.optNumber(n, "yaw_rate_sigma_radps", p, &z.yaw_rate_sigma_radps);
+  r.optAngle(n, "heading_drift_max", p, &z.heading_drift_max_rad);
+  r.optNumber(n, "gust_sigma_mps2", p, &z.gust_sigma_mps2);
+  r.optNumber(n, "gust_tau_s", p, &z.gust_tau_s);
+  r.optNumber(n, "gust_z_scale", p, &z.gust_z_scale);
+}
+
+void readDynamics(const Reader& r, const YAML::Node& n, DynamicsParams& d) {
+  r.checkKeys(n, "dynamics", {"tau_s", "max_speed_xy_mps", "max_speed_z_mps", "max_accel_mps2",
+                              "command_timeout_s", "takeoff_gain_1ps"});
+  const std::string p = "dynamics.";
+  r.optNumber(n, "tau_s", p, &d.tau_s);
+  r.optNumber(n, "max_speed_xy_mps", p, &d.max_speed_xy_mps);
+  r.optNumber(n, "max_speed_z_mps", p, &d.max_speed_z_mps);
+  r.optNumber(n, "max_accel_mps2", p, &d.max_accel_mps2);
+  r.optNumber(n, "command_timeout_s", p, &d.command_timeout_s);
+  r.optNumber(n, "takeoff_gain_1ps", p, &d.takeoff_gain_1ps);
+}
+
+// camera: present means enabled unless it says enabled: false.
+void readCamera(const Reader& r, const YAML::Node& n, CameraScenario& c) {
+  r.checkKeys(n, "camera", {"enabled", "observers", "calibration", "frame_rate_hz", "mount_pitch_rad",
+                            "mount_pitch_deg", "exposure_ms", "threshold", "sigma", "surface", "markers",
+                            "marker_spacing_m", "led_intensity_scale", "reflection"});
+  c.enabled = true;
+  if (n["enabled"]) c.enabled = r.boolean(n["enabled"], "camera.enabled");
+  if (const YAML::Node o = n["observers"]) {
+    if (!o.IsSequence()) r.fail("camera.observers", "expected a list of agent ids", o);
+    for (std::size_t k = 0; k < o.size(); ++k)
+      c.observers.push_back(static_cast<int>(r.integer(o[k], "camera.observers[" + std::to_string(k) + "]")));
+  }
+  const auto str = [&](const char* key, std::string* out) {
+    if (const YAML::Node v = n[key]) {
+      if (!v.IsScalar()) r.fail(std::string("camera.") + key, "expected a string", v);
+      *out = v.Scalar();
     }
-  }
-  if (const YAML::Node n = root["dynamics"]) {
-    r.checkKeys(n, "dynamics", {"tau_s", "max_speed_xy_mps", "max_speed_z_mps", "max_accel_mps2",
-                                "command_timeout_s", "takeoff_gain_1ps"});
-    DynamicsParams& d = s.dynamics;
-    const std::string p = "dynamics.";
-    r.optNumber(n, "tau_s", p, &d.tau_s);
-    r.optNumber(n, "max_speed_xy_mps", p, &d.max_speed_xy_mps);
-    r.optNumber(n, "max_speed_z_mps", p, &d.max_speed_z_mps);
-    r.optNumber(n, "max_accel_mps2", p, &d.max_accel_mps2);
-    r.optNumber(n, "command_timeout_s", p, &d.command_timeout_s);
-    r.optNumber(n, "takeoff_gain_1ps", p, &d.takeoff_gain_1ps);
-  }
-  if (const YAML::Node n = root["camera"]) {
-    r.checkKeys(n, "camera", {"enabled", "observers", "calibration", "frame_rate_hz", "mount_pitch_rad",
-                              "mount_pitch_deg", "exposure_ms", "threshold", "sigma", "surface", "markers",
-                              "marker_spacing_m", "led_intensity_scale", "reflection"});
-    CameraScenario& c = s.camera;
-    c.enabled = true;
-    if (n["enabled"]) c.enabled = r.boolean(n["enabled"], "camera.enabled");
-    if (const YAML::Node o = n["observers"]) {
-      if (!o.IsSequence()) r.fail("camera.observers", "expected a list of agent ids", o);
-      for (std::size_t k = 0; k < o.size(); ++k)
-        c.observers.push_back(static_cast<int>(r.integer(o[k], "camera.observers[" + std::to_string(k) + "]")));
-    }
-    const auto str = [&](const char* key, std::string* out) {
-      if (const YAML::Node v = n[key]) {
-        if (!v.IsScalar()) r.fail(std::string("camera.") + key, "expected a string", v);
-        *out = v.Scalar();
-      }
-    };
-    str("calibration", &c.calibration);
-    str("surface", &c.surface);
-    str("markers", &c.markers);
-    str("reflection", &c.reflection);
-    r.optNumber(n, "frame_rate_hz", "camera.", &c.frame_rate_hz);
-    r.optAngle(n, "mount_pitch", "camera.", &c.mount_pitch_rad);
-    r.optNumber(n, "exposure_ms", "camera.", &c.exposure_ms);
-    r.optNumber(n, "marker_spacing_m", "camera.", &c.marker_spacing_m);
-    r.optNumber(n, "led_intensity_scale", "camera.", &c.led_intensity_scale);
-    if (n["threshold"]) c.threshold = static_cast<int>(r.integer(n["threshold"], "camera.threshold"));
-    if (n["sigma"]) c.sigma = static_cast<int>(r.integer(n["sigma"], "camera.sigma"));
-  }
+  };
+  str("calibration", &c.calibration);
+  str("surface", &c.surface);
+  str("markers", &c.markers);
+  str("reflection", &c.reflection);
+  r.optNumber(n, "frame_rate_hz", "camera.", &c.frame_rate_hz);
+  r.optAngle(n, "mount_pitch", "camera.", &c.mount_pitch_rad);
+  r.optNumber(n, "exposure_ms", "camera.", &c.exposure_ms);
+  r.optNumber(n, "marker_spacing_m", "camera.", &c.marker_spacing_m);
+  r.optNumber(n, "led_intensity_scale", "camera.", &c.led_intensity_scale);
+  if (n["threshold"]) c.threshold = static_cast<int>(r.integer(n["threshold"], "camera.threshold"));
+  if (n["sigma"]) c.sigma = static_cast<int>(r.integer(n["sigma"], "camera.sigma"));
+}
+
+}  // namespace
+
+Scenario parseScenario(const std::string& yaml_text, const std::string& source_name) {
+  const Reader r{source_name};
+  YAML::Node root = loadYaml(yaml_text, source_name);
+  if (!root || root.IsNull()) r.fail("(file)", "empty scenario");
+  r.checkKeys(root, "", {"name", "description", "seed", "duration_s", "leader_id", "num_agents",
+                         "formation", "agents", "takeoff", "rates", "noise", "dynamics", "layout",
+                         "camera"});
+  Scenario s;
+  readHeader(r, root, s);
+  if (const YAML::Node n = root["layout"]) readLayout(r, n, s.layout);
+  readAgents(r, root, s);
+  readFormationAndTiming(r, root, s);
+  if (const YAML::Node n = root["noise"]) readNoise(r, n, s.noise);
+  if (const YAML::Node n = root["dynamics"]) readDynamics(r, n, s.dynamics);
+  if (const YAML::Node n = root["camera"]) readCamera(r, n, s.camera);
   validateScenario(s, source_name);
   return s;
 }
