@@ -1,8 +1,14 @@
-# agents/: the onboard front end process, and its simulated camera back end (camera_front_end:
-# renderer + detector, no LCM transport).
-add_library(glint_camera_front_end STATIC camera_front_end.cpp)
-glint_room(glint_camera_front_end agents)
-target_link_libraries(glint_camera_front_end PUBLIC glint_sim glint_vision glint_lcmtypes)
+# agents/: the onboard agent (glint_agent: agent state, camera sources, detector front end, the
+# agent process) and glint-agent, whose camera is the aircraft's own. Nothing here links the
+# simulator; the simulated camera and glint-sim-agent are in sim/.
+add_library(glint_agent STATIC
+  agent_process.cpp
+  detector_front_end.cpp
+  onboard_camera.cpp)
+glint_room(glint_agent agents)
+target_link_libraries(glint_agent PUBLIC glint_vision glint_lcmtypes glint_runtime)
+target_compile_definitions(glint_agent PRIVATE
+  GLINT_DEFAULT_CALIBRATION="${CMAKE_SOURCE_DIR}/config/cameras/calib_results_bf_uv_fe.txt")
 
 add_executable(glint-agent agent_main.cpp)
-target_link_libraries(glint-agent PRIVATE glint_runtime glint_camera_front_end)
+target_link_libraries(glint-agent PRIVATE glint_agent)

@@ -1,5 +1,6 @@
 # sim/: the world simulator (dynamics, UWB ranging, odometry, truth, scenarios), the rendered UV
-# camera (glint_sim, no LCM) and the glint-sim process.
+# camera (glint_sim, no LCM) and the glint-sim process; the simulated camera source of the agent
+# (glint_sim_camera) and glint-sim-agent, the agent that sees through it.
 add_library(glint_sim STATIC
   scenario.cpp
   world.cpp
@@ -10,3 +11,9 @@ target_link_libraries(glint_sim PUBLIC glint_geometry glint_vision Eigen3::Eigen
 
 add_executable(glint-sim sim_main.cpp)
 target_link_libraries(glint-sim PRIVATE glint_runtime glint_sim)
+
+add_library(glint_sim_camera STATIC simulated_camera.cpp)
+target_link_libraries(glint_sim_camera PUBLIC glint_sim glint_agent)
+
+add_executable(glint-sim-agent sim_agent_main.cpp)
+target_link_libraries(glint-sim-agent PRIVATE glint_sim_camera)

@@ -1,28 +1,31 @@
-#include "agents/camera_front_end.hpp"
+#include "sim/simulated_camera.hpp"
 
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-namespace glint::agents {
+#include "agents/detector_front_end.hpp"
+#include "geometry/rotation.hpp"
+#include "sim/scenario.hpp"
+#include "sim/scenario_path.hpp"
 
-const vision::CodeSet& swarmCodeSet() {
-  static const vision::CodeSet codes = vision::CodeSet::generate(8, 2, 8, 3, 3);
-  return codes;
-}
+namespace glint::sim {
 
-sim::SurfaceConfig surfaceByName(const std::string& name) {
-  if (name == "floor-pvc") return sim::SurfaceConfig::floorPvc();
-  if (name == "floor-tiles") return sim::SurfaceConfig::floorTiles();
-  if (name == "water-calm") return sim::SurfaceConfig::waterCalm();
-  if (name == "water-rough") return sim::SurfaceConfig::waterRough();
-  if (name == "none") return sim::SurfaceConfig::none();
+SurfaceConfig surfaceByName(const std::string& name) {
+  if (name == "floor-pvc") return SurfaceConfig::floorPvc();
+  if (name == "floor-tiles") return SurfaceConfig::floorTiles();
+  if (name == "water-calm") return SurfaceConfig::waterCalm();
+  if (name == "water-rough") return SurfaceConfig::waterRough();
+  if (name == "none") return SurfaceConfig::none();
   throw std::invalid_argument("unknown surface '" + name + "'");
 }
 
-sim::MarkerLayout markersByName(const std::string& name, double spacing_m, double intensity_scale) {
-  sim::MarkerLayout m;
-  if (name == "compact") m = sim::MarkerLayout::compactArray();
-  else if (name == "arms") m = sim::MarkerLayout::arms(4, spacing_m);
+MarkerLayout markersByName(const std::string& name, double spacing_m, double intensity_scale) {
+  MarkerLayout m;
+  if (name == "compact") m = MarkerLayout::compactArray();
+  else if (name == "arms") m = MarkerLayout::arms(4, spacing_m);
   else throw std::invalid_argument("unknown marker layout '" + name + "'");
   for (auto& led : m.leds) led.intensity_scale *= intensity_scale;
   return m;
@@ -30,11 +33,11 @@ sim::MarkerLayout markersByName(const std::string& name, double spacing_m, doubl
 
 namespace {
 
-sim::TruthEvent toTruthEvent(const truth_t& msg) {
-  sim::TruthEvent e;
+TruthEvent toTruthEvent(const truth_t& msg) {
+  TruthEvent e;
   e.utime = msg.utime;
   for (int k = 0; k < msg.num_agents; ++k) {
-    sim::AgentTruth a;
+    AgentTruth a;
     a.id = msg.agent_id[k];
     a.position_m = Eigen::Vector3d(msg.position_m[k][0], msg.position_m[k][1], msg.position_m[k][2]);
     a.vel_mps = Eigen::Vector3d(msg.vel_mps[k][0], msg.vel_mps[k][1], msg.vel_mps[k][2]);
@@ -45,39 +48,50 @@ sim::TruthEvent toTruthEvent(const truth_t& msg) {
   return e;
 }
 
-double lerpAngle(double a, double b, double u) {
-  const double d = std::remainder(b - a, 2.0 * M_PI);
-  return a + u * d;
+// Truth linearly interpolated between a and b at t_us (world frame; yaw along the shorter arc).
+TruthEvent interpolate(const TruthEvent& a, const TruthEvent& b, std::int64_t t_us) {
+  const double span = static_cast<double>(b.utime - a.utime);
+  const double u = span > 0 ? std::clamp((t_us - a.utime) / span, 0.0, 1.0) : 1.0;
+  TruthEvent at;
+  at.utime = t_us;
+  for (const auto& tb : b.agents) {
+    AgentTruth x = tb;
+    for (const auto& ta : a.agents) {
+      if (ta.id != tb.id) continue;
+      x.position_m = ta.position_m + u * (tb.position_m - ta.position_m);
+      x.vel_mps = ta.vel_mps + u * (tb.vel_mps - ta.vel_mps);
+      x.yaw_rad = geometry::lerpAngle(ta.yaw_rad, tb.yaw_rad, u);
+    }
+    at.agents.push_back(x);
+  }
+  return at;
 }
 
 }  // namespace
 
-CameraFrontEnd::CameraFrontEnd(const vision::OcamModel& model, CameraFrontEndConfig config)
-    : model_(model), cfg_(std::move(config)) {
-  renderer_ = std::make_unique<sim::CameraRenderer>(model_, cfg_.render, &swarmCodeSet());
-  detector_ = std::make_unique<vision::Detector>(cfg_.detector, &model_, &swarmCodeSet());
+SimulatedCamera::SimulatedCamera(agents::CameraDescription description, SimulatedCameraConfig config)
+    : description_(std::move(description)),
+      cfg_(std::move(config)),
+      odometry_(cfg_.observer_id, cfg_.max_odometry_age_s) {
+  renderer_ = std::make_unique<CameraRenderer>(description_.model, cfg_.render, &agents::swarmCodeSet());
 }
 
-CameraFrontEnd::~CameraFrontEnd() = default;
+SimulatedCamera::~SimulatedCamera() = default;
 
-std::int64_t CameraFrontEnd::frameUtime(std::int64_t k) const {
+std::int64_t SimulatedCamera::frameUtime(std::int64_t k) const {
   return static_cast<std::int64_t>(std::llround(static_cast<double>(k) * 1e6 / cfg_.render.frame_rate_hz));
 }
 
-std::string CameraFrontEnd::addOdometry(const odometry_t& odom) {
-  if (odom.sender_id != cfg_.observer_id) return {};
-  if (!std::isfinite(odom.height_m) || !std::isfinite(odom.roll_rad) || !std::isfinite(odom.pitch_rad))
-    return "odometry height/attitude not finite";
-  if (!odom_.empty() && odom.utime <= odom_.back().utime) return "odometry out of order";
-  odom_.push_back(odom);
-  while (odom_.size() > 64) odom_.pop_front();
-  return {};
+void SimulatedCamera::subscribe(runtime::Bus& bus, FrameHandler on_frame) {
+  bus.subscribe<truth_t>("TRUTH", [this, &bus, on_frame = std::move(on_frame)](const truth_t& truth, const std::string& channel) {
+    if (auto why = addTruth(truth, on_frame); !why.empty()) bus.reject(channel, why);
+  }, 200);
 }
 
-std::string CameraFrontEnd::addTruth(const truth_t& msg, std::vector<CameraFrame>* out) {
+std::string SimulatedCamera::addTruth(const truth_t& msg, const FrameHandler& on_frame) {
   if (msg.num_agents < 0 || static_cast<int>(msg.agent_id.size()) != msg.num_agents) return "truth arrays malformed";
   if (last_truth_ && msg.utime <= last_truth_->utime) return "truth out of order";
-  sim::TruthEvent e = toTruthEvent(msg);
+  TruthEvent e = toTruthEvent(msg);
   for (const auto& a : e.agents)
     if (!a.position_m.allFinite() || !std::isfinite(a.yaw_rad)) return "truth not finite";
   bool has_self = false;
@@ -88,7 +102,7 @@ std::string CameraFrontEnd::addTruth(const truth_t& msg, std::vector<CameraFrame
   if (!prev_truth_) {
     // First sample: start at the first frame at or after it.
     next_frame_ = static_cast<std::int64_t>(std::ceil(last_truth_->utime * 1e-6 * cfg_.render.frame_rate_hz - 1e-9));
-    if (frameUtime(next_frame_) == last_truth_->utime) renderFrame(next_frame_++, out);
+    if (frameUtime(next_frame_) == last_truth_->utime) renderFrame(next_frame_++, on_frame);
     return {};
   }
   const bool gap = (last_truth_->utime - prev_truth_->utime) * 1e-6 > cfg_.max_truth_gap_s;
@@ -98,103 +112,68 @@ std::string CameraFrontEnd::addTruth(const truth_t& msg, std::vector<CameraFrame
       ++next_frame_;
       continue;
     }
-    renderFrame(next_frame_++, out);
+    renderFrame(next_frame_++, on_frame);
   }
   return {};
 }
 
-void CameraFrontEnd::renderFrame(std::int64_t k, std::vector<CameraFrame>* out) {
+void SimulatedCamera::renderFrame(std::int64_t k, const FrameHandler& on_frame) {
   const std::int64_t t_us = frameUtime(k);
-  // Truth interpolated to the exposure time (world frame).
-  const sim::TruthEvent& b = *last_truth_;
-  const sim::TruthEvent& a = prev_truth_ ? *prev_truth_ : b;
-  const double span = static_cast<double>(b.utime - a.utime);
-  const double u = span > 0 ? std::clamp((t_us - a.utime) / span, 0.0, 1.0) : 1.0;
-  sim::TruthEvent at;
-  at.utime = t_us;
-  for (const auto& tb : b.agents) {
-    sim::AgentTruth x = tb;
-    for (const auto& ta : a.agents) {
-      if (ta.id != tb.id) continue;
-      x.position_m = ta.position_m + u * (tb.position_m - ta.position_m);
-      x.vel_mps = ta.vel_mps + u * (tb.vel_mps - ta.vel_mps);
-      x.yaw_rad = lerpAngle(ta.yaw_rad, tb.yaw_rad, u);
-    }
-    at.agents.push_back(x);
-  }
-  // Own odometry at exposure: the two samples around t (or the latest one before it).
-  const odometry_t* o0 = nullptr;
-  const odometry_t* o1 = nullptr;
-  for (const auto& o : odom_) {
-    if (o.utime <= t_us) o0 = &o;
-    else if (!o1) o1 = &o;
-  }
-  if (!o0 && o1) o0 = o1;
-  if (!o0 || std::abs(t_us - o0->utime) * 1e-6 > cfg_.max_odometry_age_s) {
+  const TruthEvent at = interpolate(prev_truth_ ? *prev_truth_ : *last_truth_, *last_truth_, t_us);
+  const auto attitude = odometry_.at(t_us);
+  if (!attitude) {
     ++frames_dropped_;  // height above the surface unknown: no usable frame
     return;
   }
-  double height_m = o0->height_m, roll_rad = o0->roll_rad, pitch_rad = o0->pitch_rad;
-  if (o1 && o1 != o0 && o1->utime > o0->utime) {
-    const double v = static_cast<double>(t_us - o0->utime) / static_cast<double>(o1->utime - o0->utime);
-    height_m += v * (o1->height_m - o0->height_m);
-    roll_rad += v * (o1->roll_rad - o0->roll_rad);
-    pitch_rad += v * (o1->pitch_rad - o0->pitch_rad);
-  }
-  const sim::AgentTruth* self = nullptr;
+  const AgentTruth* self = nullptr;
   for (const auto& x : at.agents)
     if (x.id == cfg_.observer_id) self = &x;
-  const sim::BodyPose observer = sim::poseFromTruth(*self, roll_rad, pitch_rad);
-  const auto transmitters = sim::transmittersFromTruth(at, cfg_.observer_id);
-  renderer_->render(observer, transmitters, k, frame_);
-  const auto& blobs = detector_->process(frame_.image, k, roll_rad, pitch_rad);
+  const BodyPose observer = poseFromTruth(*self, attitude->roll_rad, attitude->pitch_rad);
+  renderer_->render(observer, transmittersFromTruth(at, cfg_.observer_id), k, frame_);
   ++frames_rendered_;
-
-  CameraFrame f;
-  blob_observation_t& m = f.blobs;
-  m.utime = t_us;
-  m.sender_id = cfg_.observer_id;
-  m.camera_id = cfg_.camera_id;
-  m.image_height_px = frame_.image.rows;
-  m.image_width_px = frame_.image.cols;
-  m.threshold = cfg_.detector.threshold;
-  m.height_m = height_m;
-  m.roll_rad = roll_rad;
-  m.pitch_rad = pitch_rad;
-  for (const auto& bl : blobs) {
-    blob_t x{};
-    x.row_px = bl.row;
-    x.col_px = bl.col;
-    x.area_px = bl.area_px;
-    x.box_row_px = bl.box.row;
-    x.box_col_px = bl.box.col;
-    x.box_height_px = bl.box.height;
-    x.box_width_px = bl.box.width;
-    x.blob_class = static_cast<int8_t>(bl.cls);
-    x.transmitter_id = bl.transmitter_id;
-    x.extent_v_px = bl.extent_v_px;
-    x.extent_h_px = bl.extent_h_px;
-    m.blobs.push_back(x);
-  }
-  m.num_blobs = static_cast<int32_t>(m.blobs.size());
-  if (cfg_.keep_images) {
-    image_t img{};
-    img.utime = t_us;
-    img.sender_id = cfg_.observer_id;
-    img.camera_id = cfg_.camera_id;
-    img.width_px = frame_.image.cols;
-    img.height_px = frame_.image.rows;
-    img.row_stride_bytes = frame_.image.cols;
-    img.pixel_format = image_t::FORMAT_MONO8;
-    img.size_bytes = frame_.image.rows * frame_.image.cols;
-    img.data.resize(static_cast<std::size_t>(img.size_bytes));
-    for (int r = 0; r < frame_.image.rows; ++r)
-      std::copy(frame_.image.ptr<uint8_t>(r), frame_.image.ptr<uint8_t>(r) + frame_.image.cols,
-                img.data.begin() + static_cast<std::ptrdiff_t>(r) * frame_.image.cols);
-    f.image = std::move(img);
-  }
-  f.truth_spots = frame_.spots;
-  out->push_back(std::move(f));
+  agents::CameraImage f;
+  f.frame_index = k;
+  f.utime = t_us;
+  f.image = frame_.image;
+  f.height_m = attitude->height_m;
+  f.roll_rad = attitude->roll_rad;
+  f.pitch_rad = attitude->pitch_rad;
+  on_frame(f);
 }
 
-}  // namespace glint::agents
+agents::CameraSourceFactory simulatedCameraFactory() {
+  auto scenario_name = std::make_shared<std::string>();
+  agents::CameraSourceFactory f;
+  f.add_options = [scenario_name](CLI::App& app) {
+    app.add_option("--scenario", *scenario_name,
+                   "scenario (name or path) whose camera section sets the camera and scene; a camera "
+                   "listed there for this id turns the back end on");
+  };
+  f.make = [scenario_name](const agents::AgentSettings& settings) -> std::unique_ptr<agents::CameraSource> {
+    const int id = settings.id;
+    Scenario scenario;
+    if (!scenario_name->empty()) scenario = loadScenario(resolveScenarioPath(*scenario_name));
+    if (!settings.camera && !scenario.hasCamera(id)) return nullptr;
+    const auto& c = scenario.camera;
+    SimulatedCameraConfig cfg;
+    cfg.observer_id = id;
+    cfg.render.frame_rate_hz = c.frame_rate_hz;
+    cfg.render.mount_pitch_rad = c.mount_pitch_rad;
+    cfg.render.exposure_ms = c.exposure_ms;
+    cfg.render.surface = surfaceByName(c.surface);
+    cfg.render.markers = markersByName(c.markers, c.marker_spacing_m, c.led_intensity_scale);
+    cfg.render.seed = scenario.seed * 1000 + static_cast<std::uint64_t>(id) + 1;
+    agents::CameraDescription d;
+    d.detector.threshold = c.threshold;
+    d.detector.sigma = c.sigma;
+    const std::string calib = c.calibration.front() == '/' ? c.calibration : configDir() + "/" + c.calibration;
+    d.model = vision::OcamModel::fromFile(calib);
+    d.detail = c.surface + ", " + c.markers + " markers";
+    spdlog::info("simulated camera (rendered from TRUTH): {} Hz, surface {}, markers {}", c.frame_rate_hz, c.surface,
+                 c.markers);
+    return std::make_unique<SimulatedCamera>(std::move(d), cfg);
+  };
+  return f;
+}
+
+}  // namespace glint::sim

@@ -1,10 +1,23 @@
+# The agent library (glint_agent) on its own, without the simulator: the detector front end, the
+# onboard camera source and the agent process over a memq:// bus.
+add_executable(test_agent test_detector_front_end.cpp test_onboard_camera.cpp test_agent_process.cpp)
+target_link_libraries(test_agent PRIVATE glint_agent GTest::gtest_main)
+target_compile_definitions(test_agent PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_agent TEST_PREFIX "agent." DISCOVERY_TIMEOUT 30)
+
+# The onboard agent must build without the simulator: neither glint_agent nor glint-agent may
+# link glint_sim (checked on the generated link line, so a stray dependency fails the tests).
+add_test(NAME agent.OnboardAgentLinksNoSimulator
+         COMMAND ${CMAKE_COMMAND} -DLINK_TXT=${CMAKE_BINARY_DIR}/agents/CMakeFiles/glint-agent.dir/link.txt
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_sim.cmake)
+
 add_executable(test_agents test_pipeline.cpp)
-target_link_libraries(test_agents PRIVATE glint_camera_front_end glint_estimator_node glint_sim GTest::gtest_main)
+target_link_libraries(test_agents PRIVATE glint_agent glint_estimator_node glint_sim GTest::gtest_main)
 gtest_discover_tests(test_agents DISCOVERY_TIMEOUT 30)
 
 # Time per SwarmEstimator::estimates() call, pairwise vs joint (not a ctest test).
 if(GLINT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(bench_swarm bench_swarm.cpp)
-  target_link_libraries(bench_swarm PRIVATE glint_camera_front_end glint_estimator glint_sim benchmark::benchmark)
+  target_link_libraries(bench_swarm PRIVATE glint_agent glint_estimator glint_sim benchmark::benchmark)
 endif()

@@ -3,3 +3,24 @@ target_link_libraries(test_sim PRIVATE glint_sim GTest::gtest_main)
 # The tests load the shipped scenario files from the source tree.
 target_compile_definitions(test_sim PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_sim)
+
+# The rendered UV camera (sim/camera_renderer): physics, determinism, and what the detector
+# (vision/detector) finds on rendered frames.
+add_executable(test_render test_camera_renderer.cpp test_render_detection.cpp)
+target_link_libraries(test_render PRIVATE glint_sim glint_vision GTest::gtest_main)
+target_compile_definitions(test_render PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_render TEST_PREFIX "render." DISCOVERY_TIMEOUT 60)
+
+# The simulated camera source (sim/simulated_camera) through the agent's detector front end and
+# its process, as glint-sim-agent runs them.
+add_executable(test_sim_camera test_simulated_camera.cpp)
+target_link_libraries(test_sim_camera PRIVATE glint_sim_camera GTest::gtest_main)
+target_compile_definitions(test_sim_camera PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_sim_camera TEST_PREFIX "sim_camera." DISCOVERY_TIMEOUT 60)
+
+if(GLINT_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(bench_render bench_render.cpp)
+  target_link_libraries(bench_render PRIVATE glint_sim glint_vision benchmark::benchmark)
+  target_compile_definitions(bench_render PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -14,5 +14,5 @@ add_executable(test_replay test_replay.cpp)
 target_include_directories(test_replay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../runtime)  # process_harness.hpp
 target_link_libraries(test_replay PRIVATE glint_runtime nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(test_replay PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-add_dependencies(test_replay glint-sim glint-agent glint-estimator glint-controller glint-launch glint-eval glint-replay)
+add_dependencies(test_replay glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-eval glint-replay)
 gtest_discover_tests(test_replay DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS multiprocess)

@@ -1,9 +1,8 @@
-// The camera wiring without a bus (issue 5, item 6):
-//   - the agent's camera front end: TRUTH + own ODOM in -> 60 Hz blob_observation_t out, with
-//     the observer's height and attitude, classes and the transmitter's blink-code id;
-//   - the estimator node's camera path: a stationary transmitter's blobs -> a REL_POSE reflection
-//     pose near the truth in the observer's odometry frame L_0 (odometry yaw != world yaw);
-//   - the Wilcoxon signed-rank test of the evaluation against known values.
+// The estimator node's camera path without a bus: a stationary transmitter's blobs (rendered by
+// the simulated camera, detected by the agent's front end) -> a REL_POSE reflection pose near the
+// truth in the observer's odometry frame L_0 (odometry yaw != world yaw); and the Wilcoxon
+// signed-rank test of the evaluation against known values. The camera source itself is tested in
+// test/sim (simulated) and test/agents (onboard).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -11,135 +10,16 @@
 #include <cmath>
 #include <cstdio>
 
-#include "agents/camera_front_end.hpp"
+#include "../sim/camera_test_scene.hpp"
 #include "estimator/estimator_node.hpp"
 #include "swarm/eval.hpp"
 
-namespace {
-
-const char* kCalib = GLINT_SOURCE_DIR "/config/cameras/calib_results_bf_uv_fe.txt";
-
-const glint::vision::OcamModel& model() {
-  static const auto m = glint::vision::OcamModel::fromFile(kCalib);
-  return m;
-}
-
-struct Body {
-  Eigen::Vector3d p_m;     // world
-  double yaw_rad = 0.0;    // world heading
-  double frame_yaw_rad = 0.0;  // heading of its odometry frame in the world
-};
-
-glint::truth_t truthAt(int64_t utime, const std::vector<Body>& bodies) {
-  glint::truth_t t{};
-  t.utime = utime;
-  t.sender_id = -1;
-  t.num_agents = static_cast<int32_t>(bodies.size());
-  for (std::size_t k = 0; k < bodies.size(); ++k) {
-    t.agent_id.push_back(static_cast<int32_t>(k));
-    t.position_m.push_back({bodies[k].p_m.x(), bodies[k].p_m.y(), bodies[k].p_m.z()});
-    t.vel_mps.push_back({0.0, 0.0, 0.0});
-    t.yaw_rad.push_back(bodies[k].yaw_rad);
-    t.frame_yaw_rad.push_back(bodies[k].frame_yaw_rad);
-  }
-  return t;
-}
-
-glint::odometry_t odomAt(int64_t utime, const Body& b, int id) {
-  glint::odometry_t o{};
-  o.utime = utime;
-  o.sender_id = id;
-  o.height_m = b.p_m.z();
-  o.yaw_rad = b.yaw_rad - b.frame_yaw_rad;
-  return o;
-}
-
-glint::agents::CameraFrontEndConfig frontEndConfig(const std::string& surface, const std::string& markers,
-                                                   double exposure_ms) {
-  glint::agents::CameraFrontEndConfig c;
-  c.observer_id = 0;
-  c.render.exposure_ms = exposure_ms;
-  c.render.surface = glint::agents::surfaceByName(surface);
-  const bool water = surface.rfind("water", 0) == 0;  // reflection-water's settings
-  c.render.markers = glint::agents::markersByName(markers, 0.35, water ? 3.0 : 1.0);
-  c.render.seed = 7;
-  c.detector.threshold = water ? 20 : 40;
-  c.detector.sigma = c.detector.threshold;
-  return c;
-}
-
-// Runs the front end for duration_s of message time (truth 50 Hz, odometry 50 Hz, offset 4 ms).
-std::vector<glint::agents::CameraFrame> runFrontEnd(glint::agents::CameraFrontEnd& fe, const std::vector<Body>& bodies,
-                                                    double duration_s) {
-  std::vector<glint::agents::CameraFrame> frames;
-  for (int64_t u = 0; u <= static_cast<int64_t>(duration_s * 1e6); u += 20000) {
-    EXPECT_EQ(fe.addOdometry(odomAt(u + 1, bodies[0], 0)), "");
-    EXPECT_EQ(fe.addTruth(truthAt(u, bodies), &frames), "");
-  }
-  return frames;
-}
-
-}  // namespace
-
-TEST(CameraFrontEnd, RendersSixtyHertzBlobObservationsWithIds) {
-  const std::vector<Body> bodies = {{{0, 0, 1.25}, 0.0, 0.0}, {{5.0, 0.5, 1.0}, M_PI, 0.0}};
-  glint::agents::CameraFrontEnd fe(model(), frontEndConfig("floor-pvc", "compact", 20.0));
-  const auto frames = runFrontEnd(fe, bodies, 2.0);
-  // 2 s of 60 Hz frames (0 .. 2 s inclusive).
-  ASSERT_EQ(frames.size(), 121u);
-  int with_ids = 0;
-  for (std::size_t k = 0; k < frames.size(); ++k) {
-    const auto& m = frames[k].blobs;
-    EXPECT_EQ(m.utime, std::llround(k * 1e6 / 60.0));
-    EXPECT_EQ(m.sender_id, 0);
-    EXPECT_EQ(m.image_height_px, 480);
-    EXPECT_EQ(m.image_width_px, 752);
-    EXPECT_NEAR(m.height_m, 1.25, 1e-9);
-    EXPECT_EQ(m.num_blobs, static_cast<int>(m.blobs.size()));
-    EXPECT_FALSE(frames[k].image.has_value());  // images stay inside unless asked for
-    bool direct = false, reflection = false;
-    for (const auto& b : m.blobs) {
-      EXPECT_NE(b.blob_class, glint::blob_t::CLASS_BACKGROUND);
-      if (b.transmitter_id == 1 && b.blob_class == glint::blob_t::CLASS_DIRECT) direct = true;
-      if (b.transmitter_id == 1 && b.blob_class == glint::blob_t::CLASS_REFLECTION) {
-        reflection = true;
-        EXPECT_GT(b.extent_v_px + b.extent_h_px, 0.0);
-      }
-      EXPECT_TRUE(b.transmitter_id == -1 || b.transmitter_id == 1);
-    }
-    if (direct && reflection) ++with_ids;
-  }
-  // After one code period (8 frames) the id is known whenever the LED is lit (5 of 8 bits).
-  EXPECT_GT(with_ids, 40);
-  EXPECT_EQ(fe.framesDropped(), 0);
-}
-
-TEST(CameraFrontEnd, PublishesImagesOnlyWhenAsked) {
-  const std::vector<Body> bodies = {{{0, 0, 1.25}, 0.0, 0.0}, {{5.0, 0.0, 1.0}, M_PI, 0.0}};
-  auto cfg = frontEndConfig("floor-pvc", "compact", 20.0);
-  cfg.keep_images = true;
-  glint::agents::CameraFrontEnd fe(model(), cfg);
-  const auto frames = runFrontEnd(fe, bodies, 0.1);
-  ASSERT_FALSE(frames.empty());
-  ASSERT_TRUE(frames[0].image.has_value());
-  EXPECT_EQ(frames[0].image->size_bytes, 752 * 480);
-  EXPECT_EQ(static_cast<int>(frames[0].image->data.size()), 752 * 480);
-}
-
-TEST(CameraFrontEnd, RefusesBadInput) {
-  glint::agents::CameraFrontEnd fe(model(), frontEndConfig("floor-pvc", "compact", 20.0));
-  std::vector<glint::agents::CameraFrame> frames;
-  const std::vector<Body> bodies = {{{0, 0, 1.25}, 0.0, 0.0}, {{5.0, 0.0, 1.0}, M_PI, 0.0}};
-  EXPECT_EQ(fe.addTruth(truthAt(100000, bodies), &frames), "");
-  EXPECT_NE(fe.addTruth(truthAt(100000, bodies), &frames), "");  // not increasing
-  auto bad = truthAt(200000, bodies);
-  bad.position_m[1][0] = NAN;
-  EXPECT_NE(fe.addTruth(bad, &frames), "");
-  auto odom = odomAt(1000, bodies[0], 0);
-  odom.height_m = INFINITY;
-  EXPECT_NE(fe.addOdometry(odom), "");
-  EXPECT_THROW(glint::agents::surfaceByName("lava"), std::invalid_argument);
-}
+using glint::testing::Body;
+using glint::testing::cameraSetup;
+using glint::testing::model;
+using glint::testing::odomAt;
+using glint::testing::SimulatedFrontEnd;
+using glint::testing::truthAt;
 
 namespace {
 
@@ -149,7 +29,7 @@ glint::relative_poses_t runPipeline(const std::vector<Body>& bodies, const std::
                                     const std::string& markers, double exposure_ms,
                                     glint::estimator::ReflectionParams params, double duration_s,
                                     int* blob_frames = nullptr) {
-  glint::agents::CameraFrontEnd fe(model(), frontEndConfig(surface, markers, exposure_ms));
+  SimulatedFrontEnd fe(cameraSetup(surface, markers, exposure_ms));
   glint::estimator::EstimatorNode node(0, glint::estimator::SwarmEstimatorParams{});
   glint::estimator::CameraEstimationParams cam;
   cam.reflection = params;

@@ -1,0 +1,108 @@
+#include "agents/agent_process.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "agents/onboard_camera.hpp"
+#include "runtime/process.hpp"
+
+namespace glint::agents {
+
+AgentProcess::AgentProcess(runtime::Bus& bus, AgentSettings settings, std::unique_ptr<CameraSource> camera)
+    : bus_(bus),
+      settings_(settings),
+      builder_(settings.id, static_cast<int64_t>(1e6 / settings.rate_hz)),
+      camera_(std::move(camera)),
+      state_channel_(runtime::channel("AGENT_STATE", settings.id)),
+      blobs_channel_(runtime::channel("BLOBS", settings.id)),
+      image_channel_(runtime::channel("IMAGE", settings.id)) {
+  if (camera_) {
+    front_end_ = std::make_unique<DetectorFrontEnd>(settings_.id, camera_->description(), settings_.publish_images);
+    camera_->subscribe(bus_, [this](const CameraImage& frame) { onFrame(frame); });
+  }
+  bus_.subscribe<odometry_t>(runtime::channel("ODOM", settings_.id),
+                             [this](const odometry_t& odom, const std::string& channel) { onOdometry(odom, channel); },
+                             500);
+  bus_.subscribe<uwb_range_t>("UWB_RANGE", [this](const uwb_range_t& range, const std::string& channel) {
+    if (auto why = builder_.addRange(range); !why.empty()) bus_.reject(channel, why);
+  }, 5000);
+}
+
+void AgentProcess::onOdometry(const odometry_t& odom, const std::string& channel) {
+  // The camera sees it first: a sample it refuses (non-finite attitude) is no good for the
+  // broadcast either.
+  if (camera_) {
+    if (auto why = camera_->addOdometry(odom); !why.empty()) return bus_.reject(channel, why);
+  }
+  if (auto why = builder_.addOdometry(odom); !why.empty()) return bus_.reject(channel, why);
+  if (auto state = builder_.takeDue()) {
+    bus_.publish(state_channel_, *state);
+    ++states_published_;
+  }
+}
+
+void AgentProcess::onFrame(const CameraImage& frame) {
+  const CameraFrame f = front_end_->process(frame);
+  bus_.publish(blobs_channel_, f.blobs);
+  ++blob_frames_published_;
+  if (f.image) bus_.publish(image_channel_, *f.image);
+}
+
+CameraSourceFactory onboardCameraFactory() {
+  struct Options {
+    std::string calib = GLINT_DEFAULT_CALIBRATION;
+    OnboardCameraConfig camera;
+    vision::DetectorConfig detector;
+    int camera_id = 0;
+  };
+  auto opt = std::make_shared<Options>();
+  CameraSourceFactory f;
+  f.add_options = [opt](CLI::App& app) {
+    app.add_option("--calib", opt->calib, "the camera's OCamCalib calibration file")->capture_default_str();
+    app.add_option("--frame-rate", opt->camera.frame_rate_hz, "the camera driver's frame rate, Hz")
+        ->check(CLI::Range(1.0, 1000.0))
+        ->capture_default_str();
+    app.add_option("--threshold", opt->detector.threshold, "detector binarization threshold (pixel value)")
+        ->check(CLI::Range(0, 254))
+        ->capture_default_str();
+    app.add_option("--sigma", opt->detector.sigma, "reflection extent threshold (pixel value)")
+        ->check(CLI::Range(0, 254))
+        ->capture_default_str();
+    app.add_option("--camera-id", opt->camera_id, "the camera's id on this aircraft")->capture_default_str();
+  };
+  f.make = [opt](const AgentSettings& settings) -> std::unique_ptr<CameraSource> {
+    if (!settings.camera) return nullptr;
+    CameraDescription d;
+    d.model = vision::OcamModel::fromFile(opt->calib);
+    d.detector = opt->detector;
+    d.camera_id = opt->camera_id;
+    d.detail = "driver on " + OnboardCamera::channelFor(settings.id);
+    OnboardCameraConfig c = opt->camera;
+    c.observer_id = settings.id;
+    return std::make_unique<OnboardCamera>(std::move(d), c);
+  };
+  return f;
+}
+
+int agentMain(int argc, char** argv, const CameraSourceFactory& camera_factory) {
+  AgentSettings settings;
+  std::unique_ptr<AgentProcess> agent;
+  return runtime::processMain(
+      "glint-agent", argc, argv,
+      [&](CLI::App& app) {
+        app.add_option("--rate", settings.rate_hz, "agent-state broadcast rate, Hz")->check(CLI::Range(0.5, 100.0));
+        app.add_flag("--camera", settings.camera, "run the camera back end: detect blobs in every frame, publish BLOBS_<id>");
+        app.add_flag("--publish-images", settings.publish_images, "also publish the camera's frames on IMAGE_<id>");
+        if (camera_factory.add_options) camera_factory.add_options(app);
+      },
+      [&](runtime::Process& process) {
+        settings.id = process.id();
+        std::unique_ptr<CameraSource> camera = camera_factory.make ? camera_factory.make(settings) : nullptr;
+        agent = std::make_unique<AgentProcess>(process.bus(), settings, std::move(camera));
+        if (const auto* c = agent->camera()) {
+          process.setDetail("camera " + c->description().detail);
+          spdlog::info("camera back end on: {}", c->description().detail);
+        }
+      });
+}
+
+}  // namespace glint::agents

@@ -1,0 +1,76 @@
+// The onboard agent's process logic, apart from main(): it gathers the aircraft's odometry
+// (ODOM_<id>) and the UWB ranges it takes part in (UWB_RANGE), and broadcasts its state
+// (AGENT_STATE_<id>) at 10 Hz of message time, as the paper's aircraft do. With a camera source
+// it also runs the detector on every frame and publishes BLOBS_<id> (blob_observation_t), and the
+// raw frames on IMAGE_<id> (image_t, ~360 kB each) only when asked to.
+//
+// Executables differ only in their camera: glint-agent takes frames from the camera driver
+// (agents/onboard_camera.hpp), glint-sim-agent renders them in the simulator
+// (sim/simulated_camera.hpp). Both run agentMain() and report as "glint-agent".
+#pragma once
+
+#include <glint/odometry_t.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "agents/agent_state_builder.hpp"
+#include "agents/camera_source.hpp"
+#include "agents/detector_front_end.hpp"
+#include "runtime/bus.hpp"
+
+namespace glint::agents {
+
+struct AgentSettings {
+  int id = 0;
+  double rate_hz = 10.0;        // AGENT_STATE broadcast rate
+  bool camera = false;          // --camera: the camera back end was asked for
+  bool publish_images = false;  // also publish every frame on IMAGE_<id>
+};
+
+class AgentProcess {
+ public:
+  // Subscribes on bus at once; camera may be null (no camera back end). bus must outlive this.
+  AgentProcess(runtime::Bus& bus, AgentSettings settings, std::unique_ptr<CameraSource> camera = nullptr);
+  AgentProcess(const AgentProcess&) = delete;
+  AgentProcess& operator=(const AgentProcess&) = delete;
+
+  const AgentSettings& settings() const { return settings_; }
+  const CameraSource* camera() const { return camera_.get(); }
+  std::int64_t statesPublished() const { return states_published_; }
+  std::int64_t blobFramesPublished() const { return blob_frames_published_; }
+
+ private:
+  void onOdometry(const odometry_t& odom, const std::string& channel);
+  void onFrame(const CameraImage& frame);
+
+  runtime::Bus& bus_;
+  AgentSettings settings_;
+  AgentStateBuilder builder_;
+  std::unique_ptr<CameraSource> camera_;
+  std::unique_ptr<DetectorFrontEnd> front_end_;
+  std::string state_channel_, blobs_channel_, image_channel_;
+  std::int64_t states_published_ = 0, blob_frames_published_ = 0;
+};
+
+// How an executable gets its camera: its own command-line options, then (after parsing) the
+// source for the aircraft, or null for none. make may throw; the process then stops with the
+// message and exit code 2.
+struct CameraSourceFactory {
+  std::function<void(CLI::App& app)> add_options;
+  std::function<std::unique_ptr<CameraSource>(const AgentSettings& settings)> make;
+};
+
+// The camera driver's frames (CAMERA_<id>) with --camera, and options --calib, --frame-rate,
+// --threshold, --sigma, --camera-id.
+CameraSourceFactory onboardCameraFactory();
+
+// main() of an agent executable: the common process options plus --rate, --camera and
+// --publish-images, then the factory's options; runs an AgentProcess until stopped.
+int agentMain(int argc, char** argv, const CameraSourceFactory& camera_factory);
+
+}  // namespace glint::agents
