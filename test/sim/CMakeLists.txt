@@ -24,3 +24,13 @@ if(GLINT_BUILD_BENCHMARKS)
   target_link_libraries(bench_render PRIVATE glint_sim glint_vision benchmark::benchmark)
   target_compile_definitions(bench_render PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# glint-sim-agent (and glint-agent handed a scenario) as processes over udpm, inside a private
+# network namespace.
+add_executable(test_sim_agent_process test_sim_agent_process.cpp)
+target_link_libraries(test_sim_agent_process PRIVATE glint_sim_camera GTest::gtest_main)
+target_compile_definitions(test_sim_agent_process PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_sim_agent_process glint-sim-agent glint-agent)
+gtest_discover_tests(test_sim_agent_process TEST_PREFIX "sim_camera." DISCOVERY_TIMEOUT 30
+                     PROPERTIES TIMEOUT 60 LABELS multiprocess)
