@@ -1,4 +1,4 @@
-// Rendered UV camera (issue 5, item 2): a mono8 fisheye frame of the teammates' UV markers, their
+// Rendered UV camera: a mono8 fisheye frame of the teammates' UV markers, their
 // reflections on the ground plane, a static bright background, sensor noise and the image border,
 // through a real OCamCalib calibration. Plain C++ (OpenCV, Eigen), no LCM.
 //

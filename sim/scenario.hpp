@@ -90,9 +90,9 @@ struct AgentInit {
   std::vector<Waypoint> path;  // world; empty: flown by its controller's commands
 };
 
-// The rendered UV camera and the scene it sees (paper 000). Simulation settings for the camera
-// back end of glint-agent (renderer + detector) and the reflection/baseline estimators of
-// glint-estimator; glint-launch hands them to both.
+// The rendered UV camera and the scene it sees (paper 000). Simulation settings for the
+// simulated camera of glint-sim-agent (sim/simulated_camera: renderer, then the agent's detector)
+// and the reflection/baseline estimators of glint-estimator; glint-launch hands them to both.
 struct CameraScenario {
   bool enabled = false;
   std::vector<int> observers;     // ids of the aircraft that carry a camera

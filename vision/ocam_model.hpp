@@ -2,8 +2,8 @@
 //
 // Model frame (Scaramuzza's): X runs along image rows (down), Y along columns (right), the
 // optical axis is -Z. Pixels are (row, col), 0-based, pixel centres at integer coordinates.
-// The file format and the two mappings follow the public format description
-// (shared/data/README.md); this is an independent implementation.
+// The file format (described in config/cameras/README.md) and the two mappings are OCamCalib's
+// published ones; this is an independent implementation.
 #pragma once
 
 #include <Eigen/Core>

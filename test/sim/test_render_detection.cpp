@@ -1,4 +1,5 @@
-// The detector (vision/detector) on rendered frames: issue 5's "Rendered frames" must-show.
+// The detector (vision/detector) on rendered frames, which must show that it finds what a camera
+// of the swarm needs found:
 //   - >= 99 % of the LEDs that are 4 px or more from every other light found, centroid error
 //     <= 0.3 px (max, over every found LED), no false positives; an LED whose blob merged with
 //     another LED's (possible just over 4 px apart when saturated) counts as missed;
