@@ -30,7 +30,7 @@ glint::uwb_range_t range(int64_t utime, int a, int b, double m) {
 }  // namespace
 
 TEST(AgentProcess, PublishesAgentStateAtTenHertzOfMessageTime) {
-  glint::runtime::Bus bus("memq://");
+  glint::runtime::LcmBus bus("memq://");
   glint::agents::AgentSettings settings;
   settings.id = 3;
   glint::agents::AgentProcess agent(bus, settings);
@@ -64,7 +64,7 @@ TEST(AgentProcess, PublishesAgentStateAtTenHertzOfMessageTime) {
 }
 
 TEST(AgentProcess, RefusesBadOdometryAndRanges) {
-  glint::runtime::Bus bus("memq://");
+  glint::runtime::LcmBus bus("memq://");
   glint::agents::AgentSettings settings;
   settings.id = 2;
   settings.rate_hz = 5.0;

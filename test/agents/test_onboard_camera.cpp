@@ -111,7 +111,7 @@ TEST(OnboardCamera, ImagesWithoutRecentOdometryAreDroppedNotRefused) {
 }
 
 TEST(OnboardCamera, AgentDetectsTheDriversFramesOverMemq) {
-  glint::runtime::Bus bus("memq://");
+  glint::runtime::LcmBus bus("memq://");
   glint::agents::AgentSettings settings;
   settings.id = 1;
   settings.camera = true;

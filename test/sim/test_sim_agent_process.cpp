@@ -37,7 +37,7 @@ bool spinUntil(Bus& bus, Pred pred, std::chrono::milliseconds timeout) {
 // reflection-indoor's two aircraft and returns the BLOBS_0 it published.
 std::vector<glint::blob_observation_t> runCameraAgent(const std::vector<std::string>& argv, const std::string& log,
                                                       glint::status_t* status) {
-  Bus bus(glint::testing::kTestLcmUrl);
+  glint::runtime::LcmBus bus(glint::testing::kTestLcmUrl);
   std::vector<glint::blob_observation_t> blobs;
   int beats = 0;
   bus.subscribe<glint::status_t>("STATUS_AGENT_0", [&](const glint::status_t& s, const std::string&) {

@@ -108,7 +108,7 @@ TEST(SimulatedCamera, FramesWithoutOdometryOrAcrossTruthGapsAreDropped) {
 TEST(SimulatedCamera, AgentProcessPublishesRenderedBlobsOverMemq) {
   // glint-sim-agent's wiring without its process: TRUTH and ODOM_0 on a memq:// bus in,
   // BLOBS_0 (60 Hz) and AGENT_STATE_0 (10 Hz) out.
-  glint::runtime::Bus bus("memq://");
+  glint::runtime::LcmBus bus("memq://");
   const auto setup = cameraSetup("floor-pvc", "compact", 20.0);
   glint::agents::AgentSettings settings;
   settings.id = 0;
