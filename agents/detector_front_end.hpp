@@ -7,6 +7,7 @@
 #include <glint/blob_observation_t.hpp>
 #include <glint/image_t.hpp>
 
+#include <memory>
 #include <optional>
 
 #include "agents/camera_source.hpp"
