@@ -2,10 +2,27 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
+
 #include "agents/onboard_camera.hpp"
 #include "runtime/process.hpp"
 
 namespace glint::agents {
+
+void addAgentOptions(CLI::App& app, AgentSettings& s) {
+  app.add_option("--rate", s.rate_hz, "agent-state broadcast rate, Hz")->check(CLI::Range(0.5, 100.0));
+  app.add_flag("--camera", s.camera, "run the camera back end: detect blobs in every frame, publish BLOBS_<id>");
+  app.add_flag("--publish-images", s.publish_images, "also publish the camera's frames on IMAGE_<id>");
+}
+
+std::vector<std::string> agentArgs(const AgentSettings& s) {
+  char rate[40];
+  std::snprintf(rate, sizeof(rate), "%.17g", s.rate_hz);  // a double survives the command line bit for bit
+  std::vector<std::string> a{"--rate", rate};
+  if (s.camera) a.push_back("--camera");
+  if (s.publish_images) a.push_back("--publish-images");
+  return a;
+}
 
 AgentProcess::AgentProcess(runtime::Bus& bus, AgentSettings settings, std::unique_ptr<CameraSource> camera)
     : bus_(bus),
@@ -89,9 +106,7 @@ int agentMain(int argc, char** argv, const CameraSourceFactory& camera_factory) 
   return runtime::processMain(
       "glint-agent", argc, argv,
       [&](CLI::App& app) {
-        app.add_option("--rate", settings.rate_hz, "agent-state broadcast rate, Hz")->check(CLI::Range(0.5, 100.0));
-        app.add_flag("--camera", settings.camera, "run the camera back end: detect blobs in every frame, publish BLOBS_<id>");
-        app.add_flag("--publish-images", settings.publish_images, "also publish the camera's frames on IMAGE_<id>");
+        addAgentOptions(app, settings);
         if (camera_factory.add_options) camera_factory.add_options(app);
       },
       [&](runtime::Process& process) {

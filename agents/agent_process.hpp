@@ -17,6 +17,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "agents/agent_state_builder.hpp"
 #include "agents/camera_source.hpp"
@@ -26,11 +27,17 @@
 namespace glint::agents {
 
 struct AgentSettings {
-  int id = 0;
+  int id = 0;                   // from the process's --id
   double rate_hz = 10.0;        // AGENT_STATE broadcast rate
   bool camera = false;          // --camera: the camera back end was asked for
   bool publish_images = false;  // also publish every frame on IMAGE_<id>
 };
+
+// The agent's own command-line options (--rate, --camera, --publish-images), bound to settings;
+// the camera source's come from its factory.
+void addAgentOptions(CLI::App& app, AgentSettings& settings);
+// The arguments that give an agent exactly these settings (not --id: the process's own option).
+std::vector<std::string> agentArgs(const AgentSettings& settings);
 
 class AgentProcess {
  public:

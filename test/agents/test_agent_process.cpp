@@ -82,3 +82,19 @@ TEST(AgentProcess, RefusesBadOdometryAndRanges) {
   EXPECT_EQ(bus.counters().rejected, 3);
   EXPECT_EQ(states, 5);  // 5 Hz: at 0.2, 0.4, 0.6, 0.8 and 1.0 s
 }
+
+TEST(AgentSettings, ArgumentsRoundTripExactly) {
+  glint::agents::AgentSettings s;
+  s.rate_hz = 1.0 / 3.0 * 20.0;
+  s.camera = true;
+  const auto args = glint::agents::agentArgs(s);
+  CLI::App app;
+  glint::agents::AgentSettings parsed;
+  glint::agents::addAgentOptions(app, parsed);
+  std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them last first
+  app.parse(reversed);
+  EXPECT_EQ(parsed.rate_hz, s.rate_hz);
+  EXPECT_TRUE(parsed.camera);
+  EXPECT_FALSE(parsed.publish_images);
+  EXPECT_EQ(glint::agents::agentArgs(glint::agents::AgentSettings{}), (std::vector<std::string>{"--rate", "10"}));
+}
