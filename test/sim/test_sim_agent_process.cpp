@@ -1,7 +1,6 @@
 // glint-sim-agent as a process, over udpm inside a private network namespace: it reports as
 // glint-agent (STATUS_AGENT_<id>), renders its camera from TRUTH and publishes BLOBS_<id> at the
-// scenario's 60 Hz of message time, stops on SIGTERM; and glint-agent handed a scenario (the
-// launcher's old command line) passes it on to glint-sim-agent.
+// scenario's 60 Hz of message time, stops on SIGTERM; the onboard glint-agent refuses a scenario.
 #include <gtest/gtest.h>
 
 #include <glint/blob_observation_t.hpp>
@@ -85,13 +84,12 @@ TEST_F(InNamespace, SimAgentRendersItsCameraFromTruth) {
   EXPECT_EQ(status.rejected_inputs, 0);
 }
 
-TEST_F(InNamespace, AgentHandedAScenarioRunsTheSimulatedCamera) {
-  // swarm/launch's command line for an aircraft with a camera, as it was.
-  glint::status_t status{};
-  const auto blobs = runCameraAgent({glint::testing::binDir() + "/glint-agent", "--id", "0", "--lcm-url",
-                                     glint::testing::kTestLcmUrl, "--camera", "--scenario", "reflection-indoor"},
-                                    logPath("agent_scenario"), &status);
-  EXPECT_EQ(blobs.size(), 61u);
-  EXPECT_EQ(status.process, "glint-agent");
-  EXPECT_EQ(status.detail, "camera floor-pvc, compact markers");
+TEST_F(InNamespace, OnboardAgentHasNoScenario) {
+  // A scenario is the simulator's: the onboard agent refuses it at start-up instead of running
+  // without the camera it was asked for.
+  Child agent({glint::testing::binDir() + "/glint-agent", "--id", "0", "--lcm-url", glint::testing::kTestLcmUrl,
+               "--camera", "--scenario", "reflection-indoor"},
+              logPath("agent_scenario"));
+  EXPECT_NE(agent.waitExit(3000ms), 0);  // CLI11: "arguments were not expected"
+  EXPECT_NE(agent.output().find("--scenario"), std::string::npos) << agent.output();
 }
