@@ -1,7 +1,8 @@
-# estimator/: the localizer (glint_estimator: UWB trilateration, the pairwise pose estimators,
-# the swarm estimator and joint refinement, the reflection estimator, the marker baseline and the
-# fusion; Eigen only: no LCM, no OpenCV), the estimator node (glint messages in and out, no
-# transport) and the glint-estimator process, plus the CSV tools.
+# estimator/: the estimation algorithms (glint_estimator: UWB trilateration, the pairwise pose
+# estimators, the swarm estimator and joint refinement, the reflection estimator, the marker
+# baseline and the fusion; Eigen only: no LCM, no OpenCV), the localizer (glint_localizer: the
+# per-source modules and the fusion of one observer), the estimator node (glint messages in and
+# out, no transport) and the glint-estimator process, plus the CSV tools.
 add_library(glint_estimator STATIC
   range_qcqp.cpp
   trilateration.cpp
@@ -16,9 +17,23 @@ add_library(glint_estimator STATIC
 glint_room(glint_estimator estimator)
 target_link_libraries(glint_estimator PUBLIC glint_geometry Eigen3::Eigen)
 
-# The node turns pixels into bearings with the camera model, hence glint_vision.
+# The localizer: one module per measurement source (sources/: UWB, reflection, marker baseline,
+# range; each with its measurement formation, gate, timeout and status) and the fusion on top.
+# Plain structs in and out, no LCM; the camera sources turn pixels into bearings with the camera
+# model, hence glint_vision.
+add_library(glint_localizer STATIC
+  sources/source_status.cpp
+  sources/camera_frame.cpp
+  sources/uwb_source.cpp
+  sources/range_source.cpp
+  sources/reflection_source.cpp
+  sources/marker_baseline_source.cpp
+  localizer.cpp)
+target_link_libraries(glint_localizer PUBLIC glint_estimator glint_vision)
+
+# The node: glint messages to the localizer's plain structs and its estimates to relative_poses_t.
 add_library(glint_estimator_node STATIC estimator_node.cpp)
-target_link_libraries(glint_estimator_node PUBLIC glint_estimator glint_lcmtypes glint_vision)
+target_link_libraries(glint_estimator_node PUBLIC glint_localizer glint_lcmtypes)
 
 add_executable(glint-estimator estimator_main.cpp)
 target_link_libraries(glint-estimator PRIVATE glint_runtime glint_estimator_node)

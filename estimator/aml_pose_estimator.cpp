@@ -6,15 +6,16 @@
 
 #include "estimator/ekf_pose_estimator.hpp"
 #include "estimator/pose_estimator.hpp"
+#include "geometry/rotation.hpp"
 
 namespace glint::estimator {
 namespace {
 
 constexpr double kTwoPi = 2.0 * M_PI;
 
+// [0, 2pi), also when a tiny negative angle plus 2pi rounds to 2pi.
 double wrapTwoPi(double a) {
-  a = std::fmod(a, kTwoPi);
-  if (a < 0.0) a += kTwoPi;
+  a = geometry::wrapTwoPi(a);
   if (a >= kTwoPi) a = 0.0;
   return a;
 }
@@ -80,7 +81,7 @@ bool AmlPoseEstimator::update(const RangeStep& s, std::string* reject_reason) {
   }
   const double alpha = std::exp(-(s.t_s - t_step_s_) / params_.tau_s);
   for (int m = 0; m < kSamples; ++m) {
-    const Eigen::Vector3d u = disp_i_m_ - yawRotation(sampleYaw(m)) * disp_j_m_;
+    const Eigen::Vector3d u = disp_i_m_ - geometry::yawRotation(sampleYaw(m)) * disp_j_m_;
     propagateObjective(samples_[m], u, d_prev_m_, s.range_m, alpha);
     if (have_dz) addHeightTerm(samples_[m], dz, wz);
   }
@@ -205,7 +206,7 @@ PoseEstimate AmlPoseEstimator::estimate() {
   }
   const RangeQcqpSolution sol = solveAt(yaw);
   if (!sol.ok) return est;
-  const Eigen::Matrix3d T = yawRotation(yaw);
+  const Eigen::Matrix3d T = geometry::yawRotation(yaw);
   // Odometry after the latest range used (gated ranges) moves p on to now.
   est.p_m = sol.p_m - disp_i_m_ + T * disp_j_m_;
   est.yaw_rad = wrapTwoPi(yaw);

@@ -32,7 +32,7 @@ bool EkfPoseEstimator::update(const RangeStep& s, std::string* reject_reason) {
   // Predict: ṗ = R(ψ)v_j − v_i − ω_i ẑ × p,  ψ̇ = ω_j − ω_i (zero when the velocities are in odometry frames).
   const double wi = s.yaw_rate_i_radps.value_or(0.0), wj = s.yaw_rate_j_radps.value_or(0.0);
   const double psi = x_(3);
-  const Eigen::Matrix3d R = yawRotation(psi);
+  const Eigen::Matrix3d R = geometry::yawRotation(psi);
   Eigen::Matrix3d dR;
   dR << -std::sin(psi), -std::cos(psi), 0.0, std::cos(psi), -std::sin(psi), 0.0, 0.0, 0.0, 0.0;
   Eigen::Matrix3d Wx;
@@ -85,9 +85,8 @@ PoseEstimate EkfPoseEstimator::estimate() {
   if (!started_) return est;
   est.valid = x_.allFinite();
   est.p_m = x_.head<3>();
-  double yaw = std::fmod(x_(3), 2.0 * M_PI);
-  if (yaw < 0.0) yaw += 2.0 * M_PI;
-  if (yaw >= 2.0 * M_PI) yaw = 0.0;
+  double yaw = geometry::wrapTwoPi(x_(3));
+  if (yaw >= 2.0 * M_PI) yaw = 0.0;  // a tiny negative angle plus 2pi can round to 2pi
   est.yaw_rad = yaw;
   est.cov = P_;
   est.cost = cost_;

@@ -2,22 +2,10 @@
 
 #include <cmath>
 
+#include "geometry/rotation.hpp"
+
 namespace glint::estimator {
 namespace {
-
-Eigen::Matrix3d rotZ(double yaw_rad) {
-  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
-  Eigen::Matrix3d r;
-  r << c, -s, 0, s, c, 0, 0, 0, 1;
-  return r;
-}
-
-Eigen::Matrix3d rotZDerivative(double yaw_rad) {  // dR_z/dψ
-  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
-  Eigen::Matrix3d r;
-  r << -s, -c, 0, c, -s, 0, 0, 0, 0;
-  return r;
-}
 
 struct Frames {  // per agent: position at t_N, R_z(ψ), dR_z/dψ, bias (observer: 0, I, 0, 0)
   std::vector<Eigen::Vector3d> p, b;
@@ -36,8 +24,8 @@ Frames frames(const std::vector<JointAgentState>& states) {
   for (size_t a = 1; a < n; ++a) {
     f.p[a] = states[a - 1].p_m;
     f.b[a] << states[a - 1].bias_mps, 0.0;
-    f.R[a] = rotZ(states[a - 1].yaw_rad);
-    f.dR[a] = rotZDerivative(states[a - 1].yaw_rad);
+    f.R[a] = geometry::yawRotation(states[a - 1].yaw_rad);
+    f.dR[a] = geometry::yawRotationDerivative(states[a - 1].yaw_rad);
   }
   return f;
 }
@@ -66,27 +54,43 @@ double JointRefiner::observerPairCost(const std::vector<JointRange>& ranges,
   return total;
 }
 
-JointResult JointRefiner::solve(const std::vector<JointRange>& ranges, const std::vector<JointHeight>& heights,
-                                std::vector<JointAgentState>* states) const {
-  JointResult result;
-  const int m = static_cast<int>(states->size());
-  const int n = kBlock * m;
-  const bool with_bias = params_.bias_sigma_mps > 0;
-  const double c2 = params_.robust_k_sigma * params_.robust_k_sigma;
-  const double inv_sd = 1.0 / params_.range_sigma_m, inv_sh = 1.0 / params_.height_sigma_m;
-  Eigen::MatrixXd H(n, n), H_trial(n, n);
-  std::vector<Eigen::Matrix<double, 2 * kBlock, 2 * kBlock>> pair_acc(
-      (m + 1) * (m + 1), Eigen::Matrix<double, 2 * kBlock, 2 * kBlock>::Zero());
-  Eigen::VectorXd g(n), g_trial(n);
-  double lambda = 1e-3;
+namespace {
 
-  // Normal equations JᵀWJ, Jᵀ W e at state s (IRLS weights for the Cauchy loss) and the cost
-  // there, in one pass over the data: a trial step's cost comes with its linearisation.
-  auto linearise = [&](const std::vector<JointAgentState>& s, Eigen::MatrixXd& Hs, Eigen::VectorXd& gs) {
+using PairBlock = Eigen::Matrix<double, 2 * kBlock, 2 * kBlock>;
+
+// Normal equations JᵀWJ, Jᵀ W e at a state (IRLS weights for the Cauchy loss) and the cost there,
+// in one pass over the data: a trial step's cost comes with its linearisation. The cost is summed
+// in one running total, ranges, then heights, then the bias prior.
+class NormalEquations {
+ public:
+  NormalEquations(const JointRefinerParams& params, const std::vector<JointRange>& ranges,
+                  const std::vector<JointHeight>& heights, int m)
+      : params_(params),
+        ranges_(ranges),
+        heights_(heights),
+        m_(m),
+        with_bias_(params.bias_sigma_mps > 0),
+        c2_(params.robust_k_sigma * params.robust_k_sigma),
+        inv_sd_(1.0 / params.range_sigma_m),
+        inv_sh_(1.0 / params.height_sigma_m),
+        pair_acc_((m + 1) * (m + 1), PairBlock::Zero()) {}
+
+  double linearise(const std::vector<JointAgentState>& s, Eigen::MatrixXd& Hs, Eigen::VectorXd& gs) {
     const Frames f = frames(s);
     Hs.setZero();
     gs.setZero();
     double total = 0.0;
+    addRanges(f, gs, &total);
+    scatterPairBlocks(Hs);
+    addHeights(f, Hs, gs, &total);
+    addBiasPrior(s, Hs, gs, &total);
+    return total;
+  }
+
+ private:
+  // The ranges: gradient straight into gs, the Hessian per pair of agents into pair_acc_.
+  void addRanges(const Frames& f, Eigen::VectorXd& gs, double* total) {
+    const int m = m_;
     Eigen::Matrix<double, 2 * kBlock, 1> J;
     J.setZero();
     // Planar rotations written out: R_z(ψ)·v and dR_z/dψ·v = (−(Rv)_y, (Rv)_x, 0) share one product.
@@ -95,7 +99,7 @@ JointResult JointRefiner::solve(const std::vector<JointRange>& ranges, const std
       cos_yaw[a] = f.R[a](0, 0);
       sin_yaw[a] = f.R[a](1, 0);
     }
-    for (const auto& r : ranges) {
+    for (const auto& r : ranges_) {
       const double ca = cos_yaw[r.a], sa = sin_yaw[r.a], cb = cos_yaw[r.b], sb = sin_yaw[r.b];
       const double dax = r.disp_a_m.x() - f.b[r.a].x() * r.dt_s, day = r.disp_a_m.y() - f.b[r.a].y() * r.dt_s;
       const double dbx = r.disp_b_m.x() - f.b[r.b].x() * r.dt_s, dby = r.disp_b_m.y() - f.b[r.b].y() * r.dt_s;
@@ -105,12 +109,12 @@ JointResult JointRefiner::solve(const std::vector<JointRange>& ranges, const std
       const double dy = f.p[r.a].y() - qay - f.p[r.b].y() + qby;
       const double dz = f.p[r.a].z() - r.disp_a_m.z() - f.p[r.b].z() + r.disp_b_m.z();
       const double norm = std::sqrt(dx * dx + dy * dy + dz * dz);
-      const double e = (norm - r.range_m) * inv_sd;
-      total += r.weight * cauchy(e * e, c2);
+      const double e = (norm - r.range_m) * inv_sd_;
+      *total += r.weight * cauchy(e * e, c2_);
       if (norm < 1e-6) continue;  // direction undefined: no information
-      const double k = inv_sd / norm;
+      const double k = inv_sd_ / norm;
       const double ux = dx * k, uy = dy * k, uz = dz * k;  // unit direction / σ
-      const double w = r.weight * cauchyWeight(e * e, c2);
+      const double w = r.weight * cauchyWeight(e * e, c2_);
       // d e/d p_a = uᵀ/σ, d e/d ψ_a = −uᵀ R'_a D_a/σ, d e/d b_a = uᵀ R_a Δt/σ; b's end with the opposite sign.
       J(0) = ux;
       J(1) = uy;
@@ -120,7 +124,7 @@ JointResult JointRefiner::solve(const std::vector<JointRange>& ranges, const std
       J(kBlock + 1) = -uy;
       J(kBlock + 2) = -uz;
       J(kBlock + 3) = uy * qbx - ux * qby;
-      if (with_bias) {
+      if (with_bias_) {
         J(4) = (ca * ux + sa * uy) * r.dt_s;
         J(5) = (ca * uy - sa * ux) * r.dt_s;
         J(kBlock + 4) = -(cb * ux + sb * uy) * r.dt_s;
@@ -130,16 +134,21 @@ JointResult JointRefiner::solve(const std::vector<JointRange>& ranges, const std
       if (r.b > 0) gs.segment<kBlock>(kBlock * (r.b - 1)) += w * e * J.tail<kBlock>();
       // Lower triangle only, per pair of agents; scattered into H once below.
       // The observer's half of J is zero: skip it.
-      Eigen::Matrix<double, 2 * kBlock, 2 * kBlock>& acc = pair_acc[r.a * (m + 1) + r.b];
+      PairBlock& acc = pair_acc_[r.a * (m + 1) + r.b];
       const int i0 = r.a > 0 ? 0 : kBlock, i1 = r.b > 0 ? 2 * kBlock : kBlock;
       for (int k = i0; k < i1; ++k) {
         const double wj = w * J(k);
         for (int i = k; i < i1; ++i) acc(i, k) += wj * J(i);
       }
     }
+  }
+
+  // The per-pair blocks, mirrored to full, added into Hs (and cleared for the next pass).
+  void scatterPairBlocks(Eigen::MatrixXd& Hs) {
+    const int m = m_;
     for (int a = 0; a <= m; ++a) {
       for (int b = 0; b <= m; ++b) {
-        Eigen::Matrix<double, 2 * kBlock, 2 * kBlock>& acc = pair_acc[a * (m + 1) + b];
+        PairBlock& acc = pair_acc_[a * (m + 1) + b];
         acc.triangularView<Eigen::StrictlyUpper>() = acc.transpose();
         const int idx[2] = {a - 1, b - 1};
         for (int i = 0; i < 2; ++i)
@@ -149,27 +158,57 @@ JointResult JointRefiner::solve(const std::vector<JointRange>& ranges, const std
         acc.setZero();
       }
     }
-    for (const auto& h : heights) {
-      const double e = (h.dz_m - (f.p[h.a].z() - h.disp_a_z_m + h.disp_0_z_m)) * inv_sh;
+  }
+
+  void addHeights(const Frames& f, Eigen::MatrixXd& Hs, Eigen::VectorXd& gs, double* total) const {
+    for (const auto& h : heights_) {
+      const double e = (h.dz_m - (f.p[h.a].z() - h.disp_a_z_m + h.disp_0_z_m)) * inv_sh_;
       const int z = kBlock * (h.a - 1) + 2;  // d e/d z_a = −1/σ_h
-      gs(z) += h.weight * e * -inv_sh;
-      Hs(z, z) += h.weight * inv_sh * inv_sh;
-      total += h.weight * 0.5 * e * e;
+      gs(z) += h.weight * e * -inv_sh_;
+      Hs(z, z) += h.weight * inv_sh_ * inv_sh_;
+      *total += h.weight * 0.5 * e * e;
     }
-    for (int a = 0; a < m; ++a) {
+  }
+
+  void addBiasPrior(const std::vector<JointAgentState>& s, Eigen::MatrixXd& Hs, Eigen::VectorXd& gs,
+                    double* total) const {
+    for (int a = 0; a < m_; ++a) {
       for (int k = 4; k < 6; ++k) {
         const int j = kBlock * a + k;
-        if (with_bias) {  // prior b ~ N(0, σ_b²)
+        if (with_bias_) {  // prior b ~ N(0, σ_b²)
           const double inv_sb2 = 1.0 / (params_.bias_sigma_mps * params_.bias_sigma_mps);
           Hs(j, j) += inv_sb2;
           gs(j) += inv_sb2 * s[a].bias_mps(k - 4);
-          total += 0.5 * inv_sb2 * s[a].bias_mps(k - 4) * s[a].bias_mps(k - 4);
+          *total += 0.5 * inv_sb2 * s[a].bias_mps(k - 4) * s[a].bias_mps(k - 4);
         } else {
           Hs(j, j) = 1.0;  // fixed at zero: the step is 0
         }
       }
     }
-    return total;
+  }
+
+  const JointRefinerParams& params_;
+  const std::vector<JointRange>& ranges_;
+  const std::vector<JointHeight>& heights_;
+  const int m_;
+  const bool with_bias_;
+  const double c2_, inv_sd_, inv_sh_;
+  std::vector<PairBlock> pair_acc_;
+};
+
+}  // namespace
+
+JointResult JointRefiner::solve(const std::vector<JointRange>& ranges, const std::vector<JointHeight>& heights,
+                                std::vector<JointAgentState>* states) const {
+  JointResult result;
+  const int m = static_cast<int>(states->size());
+  const int n = kBlock * m;
+  Eigen::MatrixXd H(n, n), H_trial(n, n);
+  Eigen::VectorXd g(n), g_trial(n);
+  double lambda = 1e-3;
+  NormalEquations equations(params_, ranges, heights, m);
+  auto linearise = [&](const std::vector<JointAgentState>& s, Eigen::MatrixXd& Hs, Eigen::VectorXd& gs) {
+    return equations.linearise(s, Hs, gs);
   };
 
   double current = linearise(*states, H, g);

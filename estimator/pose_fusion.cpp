@@ -6,15 +6,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "geometry/rotation.hpp"
+
 namespace glint::estimator {
 
 namespace {
-
-double wrapTwoPi(double a_rad) {
-  double w = std::fmod(a_rad, 2.0 * M_PI);
-  if (w < 0) w += 2.0 * M_PI;
-  return w;
-}
 
 // Symmetric, with the position variances floored.
 Eigen::Matrix3d regularised(const Eigen::Matrix3d& c, double min_var_m2) {
@@ -31,7 +27,7 @@ FusedPose uwbOnly(const UwbInput& u, double inflation) {
   f.valid = true;
   f.sources = kFusedUwb;
   f.p_m = u.p_m;
-  f.yaw_rad = wrapTwoPi(u.yaw_rad);
+  f.yaw_rad = geometry::wrapTwoPi(u.yaw_rad);
   f.cov = 0.5 * (u.cov + u.cov.transpose());
   f.inflation = inflation;
   f.cost = u.cost;
@@ -76,7 +72,7 @@ namespace {
 // worse in scenario fusion: that correlation is not reliable enough to move the heading by.)
 void carryYaw(const UwbInput& u, const Eigen::Matrix4d& P, const Eigen::Vector3d& /*p_f*/, const Eigen::Matrix3d& P_f,
               FusedPose* f) {
-  f->yaw_rad = wrapTwoPi(u.yaw_rad);
+  f->yaw_rad = geometry::wrapTwoPi(u.yaw_rad);
   f->cov.setZero();
   f->cov.topLeftCorner<3, 3>() = P_f;
   f->cov(3, 3) = P(3, 3);

@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "geometry/rotation.hpp"
+
 namespace glint::estimator {
 
 struct HeadingObjective {
@@ -18,13 +20,6 @@ struct HeadingObjective {
   Eigen::Vector4d c = Eigen::Vector4d::Zero();
   double e = 0.0;
 };
-
-inline Eigen::Matrix3d yawRotation(double yaw_rad) {
-  const double cy = std::cos(yaw_rad), sy = std::sin(yaw_rad);
-  Eigen::Matrix3d R;
-  R << cy, -sy, 0.0, sy, cy, 0.0, 0.0, 0.0, 1.0;
-  return R;
-}
 
 // f_1 = w_1²: Q = diag(0, 0, 0, 1), c = 0, e = 0.
 inline void resetObjective(HeadingObjective& o) {
@@ -92,7 +87,7 @@ class BruteForceHeadingRecursion {
   void step(double t_s, const Eigen::Vector3d& disp_i_m, const Eigen::Vector3d& disp_j_m, double range_m) {
     const double alpha = std::exp(-(t_s - t_s_) / tau_s_);
     for (size_t k = 0; k < yaws_rad_.size(); ++k) {
-      const Eigen::Vector3d u = disp_i_m - yawRotation(yaws_rad_[k]) * disp_j_m;
+      const Eigen::Vector3d u = disp_i_m - geometry::yawRotation(yaws_rad_[k]) * disp_j_m;
       propagateObjective(objectives_[k], u, d_m_, range_m, alpha);
     }
     t_s_ = t_s;

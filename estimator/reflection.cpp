@@ -23,6 +23,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "geometry/rotation.hpp"
+
 namespace glint::estimator {
 
 namespace {
@@ -42,13 +44,6 @@ Eigen::Vector3d horizontalNormal(const Eigen::Vector3d& axis) {
 
 // Elevation of a direction above the horizontal plane (negative below).
 double elevation(const Eigen::Vector3d& v) { return std::atan2(v.z(), std::hypot(v.x(), v.y())); }
-
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
 
 }  // namespace
 
@@ -422,7 +417,7 @@ FrameResult ReflectionEstimator::update(double t_s, const ReflectionMeasurement&
 FrameResult ReflectionTracker::update(int id, double t_s, const ReflectionMeasurement& m) {
   auto it = filters_.find(id);
   if (it == filters_.end()) {
-    const std::uint64_t s = splitmix64(seed_ ^ splitmix64(static_cast<std::uint64_t>(id)));
+    const std::uint64_t s = geometry::splitmix64(seed_ ^ geometry::splitmix64(static_cast<std::uint64_t>(id)));
     it = filters_.emplace(id, ReflectionEstimator(params_, pf_, s)).first;
   }
   return it->second.update(t_s, m);

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "estimator/joint_refiner.hpp"
+#include "geometry/rotation.hpp"
 
 namespace glint::estimator {
 
@@ -191,31 +192,15 @@ bool SwarmEstimator::cumulativeAt(const AgentTrack& track, int64_t utime, Eigen:
   return true;
 }
 
-namespace {
-
-Eigen::Vector3d rotateZ(double yaw_rad, const Eigen::Vector3d& v) {
-  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
-  return Eigen::Vector3d(c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z());
-}
-
-}  // namespace
-
-void SwarmEstimator::refineJointly(const std::function<void(size_t)>& ensure_pairwise,
-                                   std::vector<NeighbourPose>* out) {
-  const auto self_it = tracks_.find(self_id_);
-  if (self_it == tracks_.end()) return;
-  const AgentTrack& self_track = self_it->second;
+void SwarmEstimator::selectJointCandidates(const std::function<void(size_t)>& ensure_pairwise,
+                                           std::vector<NeighbourPose>* out, JointProblem* jp) {
+  const AgentTrack& self_track = tracks_.at(self_id_);
   const int64_t max_lag_us = static_cast<int64_t>(params_.joint_max_lag_s * 1e6);
-  const int64_t window_us = static_cast<int64_t>(params_.joint_window_s * 1e6);
-  const double tau_s = params_.joint_tau_s > 0 ? params_.joint_tau_s : params_.pairwise.tau_s;
-
   // Candidates: fresh neighbours with velocity up to near the observer's and a starting point
   // (the last joint solution or a valid pairwise estimate).
-  std::vector<int> ids;  // ascending (out follows pairs_, ordered by id)
-  std::map<int, size_t> out_index;
   for (size_t k = 0; k < out->size(); ++k) {
     NeighbourPose& n = (*out)[k];
-    out_index[n.id] = k;
+    jp->out_index[n.id] = k;
     if (n.stale) {
       n.source = "stale";
       joint_memory_.erase(n.id);
@@ -232,32 +217,37 @@ void SwarmEstimator::refineJointly(const std::function<void(size_t)>& ensure_pai
         continue;
       }
     }
-    ids.push_back(n.id);
+    jp->ids.push_back(n.id);
   }
+}
 
+void SwarmEstimator::gatherJointRanges(std::vector<NeighbourPose>* out, JointProblem* jp) {
+  const AgentTrack& self_track = tracks_.at(self_id_);
+  const int64_t window_us = static_cast<int64_t>(params_.joint_window_s * 1e6);
+  const double tau_s = jointTau();
+  std::vector<int>& ids = jp->ids;
   // The ranges of the window among the candidates; neighbours with too few drop out (which can
   // thin the others, hence the loop).
   std::vector<JointRange>& ranges = joint_scratch_;  // reused: no reallocation at 10 Hz
-  std::vector<int> counts;
-  int64_t t_n = self_track.covered_utime;
-  std::vector<Eigen::Vector3d> cum_now;  // by index, 0 = observer
+  jp->t_n = self_track.covered_utime;
   for (int attempt = 0; attempt < 4 && !ids.empty(); ++attempt) {
     std::map<int, int> index;  // agent id → index
     index[self_id_] = 0;
+    int64_t& t_n = jp->t_n;
     t_n = self_track.covered_utime;
     for (size_t k = 0; k < ids.size(); ++k) {
       index[ids[k]] = static_cast<int>(k) + 1;
       t_n = std::min(t_n, tracks_.at(ids[k]).covered_utime);
     }
-    cum_now.assign(ids.size() + 1, Eigen::Vector3d::Zero());
+    jp->cum_now.assign(ids.size() + 1, Eigen::Vector3d::Zero());
     bool ok = true;
-    for (const auto& [id, a] : index) ok = ok && cumulativeAt(tracks_.at(id), t_n, &cum_now[a]);
+    for (const auto& [id, a] : index) ok = ok && cumulativeAt(tracks_.at(id), t_n, &jp->cum_now[a]);
     if (!ok) {
       ids.clear();
       break;
     }
     ranges.clear();
-    counts.assign(ids.size() + 1, 0);
+    jp->counts.assign(ids.size() + 1, 0);
     const auto first = joint_ranges_.upper_bound(RangeKey{t_n - window_us, std::numeric_limits<int>::max(), 0});
     for (auto it = first; it != joint_ranges_.end() && std::get<0>(it->first) <= t_n; ++it) {
       const auto [utime, lo, hi] = it->first;
@@ -275,142 +265,148 @@ void SwarmEstimator::refineJointly(const std::function<void(size_t)>& ensure_pai
       r.range_m = rec.range_m;
       r.dt_s = (t_n - utime) * 1e-6;
       r.weight = std::exp(-r.dt_s / tau_s);
-      r.disp_a_m = cum_now[r.a] - rec.cum_lo_m;
-      r.disp_b_m = cum_now[r.b] - rec.cum_hi_m;
+      r.disp_a_m = jp->cum_now[r.a] - rec.cum_lo_m;
+      r.disp_b_m = jp->cum_now[r.b] - rec.cum_hi_m;
       ranges.push_back(r);
-      ++counts[r.a];
-      ++counts[r.b];
+      ++jp->counts[r.a];
+      ++jp->counts[r.b];
     }
     std::vector<int> kept;
     for (size_t k = 0; k < ids.size(); ++k) {
-      if (counts[k + 1] >= params_.joint_min_ranges) kept.push_back(ids[k]);
-      else (*out)[out_index[ids[k]]].source = "too few ranges";
+      if (jp->counts[k + 1] >= params_.joint_min_ranges) kept.push_back(ids[k]);
+      else (*out)[jp->out_index[ids[k]]].source = "too few ranges";
     }
     const bool stable = kept.size() == ids.size();
     ids = kept;
     if (stable) break;
     if (attempt == 3) ids.clear();
   }
-  if (ids.empty()) return;
-  const int m = static_cast<int>(ids.size());
-  const Eigen::Vector3d cum_self_now = cum_now[0];
+}
 
+void SwarmEstimator::gatherJointHeights(JointProblem* jp) const {
   // Heights at each neighbour broadcast of the window, the observer's interpolated to that time.
-  std::vector<JointHeight> heights;
-  if (params_.joint_height_sigma_m > 0) {
-    for (int a = 1; a <= m; ++a) {
-      const AgentTrack& track = tracks_.at(ids[a - 1]);
-      for (const auto& seg : track.segments) {
-        if (seg.end_utime <= t_n - window_us || seg.end_utime > t_n) continue;
-        const auto own = std::lower_bound(self_track.segments.begin(), self_track.segments.end(), seg.end_utime,
-                                          [](const Segment& s, int64_t t) { return s.end_utime < t; });
-        Eigen::Vector3d cum_0;
-        if (own == self_track.segments.end() || seg.end_utime <= own->start_utime ||
-            !cumulativeAt(self_track, seg.end_utime, &cum_0))
-          continue;
-        const double h_0 = own->height_m - own->vel_mps.z() * ((own->end_utime - seg.end_utime) * 1e-6);
-        const Eigen::Vector3d cum_a = seg.cum_start_m + seg.vel_mps * ((seg.end_utime - seg.start_utime) * 1e-6);
-        JointHeight h;
-        h.a = a;
-        h.dz_m = seg.height_m - h_0;
-        h.weight = std::exp(-(t_n - seg.end_utime) * 1e-6 / tau_s);
-        h.disp_a_z_m = (cum_now[a] - cum_a).z();
-        h.disp_0_z_m = (cum_self_now - cum_0).z();
-        heights.push_back(h);
-      }
+  if (!(params_.joint_height_sigma_m > 0)) return;
+  const AgentTrack& self_track = tracks_.at(self_id_);
+  const int64_t window_us = static_cast<int64_t>(params_.joint_window_s * 1e6);
+  const double tau_s = jointTau();
+  const int64_t t_n = jp->t_n;
+  const int m = static_cast<int>(jp->ids.size());
+  for (int a = 1; a <= m; ++a) {
+    const AgentTrack& track = tracks_.at(jp->ids[a - 1]);
+    for (const auto& seg : track.segments) {
+      if (seg.end_utime <= t_n - window_us || seg.end_utime > t_n) continue;
+      const auto own = std::lower_bound(self_track.segments.begin(), self_track.segments.end(), seg.end_utime,
+                                        [](const Segment& s, int64_t t) { return s.end_utime < t; });
+      Eigen::Vector3d cum_0;
+      if (own == self_track.segments.end() || seg.end_utime <= own->start_utime ||
+          !cumulativeAt(self_track, seg.end_utime, &cum_0))
+        continue;
+      const double h_0 = own->height_m - own->vel_mps.z() * ((own->end_utime - seg.end_utime) * 1e-6);
+      const Eigen::Vector3d cum_a = seg.cum_start_m + seg.vel_mps * ((seg.end_utime - seg.start_utime) * 1e-6);
+      JointHeight h;
+      h.a = a;
+      h.dz_m = seg.height_m - h_0;
+      h.weight = std::exp(-(t_n - seg.end_utime) * 1e-6 / tau_s);
+      h.disp_a_z_m = (jp->cum_now[a] - cum_a).z();
+      h.disp_0_z_m = (jp->cum_now[0] - cum_0).z();
+      jp->heights.push_back(h);
     }
   }
+}
 
-  // Once per check period (message time) the solution is compared with the pairwise estimates
-  // and with other starting points; in between it is only warm-started.
-  const int64_t period_us = std::max<int64_t>(1, static_cast<int64_t>(params_.joint_check_period_s * 1e6));
-  const bool check = t_n / period_us != last_check_utime_ / period_us || last_check_utime_ < 0;
-  if (check) last_check_utime_ = t_n;
-
+JointAgentState SwarmEstimator::pairwiseAtTn(const JointProblem& jp, int a,
+                                             const std::function<void(size_t)>& ensure_pairwise,
+                                             std::vector<NeighbourPose>* out) const {
   // The pairwise estimate of a neighbour carried from its latest range to t_N by both odometries.
-  const auto pairwiseAtTn = [&](int a) {
-    const int id = ids[a];
-    NeighbourPose& n = (*out)[out_index[id]];
-    ensure_pairwise(out_index[id]);
-    JointAgentState st;
-    st.p_m = n.pose.p_m;
-    st.yaw_rad = n.pose.yaw_rad;
-    Eigen::Vector3d cum_self_then, cum_then;
-    const int64_t t_pw = pairs_.at(id).last_range_utime;
-    if (cumulativeAt(self_track, t_pw, &cum_self_then) && cumulativeAt(tracks_.at(id), t_pw, &cum_then))
-      st.p_m += rotateZ(n.pose.yaw_rad, cum_now[a + 1] - cum_then) - (cum_self_now - cum_self_then);
-    return st;
-  };
+  const int id = jp.ids[a];
+  NeighbourPose& n = (*out)[jp.out_index.at(id)];
+  ensure_pairwise(jp.out_index.at(id));
+  JointAgentState st;
+  st.p_m = n.pose.p_m;
+  st.yaw_rad = n.pose.yaw_rad;
+  Eigen::Vector3d cum_self_then, cum_then;
+  const int64_t t_pw = pairs_.at(id).last_range_utime;
+  if (cumulativeAt(tracks_.at(self_id_), t_pw, &cum_self_then) && cumulativeAt(tracks_.at(id), t_pw, &cum_then))
+    st.p_m += geometry::rotZ(n.pose.yaw_rad, jp.cum_now[a + 1] - cum_then) - (jp.cum_now[0] - cum_self_then);
+  return st;
+}
 
+std::vector<JointAgentState> SwarmEstimator::jointStart(const JointProblem& jp,
+                                                        const std::function<void(size_t)>& ensure_pairwise,
+                                                        std::vector<NeighbourPose>* out, bool* cold) const {
   // Starting point: the last joint solution carried to t_N (with its bias), else pairwise.
+  const int64_t window_us = static_cast<int64_t>(params_.joint_window_s * 1e6);
+  const int64_t t_n = jp.t_n;
+  const int m = static_cast<int>(jp.ids.size());
   std::vector<JointAgentState> solution(m);
-  bool cold = false;
+  *cold = false;
   for (int a = 0; a < m; ++a) {
-    const auto mem = joint_memory_.find(ids[a]);
+    const auto mem = joint_memory_.find(jp.ids[a]);
     if (mem != joint_memory_.end() && mem->second.t_utime <= t_n && mem->second.t_utime > t_n - window_us) {
       const JointMemory& jm = mem->second;
       const Eigen::Vector3d bias(jm.bias_mps.x(), jm.bias_mps.y(), 0.0);
-      const Eigen::Vector3d d = cum_now[a + 1] - jm.cum_other_m - bias * ((t_n - jm.t_utime) * 1e-6);
-      solution[a].p_m = jm.p_m + rotateZ(jm.yaw_rad, d) - (cum_self_now - jm.cum_self_m);
+      const Eigen::Vector3d d = jp.cum_now[a + 1] - jm.cum_other_m - bias * ((t_n - jm.t_utime) * 1e-6);
+      solution[a].p_m = jm.p_m + geometry::rotZ(jm.yaw_rad, d) - (jp.cum_now[0] - jm.cum_self_m);
       solution[a].yaw_rad = jm.yaw_rad;
       solution[a].bias_mps = jm.bias_mps;
     } else {
-      solution[a] = pairwiseAtTn(a);
-      cold = true;
+      solution[a] = pairwiseAtTn(jp, a, ensure_pairwise, out);
+      *cold = true;
     }
   }
+  return solution;
+}
 
-  JointRefinerParams rp;
-  rp.range_sigma_m = params_.pairwise.range_sigma_m;
-  rp.height_sigma_m = params_.joint_height_sigma_m > 0 ? params_.joint_height_sigma_m : 1.0;
-  rp.robust_k_sigma = params_.joint_robust_k_sigma;
-  rp.bias_sigma_mps = params_.joint_bias_sigma_mps;
-  rp.max_iterations = cold ? params_.joint_cold_iterations : params_.joint_max_iterations;
-
+void SwarmEstimator::restartJoint(const JointProblem& jp, const std::function<void(size_t)>& ensure_pairwise,
+                                  std::vector<NeighbourPose>* out, JointRefinerParams* rp,
+                                  std::vector<JointAgentState>* solution) const {
   // Basin check: with little motion the cost has other minima (a mirrored swarm, a neighbour
   // turned round). Solve from the pairwise estimates and from the mirror image of the current
   // solution on a thinned set of ranges and move there if its cost is clearly lower.
-  if (check && !cold && params_.joint_restarts) {
-    std::vector<JointRange> thin;
-    for (size_t k = 0; k < ranges.size(); k += static_cast<size_t>(std::max(1, params_.joint_restart_thinning)))
-      thin.push_back(ranges[k]);
-    JointRefinerParams tp = rp;
-    tp.max_iterations = params_.joint_restart_iterations;
-    const JointRefiner thin_refiner(tp);
-    std::vector<std::vector<JointAgentState>> starts;
-    std::vector<JointAgentState> pw(m), mirror = solution;
-    for (int a = 0; a < m; ++a) {
-      pw[a] = pairwiseAtTn(a);
-      mirror[a].p_m.y() = -mirror[a].p_m.y();
-      mirror[a].yaw_rad = -mirror[a].yaw_rad;
-      mirror[a].bias_mps.y() = -mirror[a].bias_mps.y();
-    }
-    starts.push_back(pw);
-    starts.push_back(mirror);
-    // The current solution gets the same treatment on the thinned set: a fair comparison.
-    std::vector<JointAgentState> current = solution;
-    const double current_cost = thin_refiner.solve(thin, heights, &current).cost;
-    double best_cost = current_cost - params_.joint_restart_margin;
-    for (auto& start : starts) {
-      const double c = thin_refiner.solve(thin, heights, &start).cost;
-      if (c < best_cost) {
-        best_cost = c;
-        solution = start;
-        rp.max_iterations = params_.joint_cold_iterations;
-      }
+  const std::vector<JointRange>& ranges = joint_scratch_;
+  const int m = static_cast<int>(jp.ids.size());
+  std::vector<JointRange> thin;
+  for (size_t k = 0; k < ranges.size(); k += static_cast<size_t>(std::max(1, params_.joint_restart_thinning)))
+    thin.push_back(ranges[k]);
+  JointRefinerParams tp = *rp;
+  tp.max_iterations = params_.joint_restart_iterations;
+  const JointRefiner thin_refiner(tp);
+  std::vector<std::vector<JointAgentState>> starts;
+  std::vector<JointAgentState> pw(m), mirror = *solution;
+  for (int a = 0; a < m; ++a) {
+    pw[a] = pairwiseAtTn(jp, a, ensure_pairwise, out);
+    mirror[a].p_m.y() = -mirror[a].p_m.y();
+    mirror[a].yaw_rad = -mirror[a].yaw_rad;
+    mirror[a].bias_mps.y() = -mirror[a].bias_mps.y();
+  }
+  starts.push_back(pw);
+  starts.push_back(mirror);
+  // The current solution gets the same treatment on the thinned set: a fair comparison.
+  std::vector<JointAgentState> current = *solution;
+  const double current_cost = thin_refiner.solve(thin, jp.heights, &current).cost;
+  double best_cost = current_cost - params_.joint_restart_margin;
+  for (auto& start : starts) {
+    const double c = thin_refiner.solve(thin, jp.heights, &start).cost;
+    if (c < best_cost) {
+      best_cost = c;
+      *solution = start;
+      rp->max_iterations = params_.joint_cold_iterations;
     }
   }
+}
 
-  const JointRefiner refiner(rp);
-  const JointResult res = refiner.solve(ranges, heights, &solution);
-
+void SwarmEstimator::publishJoint(const JointProblem& jp, const JointRefiner& refiner, const JointResult& res,
+                                  const std::vector<JointAgentState>& solution, bool compare,
+                                  const std::function<void(size_t)>& ensure_pairwise, std::vector<NeighbourPose>* out) {
+  const std::vector<JointRange>& ranges = joint_scratch_;
+  const int m = static_cast<int>(jp.ids.size());
   for (int a = 0; a < m; ++a) {
-    const int id = ids[a];
-    NeighbourPose& n = (*out)[out_index[id]];
+    const int id = jp.ids[a];
+    NeighbourPose& n = (*out)[jp.out_index.at(id)];
     const double cost_joint = refiner.observerPairCost(ranges, solution, a + 1);
-    if (check || cold) {
+    if (compare) {
       std::vector<JointAgentState> pw = solution;
-      pw[a] = pairwiseAtTn(a);
+      pw[a] = pairwiseAtTn(jp, a, ensure_pairwise, out);
       const double cost_pairwise = n.pose.valid ? refiner.observerPairCost(ranges, pw, a + 1)
                                                 : std::numeric_limits<double>::infinity();
       if (cost_joint > params_.joint_fallback_cost_ratio * cost_pairwise + params_.joint_fallback_cost_slack) {
@@ -419,8 +415,8 @@ void SwarmEstimator::refineJointly(const std::function<void(size_t)>& ensure_pai
         continue;
       }
     }
-    joint_memory_[id] = JointMemory{solution[a].p_m, solution[a].yaw_rad, solution[a].bias_mps, t_n, cum_self_now,
-                                    cum_now[a + 1]};
+    joint_memory_[id] = JointMemory{solution[a].p_m, solution[a].yaw_rad, solution[a].bias_mps, jp.t_n,
+                                    jp.cum_now[0], jp.cum_now[a + 1]};
     // A warm-started solve runs a few iterations per call and so tracks the optimum over calls:
     // only a large last step means it is still far from it.
     if (!res.converged && res.last_step > params_.joint_tracking_step) {
@@ -428,16 +424,46 @@ void SwarmEstimator::refineJointly(const std::function<void(size_t)>& ensure_pai
       continue;
     }
     n.joint = true;
-    n.utime = t_n;
+    n.utime = jp.t_n;
     n.source = "joint";
     n.pose.valid = true;
     n.pose.p_m = solution[a].p_m;
     n.pose.yaw_rad = std::fmod(solution[a].yaw_rad + 2 * M_PI, 2 * M_PI);
     n.pose.cov = res.cov[a];
     n.pose.cost = cost_joint;
-    n.pose.num_ranges = counts[a + 1];
+    n.pose.num_ranges = jp.counts[a + 1];
     n.pose.heading_margin = 0.0;  // not computed by the joint solve
   }
+}
+
+void SwarmEstimator::refineJointly(const std::function<void(size_t)>& ensure_pairwise,
+                                   std::vector<NeighbourPose>* out) {
+  if (tracks_.find(self_id_) == tracks_.end()) return;
+  JointProblem jp;
+  selectJointCandidates(ensure_pairwise, out, &jp);
+  gatherJointRanges(out, &jp);
+  if (jp.ids.empty()) return;
+  gatherJointHeights(&jp);
+
+  // Once per check period (message time) the solution is compared with the pairwise estimates
+  // and with other starting points; in between it is only warm-started.
+  const int64_t period_us = std::max<int64_t>(1, static_cast<int64_t>(params_.joint_check_period_s * 1e6));
+  const bool check = jp.t_n / period_us != last_check_utime_ / period_us || last_check_utime_ < 0;
+  if (check) last_check_utime_ = jp.t_n;
+
+  bool cold = false;
+  std::vector<JointAgentState> solution = jointStart(jp, ensure_pairwise, out, &cold);
+  JointRefinerParams rp;
+  rp.range_sigma_m = params_.pairwise.range_sigma_m;
+  rp.height_sigma_m = params_.joint_height_sigma_m > 0 ? params_.joint_height_sigma_m : 1.0;
+  rp.robust_k_sigma = params_.joint_robust_k_sigma;
+  rp.bias_sigma_mps = params_.joint_bias_sigma_mps;
+  rp.max_iterations = cold ? params_.joint_cold_iterations : params_.joint_max_iterations;
+  if (check && !cold && params_.joint_restarts) restartJoint(jp, ensure_pairwise, out, &rp, &solution);
+
+  const JointRefiner refiner(rp);
+  const JointResult res = refiner.solve(joint_scratch_, jp.heights, &solution);
+  publishJoint(jp, refiner, res, solution, check || cold, ensure_pairwise, out);
 }
 
 }  // namespace glint::estimator

@@ -137,6 +137,34 @@ class SwarmEstimator {
   // ensure_pairwise(k) fills (*out)[k].pose from the pairwise estimator (run only when needed).
   void refineJointly(const std::function<void(size_t)>& ensure_pairwise, std::vector<NeighbourPose>* out);
 
+  // One joint solve: its neighbours, t_N, everyone's displacement at t_N, the heights (the
+  // ranges go to joint_scratch_).
+  struct JointProblem {
+    std::vector<int> ids;             // the neighbours in the solve, ascending (index a + 1)
+    std::map<int, size_t> out_index;  // neighbour id -> index in the estimates
+    int64_t t_n = 0;
+    std::vector<Eigen::Vector3d> cum_now;  // cumulative displacement at t_N by index, 0 = observer
+    std::vector<int> counts;               // ranges per index
+    std::vector<JointHeight> heights;
+  };
+  // The steps of refineJointly, in order.
+  void selectJointCandidates(const std::function<void(size_t)>& ensure_pairwise, std::vector<NeighbourPose>* out,
+                             JointProblem* jp);
+  void gatherJointRanges(std::vector<NeighbourPose>* out, JointProblem* jp);
+  void gatherJointHeights(JointProblem* jp) const;
+  std::vector<JointAgentState> jointStart(const JointProblem& jp, const std::function<void(size_t)>& ensure_pairwise,
+                                          std::vector<NeighbourPose>* out, bool* cold) const;
+  void restartJoint(const JointProblem& jp, const std::function<void(size_t)>& ensure_pairwise,
+                    std::vector<NeighbourPose>* out, JointRefinerParams* rp,
+                    std::vector<JointAgentState>* solution) const;
+  void publishJoint(const JointProblem& jp, const JointRefiner& refiner, const JointResult& res,
+                    const std::vector<JointAgentState>& solution, bool compare,
+                    const std::function<void(size_t)>& ensure_pairwise, std::vector<NeighbourPose>* out);
+  // The pairwise estimate of neighbour index a carried to t_N.
+  JointAgentState pairwiseAtTn(const JointProblem& jp, int a, const std::function<void(size_t)>& ensure_pairwise,
+                               std::vector<NeighbourPose>* out) const;
+  double jointTau() const { return params_.joint_tau_s > 0 ? params_.joint_tau_s : params_.pairwise.tau_s; }
+
   // A range of any two agents, deduplicated by (utime, lower id, higher id).
   using RangeKey = std::tuple<int64_t, int, int>;
   struct JointRangeRecord {
@@ -158,8 +186,8 @@ class SwarmEstimator {
   std::map<int, Pair> pairs_;
   std::map<RangeKey, JointRangeRecord> joint_ranges_;  // ordered: sums do not depend on arrival order
   std::map<int, JointMemory> joint_memory_;
-  int64_t last_check_utime_ = -1;
-  std::vector<JointRange> joint_scratch_;  // the ranges of one solve  // t_N of the latest check against pairwise / other starts
+  int64_t last_check_utime_ = -1;  // t_N of the latest check against pairwise / other starts
+  std::vector<JointRange> joint_scratch_;  // the ranges of one solve
   int64_t latest_utime_ = -1;
 };
 

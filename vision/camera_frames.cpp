@@ -30,6 +30,13 @@ Eigen::Vector3d pixelToGravity(const OcamModel& model, double row_px, double col
   return compensateRollPitch(pixelToBody(model, row_px, col_px), roll_rad, pitch_rad);
 }
 
+Eigen::Vector3d pixelToGravity(const OcamModel& model, double row_px, double col_px,
+                               double roll_rad, double pitch_rad, double mount_pitch_rad) {
+  const Eigen::Vector3d b_body =
+      Eigen::AngleAxisd(mount_pitch_rad, Eigen::Vector3d::UnitY()) * pixelToBody(model, row_px, col_px);
+  return compensateRollPitch(b_body, roll_rad, pitch_rad);
+}
+
 Eigen::Vector2d gravityToPixel(const OcamModel& model, const Eigen::Vector3d& dir_gravity,
                                double roll_rad, double pitch_rad) {
   const Eigen::Vector3d b_body = gravityFromBody(roll_rad, pitch_rad).transpose() * dir_gravity;

@@ -38,6 +38,11 @@ inline Eigen::Vector3d compensateRollPitch(const Eigen::Vector3d& b_body, double
 Eigen::Vector3d pixelToBody(const OcamModel& model, double row_px, double col_px);
 Eigen::Vector3d pixelToGravity(const OcamModel& model, double row_px, double col_px,
                                double roll_rad, double pitch_rad);
+// The same for a camera pitched down by mount_pitch_rad from body x (R_body_camera =
+// R_y(mount_pitch), > 0 looking down): the one pixel -> gravity step of the detector's reflection
+// pairing and of the estimator's camera path, so both read a pitched mount alike.
+Eigen::Vector3d pixelToGravity(const OcamModel& model, double row_px, double col_px,
+                               double roll_rad, double pitch_rad, double mount_pitch_rad);
 // Gravity-frame direction -> pixel (row, col), the inverse of pixelToGravity.
 Eigen::Vector2d gravityToPixel(const OcamModel& model, const Eigen::Vector3d& dir_gravity,
                                double roll_rad, double pitch_rad);

@@ -172,7 +172,8 @@ void Detector::pairReflections(double roll_rad, double pitch_rad) {
   std::vector<double> az(n, 0.0), el(n, 0.0);
   if (model_)
     for (std::size_t k = 0; k < n; ++k) {
-      const Eigen::Vector3d g = pixelToGravity(*model_, blobs_[k].row, blobs_[k].col, roll_rad, pitch_rad);
+      const Eigen::Vector3d g =
+          pixelToGravity(*model_, blobs_[k].row, blobs_[k].col, roll_rad, pitch_rad, cfg_.mount_pitch_rad);
       az[k] = std::atan2(g.y(), g.x());
       el[k] = std::atan2(g.z(), std::hypot(g.x(), g.y()));
     }

@@ -50,6 +50,7 @@ struct DetectorConfig {
   // Reflection pairing.
   double pair_azimuth_tol_rad = 0.05;  // ~3 deg, with a camera model
   double pair_col_tol_px = 6.0;        // without a camera model
+  double mount_pitch_rad = 0.0;        // camera pitched down from body x (> 0: down), with a model
   // Reflection extent (p_v, p_h): value > sigma in the reflection's box grown by this margin.
   int sigma = 40;
   int extent_margin_px = 10;

@@ -1,0 +1,41 @@
+// The UWB source: the pairwise and joint relative pose estimates of SwarmEstimator (paper 001 and
+// the joint refinement), one per neighbour heard so far. Gate: an estimate that is not valid is
+// neither fused nor published with figures. Timeout: SwarmEstimatorParams::stale_after_s without
+// a range or a broadcast of the neighbour marks it stale (published, flagged, not fused).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "estimator/pose_fusion.hpp"
+#include "estimator/sources/source_status.hpp"
+#include "estimator/swarm_estimator.hpp"
+
+namespace glint::estimator {
+
+class UwbSource {
+ public:
+  UwbSource(int self_id, SwarmEstimatorParams params) : swarm_(self_id, std::move(params)) {}
+
+  // Any agent's broadcast. Returns the reasons of anything refused.
+  std::vector<std::string> addAgentState(const AgentStateSample& state) { return swarm_.addAgentState(state); }
+  // Solves for every neighbour at message time now; the estimates stay until the next call.
+  const std::vector<NeighbourPose>& update(int64_t now_utime);
+  const std::vector<NeighbourPose>& estimates() const { return estimates_; }
+
+  // The fusion input of neighbour `id` from the last update, stamped now (nullopt: gated or stale).
+  std::optional<UwbInput> input(const NeighbourPose& n) const;
+  static SourceStatus status(const NeighbourPose& n);
+
+  const SwarmEstimator& swarm() const { return swarm_; }
+  int selfId() const { return swarm_.selfId(); }
+
+ private:
+  SwarmEstimator swarm_;
+  int64_t now_utime_ = 0;
+  std::vector<NeighbourPose> estimates_;
+};
+
+}  // namespace glint::estimator
