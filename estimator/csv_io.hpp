@@ -1,4 +1,4 @@
-// glint (BSD-3-Clause): the CSV contracts of glint-trilaterate and glint-pose (issue 3), as library calls
+// glint (BSD-3-Clause): the CSV contracts of glint-trilaterate and glint-pose, as library calls
 // so that tests can run them in-process. Both never stop on a bad row; they name it on `err`.
 #pragma once
 

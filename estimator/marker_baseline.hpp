@@ -1,5 +1,5 @@
 // glint (BSD-3-Clause): the UVDAR-like marker-spacing baseline that paper 000 compares against
-// (Table III). Written from the public description in ../shared/MATH-NOTES.md, not from UVDAR's code.
+// (Table III). Written from the public description of UVDAR, not from its code.
 //
 // Distance from the known spacing of the transmitter's LEDs: two markers s metres apart seen an
 // angle phi apart are at d = s / (2 tan(phi / 2)) (the pair taken broadside to the line of sight;

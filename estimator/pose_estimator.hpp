@@ -71,7 +71,7 @@ std::string checkRangeStep(const RangeStep& s, std::optional<double> t_last_s);
 
 // The paper's estimator. The heading dependence is kept in closed form: every entry of Q(ψ), c(ψ), e(ψ) is
 // a trigonometric polynomial of degree ≤ 2 in ψ (u is affine in (cos ψ, sin ψ) and rotation invariance
-// caps the products, MATH-NOTES), so the exact recursion is run at 5 equispaced headings only and any
+// caps the products), so the exact recursion is run at 5 equispaced headings only and any
 // other heading is interpolated exactly. One update costs 5 heading recursions whatever the grid.
 class AmlPoseEstimator final : public PairwiseEstimator {
  public:

@@ -1,5 +1,5 @@
-// Fusion of the UWB relative pose and the camera's reflection estimate of one neighbour (issue 6,
-// item 1). No LCM: plain Eigen in, plain Eigen out.
+// Fusion of the UWB relative pose and the camera's reflection estimate of one neighbour. No LCM:
+// plain Eigen in, plain Eigen out.
 //
 // Both inputs are in the observer's odometry frame L_i (gravity aligned, origin at the observer):
 //  - UWB (paper 001): position p_u and yaw, 4x4 covariance over (x, y, z, yaw) [m^2, rad^2];
@@ -12,8 +12,7 @@
 // is the disagreement's squared Mahalanobis distance (the "cost" of the fused pose).
 //
 // The UWB range to the neighbour (median of the observer's latest ranges with it), when given,
-// is a third likelihood term (|p| - r)^2 / sigma_r^2 (issue 6: "the UWB range and the UWB pose as
-// further likelihood terms"): it fixes the reflection's weak direction, the depth along its line of
+// is a third likelihood term (|p| - r)^2 / sigma_r^2, beside the UWB pose's: it fixes the reflection's weak direction, the depth along its line of
 // sight, while the reflection fixes the bearing. Solved by Gauss-Newton (a few iterations, from
 // the linear fusion); the range is counted a second time next to the UWB pose (which rests on
 // ranges too), so sigma_r is set wider than the ranging noise.

@@ -34,7 +34,7 @@ inline void resetObjective(HeadingObjective& o) {
 //   w_k = −uᵀp_{k+1}/d_k + (d_{k+1}/d_k) w_{k+1} − (|u|² + d_{k+1}² − d_k²)/(2 d_k),
 // i.e. s_k = A s_{k+1} + b. (The paper prints +uᵀ/d_k in Eqs. 26/30 and e ← α(e + bᵀb) in Eq. 29; the
 // sign follows from p_k = p_{k+1} + u, and substituting s_k into f_k gives the e below; both agree with the
-// authors' reference vectors in shared/data/peer-vectors.) Then
+// authors' reference vectors, test/estimator/test_peer_vectors.cpp.) Then
 //   Q ← e₄e₄ᵀ + α AᵀQA,  c ← α(Aᵀc − AᵀQb),  e ← α(e + bᵀQb − 2cᵀb).
 inline void propagateObjective(HeadingObjective& o, const Eigen::Vector3d& u_m, double d_prev_m,
                                double d_new_m, double alpha) {
@@ -66,7 +66,7 @@ inline void propagateObjective(HeadingObjective& o, const Eigen::Vector3d& u_m, 
 
 // Height pseudo-measurement at the newest step: weight·(p_z − Δz)² with Δz = z_j − z_i. Both heights are
 // in the same gravity-aligned sense, so this pins the vertical offset whose sign the ranges alone cannot
-// give without vertical relative motion (MATH-NOTES). It is ψ-independent.
+// give without vertical relative motion. It is ψ-independent.
 inline void addHeightTerm(HeadingObjective& o, double dz_m, double weight) {
   o.Q(2, 2) += weight;
   o.c(2) += weight * dz_m;

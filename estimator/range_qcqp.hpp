@@ -19,7 +19,7 @@ struct RangeQcqpSolution {
 };
 
 // Exact global minimiser of the problem above. Instead of the paper's degree-8 polynomial (whose two
-// leading coefficients cancel, MATH-NOTES) it substitutes r = d − w, which makes the constraint the
+// leading coefficients cancel) it substitutes r = d − w, which makes the constraint the
 // homogeneous |p|² − r² = 0, and solves the resulting one-constraint QCQP through its secular equation:
 // by the S-lemma (Moré 1993) the global minimiser is the unique KKT point whose multiplier keeps
 // Q' − λJ positive semidefinite, and on that interval the constraint is monotone in λ.

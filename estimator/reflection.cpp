@@ -127,7 +127,7 @@ std::optional<ReflectionCones> buildCones(const ReflectionMeasurement& m, const 
   // rays to r and r_v equals the one at the camera between b_r and b_v: alpha_r is the elevation
   // difference beta_v - beta_r (Eq. 10), v_r the horizontal offset of b_h across the axis
   // (Eq. 11 without its small-angle x-y distances). Vertical spread -> alpha_r (n1), horizontal
-  // -> v_r (n2): the geometry of MATH-NOTES, not the text's major/minor.
+  // -> v_r (n2): the geometry, not the text's major/minor (reflection.hpp).
   double alpha = p.alpha_r_max_rad, v = p.alpha_r_max_rad;
   if (m.has_extents) {
     const Eigen::Vector3d bv = m.reflection_v.normalized();

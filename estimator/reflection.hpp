@@ -5,7 +5,7 @@
 // Eqs. 2-3). The reflecting surface is the plane z = -z_o. Inputs are unit bearings in G (the
 // camera model and the pixel -> bearing step live in vision/; this library never sees pixels).
 //
-// Choices where the paper is garbled or leaves a gap (see ../shared/MATH-NOTES.md):
+// Choices where the paper is garbled or leaves a gap:
 //  * Eq. 1 lost its squares: R = (r_s^2 + r_p^2) / 2.
 //  * "major"/"minor" swap: the VERTICAL spread of the reflection (p_v) sets the cone's vertical
 //    half-angle alpha_r (Eq. 10, an elevation difference), the HORIZONTAL spread (p_h) sets v_r

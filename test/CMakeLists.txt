@@ -1,5 +1,5 @@
 # Tests: one folder per module, each with its own CMakeLists.txt.
-foreach(module lcmtypes runtime estimator vision controller sim agents swarm reflection render wiring)
+foreach(module lcmtypes runtime estimator vision controller sim agents swarm render wiring)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

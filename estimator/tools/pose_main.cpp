@@ -1,5 +1,5 @@
 // glint-pose: CSV in (t,vix,viy,viz,vjx,vjy,vjz,range[,zi,zj]), CSV out (t,px,py,pz,yaw_deg,cost).
-// See issue 3 for the contract.
+// Contract: estimator/csv_io.hpp.
 #include <CLI/CLI.hpp>
 #include <iostream>
 

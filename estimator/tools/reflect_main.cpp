@@ -1,5 +1,5 @@
 // glint-reflect CALIB [--samples N] [--seed S]: the reflection estimator (paper 000) on measured
-// pixels. Contract (issue 5, item 7):
+// pixels. Contract:
 //   stdin : CSV with the header t,z_o,roll,pitch,d_row,d_col,r_row,r_col,v_row,v_col,h_row,h_col,
 //           one frame a row (observer height above the surface in m, roll and pitch in rad, the
 //           direct centroid, the reflection centroid, the reflection's farthest pixels vertically

@@ -1,4 +1,4 @@
-// glint-trilaterate: CSV in (case,x,y,z,range), CSV out (case,x,y,z,status). See issue 3.
+// glint-trilaterate: CSV in (case,x,y,z,range), CSV out (case,x,y,z,status). Contract: estimator/csv_io.hpp.
 #include <CLI/CLI.hpp>
 #include <iostream>
 

@@ -1,9 +1,13 @@
-# Tests of the estimator library (trilateration, AML pose estimator, EKF baseline, CSV tools).
+# Tests of the estimator room, one file per module: trilateration, the AML pose estimator and the
+# EKF baseline, the CSV tools, the fusion (glint_estimator_tests); the reflection estimator and
+# the marker-spacing baseline (test_reflection); the localizer's sources, the swarm estimator and
+# the joint refinement on simulated sensors (test_localizer).
 add_executable(glint_estimator_tests
   test_trilateration.cpp
   test_pose.cpp
   test_peer_vectors.cpp
-  test_tools.cpp)
+  test_tools.cpp
+  test_pose_fusion.cpp)
 target_link_libraries(glint_estimator_tests PRIVATE glint_estimator GTest::gtest_main)
 target_compile_definitions(glint_estimator_tests PRIVATE
   GLINT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
@@ -12,8 +16,36 @@ target_compile_definitions(glint_estimator_tests PRIVATE
 add_dependencies(glint_estimator_tests glint-trilaterate glint-pose)
 gtest_discover_tests(glint_estimator_tests TEST_PREFIX "estimator." DISCOVERY_TIMEOUT 60)
 
+# The reflection estimator (paper 000) and the marker-spacing baseline.
+add_executable(test_reflection
+  test_reflection_geometry.cpp
+  test_reflection_filter.cpp
+  test_marker_baseline.cpp
+  test_reflection_accuracy.cpp)
+target_link_libraries(test_reflection PRIVATE glint_estimator glint_vision GTest::gtest_main)
+target_compile_definitions(test_reflection PRIVATE
+  GLINT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
+  GLINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  GLINT_REFLECT_EXE="$<TARGET_FILE:glint-reflect>")
+add_dependencies(test_reflection glint-reflect)
+gtest_discover_tests(test_reflection TEST_PREFIX "reflection." DISCOVERY_TIMEOUT 60)
+
+# The localizer: each source's status, the range window, the fused pose's sources; the swarm
+# estimator and the joint refinement. The simulated sensors (sensor_simulator.hpp) run the sim
+# world through the agents' AgentStateBuilder, hence glint_sim and glint_camera_front_end.
+add_executable(test_localizer test_sources.cpp test_swarm_estimator.cpp test_joint_refiner.cpp)
+target_link_libraries(test_localizer PRIVATE glint_estimator_node glint_camera_front_end glint_sim GTest::gtest_main)
+target_compile_definitions(test_localizer PRIVATE GLINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(test_localizer DISCOVERY_TIMEOUT 60)
+
 if(GLINT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(glint_bench_estimator bench_estimator.cpp)
   target_link_libraries(glint_bench_estimator PRIVATE glint_estimator benchmark::benchmark)
+  add_executable(bench_reflection bench_reflection.cpp)
+  target_link_libraries(bench_reflection PRIVATE glint_estimator glint_vision benchmark::benchmark)
+  target_compile_definitions(bench_reflection PRIVATE GLINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  # Time per SwarmEstimator::estimates() call, pairwise vs joint.
+  add_executable(bench_swarm bench_swarm.cpp)
+  target_link_libraries(bench_swarm PRIVATE glint_camera_front_end glint_estimator glint_sim benchmark::benchmark)
 endif()

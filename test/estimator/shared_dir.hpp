@@ -1,4 +1,4 @@
-// Where ../shared is: env GLINT_SHARED_DIR, else the compile-time default next to the source tree.
+// Where the shared data sets are: env GLINT_SHARED_DIR, else the compile-time default.
 #pragma once
 #include <cstdlib>
 #include <filesystem>

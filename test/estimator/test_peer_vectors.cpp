@@ -1,5 +1,5 @@
 // The recursion of Eqs. 27–31 against the authors' objective on a synthetic flight
-// (shared/data/peer-vectors: Q, c, e at four headings after every step).
+// (the peer-vectors data set: Q, c, e at four headings after every step).
 #include <gtest/gtest.h>
 
 #include <cmath>

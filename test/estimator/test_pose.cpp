@@ -194,7 +194,7 @@ TEST(PoseNoisy, AccuracyOverManySeeds) {
             << " p95 " << y95 << " deg\n[with heights] pos median " << quantile(pos_h, 0.5) << " p95 "
             << quantile(pos_h, 0.95) << " m; yaw median " << quantile(yaw_h, 0.5) << " p95 "
             << quantile(yaw_h, 0.95) << " deg\n";
-  // The system always has both heights (they pin Δz, MATH-NOTES): the must-show bounds hold there.
+  // The system always has both heights (they pin Δz): the must-show bounds hold there.
   EXPECT_LE(quantile(pos_h, 0.5), 0.25);
   EXPECT_LE(quantile(pos_h, 0.95), 0.50);
   EXPECT_LE(quantile(yaw_h, 0.5), 3.0);

@@ -1,4 +1,4 @@
-// The CSV contracts of glint-trilaterate and glint-pose (issue 3), in-process and through the binaries.
+// The CSV contracts of glint-trilaterate and glint-pose, in-process and through the binaries.
 #include <gtest/gtest.h>
 
 #include <cstdio>

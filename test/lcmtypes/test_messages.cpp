@@ -55,6 +55,8 @@ glint::relative_pose_t makePose(int target, double x) {
   p.heading_margin = 3.5;
   p.num_measurements = 301;
   p.age_s = 0.04;
+  p.sources = glint::relative_pose_t::SOURCE_BIT_UWB | glint::relative_pose_t::SOURCE_BIT_REFLECTION |
+              glint::relative_pose_t::SOURCE_BIT_RANGE;
   return p;
 }
 
@@ -187,6 +189,7 @@ TEST(Messages, RelativePoseRoundTrip) {
   EXPECT_DOUBLE_EQ(out.age_s, 0.04);
   EXPECT_TRUE(out.valid);
   EXPECT_EQ(out.source, glint::relative_pose_t::SOURCE_FUSED);
+  EXPECT_EQ(out.sources, 7);
 }
 
 TEST(Messages, RelativePosesRoundTrip) {

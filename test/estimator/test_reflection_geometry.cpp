@@ -91,7 +91,7 @@ TEST(ReflectionCones, MirroredApexAndReflectionPoint) {
 }
 
 TEST(ReflectionCones, VerticalSpreadSetsAlphaHorizontalSetsV) {
-  // MATH-NOTES: the text's major/minor are swapped; the vertical extent sets alpha_r (n1, in the
+  // The text's major/minor are swapped (reflection.hpp); the vertical extent sets alpha_r (n1, in the
   // vertical plane), the horizontal extent v_r (n2, horizontal).
   const Vector3d t(8.0, 1.0, 0.2);
   auto m = exactMeasurement(t, 1.2, 1.5 * kDeg);

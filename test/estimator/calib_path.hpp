@@ -1,5 +1,5 @@
 // The calibration the reflection tests use: the committed default (always present). Other real
-// calibrations under $GLINT_SHARED_DIR/data/ocamcalib (else the compile-time ../shared).
+// calibrations under $GLINT_SHARED_DIR/data/ocamcalib (else the compile-time default).
 #pragma once
 #include <cstdlib>
 #include <filesystem>

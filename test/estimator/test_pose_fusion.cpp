@@ -1,5 +1,5 @@
-// Fusion of the UWB pose and the reflection estimate (issue 6, item 1): estimator/pose_fusion and
-// its use in EstimatorNode. Frames: everything in the observer's odometry frame L_i.
+// Fusion of the UWB pose, the reflection estimate and the range (estimator/pose_fusion), as the
+// localizer uses it. Frames: everything in the observer's odometry frame L_i.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>

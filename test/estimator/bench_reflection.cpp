@@ -1,5 +1,6 @@
 // Speed of the reflection estimator (Release, one core): the two cones + n = 1000 samples + the
-// inlier test for one frame (issue 5 target: <= 0.2 ms median), and one particle-filter step.
+// inlier test for one frame (target: <= 0.2 ms median, so a 60 Hz camera with several
+// transmitters leaves time for the rest), and one particle-filter step.
 // Run: ./build-refl/bin/bench_reflection --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 

@@ -1,4 +1,4 @@
-// Must-show (issue 5): the reflection estimator on pixel tracks generated from known geometry
+// Must-show: the reflection estimator on pixel tracks generated from known geometry
 // through the real calibration, accuracy against the truth as a function of range; glint-reflect
 // on the same kind of track; the marker-spacing baseline against the reflection at long range.
 //
@@ -305,7 +305,7 @@ TEST(GlintReflect, BadRowsNamedRunContinues) {
   EXPECT_FALSE(err3.empty());
 }
 
-// The other real calibrations, when ../shared is there: the same indoor track at 5 m.
+// The other real calibrations, when the shared data set is there: the same indoor track at 5 m.
 TEST(ReflectionAccuracy, OtherRealCalibrations) {
   const auto dir = gt::sharedDir() / "data" / "ocamcalib";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no " << dir;

@@ -1,0 +1,154 @@
+// Joint refinement (JointRefiner inside SwarmEstimator): every agent's ranges and heights solved
+// together, against the pairwise estimates on simulated flights (hold and random) and on a
+// noise-free kinematic swarm; its fallbacks to pairwise and why.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <cstdio>
+
+#include "estimator/swarm_estimator.hpp"
+#include "sensor_simulator.hpp"
+#include "uwb_flight.hpp"
+
+using namespace glint::estimator::testing;
+
+namespace {
+
+struct Comparison {
+  std::vector<double> pos_m, head_deg;
+  std::vector<double> seed_median_pos_m, seed_median_head_deg;
+  int joint_poses = 0, pairwise_poses = 0;
+};
+
+Comparison flyMany(bool joint, bool hold, const std::vector<uint64_t>& seeds, double duration_s,
+                   double eval_last_s, double tau_s) {
+  Comparison c;
+  for (uint64_t seed : seeds) {
+    const auto r = fly("aml", seed, duration_s, false, tau_s, nullptr, FlyOptions{joint, hold, eval_last_s});
+    c.pos_m.insert(c.pos_m.end(), r.position_errors_m.begin(), r.position_errors_m.end());
+    c.head_deg.insert(c.head_deg.end(), r.heading_errors_deg.begin(), r.heading_errors_deg.end());
+    c.seed_median_pos_m.push_back(median(r.position_errors_m));
+    c.seed_median_head_deg.push_back(median(r.heading_errors_deg));
+    c.joint_poses += r.joint_poses;
+    c.pairwise_poses += r.pairwise_poses;
+  }
+  std::printf("%-5s %-6s: position median %.3f p95 %.3f m, heading median %.1f p95 %.1f deg (joint %d, pairwise %d)\n",
+              joint ? "joint" : "pair", hold ? "hold" : "random", median(c.pos_m), percentile(c.pos_m, 0.95),
+              median(c.head_deg), percentile(c.head_deg, 0.95), c.joint_poses, c.pairwise_poses);
+  return c;
+}
+
+}  // namespace
+
+// Formation hold: zero commands for 60 s, only the gusts move the aircraft, so the pairwise
+// heading is barely observable. The joint refinement uses every agent's ranges and motion
+// (measured: position median 0.46 → 0.16 m, heading median 28° → 6°, four seeds).
+TEST(JointRefinement, HoldIsMuchBetterThanPairwise) {
+  const std::vector<uint64_t> seeds = {3, 5, 8, 13};
+  const auto pair = flyMany(false, true, seeds, 60.0, 20.0, 15.0);
+  const auto joint = flyMany(true, true, seeds, 60.0, 20.0, 15.0);
+  ASSERT_EQ(joint.pos_m.size(), pair.pos_m.size());
+  ASSERT_GT(joint.pos_m.size(), 500u);
+  EXPECT_GE(joint.joint_poses, 0.95 * (joint.joint_poses + joint.pairwise_poses));
+  EXPECT_LT(median(joint.pos_m), 0.5 * median(pair.pos_m));
+  EXPECT_LT(median(joint.head_deg), 0.4 * median(pair.head_deg));
+  EXPECT_LT(percentile(joint.pos_m, 0.95), 0.5 * percentile(pair.pos_m, 0.95));
+  EXPECT_LT(percentile(joint.head_deg, 0.95), 0.4 * percentile(pair.head_deg, 0.95));
+  EXPECT_LT(median(joint.pos_m), 0.25);
+  EXPECT_LT(median(joint.head_deg), 10.0);
+  for (size_t k = 0; k < seeds.size(); ++k) {  // every seed, not only the pool
+    EXPECT_LT(joint.seed_median_pos_m[k], pair.seed_median_pos_m[k]) << "seed " << seeds[k];
+    EXPECT_LT(joint.seed_median_head_deg[k], pair.seed_median_head_deg[k]) << "seed " << seeds[k];
+  }
+}
+
+// Random flight (the pairwise estimator's good case): the joint refinement must not do worse
+// (measured: position median 0.35 → 0.13 m, heading median 4.6° → 1.7°).
+TEST(JointRefinement, RandomFlightIsNotWorse) {
+  const std::vector<uint64_t> seeds = {7, 21};
+  const auto pair = flyMany(false, false, seeds, 40.0, 10.0, 6.0);
+  const auto joint = flyMany(true, false, seeds, 40.0, 10.0, 6.0);
+  ASSERT_EQ(joint.pos_m.size(), pair.pos_m.size());
+  EXPECT_LE(median(joint.pos_m), median(pair.pos_m));
+  EXPECT_LE(percentile(joint.pos_m, 0.95), percentile(pair.pos_m, 0.95));
+  EXPECT_LE(median(joint.head_deg), median(pair.head_deg));
+  for (size_t k = 0; k < seeds.size(); ++k)
+    EXPECT_LE(joint.seed_median_pos_m[k], 1.05 * pair.seed_median_pos_m[k]) << "seed " << seeds[k];
+}
+
+// Noise-free data: the joint solve reaches the truth (checks the model, the Jacobians through
+// convergence and the deduplication: each j–k range arrives twice but counts once).
+TEST(JointRefinement, NoiseFreeSwarmIsRecovered) {
+  KinematicSwarm swarm;
+  glint::estimator::SwarmEstimatorParams params;
+  params.joint_bias_sigma_mps = 0.0;  // no odometry bias here: keep the model exact
+  glint::estimator::SwarmEstimator est(0, params);
+  std::vector<glint::estimator::NeighbourPose> poses;
+  for (int k = 0; k < 150; ++k) {  // 15 s at 10 Hz
+    for (const auto& s : swarm.step()) EXPECT_TRUE(est.addAgentState(s).empty());
+    poses = est.estimates(swarm.utime);
+  }
+  ASSERT_EQ(poses.size(), 3u);
+  for (const auto& nb : poses) {
+    EXPECT_TRUE(nb.joint) << nb.source;
+    EXPECT_EQ(nb.source, "joint");
+    EXPECT_LT((nb.pose.p_m - swarm.relPos(nb.id)).norm(), 0.01) << "neighbour " << nb.id;
+    EXPECT_LT(std::abs(std::remainder(nb.pose.yaw_rad - swarm.relYaw(nb.id), 2 * M_PI)), 0.01);
+    EXPECT_GE(nb.pose.yaw_rad, 0.0);
+    EXPECT_LT(nb.pose.yaw_rad, 2 * M_PI);
+    // Six pairs share one range every 10 ms: each neighbour is in three of them, so over the
+    // 15 s (within the 20 s window) it has 3/6 of 1500 ranges, each counted once.
+    EXPECT_NEAR(nb.pose.num_ranges, 750, 3);
+    EXPECT_TRUE(nb.pose.cov.allFinite());
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(nb.pose.cov);
+    EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
+    EXPECT_LT(nb.pose.cov.diagonal().maxCoeff(), 0.01);  // well determined with exact data
+  }
+}
+
+TEST(JointRefinement, FallsBackToPairwiseAndSaysWhy) {
+  for (const std::string mode : {"off", "few ranges"}) {
+    KinematicSwarm swarm;
+    glint::estimator::SwarmEstimatorParams params;
+    if (mode == "off") params.joint = false;
+    else params.joint_min_ranges = 100000;
+    glint::estimator::SwarmEstimator est(0, params);
+    std::vector<glint::estimator::NeighbourPose> poses;
+    for (int k = 0; k < 100; ++k) {
+      for (const auto& s : swarm.step()) est.addAgentState(s);
+      poses = est.estimates(swarm.utime);
+    }
+    ASSERT_EQ(poses.size(), 3u);
+    for (const auto& nb : poses) {
+      EXPECT_FALSE(nb.joint);
+      EXPECT_EQ(nb.source, mode == "off" ? "joint off" : "too few ranges");
+      EXPECT_TRUE(nb.pose.valid);  // the pairwise estimate
+    }
+  }
+}
+
+// A broadcast from a neighbour with a bad j–k range is refused with a reason, like the observer's own.
+TEST(JointRefinement, BadNeighbourRangeIsRejected) {
+  glint::estimator::SwarmEstimator est(0, {});
+  glint::estimator::AgentStateSample s;
+  s.utime = 100000;
+  s.id = 2;
+  s.ranges.push_back({90000, 2, 3, std::nan("")});
+  s.ranges.push_back({95000, 1, 3, 2.0});  // not the sender's: ignored quietly
+  const auto reasons = est.addAgentState(s);
+  ASSERT_EQ(reasons.size(), 1u);
+  EXPECT_NE(reasons[0].find("not positive"), std::string::npos);
+}
+
+// More seeds for a report (slow: run with --gtest_also_run_disabled_tests).
+TEST(JointRefinement, DISABLED_HoldAndRandomMoreSeeds) {
+  const std::vector<uint64_t> seeds = {101, 202, 303, 404, 505, 606};
+  const auto pair_hold = flyMany(false, true, seeds, 60.0, 20.0, 15.0);
+  const auto joint_hold = flyMany(true, true, seeds, 60.0, 20.0, 15.0);
+  EXPECT_LT(median(joint_hold.pos_m), median(pair_hold.pos_m));
+  const auto pair_random = flyMany(false, false, seeds, 40.0, 10.0, 6.0);
+  const auto joint_random = flyMany(true, false, seeds, 40.0, 10.0, 6.0);
+  EXPECT_LE(median(joint_random.pos_m), median(pair_random.pos_m));
+}
