@@ -47,5 +47,5 @@ if(GLINT_BUILD_BENCHMARKS)
   target_compile_definitions(bench_reflection PRIVATE GLINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   # Time per SwarmEstimator::estimates() call, pairwise vs joint.
   add_executable(bench_swarm bench_swarm.cpp)
-  target_link_libraries(bench_swarm PRIVATE glint_camera_front_end glint_estimator glint_sim benchmark::benchmark)
+  target_link_libraries(bench_swarm PRIVATE glint_estimator_node glint_camera_front_end glint_sim benchmark::benchmark)
 endif()

@@ -7,12 +7,10 @@
 #include <random>
 #include <vector>
 
-#include "agents/agent_state_builder.hpp"
+#include "estimator/estimator_node.hpp"
 #include "estimator/swarm_estimator.hpp"
-#include "sim/messages.hpp"
-#include "sim/scenario.hpp"
+#include "sensor_simulator.hpp"
 #include "sim/scenario_path.hpp"
-#include "sim/world.hpp"
 
 namespace {
 
@@ -22,36 +20,18 @@ std::vector<Batch> record(bool hold, double duration_s) {
   auto scenario = glint::sim::loadScenario(glint::sim::resolveScenarioPath("formation-converge"));
   scenario.seed = 5;
   scenario.duration_s = duration_s;
-  glint::sim::World world(scenario, 0);
-  const int n = world.numAgents();
-  std::vector<glint::agents::AgentStateBuilder> builders;
-  for (int id = 0; id < n; ++id) builders.emplace_back(id, 100000);
+  glint::estimator::testing::WorldSensorSimulator sensors(scenario);
+  glint::sim::World& world = sensors.world();
+  const int n = sensors.numAgents();
   std::mt19937_64 rng(5);
   std::normal_distribution<double> gauss(0.0, 0.25);
   std::vector<Eigen::Vector3d> cmd(n, Eigen::Vector3d::Zero());
   std::vector<Batch> batches(1);
-  while (!world.done()) {
+  while (!sensors.done()) {
     if (world.utime() % 2000000 == 0)
       for (auto& c : cmd) c = hold ? Eigen::Vector3d::Zero() : Eigen::Vector3d(gauss(rng), gauss(rng), 0.2 * gauss(rng));
     for (int id = 0; id < n; ++id) world.setVelocityCommand(id, cmd[id], world.utime());
-    const auto events = world.step(0.002);
-    for (const auto& r : events.ranges) {
-      const auto m = glint::sim::toMessage(r);
-      for (auto& b : builders) b.addRange(m);
-    }
-    for (const auto& o : events.odometry) {
-      const auto m = glint::sim::toMessage(o);
-      builders[o.id].addOdometry(m);
-      if (auto msg = builders[o.id].takeDue()) {
-        glint::estimator::AgentStateSample s;
-        s.utime = msg->utime;
-        s.id = msg->sender_id;
-        s.vel_mps = Eigen::Vector3d(msg->vel_mps[0], msg->vel_mps[1], msg->vel_mps[2]);
-        s.height_m = msg->height_m;
-        for (const auto& r : msg->ranges) s.ranges.push_back({r.utime, r.initiator_id, r.responder_id, r.range_m});
-        batches.back().push_back(s);
-      }
-    }
+    for (const auto& msg : sensors.step(0.002).broadcasts) batches.back().push_back(glint::estimator::toSample(msg));
     if (world.utime() % 100000 == 0) batches.emplace_back();
   }
   return batches;

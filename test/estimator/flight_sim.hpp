@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "estimator/pose_estimator.hpp"
+#include "geometry/rotation.hpp"
 
 namespace glint::test {
 
@@ -39,7 +40,7 @@ inline Flight simulateFlight(const FlightConfig& cfg) {
   fl.yaw_true_rad = cfg.yaw_true_rad;
   const double dt = 1.0 / cfg.rate_hz;
   const int n = static_cast<int>(std::lround(cfg.duration_s * cfg.rate_hz)) + 1;
-  const Eigen::Matrix3d T = glint::estimator::yawRotation(cfg.yaw_true_rad);
+  const Eigen::Matrix3d T = glint::geometry::yawRotation(cfg.yaw_true_rad);
   Eigen::Vector3d pi(0.0, 0.0, 1.5), pj = pi + cfg.p0_m;  // both in i's frame
   Eigen::Vector3d vi = Eigen::Vector3d::Zero(), vj = Eigen::Vector3d::Zero();  // own frames
   const double theta = 0.5;  // OU mean reversion (1/s)
