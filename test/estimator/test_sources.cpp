@@ -383,3 +383,20 @@ TEST(Localizer, FusionGateDropsTheUwbPoseWhenTheBearingsDisagree) {
   EXPECT_LT((n1.fused.p_m - n1.reflection->p_m).norm(), 0.3);
   EXPECT_NEAR(n1.fused.p_m.norm(), run.truth_1.norm(), 0.15);
 }
+
+// One pixel -> gravity step for the detector's pairing and the camera sources: the mount pitch
+// is applied by both; a camera pitched down by m on a body pitched up by m looks level.
+TEST(CameraFrame, PixelToGravityTakesTheMountPitch) {
+  for (const auto& [row, col] : {std::pair{240.0, 376.0}, std::pair{100.0, 600.0}, std::pair{400.0, 50.0}}) {
+    const Eigen::Vector3d level = glint::vision::pixelToGravity(model(), row, col, 0.0, 0.0);
+    EXPECT_EQ(glint::vision::pixelToGravity(model(), row, col, 0.0, 0.0, 0.0), level);
+    const Eigen::Vector3d pitched = glint::vision::pixelToGravity(model(), row, col, 0.03, -0.2, 0.2);
+    EXPECT_EQ(pixelToG(model(), row, col, 0.03, -0.2, 0.2), pitched.normalized());
+    const Eigen::Vector3d compensated = glint::vision::pixelToGravity(model(), row, col, 0.0, -0.2, 0.2);
+    EXPECT_NEAR((compensated - level).norm(), 0.0, 1e-12);
+    // Looking down by 0.2 rad: the bearing's elevation drops by 0.2 rad in the vertical plane.
+    const Eigen::Vector3d down = glint::vision::pixelToGravity(model(), row, col, 0.0, 0.0, 0.2);
+    EXPECT_NEAR(std::hypot(down.x(), down.z()), std::hypot(level.x(), level.z()), 1e-12);
+    EXPECT_NEAR(std::atan2(down.z(), down.x()), std::atan2(level.z(), level.x()) - 0.2, 1e-9);
+  }
+}
