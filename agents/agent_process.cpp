@@ -85,6 +85,8 @@ CameraSourceFactory onboardCameraFactory() {
         ->check(CLI::Range(0, 254))
         ->capture_default_str();
     app.add_option("--camera-id", opt->camera_id, "the camera's id on this aircraft")->capture_default_str();
+    app.add_option("--camera-pitch", opt->detector.mount_pitch_rad, "camera mount pitch, rad down from body x")
+        ->capture_default_str();
   };
   f.make = [opt](const AgentSettings& settings) -> std::unique_ptr<CameraSource> {
     if (!settings.camera) return nullptr;

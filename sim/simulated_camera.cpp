@@ -166,8 +166,8 @@ agents::CameraSourceFactory simulatedCameraFactory() {
     agents::CameraDescription d;
     d.detector.threshold = c.threshold;
     d.detector.sigma = c.sigma;
-    const std::string calib = c.calibration.front() == '/' ? c.calibration : configDir() + "/" + c.calibration;
-    d.model = vision::OcamModel::fromFile(calib);
+    d.detector.mount_pitch_rad = c.mount_pitch_rad;  // the detector pairs reflections in G, as the estimator
+    d.model = vision::OcamModel::fromFile(calibrationPath(c.calibration));
     d.detail = c.surface + ", " + c.markers + " markers";
     spdlog::info("simulated camera (rendered from TRUTH): {} Hz, surface {}, markers {}", c.frame_rate_hz, c.surface,
                  c.markers);

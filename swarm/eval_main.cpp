@@ -70,6 +70,7 @@ struct LogContents {
   std::map<std::string, int64_t> messages;             // per channel
   std::map<std::string, int64_t> decode_errors;        // per channel
   int64_t events = 0, corrupt_records = 0;
+  std::map<std::string, int64_t> fused_sources;  // valid fused poses per set of sources used
   int64_t poses_total = 0, poses_invalid = 0, poses_stale = 0, poses_non_finite = 0, poses_self = 0;
   std::set<int> observers;
 };
@@ -125,6 +126,18 @@ void handleFormation(const glint::formation_t& msg, LogContents& log) {
   log.shapes.push_back(std::move(shape));
 }
 
+// relative_pose_t.sources as text: "uwb+reflection+range", "none".
+std::string sourceBitsName(int bits) {
+  static const std::pair<int, const char*> kBits[] = {{glint::relative_pose_t::SOURCE_BIT_UWB, "uwb"},
+                                                      {glint::relative_pose_t::SOURCE_BIT_REFLECTION, "reflection"},
+                                                      {glint::relative_pose_t::SOURCE_BIT_RANGE, "range"},
+                                                      {glint::relative_pose_t::SOURCE_BIT_MARKER_BASELINE, "marker_baseline"}};
+  std::string name;
+  for (const auto& [bit, text] : kBits)
+    if ((bits & bit) != 0) name += (name.empty() ? "" : "+") + std::string(text);
+  return name.empty() ? "none" : name;
+}
+
 void handleRelPoses(int observer, const glint::relative_poses_t& msg, LogContents& log) {
   log.observers.insert(observer);
   for (const auto& pose : msg.poses) {
@@ -145,6 +158,7 @@ void handleRelPoses(int observer, const glint::relative_poses_t& msg, LogContent
       ++log.poses_self;
       continue;
     }
+    if (pose.source == glint::relative_pose_t::SOURCE_FUSED) ++log.fused_sources[sourceBitsName(pose.sources)];
     ev::Estimate est;
     est.utime = pose.utime > 0 ? pose.utime : msg.utime;  // the time the estimate refers to
     est.observer = observer;
@@ -474,6 +488,7 @@ void addLogFacts(const ev::RunReport& report, const LogContents& log, const Opti
   for (const auto& [channel, n] : log.decode_errors) decode_total += n;
   summary["decode_errors"] = {{"total", decode_total}, {"per_channel", log.decode_errors}};
   summary["corrupt_log_records"] = log.corrupt_records;
+  summary["fused_sources"] = log.fused_sources;  // what the valid fused poses rested on (relative_pose_t.sources)
   summary["messages"] = log.messages;
   json heartbeats = json::object();
   for (const auto& [channel, s] : log.last_status) heartbeats[channel] = statusJson(s);
