@@ -182,8 +182,8 @@ const FormationShape* shapeAt(const std::vector<FormationShape>& shapes, int64_t
 
 struct EvalParams {
   double bin_s = 0.1;                     // per-time means
-  double moving_average_window_s = 2.0;   // convergence criterion (issue 4)
-  double convergence_threshold_m = 0.75;  // convergence criterion (issue 4)
+  double moving_average_window_s = 2.0;   // convergence: the trailing moving average stays below the threshold
+  double convergence_threshold_m = 0.75;  // convergence: the trailing moving average stays below the threshold
 };
 
 struct SourceReport {

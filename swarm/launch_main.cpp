@@ -213,8 +213,10 @@ std::string watch(glint::runtime::Bus& bus, Launcher& launcher, Progress& p, dou
     if (tty) std::printf("\r%s", line.c_str()); else std::printf("%s\n", line.c_str());
     std::fflush(stdout);
   }
-  // The final line: the whole run's mean, which summary.json's formation_error_m.mean equals.
+  // The final lines: the whole run's mean, which summary.json's formation_error_m.mean equals
+  // (the same function over the same TRUTH samples, unless the recorder lost one).
   std::printf("%s%s\n", tty ? "\r" : "", progressLine(p, duration_s, 1.0).c_str());
+  if (const auto mean = p.formation.mean()) std::printf("formation error over the run: mean %.6f m\n", *mean);
   return died;
 }
 

@@ -1,5 +1,5 @@
 // Speed of the rendered UV camera: one 752x480 frame with 4 transmitters in view (Release, one
-// core). Issue 5: the renderer must hold 60 Hz (<= 16 ms a frame); target <= 3 ms.
+// core). The renderer must hold the camera's 60 Hz (<= 16 ms a frame); the target is <= 3 ms.
 #include <benchmark/benchmark.h>
 
 #include <cmath>

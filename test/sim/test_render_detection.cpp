@@ -202,7 +202,7 @@ TEST(RenderedFrames, LedsFoundWithSubPixelCentroids) {
   st.print("pvc floor");
   ASSERT_GT(st.expected, 1000);
   EXPECT_GE(st.found, 0.99 * st.expected);
-  // The must-show: every found LED's intensity-weighted centroid within 0.3 px.
+  // Required: every found LED's intensity-weighted centroid within 0.3 px.
   EXPECT_LE(st.max_err, 0.3);
   EXPECT_LE(st.sum_err / st.found, 0.1);
   EXPECT_LE(st.percentile(0.95), 0.15);
@@ -218,7 +218,7 @@ TEST(RenderedFrames, LedsFoundOverRoughWater) {
   st.print("rough water");
   ASSERT_GT(st.expected, 500);
   EXPECT_GE(st.found, 0.99 * st.expected);
-  // The must-show: every found LED's intensity-weighted centroid within 0.3 px.
+  // Required: every found LED's intensity-weighted centroid within 0.3 px.
   EXPECT_LE(st.max_err, 0.3);
   EXPECT_LE(st.sum_err / st.found, 0.1);
   EXPECT_LE(st.percentile(0.95), 0.15);

@@ -276,6 +276,19 @@ TEST_F(Replay, ReplayedFiguresMatchTheLiveRun) {
   EXPECT_EQ(unexplained_missing, 0) << "the replay lacks live poses whose agent state is in the log";
 }
 
+// The launcher's progress line and glint-eval's summary.json compute the formation error with
+// one function (FormationErrorMean): the run mean the launcher prints last equals the summary's.
+TEST_F(Replay, ProgressLineFormationErrorEqualsTheSummary) {
+  const std::string launch_output = readFile(run().dir + ".launch.log");
+  const std::string key = "formation error over the run: mean ";
+  const auto at = launch_output.rfind(key);
+  ASSERT_NE(at, std::string::npos) << launch_output;
+  const double printed_m = std::stod(launch_output.substr(at + key.size()));
+  const auto live = readJson(run().dir + "/eval-live/summary.json");
+  ASSERT_TRUE(live["formation_error_m"]["mean"].is_number());
+  EXPECT_NEAR(printed_m, live["formation_error_m"]["mean"].get<double>(), 1e-6);
+}
+
 // (c) lcm-logplayer plays the recorded run minus the estimators' own output channels (REL_POSE_*
 // and their heartbeats) into three live glint-estimator processes. The live estimators receive
 // the AGENT_STATE sequence in the log's order from a single sender, and their code is the offline
