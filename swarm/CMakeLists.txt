@@ -10,7 +10,7 @@ target_link_libraries(glint_eval PUBLIC glint_controller glint_geometry Eigen3::
 # The swarm configuration (scenario + overrides -> every process's settings) and the log scan.
 add_library(glint_swarm STATIC swarm_config.cpp log_scan.cpp)
 glint_room(glint_swarm swarm)
-target_link_libraries(glint_swarm PUBLIC glint_sim glint_estimator_process glint_controller_process glint_runtime)
+target_link_libraries(glint_swarm PUBLIC glint_sim glint_agent glint_estimator_process glint_controller_process glint_runtime)
 
 add_executable(glint-eval eval_main.cpp)
 target_link_libraries(glint-eval PRIVATE glint_eval glint_runtime nlohmann_json::nlohmann_json CLI11::CLI11)

@@ -117,8 +117,10 @@ class Launcher {
   void startAircraft() {
     for (const auto& a : config_.aircraft) {
       const std::string sid = std::to_string(a.id);
+      // With a camera, the simulator's build of the agent: the scenario gives the scene it renders.
       std::vector<std::string> agent{bin_dir_ + (a.camera ? "/glint-sim-agent" : "/glint-agent")};
-      if (a.camera) agent.insert(agent.end(), {"--camera", "--scenario", config_.scenario_path});
+      for (auto& s : glint::agents::agentArgs(a.agent)) agent.push_back(s);
+      if (a.camera) agent.insert(agent.end(), {"--scenario", config_.scenario_path});
       std::vector<std::string> est{bin_dir_ + "/glint-estimator"};
       for (auto& s : glint::estimator::estimatorArgs(a.estimator)) est.push_back(s);
       std::vector<std::string> ctl{bin_dir_ + "/glint-controller"};

@@ -19,6 +19,7 @@ std::string exact(double v) {
 AircraftConfig defaultAircraft(int id, const SwarmOverrides& overrides, bool leader, double anchor_after_s) {
   AircraftConfig a;
   a.id = id;
+  a.agent.id = id;
   a.estimator.swarm.kind = overrides.estimator;
   a.estimator.swarm.pairwise.tau_s = overrides.tau_s.value_or(kSwarmTauS);
   a.estimator.joint_mode = overrides.joint;
@@ -41,6 +42,7 @@ SwarmConfig configureSwarm(const std::string& scenario_name_or_path, const Swarm
   for (int id = 0; id < s.numAgents(); ++id) {
     AircraftConfig a = defaultAircraft(id, overrides, id == s.leader_id, anchor_after_s);
     a.camera = s.hasCamera(id);
+    a.agent.camera = a.camera;
     if (a.camera) {
       const auto& c = s.camera;
       a.estimator.calibration_path = sim::calibrationPath(c.calibration);

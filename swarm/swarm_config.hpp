@@ -1,5 +1,5 @@
 // One swarm configuration: a scenario plus the command line's overrides mapped, once, to every
-// process's settings — the simulator's, and per aircraft the estimator's (kind, forgetting time,
+// process's settings — the simulator's, and per aircraft the agent's (rate, camera), the estimator's (kind, forgetting time,
 // joint refinement, camera: calibration file, reflection preset, marker spacing, mount pitch) and
 // the controller's (leader, anchor delay). glint-launch turns them into arguments (exactly: each
 // room's toArgs), glint-replay builds the same process objects from them directly, so a replay
@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "agents/agent_process.hpp"
 #include "controller/controller_node.hpp"
 #include "estimator/estimator_process.hpp"
 #include "sim/scenario.hpp"
@@ -34,6 +35,7 @@ inline constexpr double kSwarmTauS = 8.0;
 struct AircraftConfig {
   int id = 0;
   bool camera = false;                     // the scenario gives it a (simulated) camera
+  agents::AgentSettings agent;             // broadcast rate, camera on
   estimator::EstimatorSettings estimator;
   controller::ControllerNodeOptions controller;
 };
