@@ -16,9 +16,7 @@ void addAgentOptions(CLI::App& app, AgentSettings& s) {
 }
 
 std::vector<std::string> agentArgs(const AgentSettings& s) {
-  char rate[40];
-  std::snprintf(rate, sizeof(rate), "%.17g", s.rate_hz);  // a double survives the command line bit for bit
-  std::vector<std::string> a{"--rate", rate};
+  std::vector<std::string> a{"--rate", runtime::exactArg(s.rate_hz)};
   if (s.camera) a.push_back("--camera");
   if (s.publish_images) a.push_back("--publish-images");
   return a;

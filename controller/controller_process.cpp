@@ -11,16 +11,6 @@
 
 namespace glint::controller {
 
-namespace {
-
-std::string exact(double v) {  // %.17g: the same double on the other side
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
-}
-
-}  // namespace
-
 void addControllerOptions(CLI::App& app, ControllerNodeOptions& o) {
   app.add_flag("--leader", o.leader, "this aircraft is the formation leader: it holds its place");
   app.add_option("--anchor-after", o.anchor_after_s, "leader: seconds of message time before it anchors (take-off)");
@@ -32,9 +22,9 @@ void addControllerOptions(CLI::App& app, ControllerNodeOptions& o) {
 
 std::vector<std::string> controllerArgs(const ControllerNodeOptions& o) {
   std::vector<std::string> a;
-  if (o.leader) a.insert(a.end(), {"--leader", "--anchor-after", exact(o.anchor_after_s)});
-  a.insert(a.end(), {"--k-xy", exact(o.params.k_xy_1ps), "--k-z", exact(o.params.k_z_1ps), "--v-max",
-                     exact(o.params.v_sat_mps), "--timeout", exact(o.params.estimate_timeout_s)});
+  if (o.leader) a.insert(a.end(), {"--leader", "--anchor-after", runtime::exactArg(o.anchor_after_s)});
+  a.insert(a.end(), {"--k-xy", runtime::exactArg(o.params.k_xy_1ps), "--k-z", runtime::exactArg(o.params.k_z_1ps), "--v-max",
+                     runtime::exactArg(o.params.v_sat_mps), "--timeout", runtime::exactArg(o.params.estimate_timeout_s)});
   return a;
 }
 

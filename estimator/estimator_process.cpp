@@ -9,17 +9,6 @@
 
 namespace glint::estimator {
 
-namespace {
-
-// %.17g: a double survives the trip through the command line bit for bit.
-std::string exact(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
-}
-
-}  // namespace
-
 SwarmEstimatorParams EstimatorSettings::resolvedSwarmParams() const {
   SwarmEstimatorParams p = swarm;
   p.joint = joint_mode == "on" || (joint_mode == "auto" && p.kind == "aml");
@@ -53,11 +42,11 @@ void addEstimatorOptions(CLI::App& app, EstimatorSettings& s) {
 }
 
 std::vector<std::string> estimatorArgs(const EstimatorSettings& s) {
-  std::vector<std::string> a{"--estimator", s.swarm.kind,       "--tau",         exact(s.swarm.pairwise.tau_s),
-                             "--joint",     s.joint_mode,       "--stale-after", exact(s.swarm.stale_after_s)};
+  std::vector<std::string> a{"--estimator", s.swarm.kind,       "--tau",         runtime::exactArg(s.swarm.pairwise.tau_s),
+                             "--joint",     s.joint_mode,       "--stale-after", runtime::exactArg(s.swarm.stale_after_s)};
   if (!s.calibration_path.empty()) {
     a.insert(a.end(), {"--calib", s.calibration_path, "--reflection", s.reflection_preset, "--marker-spacing",
-                       exact(s.marker_spacing_m), "--camera-pitch", exact(s.mount_pitch_rad)});
+                       runtime::exactArg(s.marker_spacing_m), "--camera-pitch", runtime::exactArg(s.mount_pitch_rad)});
   }
   return a;
 }

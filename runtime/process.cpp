@@ -1,5 +1,7 @@
 #include "runtime/process.hpp"
 
+#include <cstdio>
+
 #include <glint/status_t.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 
@@ -35,6 +37,12 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
 }
 
 std::string channel(const std::string& base, int id) { return base + "_" + std::to_string(id); }
+
+std::string exactArg(double value) {
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.17g", value);
+  return buf;
+}
 
 std::string statusChannel(const std::string& process_name, int id) {
   std::string base = process_name.rfind("glint-", 0) == 0 ? process_name.substr(6) : process_name;

@@ -28,6 +28,9 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id = tru
 std::string statusChannel(const std::string& process_name, int id);
 // Channel names of the message set: channel("ODOM", 2) -> "ODOM_2".
 std::string channel(const std::string& base, int id);
+// A number as a command-line argument that parses back to the same double, bit for bit (%.17g):
+// the launcher hands settings to its children this way, so they run what the replay runs.
+std::string exactArg(double value);
 
 class Process {
  public:

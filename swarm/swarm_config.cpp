@@ -1,20 +1,12 @@
 #include "swarm/swarm_config.hpp"
 
+#include "runtime/process.hpp"
+
 #include <cstdio>
 
 #include "sim/scenario_path.hpp"
 
 namespace glint::swarm {
-
-namespace {
-
-std::string exact(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
-}
-
-}  // namespace
 
 AircraftConfig defaultAircraft(int id, const SwarmOverrides& overrides, bool leader, double anchor_after_s) {
   AircraftConfig a;
@@ -56,8 +48,8 @@ SwarmConfig configureSwarm(const std::string& scenario_name_or_path, const Swarm
 }
 
 std::vector<std::string> simArgs(const SwarmConfig& config, double speed) {
-  std::vector<std::string> a{"--scenario", config.scenario_path, "--speed", exact(speed), "--duration",
-                             exact(config.scenario.duration_s)};
+  std::vector<std::string> a{"--scenario", config.scenario_path, "--speed", runtime::exactArg(speed), "--duration",
+                             runtime::exactArg(config.scenario.duration_s)};
   if (config.overrides.agents > 0) a.insert(a.end(), {"--agents", std::to_string(config.overrides.agents)});
   if (config.overrides.seed >= 0) a.insert(a.end(), {"--seed", std::to_string(config.overrides.seed)});
   return a;

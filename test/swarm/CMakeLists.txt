@@ -16,3 +16,8 @@ target_link_libraries(test_replay PRIVATE glint_runtime nlohmann_json::nlohmann_
 target_compile_definitions(test_replay PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(test_replay glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-eval glint-replay)
 gtest_discover_tests(test_replay DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS multiprocess)
+
+# The swarm configuration: scenario + overrides -> settings, and exact arguments.
+add_executable(test_swarm_config test_swarm_config.cpp)
+target_link_libraries(test_swarm_config PRIVATE glint_swarm GTest::gtest_main)
+gtest_discover_tests(test_swarm_config DISCOVERY_TIMEOUT 30)

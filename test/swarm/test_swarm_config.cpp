@@ -1,0 +1,98 @@
+// The one swarm configuration: a scenario plus overrides to every process's settings, and the
+// arguments that carry those settings to a launched process bit for bit.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "controller/controller_process.hpp"
+#include "swarm/swarm_config.hpp"
+
+namespace {
+
+// Parses argv (as a launched process would) into settings bound by add_options.
+template <class Settings, class AddOptions>
+Settings parsed(const std::vector<std::string>& args, AddOptions add_options) {
+  Settings s;
+  CLI::App app;
+  add_options(app, s);
+  std::vector<std::string> reversed(args.rbegin(), args.rend());
+  app.parse(reversed);  // CLI11 takes a reversed vector
+  return s;
+}
+
+}  // namespace
+
+TEST(SwarmConfig, ScenarioAndOverridesGiveEveryProcessItsSettings) {
+  glint::swarm::SwarmOverrides o;
+  o.agents = 5;
+  o.estimator = "ekf";
+  o.joint = "off";
+  const auto config = glint::swarm::configureSwarm("fusion", o);
+  ASSERT_EQ(config.aircraft.size(), 5u);
+  EXPECT_EQ(config.scenario.numAgents(), 5);
+  int cameras = 0;
+  for (const auto& a : config.aircraft) {
+    EXPECT_EQ(a.estimator.swarm.kind, "ekf");
+    EXPECT_EQ(a.estimator.joint_mode, "off");
+    EXPECT_FALSE(a.estimator.resolvedSwarmParams().joint);
+    EXPECT_EQ(a.estimator.swarm.pairwise.tau_s, glint::swarm::kSwarmTauS);  // the swarm's, not the estimator's 15 s
+    EXPECT_EQ(a.controller.leader, a.id == config.scenario.leader_id);
+    EXPECT_EQ(a.agent.camera, a.camera);
+    if (!a.camera) {
+      EXPECT_TRUE(a.estimator.calibration_path.empty());
+      continue;
+    }
+    ++cameras;
+    EXPECT_TRUE(std::filesystem::exists(a.estimator.calibration_path)) << a.estimator.calibration_path;
+    EXPECT_EQ(a.estimator.reflection_preset, config.scenario.camera.reflection);
+    EXPECT_EQ(a.estimator.marker_spacing_m, config.scenario.camera.marker_spacing_m);
+  }
+  EXPECT_GT(cameras, 0);
+  const auto& leader = config.aircraft[config.scenario.leader_id].controller;
+  EXPECT_EQ(leader.anchor_after_s, config.scenario.takeoff_duration_s + 0.5);
+}
+
+TEST(SwarmConfig, TauOverrideAndBadScenario) {
+  glint::swarm::SwarmOverrides o;
+  o.tau_s = 12.5;
+  const auto config = glint::swarm::configureSwarm("formation-converge", o);
+  for (const auto& a : config.aircraft) EXPECT_EQ(a.estimator.swarm.pairwise.tau_s, 12.5);
+  EXPECT_ANY_THROW(glint::swarm::configureSwarm("/nonexistent/scenario.yaml", o));
+}
+
+// Numbers travel as numbers: settings that are no round decimal come back bit for bit.
+TEST(SwarmConfig, ArgumentsCarryTheSettingsExactly) {
+  glint::estimator::EstimatorSettings e;
+  e.swarm.kind = "aml";
+  e.swarm.pairwise.tau_s = 8.0 / 3.0;
+  e.swarm.stale_after_s = 0.1 + 0.2;
+  e.joint_mode = "on";
+  e.calibration_path = "/some/calib.txt";
+  e.reflection_preset = "outdoor";
+  e.marker_spacing_m = std::nextafter(0.35, 1.0);
+  e.mount_pitch_rad = 10.0 * M_PI / 180.0;
+  const auto back = parsed<glint::estimator::EstimatorSettings>(
+      glint::estimator::estimatorArgs(e), [](CLI::App& app, auto& s) { glint::estimator::addEstimatorOptions(app, s); });
+  EXPECT_EQ(back.swarm.pairwise.tau_s, e.swarm.pairwise.tau_s);
+  EXPECT_EQ(back.swarm.stale_after_s, e.swarm.stale_after_s);
+  EXPECT_EQ(back.joint_mode, "on");
+  EXPECT_EQ(back.calibration_path, e.calibration_path);
+  EXPECT_EQ(back.reflection_preset, "outdoor");
+  EXPECT_EQ(back.marker_spacing_m, e.marker_spacing_m);
+  EXPECT_EQ(back.mount_pitch_rad, e.mount_pitch_rad);
+
+  glint::controller::ControllerNodeOptions c;
+  c.leader = true;
+  c.anchor_after_s = 4.0 + 1.0 / 3.0;
+  c.params.k_xy_1ps = 0.7;
+  c.params.v_sat_mps = std::nextafter(0.3, 0.0);
+  const auto cb = parsed<glint::controller::ControllerNodeOptions>(
+      glint::controller::controllerArgs(c), [](CLI::App& app, auto& s) { glint::controller::addControllerOptions(app, s); });
+  EXPECT_TRUE(cb.leader);
+  EXPECT_EQ(cb.anchor_after_s, c.anchor_after_s);
+  EXPECT_EQ(cb.params.k_xy_1ps, c.params.k_xy_1ps);
+  EXPECT_EQ(cb.params.v_sat_mps, c.params.v_sat_mps);
+}
