@@ -20,6 +20,17 @@ std::string resolveLcmUrl(const std::string& cli_url) {
 
 // ---- Bus: what both backends share.
 
+void Bus::publishBytes(const std::string& channel, const void* data, uint32_t size) {
+  if (outbound_) {
+    const auto* bytes = static_cast<const uint8_t*>(data);
+    outbound_buffer_.assign(bytes, bytes + size);
+    outbound_(channel, &outbound_buffer_);
+    data = outbound_buffer_.data();
+    size = static_cast<uint32_t>(outbound_buffer_.size());
+  }
+  if (sendBytes(channel, data, size)) ++counters_.published;
+}
+
 void Bus::reject(const std::string& channel, const std::string& reason) {
   ++counters_.rejected;
   logOnce("reject:" + channel + ":" + reason, "rejected input on " + channel + ": " + reason +

@@ -75,9 +75,17 @@ class Bus {
     publishBytes(channel, encode_buffer_.data(), static_cast<uint32_t>(size));
   }
   // An already encoded message (tools, and tests that send garbage on purpose).
-  void publishBytes(const std::string& channel, const void* data, uint32_t size) {
-    if (sendBytes(channel, data, size)) ++counters_.published;
-  }
+  void publishBytes(const std::string& channel, const void* data, uint32_t size);
+
+  // Hooks on every message, whatever the backend. An outbound filter may rewrite what is sent
+  // (e.g. append a signature); an inbound filter sees every received message before it is
+  // decoded and may refuse it (counted as rejected, with the reason logged once) or narrow it to
+  // its payload (e.g. strip and check a signature). None set: bytes pass unchanged.
+  using OutboundFilter = std::function<void(const std::string& channel, std::vector<uint8_t>* bytes)>;
+  using InboundFilter =
+      std::function<bool(const std::string& channel, const uint8_t** data, uint32_t* size, std::string* why)>;
+  void setOutboundFilter(OutboundFilter filter) { outbound_ = std::move(filter); }
+  void setInboundFilter(InboundFilter filter) { inbound_ = std::move(filter); }
 
   // Periodic callbacks: on the wall clock for live buses (heartbeats, watchdogs), on message time
   // for a log.
@@ -114,7 +122,9 @@ class Bus {
   BusCounters counters_;
   std::map<std::string, int64_t> decode_errors_per_channel_;
   std::unordered_set<std::string> logged_once_;
-  std::vector<uint8_t> encode_buffer_;
+  std::vector<uint8_t> encode_buffer_, outbound_buffer_;
+  OutboundFilter outbound_;
+  InboundFilter inbound_;
   std::atomic<bool> stop_requested_{false};
 };
 
@@ -168,10 +178,15 @@ void Bus::subscribe(const std::string& channel_regex, Handler<Msg> handler, int 
 
 template <class Msg>
 void Bus::deliver(const Handler<Msg>& handler, const void* data, uint32_t size, const std::string& channel) {
+  const auto* bytes = static_cast<const uint8_t*>(data);
+  if (inbound_) {
+    std::string why;
+    if (!inbound_(channel, &bytes, &size, &why)) return reject(channel, why);
+  }
   Msg msg;
   bool decoded = false;
   try {
-    decoded = msg.decode(data, 0, static_cast<int>(size)) >= 0;
+    decoded = msg.decode(bytes, 0, static_cast<int>(size)) >= 0;
   } catch (const std::exception&) {  // e.g. an inflated array count: the resize throws
     decoded = false;
   }
