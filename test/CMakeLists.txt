@@ -4,3 +4,12 @@ foreach(module support lcmtypes runtime estimator vision controller sim agents s
     add_subdirectory(${module})
   endif()
 endforeach()
+
+# House rule: no function in the non-test code longer than 120 lines.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME style.FunctionLengths
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/function_lengths.py --max 120
+                   agents estimator vision controller sim swarm runtime geometry
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()
