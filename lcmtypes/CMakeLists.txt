@@ -20,11 +20,25 @@ add_custom_command(
   DEPENDS ${GLINT_LCM_FILES}
   COMMENT "lcm-gen: C++ headers"
   VERBATIM)
-add_custom_target(glint_lcmtypes_cpp DEPENDS ${GLINT_LCM_HEADERS})
+
+# The pre-decode checkers (lcmtypes/check.hpp), generated from the same .lcm files and the
+# maxima in limits.yaml, so a new type or field is covered by the next build.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(GLINT_LCM_CHECKS ${GLINT_LCM_CPP_DIR}/glint/encoded_checks.hpp)
+add_custom_command(
+  OUTPUT ${GLINT_LCM_CHECKS}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${GLINT_LCM_CPP_DIR}/glint
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gen_checks.py ${GLINT_LCM_CHECKS}
+          ${CMAKE_CURRENT_SOURCE_DIR}/limits.yaml ${GLINT_LCM_FILES}
+  DEPENDS ${GLINT_LCM_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/gen_checks.py ${CMAKE_CURRENT_SOURCE_DIR}/limits.yaml
+  COMMENT "gen_checks.py: pre-decode checkers"
+  VERBATIM)
+add_custom_target(glint_lcmtypes_cpp DEPENDS ${GLINT_LCM_HEADERS} ${GLINT_LCM_CHECKS})
 
 add_library(glint_lcmtypes INTERFACE)
 add_dependencies(glint_lcmtypes glint_lcmtypes_cpp)
 target_include_directories(glint_lcmtypes INTERFACE ${GLINT_LCM_CPP_DIR})
+glint_room(glint_lcmtypes lcmtypes)  # lcmtypes/check.hpp
 target_link_libraries(glint_lcmtypes INTERFACE glint::lcm)
 # GCC 12 miscompiles lcm_coretypes.h float/double decoding under strict aliasing (docs/lcm.md).
 target_compile_options(glint_lcmtypes INTERFACE -fno-strict-aliasing)

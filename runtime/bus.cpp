@@ -41,11 +41,11 @@ void Bus::logOnce(const std::string& key, const std::string& text) {
   if (logged_once_.insert(key).second) spdlog::warn("{}", text);
 }
 
-void Bus::countDecodeError(const std::string& channel) {
+void Bus::countDecodeError(const std::string& channel, const std::string& why) {
   ++counters_.decode_errors;
   ++decode_errors_per_channel_[channel];
-  logOnce("decode:" + channel, "malformed or foreign message on channel " + channel +
-                                   " (counted and skipped; further ones are only counted)");
+  logOnce("decode:" + channel, "malformed or foreign message on channel " + channel + " (" + why +
+                                   "; counted and skipped; further ones are only counted)");
 }
 
 void Bus::countHandlerError(const std::string& channel, const char* what) {

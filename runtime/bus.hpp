@@ -19,6 +19,8 @@
 #include <unordered_set>
 #include <vector>
 
+#include "lcmtypes/check.hpp"
+
 namespace lcm {
 class LCM;
 }
@@ -116,7 +118,7 @@ class Bus {
  private:
   template <class Msg>
   void deliver(const Handler<Msg>& handler, const void* data, uint32_t size, const std::string& channel);
-  void countDecodeError(const std::string& channel);
+  void countDecodeError(const std::string& channel, const std::string& why);
   void countHandlerError(const std::string& channel, const char* what);
 
   BusCounters counters_;
@@ -184,13 +186,9 @@ void Bus::deliver(const Handler<Msg>& handler, const void* data, uint32_t size, 
     if (!inbound_(channel, &bytes, &size, &why)) return reject(channel, why);
   }
   Msg msg;
-  bool decoded = false;
-  try {
-    decoded = msg.decode(bytes, 0, static_cast<int>(size)) >= 0;
-  } catch (const std::exception&) {  // e.g. an inflated array count: the resize throws
-    decoded = false;
-  }
-  if (!decoded) return countDecodeError(channel);
+  std::string why;
+  // Checked before decoding: an inflated count is refused before the decoder allocates for it.
+  if (!lcmtypes::decodeChecked(bytes, size, &msg, &why)) return countDecodeError(channel, why);
   if (msg.utime > counters_.last_message_utime) counters_.last_message_utime = msg.utime;
   try {
     handler(msg, channel);

@@ -2,6 +2,8 @@
 
 #include <glint/formation_t.hpp>
 
+#include "lcmtypes/check.hpp"
+
 #include "runtime/log_file.hpp"
 
 namespace glint::swarm {
@@ -27,10 +29,7 @@ bool scanLog(const std::string& path, LogScan* scan) {
     if (channelId(r.channel, "BLOBS_")) ++scan->blob_events;
     if (!scan->formation_leader_id && r.channel == "FORMATION") {
       glint::formation_t f;
-      try {
-        if (f.decode(r.data.data(), 0, static_cast<int>(r.data.size())) >= 0) scan->formation_leader_id = f.leader_id;
-      } catch (const std::exception&) {  // an inflated count: not a FORMATION to trust
-      }
+      if (lcmtypes::decodeChecked(r.data.data(), r.data.size(), &f)) scan->formation_leader_id = f.leader_id;
     }
   }
   scan->corrupt_records = reader.corruptRecords();
