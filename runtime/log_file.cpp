@@ -83,6 +83,15 @@ bool LogReader::next(LogRecord* record) {
       ++corrupt_;
       break;
     }
+    // A channel name is printable ASCII (LCM's channels, and what a report can print); anything
+    // else is a damaged header whose lengths cannot be trusted either.
+    bool printable = true;
+    for (const char c : record->channel) printable = printable && c > ' ' && c < 0x7F;
+    if (!printable) {
+      ++corrupt_;
+      if (!resync(position_ + 1)) break;
+      continue;
+    }
     position_ += kHeaderBytes + channel_length + data_length;
     return true;
   }

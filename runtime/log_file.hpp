@@ -2,6 +2,7 @@
 // record's lengths are checked against the sync word, physical limits and the bytes that are
 // left in the file before anything is allocated. A corrupt record is counted and skipped (the
 // reader resynchronises on the next sync word); it never crashes the reader or ends it early.
+// A channel name that is not printable ASCII marks a damaged record too.
 //
 // Record layout, big-endian: u32 sync 0xEDA1DA01, i64 event number, i64 timestamp (µs),
 // i32 channel length, i32 data length, channel bytes, data bytes.

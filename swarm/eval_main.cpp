@@ -1,4 +1,4 @@
-// glint-eval LOG [--out DIR] [--processes FILE] [--scenario-name NAME] [--no-plots]
+// glint-eval LOG [--out DIR] [--processes FILE] [--scenario-name NAME] [--no-plots] [--tolerate-corrupt]
 //
 // The offline evaluation of a recorded run (paper 001, Sec. IV): reads an lcm-logger log
 // (TRUTH, REL_POSE_<i>, FORMATION, STATUS_*), computes the relative localization error (Eq. 33),
@@ -11,7 +11,9 @@
 // is counted (per channel, in summary.json) and skipped.
 //
 // Exit codes: 0 written (plots may have been skipped with a warning), 1 the log cannot be
-// evaluated (unreadable, no TRUTH), 2 bad usage or an output that cannot be written.
+// evaluated (unreadable, no TRUTH), 2 bad usage or an output that cannot be written, 3 written,
+// but corrupt records or undecodable messages had to be skipped (a damaged or tampered log
+// scores only what is left; --tolerate-corrupt accepts that with exit 0).
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -59,6 +61,7 @@ struct Options {
   std::string processes_path;
   std::string scenario_name;
   bool no_plots = false;
+  bool tolerate_corrupt = false;
 };
 
 // Everything read from the log.
@@ -585,6 +588,14 @@ int run(const Options& options) {
     std::fprintf(stderr, "glint-eval: %s\n", error.c_str());
     return 1;
   }
+  int64_t undecodable = 0;
+  for (const auto& [channel, n] : log.decode_errors) undecodable += n;
+  const bool skipped = log.corrupt_records > 0 || undecodable > 0;
+  if (skipped)
+    std::fprintf(stderr, "glint-eval: %s: skipped %lld corrupt records and %lld undecodable messages%s\n",
+                 options.log_path.c_str(), static_cast<long long>(log.corrupt_records),
+                 static_cast<long long>(undecodable),
+                 options.tolerate_corrupt ? " (tolerated)" : "; the figures cover only the rest (exit 3; --tolerate-corrupt accepts it)");
   if (log.truth.empty()) {
     std::fprintf(stderr, "glint-eval: %s holds no decodable TRUTH message (%lld events): nothing to evaluate against\n",
                  options.log_path.c_str(), static_cast<long long>(log.events));
@@ -616,7 +627,7 @@ int run(const Options& options) {
     return 2;
   }
   printSummary(report, summary, out_dir);
-  return 0;
+  return skipped && !options.tolerate_corrupt ? 3 : 0;
 }
 
 }  // namespace
@@ -630,6 +641,8 @@ int main(int argc, char** argv) {
                  "JSON {\"started\": N, \"crashed\": M, \"names\": [...]} from the launcher");
   app.add_option("--scenario-name", options.scenario_name, "scenario name for summary.json");
   app.add_flag("--no-plots", options.no_plots, "write JSON and CSV only");
+  app.add_flag("--tolerate-corrupt", options.tolerate_corrupt,
+               "exit 0 even when corrupt records or undecodable messages were skipped (default: exit 3)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,5 +1,5 @@
 // glint-replay LOG --out LOG2 [--scenario NAME] [--estimator aml|ekf] [--joint auto|on|off]
-//              [--tau S] [--controllers] [--leader ID] [--anchor-after S] [--quiet]
+//              [--tau S] [--controllers] [--leader ID] [--anchor-after S] [--quiet] [--tolerate-corrupt]
 //
 // Deterministic offline replay of a recorded run: the live processes' own objects — one
 // EstimatorProcess per aircraft (and, with --controllers, one ControllerProcess) — run on a
@@ -14,7 +14,8 @@
 // show what the controllers would have commanded from the replayed estimates.
 //
 // Exit codes: 0 written, 1 the input cannot be read or holds no AGENT_STATE_<i>, 2 bad usage or
-// the output cannot be written.
+// the output cannot be written, 3 written, but corrupt records or undecodable messages had to be
+// skipped (--tolerate-corrupt accepts that with exit 0).
 #include <unistd.h>
 
 #include <glint/formation_t.hpp>
@@ -51,6 +52,7 @@ struct ReplayOptions {
   int leader_id = -1;          // --controllers: -1 = the scenario's, else the log's FORMATION, else 0
   double anchor_after_s = -1;  // --controllers: < 0 = the scenario's take-off + 0.5 s
   bool quiet = false;
+  bool tolerate_corrupt = false;
 };
 
 // A progress bar on stderr (a terminal only), shown once a replay has taken more than 0.5 s.
@@ -170,7 +172,15 @@ int replay(const ReplayOptions& opt) {
                  static_cast<long long>(c.published), static_cast<long long>(c.decode_errors),
                  static_cast<long long>(c.rejected), cameras, wall_s, log_s / std::max(wall_s, 1e-6), log_s);
   }
-  return 0;
+  const int64_t corrupt = bus->stats().corrupt_records, undecodable = bus->counters().decode_errors;
+  if (corrupt == 0 && undecodable == 0) return 0;
+  if (!opt.tolerate_corrupt || !opt.quiet)
+    std::fprintf(stderr, "glint-replay: %s: %s %lld corrupt records and %lld undecodable messages%s\n",
+                 opt.tolerate_corrupt ? "warning" : "error", opt.in_path.c_str(), static_cast<long long>(corrupt),
+                 static_cast<long long>(undecodable),
+                 opt.tolerate_corrupt ? " skipped (tolerated)"
+                                      : " skipped; the output holds only the rest (exit 3; --tolerate-corrupt accepts it)");
+  return opt.tolerate_corrupt ? 0 : 3;
 }
 
 }  // namespace
@@ -194,6 +204,8 @@ int main(int argc, char** argv) {
   app.add_option("--anchor-after", opt.anchor_after_s,
                  "--controllers: leader's anchor delay, s (default: scenario take-off + 0.5, as glint-launch)");
   app.add_flag("--quiet", opt.quiet, "no progress bar, no summary line, no warnings");
+  app.add_flag("--tolerate-corrupt", opt.tolerate_corrupt,
+               "exit 0 even when corrupt records or undecodable messages were skipped (default: exit 3)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

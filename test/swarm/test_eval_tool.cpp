@@ -143,7 +143,7 @@ void writeLog(const fs::path& path, double big_offset_until_s, double small_offs
       }
     }
   }
-  // Garbage: a short foreign message on TRUTH, a truncated REL_POSE_1, an unknown channel.
+  // Garbage (glint-eval says so with exit 3 unless --tolerate-corrupt): a short foreign message on TRUTH, a truncated REL_POSE_1, an unknown channel.
   writeEvent(log, "TRUTH", kT0 + 5000000, {1, 2, 3, 4, 5, 6, 7});
   glint::relative_poses_t one{};
   one.utime = kT0;
@@ -214,8 +214,8 @@ TEST(EvalTool, KnownErrorsEndToEnd) {
   }
   const fs::path out = dir / "out";
   ASSERT_EQ(runEval((dir / "run.lcmlog").string() + " --out " + out.string() + " --processes " +
-                    (dir / "processes.json").string() + " --scenario-name synthetic --no-plots"),
-            0);
+                    (dir / "processes.json").string() + " --scenario-name synthetic --no-plots 2>/dev/null"),
+            3);  // the garbage below was skipped: said with exit 3, the figures are written all the same
   const json s = readJson(out / "summary.json");
 
   EXPECT_EQ(s["scenario"], "synthetic");
@@ -271,7 +271,7 @@ TEST(EvalTool, KnownErrorsEndToEnd) {
 TEST(EvalTool, NeverConvergingGivesNullsAndDefaultsToTheLogFolder) {
   const fs::path dir = tempDir("never");
   writeLog(dir / "run.lcmlog", /*big_offset_until_s=*/0.0, /*small_offset_scale=*/2.0);  // 1 m throughout
-  ASSERT_EQ(runEval((dir / "run.lcmlog").string() + " --no-plots"), 0);
+  ASSERT_EQ(runEval((dir / "run.lcmlog").string() + " --no-plots --tolerate-corrupt"), 0);
   const json s = readJson(dir / "summary.json");
   EXPECT_TRUE(s["convergence_time_s"].is_null());
   EXPECT_TRUE(s["relative_error_m"]["after_convergence"].is_null());
@@ -299,7 +299,7 @@ TEST(EvalTool, WritesPlots) {
   if (!havePlotPython()) GTEST_SKIP() << "no python3 with matplotlib and numpy";
   const fs::path dir = tempDir("plots");
   writeLog(dir / "run.lcmlog", 5.0);
-  ASSERT_EQ(runEval((dir / "run.lcmlog").string() + " --out " + (dir / "out").string() + " 2>/dev/null"), 0);
+  ASSERT_EQ(runEval((dir / "run.lcmlog").string() + " --out " + (dir / "out").string() + " --tolerate-corrupt 2>/dev/null"), 0);
   for (const char* png : {"trajectories.png", "relative_error.png", "formation_error.png", "errors_over_time.png"}) {
     ASSERT_TRUE(fs::exists(dir / "out" / png)) << png;
     EXPECT_GT(fs::file_size(dir / "out" / png), 5000u) << png;
