@@ -13,3 +13,12 @@ if(GLINT_BUILD_BENCHMARKS)
   add_executable(bench_fuzz_decode bench_fuzz_decode.cpp)
   target_link_libraries(bench_fuzz_decode PRIVATE glint_lcmtypes benchmark::benchmark)
 endif()
+
+# A new count without a declared maximum stops the build and names it.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME lcmtypes.GeneratorRefusesACountWithoutMaximum
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/lcmtypes/gen_checks.py
+                 ${CMAKE_CURRENT_BINARY_DIR}/unbounded_checks.hpp ${PROJECT_SOURCE_DIR}/lcmtypes/limits.yaml
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/unbounded_t.lcm)
+set_tests_properties(lcmtypes.GeneratorRefusesACountWithoutMaximum PROPERTIES
+                     PASS_REGULAR_EXPRESSION "unbounded_t: the count num_items has no maximum")

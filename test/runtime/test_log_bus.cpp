@@ -191,3 +191,21 @@ TEST(LogReader, EmptyAndTinyFilesEndCleanly) {
   int64_t corrupt = 0;
   EXPECT_TRUE(readAll(tiny, &corrupt).empty());
 }
+
+// A flipped byte in a channel name: the record is damaged (its lengths are no longer to be
+// trusted either) and counted, the rest is read; no report ever prints a non-ASCII channel.
+TEST(LogReader, ChannelNameThatIsNotPrintableIsACorruptRecord) {
+  const std::string good = writeLog("channel.lcmlog", 6);
+  std::string bytes = fileBytes(good);
+  const auto records = readAll(good);
+  ASSERT_EQ(records.size(), 7u);
+  bytes[28 + 2] = '\xBA';  // the first record's channel
+  const std::string path = tempPath("channel_bad.lcmlog");
+  std::ofstream(path, std::ios::binary) << bytes;
+  int64_t corrupt = 0;
+  const auto got = readAll(path, &corrupt);
+  EXPECT_EQ(got.size(), 6u);
+  EXPECT_EQ(corrupt, 1);
+  for (const auto& r : got)
+    for (const char c : r.channel) EXPECT_TRUE(c > ' ' && c < 0x7F) << r.channel;
+}
