@@ -23,6 +23,7 @@ find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # HMAC-SHA256 for signed messages (runtime/signing)
 find_package(Java 11 COMPONENTS Development)
 include(cmake/FindLCMRobust.cmake)
 

@@ -6,9 +6,11 @@ add_library(glint_runtime STATIC
   multicast_route.cpp
   log_file.cpp
   log_bus.cpp
-  child_process.cpp)
+  child_process.cpp
+  signing.cpp)
 glint_room(glint_runtime runtime)
 target_link_libraries(glint_runtime PUBLIC glint_lcmtypes spdlog::spdlog CLI11::CLI11 Threads::Threads)
+target_link_libraries(glint_runtime PRIVATE OpenSSL::Crypto)
 
 add_executable(glint-status tools/status_main.cpp)
 target_link_libraries(glint-status PRIVATE glint_runtime)

@@ -33,6 +33,9 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
                  "LCM URL (default: $LCM_DEFAULT_URL, else " + std::string(kDefaultLcmUrl) + ")");
   app.add_option("--log-level", options.log_level, "trace|debug|info|warn|error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  app.add_option("--swarm-key", options.swarm_key_path,
+                 "swarm key file (32+ random bytes, raw or hex): sign every message published, refuse unsigned, "
+                 "badly signed and replayed ones");
   if (with_id) app.add_option("--id", options.id, "agent id (>= 0)")->required()->check(CLI::NonNegativeNumber);
 }
 
@@ -64,12 +67,19 @@ Process::Process(std::string name, const ProcessOptions& options)
 
   const std::string url = resolveLcmUrl(options_.lcm_url);
   bus_ = openBus(url);
+  if (!options_.swarm_key_path.empty()) {
+    // Live: the counter starts at the wall clock's microseconds, so a restarted process goes on
+    // above its last message; on a log it counts from 1, so a replay is the same every time.
+    const uint64_t first_counter = bus_->isLog() ? 1 : static_cast<uint64_t>(wallClockMicros());
+    signing_ = installSigning(*bus_, SwarmKey::fromFile(options_.swarm_key_path), senderTag(name_, options_.id),
+                              first_counter);
+  }
   status_channel_ = statusChannel(name_, options_.id);
   start_wall_us_ = last_beat_wall_us_ = wallClockMicros();
   bus_->addTimer(std::chrono::milliseconds(1000), [this] {
     publishHeartbeat(degraded_ ? status_t::STATE_DEGRADED : status_t::STATE_RUNNING);
   });
-  spdlog::info("started on {}", url);
+  spdlog::info("started on {}{}", url, signing_.signer ? " (signed messages, sender " + signing_.signer->senderTag() + ")" : "");
 }
 
 Process::~Process() = default;
@@ -106,6 +116,10 @@ int Process::run() {
   const auto& c = bus_->counters();
   spdlog::info("stopped: received {}, published {}, decode errors {}, rejected {}, dropped {}, handler errors {}",
                c.received, c.published, c.decode_errors, c.rejected, c.dropped, c.handler_errors);
+  if (const VerifierCounts* v = signingCounts())
+    spdlog::info("signing: {} signed, {} accepted; refused {} unsigned, {} bad signature, {} replayed, {} truncated",
+                 signing_.signer->signedCount(), v->accepted, v->unsigned_messages, v->bad_signature, v->replayed,
+                 v->truncated);
   return status < 0 ? 1 : 0;
 }
 

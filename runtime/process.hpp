@@ -1,6 +1,8 @@
-// What every glint process shares: common options (--lcm-url, --id, --config, --log-level),
+// What every glint process shares: common options (--lcm-url, --id, --log-level, --swarm-key),
 // spdlog logging tagged with the process and agent id, SIGINT/SIGTERM for a clean stop, the bus,
-// and a 1 Hz status heartbeat on STATUS_<NAME>_<id>.
+// a 1 Hz status heartbeat on STATUS_<NAME>_<id>, and with a swarm key signed messages
+// (runtime/signing.hpp): everything published is signed, anything unsigned, badly signed or
+// replayed is refused and counted in the status's rejected_inputs.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -12,6 +14,7 @@
 #include <string>
 
 #include "runtime/bus.hpp"
+#include "runtime/signing.hpp"
 
 namespace glint::runtime {
 
@@ -19,9 +22,10 @@ struct ProcessOptions {
   std::string lcm_url;           // empty: $LCM_DEFAULT_URL, else kDefaultLcmUrl
   int id = -1;                   // agent id; -1 for swarm-wide processes
   std::string log_level = "info";
+  std::string swarm_key_path;    // empty: no signing (messages as LCM encodes them)
 };
 
-// Adds --lcm-url, --log-level and (when with_id) --id to app.
+// Adds --lcm-url, --log-level, --swarm-key and (when with_id) --id to app.
 void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id = true);
 
 // "glint-estimator", 3 -> "STATUS_ESTIMATOR_3"; id -1 -> "STATUS_ESTIMATOR_ALL".
@@ -48,6 +52,8 @@ class Process {
 
   void setDetail(std::string detail) { detail_ = std::move(detail); }
   void setDegraded(bool degraded) { degraded_ = degraded; }
+  // With a swarm key: what the verifier accepted and refused; nullptr without one.
+  const VerifierCounts* signingCounts() const { return signing_.verifier ? &signing_.verifier->counts() : nullptr; }
 
  private:
   void publishHeartbeat(int8_t state);
@@ -55,6 +61,7 @@ class Process {
   std::string name_;
   ProcessOptions options_;
   std::unique_ptr<Bus> bus_;
+  BusSigning signing_;
   std::string status_channel_;
   std::string detail_;
   bool degraded_ = false;

@@ -1,4 +1,4 @@
-// glint-eval LOG [--out DIR] [--processes FILE] [--scenario-name NAME] [--no-plots]
+// glint-eval LOG [--out DIR] [--processes FILE] [--scenario-name NAME] [--swarm-key FILE] [--no-plots]
 //
 // The offline evaluation of a recorded run (paper 001, Sec. IV): reads an lcm-logger log
 // (TRUTH, REL_POSE_<i>, FORMATION, STATUS_*), computes the relative localization error (Eq. 33),
@@ -8,7 +8,8 @@
 // trajectories.csv and, unless --no-plots, PNG plots made by scripts/plot_run.py.
 //
 // Message time only: t_s = utime * 1e-6 - the first TRUTH utime. A message that fails to decode
-// is counted (per channel, in summary.json) and skipped.
+// is counted (per channel, in summary.json) and skipped. With --swarm-key only signed messages
+// count (runtime/signing.hpp): what a process without the key put on the bus is refused.
 //
 // Exit codes: 0 written (plots may have been skipped with a warning), 1 the log cannot be
 // evaluated (unreadable, no TRUTH), 2 bad usage or an output that cannot be written.
@@ -39,6 +40,7 @@
 #include <glint/truth_t.hpp>
 
 #include "runtime/log_bus.hpp"
+#include "runtime/signing.hpp"
 #include "swarm/eval.hpp"
 
 #ifndef GLINT_SCRIPTS_DIR
@@ -59,6 +61,7 @@ struct Options {
   std::string processes_path;
   std::string scenario_name;
   bool no_plots = false;
+  std::string swarm_key_path;  // empty: every message counts
 };
 
 // Everything read from the log.
@@ -172,10 +175,12 @@ void handleRelPoses(int observer, const glint::relative_poses_t& msg, LogContent
 
 // The log read through the bus's log backend, the same path every process's input takes:
 // malformed messages are counted per channel by the bus, corrupt records by the log reader.
-bool readLog(const std::string& path, LogContents& log, std::string& error) {
+bool readLog(const std::string& path, LogContents& log, std::string& error, const std::string& swarm_key_path) {
   std::unique_ptr<glint::runtime::LogBus> bus;
   try {
     bus = std::make_unique<glint::runtime::LogBus>(glint::runtime::LogBusOptions{path, "", ""});
+    if (!swarm_key_path.empty())
+      glint::runtime::installSigning(*bus, glint::runtime::SwarmKey::fromFile(swarm_key_path), "glint-eval", 1);
   } catch (const std::exception& e) {
     error = e.what();
     return false;
@@ -581,7 +586,7 @@ void printSummary(const ev::RunReport& report, const json& summary, const fs::pa
 int run(const Options& options) {
   LogContents log;
   std::string error;
-  if (!readLog(options.log_path, log, error)) {
+  if (!readLog(options.log_path, log, error, options.swarm_key_path)) {
     std::fprintf(stderr, "glint-eval: %s\n", error.c_str());
     return 1;
   }
@@ -629,6 +634,7 @@ int main(int argc, char** argv) {
   app.add_option("--processes", options.processes_path,
                  "JSON {\"started\": N, \"crashed\": M, \"names\": [...]} from the launcher");
   app.add_option("--scenario-name", options.scenario_name, "scenario name for summary.json");
+  app.add_option("--swarm-key", options.swarm_key_path, "the swarm key: count only messages signed with it");
   app.add_flag("--no-plots", options.no_plots, "write JSON and CSV only");
   try {
     app.parse(argc, argv);

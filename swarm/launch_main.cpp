@@ -94,10 +94,12 @@ std::string progressLine(const Progress& p, double duration_s, double since_s) {
   return line;
 }
 
-std::vector<std::string> withBus(std::vector<std::string> argv, int id, const std::string& url) {
+std::vector<std::string> withBus(std::vector<std::string> argv, int id, const std::string& url,
+                                 const std::string& swarm_key) {
   std::vector<std::string> head{argv.front()};
   if (id >= 0) head.insert(head.end(), {"--id", std::to_string(id)});
   head.insert(head.end(), {"--lcm-url", url});
+  if (!swarm_key.empty()) head.insert(head.end(), {"--swarm-key", swarm_key});
   head.insert(head.end(), argv.begin() + 1, argv.end());
   return head;
 }
@@ -125,16 +127,16 @@ class Launcher {
       for (auto& s : glint::estimator::estimatorArgs(a.estimator)) est.push_back(s);
       std::vector<std::string> ctl{bin_dir_ + "/glint-controller"};
       for (auto& s : glint::controller::controllerArgs(a.controller)) ctl.push_back(s);
-      start("glint-agent-" + sid, withBus(agent, a.id, url_));
-      start("glint-estimator-" + sid, withBus(est, a.id, url_));
-      start("glint-controller-" + sid, withBus(ctl, a.id, url_));
+      start("glint-agent-" + sid, withBus(agent, a.id, url_, opt_.process.swarm_key_path));
+      start("glint-estimator-" + sid, withBus(est, a.id, url_, opt_.process.swarm_key_path));
+      start("glint-controller-" + sid, withBus(ctl, a.id, url_, opt_.process.swarm_key_path));
     }
   }
 
   void startSim() {
     std::vector<std::string> sim{bin_dir_ + "/glint-sim"};
     for (auto& s : glint::swarm::simArgs(config_, opt_.speed)) sim.push_back(s);
-    start("glint-sim", withBus(sim, -1, url_));
+    start("glint-sim", withBus(sim, -1, url_, opt_.process.swarm_key_path));
   }
 
   // The first process that died ("" if none); *finished when the simulator ended the scenario.
@@ -244,6 +246,8 @@ int main(int argc, char** argv) {
     }
     fs::create_directories(fs::path(opt.out_dir) / "logs");
     opt.process.id = -1;
+    // The children get the key file too; an absolute path whatever their working directory.
+    if (!opt.process.swarm_key_path.empty()) opt.process.swarm_key_path = fs::absolute(opt.process.swarm_key_path).string();
     self = std::make_unique<glint::runtime::Process>("glint-launch", opt.process);
   } catch (const std::exception& e) {
     std::cerr << "glint-launch: error: " << e.what() << "\n";

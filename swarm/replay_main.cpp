@@ -1,5 +1,5 @@
 // glint-replay LOG --out LOG2 [--scenario NAME] [--estimator aml|ekf] [--joint auto|on|off]
-//              [--tau S] [--controllers] [--leader ID] [--anchor-after S] [--quiet]
+//              [--tau S] [--controllers] [--leader ID] [--anchor-after S] [--swarm-key FILE] [--quiet]
 //
 // Deterministic offline replay of a recorded run: the live processes' own objects — one
 // EstimatorProcess per aircraft (and, with --controllers, one ControllerProcess) — run on a
@@ -9,6 +9,11 @@
 // --controllers, CMD_VEL_*), plus what the processes publish, each right after the event that
 // caused it and with its timestamp. Nothing reads the wall clock, so the same LOG gives a
 // byte-identical LOG2; glint-eval reads LOG2 like a live recording.
+//
+// A signed log (runtime/signing.hpp): with --swarm-key every input is verified (unsigned, badly
+// signed and replayed ones refused and counted) and what the replay publishes is signed as
+// "glint-replay" with a counter from 1, so LOG2 stays byte-identical run to run; without it the
+// trailers are stripped unchecked and the log is trusted.
 //
 // With --controllers the simulator in the log does not react to the commands (open loop): they
 // show what the controllers would have commanded from the replayed estimates.
@@ -35,6 +40,7 @@
 #include "controller/controller_process.hpp"
 #include "estimator/estimator_process.hpp"
 #include "runtime/log_bus.hpp"
+#include "runtime/signing.hpp"
 #include "swarm/log_scan.hpp"
 #include "swarm/swarm_config.hpp"
 
@@ -51,6 +57,7 @@ struct ReplayOptions {
   int leader_id = -1;          // --controllers: -1 = the scenario's, else the log's FORMATION, else 0
   double anchor_after_s = -1;  // --controllers: < 0 = the scenario's take-off + 0.5 s
   bool quiet = false;
+  std::string swarm_key_path;  // empty: signature trailers stripped, not checked
 };
 
 // A progress bar on stderr (a terminal only), shown once a replay has taken more than 0.5 s.
@@ -128,6 +135,18 @@ int replay(const ReplayOptions& opt) {
     std::cerr << "glint-replay: error: " << e.what() << "\n";
     return 2;
   }
+  std::shared_ptr<glint::runtime::MessageVerifier> verifier;
+  if (opt.swarm_key_path.empty()) {
+    glint::runtime::installTrailerStripping(*bus);
+  } else {
+    try {
+      verifier = glint::runtime::installSigning(*bus, glint::runtime::SwarmKey::fromFile(opt.swarm_key_path),
+                                                "glint-replay", 1).verifier;
+    } catch (const std::exception& e) {
+      std::cerr << "glint-replay: error: " << e.what() << "\n";
+      return 2;
+    }
+  }
   std::vector<std::unique_ptr<glint::estimator::EstimatorProcess>> estimators;
   std::vector<std::unique_ptr<glint::controller::ControllerProcess>> controllers;
   int cameras = 0;
@@ -169,6 +188,13 @@ int replay(const ReplayOptions& opt) {
                  opt.controllers ? (", controllers, leader " + std::to_string(leader_id)).c_str() : "",
                  static_cast<long long>(c.published), static_cast<long long>(c.decode_errors),
                  static_cast<long long>(c.rejected), cameras, wall_s, log_s / std::max(wall_s, 1e-6), log_s);
+    if (verifier) {
+      const auto& v = verifier->counts();
+      std::fprintf(stderr, "glint-replay: swarm key: %lld accepted; refused %lld unsigned, %lld bad signature, %lld replayed, %lld truncated\n",
+                   static_cast<long long>(v.accepted), static_cast<long long>(v.unsigned_messages),
+                   static_cast<long long>(v.bad_signature), static_cast<long long>(v.replayed),
+                   static_cast<long long>(v.truncated));
+    }
   }
   return 0;
 }
@@ -193,6 +219,9 @@ int main(int argc, char** argv) {
   app.add_option("--leader", opt.leader_id, "--controllers: leader id (default: the scenario's, else the log's FORMATION)");
   app.add_option("--anchor-after", opt.anchor_after_s,
                  "--controllers: leader's anchor delay, s (default: scenario take-off + 0.5, as glint-launch)");
+  app.add_option("--swarm-key", opt.swarm_key_path,
+                 "the swarm key: verify the log's signed messages (refusing unsigned, badly signed and replayed ones) "
+                 "and sign the output; without it signatures are stripped unchecked");
   app.add_flag("--quiet", opt.quiet, "no progress bar, no summary line, no warnings");
   try {
     app.parse(argc, argv);

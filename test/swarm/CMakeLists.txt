@@ -21,3 +21,13 @@ gtest_discover_tests(test_replay DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABE
 add_executable(test_swarm_config test_swarm_config.cpp)
 target_link_libraries(test_swarm_config PRIVATE glint_swarm GTest::gtest_main)
 gtest_discover_tests(test_swarm_config DISCOVERY_TIMEOUT 30)
+
+# A swarm with a swarm key under spoofing from a keyless process (multi-process, in a private
+# network namespace): refused and counted, formation error as a clean run's; eval and replay of
+# the signed log.
+add_executable(test_signed_swarm test_signed_swarm.cpp)
+target_include_directories(test_signed_swarm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../runtime)  # process_harness.hpp
+target_link_libraries(test_signed_swarm PRIVATE glint_runtime nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(test_signed_swarm PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_signed_swarm glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-eval glint-replay)
+gtest_discover_tests(test_signed_swarm DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 240 LABELS multiprocess)

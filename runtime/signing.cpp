@@ -1,0 +1,297 @@
+#include "runtime/signing.hpp"
+
+#include <openssl/core_names.h>
+#include <openssl/crypto.h>
+#include <openssl/evp.h>
+#include <openssl/params.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include "runtime/bus.hpp"
+
+namespace glint::runtime {
+
+namespace {
+
+// A key file is small; anything bigger is not one (and is not read whole).
+constexpr std::size_t kMaxKeyFileBytes = 4096;
+// 32 random bytes show ~30 distinct values; fewer than 16 means text or a pattern, not randomness.
+constexpr int kMinDistinctKeyBytes = 16;
+// magic + tag length + counter + HMAC, without the tag itself.
+constexpr std::size_t kTrailerFixedBytes = sizeof(kSignatureMagic) + 1 + 8 + kHmacBytes;
+
+int hexValue(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+void putU64(uint64_t v, uint8_t* out) {
+  for (int k = 7; k >= 0; --k, v >>= 8) out[k] = static_cast<uint8_t>(v & 0xff);
+}
+
+uint64_t getU64(const uint8_t* in) {
+  uint64_t v = 0;
+  for (int k = 0; k < 8; ++k) v = (v << 8) | in[k];
+  return v;
+}
+
+}  // namespace
+
+// ---- SwarmKey
+
+SwarmKey SwarmKey::fromFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SwarmKeyError("cannot read the swarm key file " + path);
+  std::string text;
+  text.resize(kMaxKeyFileBytes + 1);
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxKeyFileBytes)
+    throw SwarmKeyError("the swarm key file " + path + " is longer than " + std::to_string(kMaxKeyFileBytes) +
+                        " bytes: not a key file");
+  // Hex text if every non-blank character is a hex digit, else the raw bytes.
+  std::string hex;
+  bool is_hex = true;
+  for (char c : text) {
+    if (std::isspace(static_cast<unsigned char>(c))) continue;
+    if (hexValue(c) < 0) {
+      is_hex = false;
+      break;
+    }
+    hex.push_back(c);
+  }
+  std::vector<uint8_t> bytes;
+  if (is_hex && !hex.empty()) {
+    if (hex.size() % 2 != 0) throw SwarmKeyError("the swarm key file " + path + " holds an odd number of hex digits");
+    for (std::size_t k = 0; k < hex.size(); k += 2)
+      bytes.push_back(static_cast<uint8_t>(hexValue(hex[k]) * 16 + hexValue(hex[k + 1])));
+  } else {
+    bytes.assign(text.begin(), text.end());
+  }
+  return fromBytes(std::move(bytes), "the swarm key file " + path);
+}
+
+SwarmKey SwarmKey::fromBytes(std::vector<uint8_t> bytes, const std::string& origin) {
+  const std::string make = " (make one with: head -c 32 /dev/urandom | od -An -tx1 | tr -d ' \\n' > swarm.key)";
+  if (bytes.size() < kMinSwarmKeyBytes)
+    throw SwarmKeyError(origin + " holds " + std::to_string(bytes.size()) + " bytes; a swarm key needs at least " +
+                        std::to_string(kMinSwarmKeyBytes) + " random bytes" + make);
+  std::array<bool, 256> seen{};
+  int distinct = 0;
+  for (uint8_t b : bytes) distinct += seen[b] ? 0 : 1, seen[b] = true;
+  if (distinct < kMinDistinctKeyBytes)
+    throw SwarmKeyError(origin + " is weak: only " + std::to_string(distinct) +
+                        " distinct byte values (a pattern or a pass phrase, not random bytes)" + make);
+  SwarmKey key;
+  key.bytes = std::move(bytes);
+  return key;
+}
+
+// ---- Hmac
+
+struct Hmac::Impl {
+  EVP_MAC* mac = nullptr;
+  EVP_MAC_CTX* ctx = nullptr;
+  ~Impl() {
+    EVP_MAC_CTX_free(ctx);
+    EVP_MAC_free(mac);
+  }
+};
+
+Hmac::Hmac(const SwarmKey& key) : impl_(std::make_unique<Impl>()) {
+  impl_->mac = EVP_MAC_fetch(nullptr, "HMAC", nullptr);
+  if (impl_->mac != nullptr) impl_->ctx = EVP_MAC_CTX_new(impl_->mac);
+  char digest[] = "SHA256";
+  const OSSL_PARAM params[] = {OSSL_PARAM_construct_utf8_string(OSSL_MAC_PARAM_DIGEST, digest, 0),
+                               OSSL_PARAM_construct_end()};
+  if (impl_->ctx == nullptr || EVP_MAC_init(impl_->ctx, key.bytes.data(), key.bytes.size(), params) != 1)
+    throw std::runtime_error("OpenSSL could not set up HMAC-SHA256");
+}
+
+Hmac::~Hmac() = default;
+
+void Hmac::compute(const std::string& channel, const uint8_t* data, std::size_t size, uint8_t out[kHmacBytes]) {
+  uint8_t length[4];
+  const auto n = static_cast<uint32_t>(channel.size());
+  length[0] = static_cast<uint8_t>(n >> 24), length[1] = static_cast<uint8_t>(n >> 16);
+  length[2] = static_cast<uint8_t>(n >> 8), length[3] = static_cast<uint8_t>(n);
+  std::size_t out_size = 0;
+  // A null key restarts the MAC with the key already set: no key schedule per message.
+  const bool ok = EVP_MAC_init(impl_->ctx, nullptr, 0, nullptr) == 1 && EVP_MAC_update(impl_->ctx, length, 4) == 1 &&
+                  EVP_MAC_update(impl_->ctx, reinterpret_cast<const uint8_t*>(channel.data()), channel.size()) == 1 &&
+                  EVP_MAC_update(impl_->ctx, data, size) == 1 &&
+                  EVP_MAC_final(impl_->ctx, out, &out_size, kHmacBytes) == 1 && out_size == kHmacBytes;
+  // Never leave a usable tag behind on failure: an all-zero one matches nothing signed.
+  if (!ok) std::memset(out, 0, kHmacBytes);
+}
+
+// ---- the trailer
+
+TrailerParse parseTrailer(const uint8_t* data, uint32_t size, SignatureTrailer* out) {
+  if (size >= kTrailerFixedBytes + 1) {
+    const uint8_t* hmac = data + size - kHmacBytes;
+    const uint8_t* counter = hmac - 8;
+    const std::size_t tag_size = counter[-1];
+    if (tag_size > 0 && tag_size + kTrailerFixedBytes <= size) {
+      const uint8_t* tag = counter - 1 - tag_size;
+      const uint8_t* magic = tag - sizeof(kSignatureMagic);
+      if (std::memcmp(magic, kSignatureMagic, sizeof(kSignatureMagic)) == 0) {
+        out->payload_size = static_cast<uint32_t>(magic - data);
+        out->sender.assign(reinterpret_cast<const char*>(tag), tag_size);
+        out->counter = getU64(counter);
+        out->hmac = hmac;
+        return TrailerParse::kOk;
+      }
+    }
+  }
+  // No trailer where one would be: a cut trailer if the magic is in the message's last bytes,
+  // else an unsigned message.
+  const std::size_t tail = kTrailerFixedBytes + kMaxSenderTagBytes;
+  const uint32_t from = size > tail ? static_cast<uint32_t>(size - tail) : 0;
+  for (uint32_t k = from; k + sizeof(kSignatureMagic) <= size; ++k)
+    if (std::memcmp(data + k, kSignatureMagic, sizeof(kSignatureMagic)) == 0) return TrailerParse::kTruncated;
+  return TrailerParse::kNone;
+}
+
+std::string senderTag(const std::string& process_name, int id) {
+  std::string tag = id >= 0 ? process_name + "/" + std::to_string(id) : process_name;
+  if (tag.empty()) tag = "?";
+  if (tag.size() > kMaxSenderTagBytes) tag.resize(kMaxSenderTagBytes);
+  return tag;
+}
+
+// ---- MessageSigner
+
+MessageSigner::MessageSigner(const SwarmKey& key, std::string sender_tag, uint64_t first_counter)
+    : hmac_(key), tag_(std::move(sender_tag)), counter_(first_counter) {
+  if (tag_.empty() || tag_.size() > kMaxSenderTagBytes)
+    throw std::invalid_argument("a sender tag has 1 to 255 bytes");
+}
+
+void MessageSigner::sign(const std::string& channel, std::vector<uint8_t>* bytes) {
+  bytes->insert(bytes->end(), std::begin(kSignatureMagic), std::end(kSignatureMagic));
+  bytes->insert(bytes->end(), tag_.begin(), tag_.end());
+  bytes->push_back(static_cast<uint8_t>(tag_.size()));
+  uint8_t counter[8];
+  putU64(counter_++, counter);
+  bytes->insert(bytes->end(), counter, counter + 8);
+  uint8_t mac[kHmacBytes];
+  hmac_.compute(channel, bytes->data(), bytes->size(), mac);
+  bytes->insert(bytes->end(), mac, mac + kHmacBytes);
+  ++signed_;
+}
+
+// ---- MessageVerifier
+
+MessageVerifier::MessageVerifier(const SwarmKey& key) : hmac_(key) {}
+
+MessageVerifier::Result MessageVerifier::verify(const std::string& channel, const uint8_t* data, uint32_t size,
+                                                uint32_t* payload_size, std::string* sender) {
+  const Result result = check(channel, data, size, payload_size, sender);
+  switch (result) {
+    case Result::kAccepted: ++counts_.accepted; break;
+    case Result::kUnsigned: ++counts_.unsigned_messages; break;
+    case Result::kTruncated: ++counts_.truncated; break;
+    case Result::kBadSignature: ++counts_.bad_signature; break;
+    case Result::kReplayed: ++counts_.replayed; break;
+    case Result::kTooManySenders: ++counts_.too_many_senders; break;
+  }
+  return result;
+}
+
+MessageVerifier::Result MessageVerifier::check(const std::string& channel, const uint8_t* data, uint32_t size,
+                                               uint32_t* payload_size, std::string* sender) {
+  const uint8_t* prev_data = last_data_;
+  last_data_ = nullptr;  // only the very next call can be the same delivery
+  SignatureTrailer t;
+  switch (parseTrailer(data, size, &t)) {
+    case TrailerParse::kNone: return Result::kUnsigned;
+    case TrailerParse::kTruncated: return Result::kTruncated;
+    case TrailerParse::kOk: break;
+  }
+  uint8_t mac[kHmacBytes];
+  hmac_.compute(channel, data, size - kHmacBytes, mac);
+  if (CRYPTO_memcmp(mac, t.hmac, kHmacBytes) != 0) return Result::kBadSignature;
+  if (sender != nullptr) *sender = t.sender;
+  const bool same_delivery = prev_data == data && last_size_ == size && last_counter_ == t.counter &&
+                             last_channel_ == channel && last_sender_ == t.sender;
+  if (!same_delivery) {
+    auto it = windows_.find(t.sender);
+    if (it == windows_.end()) {
+      if (windows_.size() >= kMaxSenders) return Result::kTooManySenders;
+      windows_.emplace(t.sender, Window{t.counter, 1});
+    } else {
+      Window& w = it->second;
+      if (t.counter > w.highest) {
+        const uint64_t shift = t.counter - w.highest;
+        w.seen = shift >= static_cast<uint64_t>(kReplayWindow) ? 0 : w.seen << shift;
+        w.seen |= 1;
+        w.highest = t.counter;
+      } else {
+        const uint64_t behind = w.highest - t.counter;
+        if (behind >= static_cast<uint64_t>(kReplayWindow)) return Result::kReplayed;
+        const uint64_t bit = uint64_t{1} << behind;
+        if ((w.seen & bit) != 0) return Result::kReplayed;
+        w.seen |= bit;
+      }
+    }
+  }
+  last_data_ = data;
+  last_size_ = size;
+  last_counter_ = t.counter;
+  if (last_channel_ != channel) last_channel_ = channel;
+  if (last_sender_ != t.sender) last_sender_ = t.sender;
+  *payload_size = t.payload_size;
+  return Result::kAccepted;
+}
+
+std::string MessageVerifier::describe(Result result, const std::string& sender) {
+  switch (result) {
+    case Result::kAccepted: return "accepted";
+    case Result::kUnsigned: return "unsigned (no swarm signature)";
+    case Result::kTruncated: return "truncated swarm signature";
+    case Result::kBadSignature: return "bad swarm signature (another key, or altered)";
+    case Result::kReplayed: return "replayed or too old (counter already seen from " + sender + ")";
+    case Result::kTooManySenders: return "too many signed senders";
+  }
+  return "?";
+}
+
+// ---- on a bus
+
+BusSigning installSigning(Bus& bus, const SwarmKey& key, const std::string& sender_tag, uint64_t first_counter) {
+  BusSigning s{std::make_shared<MessageSigner>(key, sender_tag, first_counter), std::make_shared<MessageVerifier>(key)};
+  bus.setOutboundFilter([signer = s.signer](const std::string& channel, std::vector<uint8_t>* bytes) {
+    signer->sign(channel, bytes);
+  });
+  bus.setInboundFilter([verifier = s.verifier](const std::string& channel, const uint8_t** data, uint32_t* size,
+                                               std::string* why) {
+    uint32_t payload = 0;
+    std::string sender;
+    const auto result = verifier->verify(channel, *data, *size, &payload, &sender);
+    if (result != MessageVerifier::Result::kAccepted) {
+      *why = MessageVerifier::describe(result, sender);
+      return false;
+    }
+    *size = payload;
+    return true;
+  });
+  return s;
+}
+
+void installTrailerStripping(Bus& bus) {
+  bus.setInboundFilter([](const std::string&, const uint8_t** data, uint32_t* size, std::string*) {
+    SignatureTrailer t;
+    if (parseTrailer(*data, *size, &t) == TrailerParse::kOk) *size = t.payload_size;
+    return true;
+  });
+}
+
+}  // namespace glint::runtime
