@@ -13,6 +13,7 @@
 #include <iterator>
 
 #include "runtime/bus.hpp"
+#include "runtime/log_bus.hpp"
 
 namespace glint::runtime {
 
@@ -208,8 +209,8 @@ MessageVerifier::Result MessageVerifier::verify(const std::string& channel, cons
 
 MessageVerifier::Result MessageVerifier::check(const std::string& channel, const uint8_t* data, uint32_t size,
                                                uint32_t* payload_size, std::string* sender) {
-  const uint8_t* prev_data = last_data_;
-  last_data_ = nullptr;  // only the very next call can be the same delivery
+  const bool had_last = have_last_;
+  have_last_ = false;  // only the very next call can be the same delivery
   SignatureTrailer t;
   switch (parseTrailer(data, size, &t)) {
     case TrailerParse::kNone: return Result::kUnsigned;
@@ -220,7 +221,9 @@ MessageVerifier::Result MessageVerifier::check(const std::string& channel, const
   hmac_.compute(channel, data, size - kHmacBytes, mac);
   if (CRYPTO_memcmp(mac, t.hmac, kHmacBytes) != 0) return Result::kBadSignature;
   if (sender != nullptr) *sender = t.sender;
-  const bool same_delivery = prev_data == data && last_size_ == size && last_counter_ == t.counter &&
+  const int64_t delivery = delivery_clock_ ? delivery_clock_() : 0;
+  const bool same_delivery = delivery_clock_ && had_last && delivery == last_delivery_ &&
+                             last_counter_ == t.counter && std::memcmp(last_hmac_, mac, kHmacBytes) == 0 &&
                              last_channel_ == channel && last_sender_ == t.sender;
   if (!same_delivery) {
     auto it = windows_.find(t.sender);
@@ -243,9 +246,10 @@ MessageVerifier::Result MessageVerifier::check(const std::string& channel, const
       }
     }
   }
-  last_data_ = data;
-  last_size_ = size;
+  have_last_ = true;
+  last_delivery_ = delivery;
   last_counter_ = t.counter;
+  std::memcpy(last_hmac_, mac, kHmacBytes);
   if (last_channel_ != channel) last_channel_ = channel;
   if (last_sender_ != t.sender) last_sender_ = t.sender;
   *payload_size = t.payload_size;
@@ -268,6 +272,8 @@ std::string MessageVerifier::describe(Result result, const std::string& sender) 
 
 BusSigning installSigning(Bus& bus, const SwarmKey& key, const std::string& sender_tag, uint64_t first_counter) {
   BusSigning s{std::make_shared<MessageSigner>(key, sender_tag, first_counter), std::make_shared<MessageVerifier>(key)};
+  if (auto* log = dynamic_cast<LogBus*>(&bus))
+    s.verifier->setDeliveryClock([log] { return log->stats().events_in; });
   bus.setOutboundFilter([signer = s.signer](const std::string& channel, std::vector<uint8_t>* bytes) {
     signer->sign(channel, bytes);
   });

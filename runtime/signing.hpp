@@ -26,6 +26,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -115,9 +116,13 @@ class MessageVerifier {
   static constexpr std::size_t kMaxSenders = 4096;
 
   explicit MessageVerifier(const SwarmKey& key);
-  // Checks the message; on kAccepted *payload_size is the LCM encoding's size. The same buffer
-  // handed again straight away (one message, several subscriptions of one process) is the same
-  // delivery, not a replay.
+  // For a bus that hands one message to several subscriptions of the same channel (a log with
+  // several process objects on it): a number that changes with every message the bus receives
+  // (LogBus: the input events read). The last accepted message seen again while it is unchanged
+  // is the same delivery, not a replay. Without one (live processes, one subscription per
+  // channel) every repeat is a replay.
+  void setDeliveryClock(std::function<int64_t()> clock) { delivery_clock_ = std::move(clock); }
+  // Checks the message; on kAccepted *payload_size is the LCM encoding's size.
   Result verify(const std::string& channel, const uint8_t* data, uint32_t size, uint32_t* payload_size,
                 std::string* sender = nullptr);
   const VerifierCounts& counts() const { return counts_; }
@@ -136,10 +141,12 @@ class MessageVerifier {
   std::map<std::string, Window> windows_;
   VerifierCounts counts_;
   // The last accepted delivery, to tell one message's several subscriptions from a replay.
-  const uint8_t* last_data_ = nullptr;
-  uint32_t last_size_ = 0;
+  std::function<int64_t()> delivery_clock_;
+  bool have_last_ = false;
+  int64_t last_delivery_ = 0;
   std::string last_channel_, last_sender_;
   uint64_t last_counter_ = 0;
+  uint8_t last_hmac_[kHmacBytes] = {};
 };
 
 // Installs signing on a bus: every published message signed as sender_tag, every received one
@@ -149,6 +156,7 @@ struct BusSigning {
   std::shared_ptr<MessageSigner> signer;
   std::shared_ptr<MessageVerifier> verifier;
 };
+// On a LogBus the verifier's delivery clock is the log's event count (see setDeliveryClock).
 BusSigning installSigning(Bus& bus, const SwarmKey& key, const std::string& sender_tag, uint64_t first_counter);
 // For a reader without the key (glint-replay without --swarm-key): trailers are stripped without
 // being checked, so decoding sees exactly the LCM encoding; unsigned messages pass unchanged.

@@ -150,14 +150,29 @@ TEST_F(Fixture, ReplayedMessageIsRefused) {
   EXPECT_EQ(verifier.counts().accepted, 111);
 }
 
-TEST_F(Fixture, OneBufferToSeveralSubscriptionsIsOneDelivery) {
+TEST_F(Fixture, OneMessageToSeveralSubscriptionsOfALogIsOneDelivery) {
   const auto m = signedMessage("AGENT_STATE_2", payload(80));
+  // Live (no delivery clock): one subscription per channel, every repeat is a replay.
+  EXPECT_EQ(verify("AGENT_STATE_2", m), Result::kAccepted);
+  EXPECT_EQ(verify("AGENT_STATE_2", m), Result::kReplayed);
+  // A log hands one event to each estimator on it: the same event is one delivery.
+  MessageVerifier on_log(key);
+  int64_t event = 1;
+  on_log.setDeliveryClock([&] { return event; });
+  const auto m2 = signedMessage("AGENT_STATE_2", payload(80));
   uint32_t size = 0;
-  const auto n = static_cast<uint32_t>(m.size());
-  for (int k = 0; k < 4; ++k) EXPECT_EQ(verifier.verify("AGENT_STATE_2", m.data(), n, &size), Result::kAccepted);
-  // Once another message came in between, the same bytes are a replay.
-  EXPECT_EQ(verify("AGENT_STATE_2", signedMessage("AGENT_STATE_2", payload(80))), Result::kAccepted);
-  EXPECT_EQ(verifier.verify("AGENT_STATE_2", m.data(), n, &size), Result::kReplayed);
+  const auto n = static_cast<uint32_t>(m2.size());
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(on_log.verify("AGENT_STATE_2", m2.data(), n, &size), Result::kAccepted);
+  // The same bytes again as a later record of the log: a replay.
+  ++event;
+  EXPECT_EQ(on_log.verify("AGENT_STATE_2", m2.data(), n, &size), Result::kReplayed);
+  // Nor does a repeat after another message, in the same event, pass.
+  ++event;
+  const auto m3 = signedMessage("AGENT_STATE_1", payload(80));
+  EXPECT_EQ(on_log.verify("AGENT_STATE_1", m3.data(), static_cast<uint32_t>(m3.size()), &size), Result::kAccepted);
+  EXPECT_EQ(on_log.verify("AGENT_STATE_2", m2.data(), n, &size), Result::kReplayed);
+  EXPECT_EQ(on_log.counts().accepted, 5);
+  EXPECT_EQ(on_log.counts().replayed, 2);
 }
 
 TEST_F(Fixture, ReorderWithinTheWindowIsAcceptedOnce) {

@@ -194,7 +194,10 @@ TEST_F(InNamespace, SwarmKeyMakesSpoofedCommandRangesAndFormationChangeNothing) 
     Child replay({glint::testing::binDir() + "/glint-replay", log, "--out", out, "--controllers", "--swarm-key", key},
                  attacked.dir + "/replay" + std::to_string(k) + ".log");
     ASSERT_EQ(replay.waitExit(60000ms), 0) << replay.output();
-    EXPECT_NE(replay.output().find("swarm key:"), std::string::npos) << replay.output();
+    // Only the spoofed messages are refused; the log's own, fanned out to three estimators and
+    // three controllers, verify once each.
+    EXPECT_NE(replay.output().find(", 0 bad signature, 0 replayed, 0 truncated"), std::string::npos) << replay.output();
+    EXPECT_EQ(replay.output().find("refused 0 unsigned"), std::string::npos) << replay.output();
     outputs.push_back(readFile(out));
   }
   ASSERT_GT(outputs[0].size(), 100000u);
