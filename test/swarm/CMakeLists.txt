@@ -31,3 +31,13 @@ if(TARGET glint-eval AND TARGET glint-replay)
   add_dependencies(test_crafted_logs glint-eval glint-replay)
   gtest_discover_tests(test_crafted_logs DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
 endif()
+
+# A swarm with a swarm key under spoofing from a keyless process (multi-process, in a private
+# network namespace): refused and counted, formation error as a clean run's; eval and replay of
+# the signed log.
+add_executable(test_signed_swarm test_signed_swarm.cpp)
+target_include_directories(test_signed_swarm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../runtime)  # process_harness.hpp
+target_link_libraries(test_signed_swarm PRIVATE glint_runtime nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(test_signed_swarm PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_signed_swarm glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-eval glint-replay)
+gtest_discover_tests(test_signed_swarm DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 240 LABELS multiprocess)
