@@ -2,15 +2,17 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "agents/onboard_camera.hpp"
+#include "runtime/cli_checks.hpp"
 #include "runtime/process.hpp"
 
 namespace glint::agents {
 
 void addAgentOptions(CLI::App& app, AgentSettings& s) {
-  app.add_option("--rate", s.rate_hz, "agent-state broadcast rate, Hz")->check(CLI::Range(0.5, 100.0));
+  app.add_option("--rate", s.rate_hz, "agent-state broadcast rate, Hz")->check(runtime::cli::InRange(0.5, 100.0));
   app.add_flag("--camera", s.camera, "run the camera back end: detect blobs in every frame, publish BLOBS_<id>");
   app.add_flag("--publish-images", s.publish_images, "also publish the camera's frames on IMAGE_<id>");
 }
@@ -57,6 +59,12 @@ void AgentProcess::onOdometry(const odometry_t& odom, const std::string& channel
 
 void AgentProcess::onFrame(const CameraImage& frame) {
   const CameraFrame f = front_end_->process(frame);
+  // A frame of more blobs than the detector keeps (noise, a bright textured scene) still goes out
+  // with its largest blobs; the frame counts as a rejected input (named once), the blobs as dropped.
+  if (f.capped_blobs > 0) {
+    bus_.reject(blobs_channel_, "a frame with more blobs than the detector keeps (max_blobs): the largest kept");
+    bus_.countDropped(f.capped_blobs);
+  }
   bus_.publish(blobs_channel_, f.blobs);
   ++blob_frames_published_;
   if (f.image) bus_.publish(image_channel_, *f.image);
@@ -74,16 +82,19 @@ CameraSourceFactory onboardCameraFactory() {
   f.add_options = [opt](CLI::App& app) {
     app.add_option("--calib", opt->calib, "the camera's OCamCalib calibration file")->capture_default_str();
     app.add_option("--frame-rate", opt->camera.frame_rate_hz, "the camera driver's frame rate, Hz")
-        ->check(CLI::Range(1.0, 1000.0))
+        ->check(runtime::cli::InRange(1.0, 1000.0))
         ->capture_default_str();
     app.add_option("--threshold", opt->detector.threshold, "detector binarization threshold (pixel value)")
-        ->check(CLI::Range(0, 254))
+        ->check(runtime::cli::InRange(0, 254))
         ->capture_default_str();
     app.add_option("--sigma", opt->detector.sigma, "reflection extent threshold (pixel value)")
-        ->check(CLI::Range(0, 254))
+        ->check(runtime::cli::InRange(0, 254))
         ->capture_default_str();
-    app.add_option("--camera-id", opt->camera_id, "the camera's id on this aircraft")->capture_default_str();
+    app.add_option("--camera-id", opt->camera_id, "the camera's id on this aircraft")
+        ->check(runtime::cli::InRange(0, 255))
+        ->capture_default_str();
     app.add_option("--camera-pitch", opt->detector.mount_pitch_rad, "camera mount pitch, rad down from body x")
+        ->check(runtime::cli::InRange(-M_PI_2, M_PI_2))
         ->capture_default_str();
   };
   f.make = [opt](const AgentSettings& settings) -> std::unique_ptr<CameraSource> {

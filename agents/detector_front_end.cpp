@@ -41,6 +41,7 @@ CameraFrame DetectorFrontEnd::process(const CameraImage& frame) {
   const auto& blobs = detector_->process(frame.image, frame.frame_index, frame.roll_rad, frame.pitch_rad);
   ++frames_;
   CameraFrame f;
+  f.capped_blobs = detector_->cappedCount();
   blob_observation_t& m = f.blobs;
   m.utime = frame.utime;
   m.sender_id = observer_id_;

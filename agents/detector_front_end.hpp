@@ -24,6 +24,7 @@ const vision::CodeSet& swarmCodeSet();
 struct CameraFrame {
   blob_observation_t blobs;
   std::optional<image_t> image;  // only with keep_images
+  int capped_blobs = 0;           // blobs the detector's cap (max_blobs) dropped from this frame
 };
 
 class DetectorFrontEnd {

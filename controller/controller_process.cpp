@@ -7,17 +7,24 @@
 #include <glint/odometry_t.hpp>
 #include <glint/relative_poses_t.hpp>
 
+#include "runtime/cli_checks.hpp"
 #include "runtime/process.hpp"
 
 namespace glint::controller {
 
 void addControllerOptions(CLI::App& app, ControllerNodeOptions& o) {
   app.add_flag("--leader", o.leader, "this aircraft is the formation leader: it holds its place");
-  app.add_option("--anchor-after", o.anchor_after_s, "leader: seconds of message time before it anchors (take-off)");
-  app.add_option("--k-xy", o.params.k_xy_1ps, "horizontal gain, 1/s");
-  app.add_option("--k-z", o.params.k_z_1ps, "vertical gain, 1/s");
-  app.add_option("--v-max", o.params.v_sat_mps, "saturation of the command norm, m/s");
-  app.add_option("--timeout", o.params.estimate_timeout_s, "estimates older than this are ignored, s");
+  // Bounds: a gain above 20 1/s or a command norm above 20 m/s is no small aircraft's; a negative
+  // gain drives the formation apart.
+  using runtime::cli::InRange;
+  using runtime::cli::Positive;
+  app.add_option("--anchor-after", o.anchor_after_s, "leader: seconds of message time before it anchors (take-off)")
+      ->check(InRange(0.0, 3600.0));
+  app.add_option("--k-xy", o.params.k_xy_1ps, "horizontal gain, 1/s")->check(InRange(0.0, 20.0));
+  app.add_option("--k-z", o.params.k_z_1ps, "vertical gain, 1/s")->check(InRange(0.0, 20.0));
+  app.add_option("--v-max", o.params.v_sat_mps, "saturation of the command norm, m/s")->check(Positive(20.0));
+  app.add_option("--timeout", o.params.estimate_timeout_s, "estimates older than this are ignored, s")
+      ->check(Positive(60.0));
 }
 
 std::vector<std::string> controllerArgs(const ControllerNodeOptions& o) {

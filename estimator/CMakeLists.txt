@@ -43,10 +43,10 @@ add_executable(glint-estimator estimator_main.cpp)
 target_link_libraries(glint-estimator PRIVATE glint_estimator_process)
 
 add_executable(glint-trilaterate tools/trilaterate_main.cpp)
-target_link_libraries(glint-trilaterate PRIVATE glint_estimator CLI11::CLI11)
+target_link_libraries(glint-trilaterate PRIVATE glint_cli glint_estimator CLI11::CLI11)
 
 add_executable(glint-pose tools/pose_main.cpp)
-target_link_libraries(glint-pose PRIVATE glint_estimator CLI11::CLI11)
+target_link_libraries(glint-pose PRIVATE glint_cli glint_estimator CLI11::CLI11)
 
 add_executable(glint-reflect tools/reflect_main.cpp)
-target_link_libraries(glint-reflect PRIVATE glint_estimator glint_vision CLI11::CLI11)
+target_link_libraries(glint-reflect PRIVATE glint_cli glint_estimator glint_vision CLI11::CLI11)

@@ -45,7 +45,8 @@ std::string fmt(double v) {
 }  // namespace
 
 int runTrilaterateCsv(std::istream& in, std::ostream& out, std::ostream& err,
-                      const TrilaterationOptions& options) {
+                      const TrilaterationOptions& options, int* without_position) {
+  if (without_position) *without_position = 0;
   out << "case,x,y,z,status\n";
   struct Case {
     std::string name;
@@ -71,6 +72,8 @@ int runTrilaterateCsv(std::istream& in, std::ostream& out, std::ostream& err,
     else
       out << ",,";
     out << "," << toString(r.status) << "\n";
+    if (without_position && r.status != TrilaterationStatus::kOk && r.status != TrilaterationStatus::kAmbiguous)
+      ++*without_position;
     ++written;
     cur.reset();
   };
@@ -208,6 +211,7 @@ int runPoseCsv(std::istream& in, std::ostream& out, std::ostream& err, const std
   long lineno = 1;
   bool last_emitted = false;
   std::string last_t;
+  long rejected = 0;
   while (std::getline(in, line)) {
     ++lineno;
     const auto f = splitCsvLine(line);
@@ -219,8 +223,10 @@ int runPoseCsv(std::istream& in, std::ostream& out, std::ostream& err, const std
     RangeStep s;
     if (!parsePoseRow(f, cols, &s, &reason)) {
       err << "row " << row + 1 << " (line " << lineno << "): " << reason << "\n";
+      ++rejected;
     } else if (!est->update(s, &reason)) {
       err << "row " << row + 1 << " (line " << lineno << ", t=" << t_text << "): rejected: " << reason << "\n";
+      ++rejected;
     } else if (!reason.empty()) {
       err << "row " << row + 1 << " (line " << lineno << ", t=" << t_text << "): " << reason << "\n";
     }
@@ -231,7 +237,8 @@ int runPoseCsv(std::istream& in, std::ostream& out, std::ostream& err, const std
     }
   }
   if (row >= 0 && !last_emitted) emit(last_t);
-  return 0;
+  if (rejected > 0) err << rejected << " row(s) rejected\n";
+  return rejected > 0 ? 3 : 0;
 }
 
 }  // namespace glint::estimator

@@ -18,13 +18,16 @@ std::vector<std::string> splitCsvLine(const std::string& line);
 std::optional<double> parseNumber(const std::string& field);
 
 // Input: optional header "case,x,y,z,range", one anchor per row, consecutive rows with the same case
-// form one problem. Output: "case,x,y,z,status". Returns the number of cases written.
+// form one problem. Output: "case,x,y,z,status". Returns the number of cases written;
+// *without_position (when given) counts the cases that gave no position (a rejected row, invalid
+// or degenerate input: every status but ok and ambiguous).
 int runTrilaterateCsv(std::istream& in, std::ostream& out, std::ostream& err,
-                      const TrilaterationOptions& options);
+                      const TrilaterationOptions& options, int* without_position = nullptr);
 
 // Input: a header naming t,vix,viy,viz,vjx,vjy,vjz,range (any order) and optionally zi,zj. Output:
 // "t,px,py,pz,yaw_deg,cost" for every `every`-th row after the first and always for the last.
-// Returns 0, or 2 when the header lacks a required column or `kind` is unknown.
+// Returns 0, 2 when the header lacks a required column or `kind` is unknown, 3 when any row was
+// rejected (unparsable, or refused by the estimator; each named on `err`).
 int runPoseCsv(std::istream& in, std::ostream& out, std::ostream& err, const std::string& kind,
                const PairwiseParams& params, int every);
 

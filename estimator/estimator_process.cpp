@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "runtime/cli_checks.hpp"
 #include "runtime/process.hpp"
 
 namespace glint::estimator {
@@ -25,20 +26,24 @@ CameraEstimationParams EstimatorSettings::cameraParams(int self_id) const {
 }
 
 void addEstimatorOptions(CLI::App& app, EstimatorSettings& s) {
+  using runtime::cli::InRange;
+  using runtime::cli::Positive;
   app.add_option("--estimator", s.swarm.kind, "UWB pose estimator: aml (paper 001) or ekf (baseline)")
       ->check(CLI::IsMember({"aml", "ekf"}));
-  app.add_option("--tau", s.swarm.pairwise.tau_s, "forgetting time constant, s")->check(CLI::PositiveNumber);
+  app.add_option("--tau", s.swarm.pairwise.tau_s, "forgetting time constant, s")->check(Positive(3600.0));
   app.add_option("--joint", s.joint_mode,
                  "joint refinement over the whole swarm's ranges: on, off (pairwise only, as paper 001), "
                  "or auto (on for aml, off for the ekf baseline)")
       ->check(CLI::IsMember({"auto", "on", "off"}));
-  app.add_option("--stale-after", s.swarm.stale_after_s, "message time without data before a neighbour is stale, s");
+  app.add_option("--stale-after", s.swarm.stale_after_s, "message time without data before a neighbour is stale, s")
+      ->check(Positive(600.0));
   app.add_option("--calib", s.calibration_path, "camera calibration (OCamCalib): turns on the camera path (BLOBS_<id>)");
   app.add_option("--reflection", s.reflection_preset, "reflection estimator parameters, Table I: indoor or outdoor")
       ->check(CLI::IsMember({"indoor", "outdoor"}));
   app.add_option("--marker-spacing", s.marker_spacing_m, "marker baseline: spacing of the transmitters' LEDs, m")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--camera-pitch", s.mount_pitch_rad, "camera mount pitch, rad down from body x");
+      ->check(Positive(10.0));
+  app.add_option("--camera-pitch", s.mount_pitch_rad, "camera mount pitch, rad down from body x")
+      ->check(InRange(-M_PI_2, M_PI_2));
 }
 
 std::vector<std::string> estimatorArgs(const EstimatorSettings& s) {

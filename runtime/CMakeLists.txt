@@ -1,5 +1,11 @@
 # runtime/: the bus (one interface; live LCM and log backends) and the process runtime every
 # glint process shares (options, logging, signals, heartbeats, child processes).
+# The shared command-line checks (runtime/cli_checks.hpp), header-only: the tools that do not talk
+# LCM (glint-detect, glint-trilaterate, ...) link this, not glint_runtime.
+add_library(glint_cli INTERFACE)
+glint_room(glint_cli runtime)
+target_link_libraries(glint_cli INTERFACE CLI11::CLI11)
+
 add_library(glint_runtime STATIC
   bus.cpp
   process.cpp
@@ -8,7 +14,7 @@ add_library(glint_runtime STATIC
   log_bus.cpp
   child_process.cpp)
 glint_room(glint_runtime runtime)
-target_link_libraries(glint_runtime PUBLIC glint_lcmtypes spdlog::spdlog CLI11::CLI11 Threads::Threads)
+target_link_libraries(glint_runtime PUBLIC glint_cli glint_lcmtypes spdlog::spdlog CLI11::CLI11 Threads::Threads)
 
 add_executable(glint-status tools/status_main.cpp)
 target_link_libraries(glint-status PRIVATE glint_runtime)

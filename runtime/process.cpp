@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "runtime/cli_checks.hpp"
+
 #include <glint/status_t.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 
@@ -33,7 +35,7 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
                  "LCM URL (default: $LCM_DEFAULT_URL, else " + std::string(kDefaultLcmUrl) + ")");
   app.add_option("--log-level", options.log_level, "trace|debug|info|warn|error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
-  if (with_id) app.add_option("--id", options.id, "agent id (>= 0)")->required()->check(CLI::NonNegativeNumber);
+  if (with_id) app.add_option("--id", options.id, "agent id (>= 0)")->required()->check(cli::InRange(0, kMaxAgentId));
 }
 
 std::string channel(const std::string& base, int id) { return base + "_" + std::to_string(id); }
@@ -116,11 +118,7 @@ int processMain(const std::string& name, int argc, char** argv,
   ProcessOptions options;
   addCommonOptions(app, options, with_id);
   if (add_options) add_options(app);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const int code = cli::parse(app, argc, argv); code >= 0) return code;
   try {
     Process process(name, options);
     if (setup) setup(process);

@@ -15,6 +15,9 @@
 
 namespace glint::runtime {
 
+// The largest agent id a process accepts on its command line.
+inline constexpr int kMaxAgentId = 1023;
+
 struct ProcessOptions {
   std::string lcm_url;           // empty: $LCM_DEFAULT_URL, else kDefaultLcmUrl
   int id = -1;                   // agent id; -1 for swarm-wide processes

@@ -150,6 +150,7 @@ void validateScenario(const Scenario& s, const std::string& src) {
   };
   const int n = s.numAgents();
   if (n < 1) fail("agents", "need at least one agent");
+  if (n > kMaxAgents) fail("agents", std::to_string(n) + " aircraft: at most " + std::to_string(kMaxAgents));
   for (int i = 0; i < n; ++i) {
     const auto& a = s.agents[static_cast<std::size_t>(i)];
     if (a.id != i) fail("agents", "ids must be 0..N-1 in order (found id " + std::to_string(a.id) +
@@ -188,7 +189,7 @@ void validateScenario(const Scenario& s, const std::string& src) {
                                     std::to_string(s.formation_offsets_m.size()));
   }
   if (s.leader_id < 0 || s.leader_id >= n) fail("leader_id", "not an agent id");
-  if (!(s.duration_s > 0.0)) fail("duration_s", "must be > 0");
+  if (!(s.duration_s > 0.0 && s.duration_s <= kMaxDurationS)) fail("duration_s", "must be in (0, 86400]");
   if (!(s.rates.ranging_hz > 0.0 && s.rates.ranging_hz <= 100000.0)) fail("rates.ranging_hz", "must be in (0, 1e5]");
   if (!(s.rates.odometry_hz > 0.0 && s.rates.odometry_hz <= 10000.0)) fail("rates.odometry_hz", "must be in (0, 1e4]");
   if (!(s.rates.truth_hz > 0.0 && s.rates.truth_hz <= 10000.0)) fail("rates.truth_hz", "must be in (0, 1e4]");

@@ -113,6 +113,12 @@ struct CameraScenario {
   std::string reflection = "indoor";
 };
 
+// The largest swarm a scenario or a command line may ask for (each aircraft is three processes
+// and the ranging is all-pairs), the longest run and the fastest real-time factor.
+inline constexpr int kMaxAgents = 64;
+inline constexpr double kMaxDurationS = 86400.0;
+inline constexpr double kMaxSpeed = 100.0;
+
 struct Scenario {
   std::string name = "unnamed";
   std::string description;

@@ -10,6 +10,7 @@
 
 #include <cmath>
 
+#include "runtime/cli_checks.hpp"
 #include "runtime/process.hpp"
 #include "sim/messages.hpp"
 #include "sim/scenario.hpp"
@@ -114,11 +115,15 @@ int main(int argc, char** argv) {
       "glint-sim", argc, argv,
       [&](CLI::App& app) {
         app.add_option("--scenario", options.scenario, "scenario name (config/scenarios/NAME.yaml) or YAML path");
-        app.add_option("--agents", options.agents, "number of aircraft (default: the scenario's)");
-        app.add_option("--seed", options.seed, "random seed (default: the scenario's)");
-        app.add_option("--duration", options.duration_s, "simulated seconds (default: the scenario's)");
-        app.add_option("--speed", options.speed, "real-time factor");
-        app.add_option("--step-ms", options.step_ms, "integration step, ms");
+        using glint::runtime::cli::InRange;
+        using glint::runtime::cli::Positive;
+        app.add_option("--agents", options.agents, "number of aircraft (default: the scenario's)")
+            ->check(InRange(1, glint::sim::kMaxAgents));
+        app.add_option("--seed", options.seed, "random seed (default: the scenario's)")->check(CLI::NonNegativeNumber);
+        app.add_option("--duration", options.duration_s, "simulated seconds (default: the scenario's)")
+            ->check(Positive(glint::sim::kMaxDurationS));
+        app.add_option("--speed", options.speed, "real-time factor")->check(InRange(0.01, glint::sim::kMaxSpeed));
+        app.add_option("--step-ms", options.step_ms, "integration step, ms")->check(InRange(0.1, 100.0));
       },
       [&](Process& process) { sim = std::make_unique<SimProcess>(process, options); },
       /*with_id=*/false);

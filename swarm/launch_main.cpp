@@ -5,6 +5,8 @@
 // progress line, and stops everything at the end of the scenario, on Ctrl-C, or when a process
 // dies (exit code 1, naming it). The progress line's formation error is glint-eval's
 // (FormationErrorMean), so the last line printed equals summary.json's mean.
+// Exit codes: 0 the run finished or was stopped cleanly; 1 a process died or did not stop
+// cleanly; 2 a rejected command line, scenario or run folder (nothing was started).
 #include <glint/formation_t.hpp>
 #include <glint/relative_poses_t.hpp>
 #include <glint/status_t.hpp>
@@ -24,6 +26,7 @@
 
 #include "controller/controller_process.hpp"
 #include "runtime/child_process.hpp"
+#include "runtime/cli_checks.hpp"
 #include "runtime/process.hpp"
 #include "swarm/eval.hpp"
 #include "swarm/swarm_config.hpp"
@@ -183,14 +186,19 @@ class Launcher {
 void parse(CLI::App& app, LaunchOptions& opt) {
   glint::runtime::addCommonOptions(app, opt.process, /*with_id=*/false);
   app.add_option("--scenario", opt.scenario, "scenario name (config/scenarios/NAME.yaml) or path");
-  app.add_option("--agents", opt.overrides.agents, "number of aircraft (default: the scenario's)");
-  app.add_option("--duration", opt.overrides.duration_s, "simulated seconds (default: the scenario's)");
-  app.add_option("--speed", opt.speed, "real-time factor of the simulator");
-  app.add_option("--seed", opt.overrides.seed, "random seed (default: the scenario's)");
+  using glint::runtime::cli::InRange;
+  using glint::runtime::cli::Positive;
+  app.add_option("--agents", opt.overrides.agents, "number of aircraft (default: the scenario's)")
+      ->check(InRange(1, glint::sim::kMaxAgents));
+  app.add_option("--duration", opt.overrides.duration_s, "simulated seconds (default: the scenario's)")
+      ->check(Positive(glint::sim::kMaxDurationS));
+  app.add_option("--speed", opt.speed, "real-time factor of the simulator")->check(InRange(0.01, glint::sim::kMaxSpeed));
+  app.add_option("--seed", opt.overrides.seed, "random seed (default: the scenario's)")->check(CLI::NonNegativeNumber);
   app.add_option("--out", opt.out_dir, "run folder (default runs/<scenario>-<time>)");
   app.add_option("--estimator", opt.overrides.estimator, "UWB estimator of every agent: aml or ekf")
       ->check(CLI::IsMember({"aml", "ekf"}));
-  app.add_option("--tau", opt.tau_s, "forgetting time constant of every UWB estimator, s (default: the swarm's)");
+  app.add_option("--tau", opt.tau_s, "forgetting time constant of every UWB estimator, s (default: the swarm's)")
+      ->check(Positive(3600.0));
   app.add_option("--joint", opt.overrides.joint, "joint refinement of every estimator: auto (on for aml, off for ekf), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}));
   app.add_flag("!--no-record", opt.record, "do not record the run with lcm-logger");
@@ -228,7 +236,7 @@ int main(int argc, char** argv) {
   LaunchOptions opt;
   CLI::App app{"glint-launch: a simulated swarm as independent processes over LCM"};
   parse(app, opt);
-  CLI11_PARSE(app, argc, argv);
+  if (const int code = glint::runtime::cli::parse(app, argc, argv); code >= 0) return code;
   if (opt.tau_s > 0) opt.overrides.tau_s = opt.tau_s;
 
   glint::swarm::SwarmConfig config;
@@ -242,7 +250,14 @@ int main(int argc, char** argv) {
       std::strftime(stamp, sizeof(stamp), "%Y%m%d-%H%M%S", std::localtime(&now));
       opt.out_dir = "runs/" + config.scenario.name + "-" + stamp;
     }
-    fs::create_directories(fs::path(opt.out_dir) / "logs");
+    if (config.scenario.numAgents() > glint::sim::kMaxAgents)
+      throw std::runtime_error("the scenario has " + std::to_string(config.scenario.numAgents()) +
+                               " aircraft: glint-launch starts at most " + std::to_string(glint::sim::kMaxAgents));
+    std::error_code ec;
+    fs::create_directories(fs::path(opt.out_dir) / "logs", ec);
+    if (ec || !fs::is_directory(fs::path(opt.out_dir) / "logs"))
+      throw std::runtime_error("cannot create the run folder " + opt.out_dir + ": " +
+                               (ec ? ec.message() : std::string("not a folder")));
     opt.process.id = -1;
     self = std::make_unique<glint::runtime::Process>("glint-launch", opt.process);
   } catch (const std::exception& e) {

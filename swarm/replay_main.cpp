@@ -34,7 +34,9 @@
 
 #include "controller/controller_process.hpp"
 #include "estimator/estimator_process.hpp"
+#include "runtime/cli_checks.hpp"
 #include "runtime/log_bus.hpp"
+#include "runtime/process.hpp"
 #include "swarm/log_scan.hpp"
 #include "swarm/swarm_config.hpp"
 
@@ -185,14 +187,16 @@ int main(int argc, char** argv) {
   app.add_option("--joint", opt.overrides.joint, "joint refinement: auto (on for aml), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}));
   app.add_option("--tau", opt.tau_s, "forgetting time constant of every UWB estimator, s (default: the swarm's)")
-      ->check(CLI::PositiveNumber);
+      ->check(glint::runtime::cli::Positive(3600.0));
   app.add_flag("--controllers", opt.controllers, "also run the formation controllers (CMD_VEL_<i>)");
   app.add_option("--scenario", opt.scenario,
                  "the run's scenario (name or path): its cameras and, with --controllers, its leader and anchor delay, "
                  "configured as glint-launch configures them");
-  app.add_option("--leader", opt.leader_id, "--controllers: leader id (default: the scenario's, else the log's FORMATION)");
+  app.add_option("--leader", opt.leader_id, "--controllers: leader id (default: the scenario's, else the log's FORMATION)")
+      ->check(glint::runtime::cli::InRange(0, glint::runtime::kMaxAgentId));
   app.add_option("--anchor-after", opt.anchor_after_s,
-                 "--controllers: leader's anchor delay, s (default: scenario take-off + 0.5, as glint-launch)");
+                 "--controllers: leader's anchor delay, s (default: scenario take-off + 0.5, as glint-launch)")
+      ->check(glint::runtime::cli::InRange(0.0, 3600.0));
   app.add_flag("--quiet", opt.quiet, "no progress bar, no summary line, no warnings");
   try {
     app.parse(argc, argv);

@@ -7,7 +7,7 @@ target_include_directories(glint_vision PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(glint_vision PUBLIC glint_geometry Eigen3::Eigen ${OpenCV_LIBS})
 
 add_executable(glint-ocam tools/glint_ocam.cpp)
-target_link_libraries(glint-ocam PRIVATE glint_vision CLI11::CLI11)
+target_link_libraries(glint-ocam PRIVATE glint_cli glint_vision CLI11::CLI11)
 
 add_executable(glint-detect tools/glint_detect.cpp)
-target_link_libraries(glint-detect PRIVATE glint_vision CLI11::CLI11)
+target_link_libraries(glint-detect PRIVATE glint_cli glint_vision CLI11::CLI11)

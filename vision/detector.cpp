@@ -41,11 +41,13 @@ void Detector::reset() {
   blobs_.clear();
   have_frame_ = false;
   suppressed_ = 0;
+  capped_ = 0;
 }
 
 const std::vector<Blob>& Detector::process(const cv::Mat& mono8, std::int64_t frame_index,
                                            double roll_rad, double pitch_rad) {
   extractor_.extract(mono8, cfg_.threshold, blobs_, cfg_.min_area_px);
+  capBlobs();
   suppressSun(mono8);
   for (auto& b : blobs_)
     if (b.area_px >= cfg_.background_min_area_px) b.cls = BlobClass::Background;
@@ -53,6 +55,26 @@ const std::vector<Blob>& Detector::process(const cv::Mat& mono8, std::int64_t fr
   pairReflections(roll_rad, pitch_rad);
   measureExtents(mono8);
   return blobs_;
+}
+
+void Detector::capBlobs() {
+  capped_ = 0;
+  const std::size_t cap = static_cast<std::size_t>(std::max(cfg_.max_blobs, 0));
+  if (blobs_.size() <= cap) return;
+  std::vector<std::size_t> order(blobs_.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  // The largest first, ties in scan order; then the kept ones back in scan order.
+  std::nth_element(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(cap), order.end(),
+                   [this](std::size_t a, std::size_t b) {
+                     return blobs_[a].area_px != blobs_[b].area_px ? blobs_[a].area_px > blobs_[b].area_px : a < b;
+                   });
+  order.resize(cap);
+  std::sort(order.begin(), order.end());
+  std::vector<Blob> kept;
+  kept.reserve(cap);
+  for (const std::size_t k : order) kept.push_back(blobs_[k]);
+  capped_ = static_cast<int>(blobs_.size() - cap);
+  blobs_.swap(kept);
 }
 
 void Detector::suppressSun(const cv::Mat& mono8) {
@@ -242,9 +264,11 @@ void Detector::measureExtents(const cv::Mat& mono8) {
 }
 
 std::vector<Blob> detectSingleFrame(const cv::Mat& mono8, const DetectorConfig& config,
-                                    const OcamModel* model, double roll_rad, double pitch_rad) {
+                                    const OcamModel* model, double roll_rad, double pitch_rad, int* capped) {
   Detector d(config, model, nullptr);
-  return d.process(mono8, 0, roll_rad, pitch_rad);
+  std::vector<Blob> blobs = d.process(mono8, 0, roll_rad, pitch_rad);
+  if (capped) *capped = d.cappedCount();
+  return blobs;
 }
 
 }  // namespace glint::vision

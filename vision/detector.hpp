@@ -16,6 +16,10 @@
 //   "same column, lower in the image", i.e. it assumes zero roll and pitch (the paper's hovering
 //   observer, < 0.06 rad). The upper blob of a pair is direct, the lower its reflection, and the
 //   reflection takes the direct blob's transmitter id.
+// - Blob cap: tracking and reflection pairing compare blobs pairwise, so a frame of tens of
+//   thousands of specks (noise, a textured bright scene) would take seconds and gigabytes. Past
+//   max_blobs only the largest max_blobs are kept (ties: the first in scan order), the rest are
+//   counted (cappedCount) and the frame says so; a real scene has a few dozen.
 // - Identification: blobs are tracked by nearest neighbour within track_gate_px; each track
 //   records one bit per frame (lit / dark / erased for a dropped frame) and its last p bits are
 //   matched against the code set at every cyclic shift. With a code set, pairs need an
@@ -56,6 +60,8 @@ struct DetectorConfig {
   int extent_margin_px = 10;
   // Identification.
   int code_max_erasures = 1;     // dropped frames tolerated inside one code window
+  // Blobs kept per frame (the largest); the others are dropped and counted.
+  int max_blobs = 512;
 };
 
 class Detector {
@@ -76,12 +82,14 @@ class Detector {
                                    double roll_rad = 0.0, double pitch_rad = 0.0);
 
   int suppressedCount() const { return suppressed_; }  // in the last frame
+  int cappedCount() const { return capped_; }          // in the last frame: dropped by max_blobs
   std::size_t trackCount() const;
   void reset();
   const DetectorConfig& config() const { return cfg_; }
 
  private:
   struct Track;
+  void capBlobs();
   void suppressSun(const cv::Mat& mono8);
   void updateTracks(std::int64_t frame_index);
   void pairReflections(double roll_rad, double pitch_rad);
@@ -98,11 +106,13 @@ class Detector {
   std::int64_t last_frame_ = 0;
   bool have_frame_ = false;
   int suppressed_ = 0;
+  int capped_ = 0;
 };
 
-// One image without history: size and sun rules, geometric pairing, no ids.
+// One image without history: size and sun rules, geometric pairing, no ids. *capped (when
+// given): the blobs dropped by config.max_blobs.
 std::vector<Blob> detectSingleFrame(const cv::Mat& mono8, const DetectorConfig& config,
                                     const OcamModel* model = nullptr, double roll_rad = 0.0,
-                                    double pitch_rad = 0.0);
+                                    double pitch_rad = 0.0, int* capped = nullptr);
 
 }  // namespace glint::vision

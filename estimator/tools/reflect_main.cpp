@@ -9,6 +9,8 @@
 //           gravity-aligned frame (origin at the camera, x forward, y left, z up); x,y,z empty
 //           until the filter has its first reflection.
 //   A bad row: stderr names it (line number and reason), no output row, the run continues.
+// Exit codes: 0 every row was used; 2 a rejected command line, calibration or header; 3 some row
+// was rejected.
 // Parameters: Table I's outdoor preset (x_m 40 m, z_m 10 m, alpha_d = v_d = 3 deg), the only one
 // whose extent covers both the indoor 2-10 m and the outdoor > 30 m tracks.
 #include <CLI/CLI.hpp>
@@ -22,6 +24,7 @@
 
 #include "estimator/csv_io.hpp"
 #include "estimator/reflection.hpp"
+#include "runtime/cli_checks.hpp"
 #include "vision/camera_frames.hpp"
 #include "vision/ocam_model.hpp"
 
@@ -50,6 +53,7 @@ int run(const gv::OcamModel& model, int samples, std::uint64_t seed) {
   std::string line;
   int line_no = 0;
   bool first = true;
+  long rejected_rows = 0;
   while (std::getline(std::cin, line)) {
     ++line_no;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
@@ -69,6 +73,7 @@ int run(const gv::OcamModel& model, int samples, std::uint64_t seed) {
       }
     }
     auto bad = [&](const std::string& why) {
+      ++rejected_rows;
       std::cerr << "glint-reflect: line " << line_no << ": " << why << "\n";
     };
     auto field = [&](const std::string& name) -> std::string {
@@ -127,7 +132,8 @@ int run(const gv::OcamModel& model, int samples, std::uint64_t seed) {
       std::cout << ",,\n";
     }
   }
-  return 0;
+  if (rejected_rows > 0) std::cerr << "glint-reflect: " << rejected_rows << " row(s) rejected\n";
+  return rejected_rows > 0 ? 3 : 0;
 }
 
 }  // namespace
@@ -138,11 +144,11 @@ int main(int argc, char** argv) {
   std::string calib;
   int samples = 1000;
   std::uint64_t seed = 1;
-  app.add_option("CALIB", calib, "OCamCalib calibration file")->required();
+  app.add_option("CALIB", calib, "OCamCalib calibration file")->required()->check(CLI::ExistingFile);
   app.add_option("--samples", samples, "samples on the reflection cone per frame (n, Table I)")
-      ->check(CLI::PositiveNumber);
+      ->check(glint::runtime::cli::InRange(1, 1000000));
   app.add_option("--seed", seed, "random seed (the run is deterministic for a seed)");
-  CLI11_PARSE(app, argc, argv);
+  if (const int code = glint::runtime::cli::parse(app, argc, argv); code >= 0) return code;
   std::ios::sync_with_stdio(false);
   try {
     const auto model = gv::OcamModel::fromFile(calib);

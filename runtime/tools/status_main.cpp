@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <map>
 
+#include "runtime/cli_checks.hpp"
 #include "runtime/process.hpp"
 
 using glint::runtime::Process;
@@ -26,7 +27,10 @@ int main(int argc, char** argv) {
   std::map<std::string, glint::status_t> latest;
   const int code = glint::runtime::processMain(
       "glint-status", argc, argv,
-      [&](CLI::App& app) { app.add_option("--duration", duration_s, "stop after S seconds (0: until Ctrl-C)"); },
+      [&](CLI::App& app) { 
+        app.add_option("--duration", duration_s, "stop after S seconds (0: until Ctrl-C)")
+            ->check(glint::runtime::cli::InRange(0.0, 1e6));
+      },
       [&](Process& process) {
         process.bus().subscribe<glint::status_t>("STATUS_.*", [&](const glint::status_t& s, const std::string& channel) {
           if (s.process == "glint-status") return;

@@ -2,7 +2,10 @@
 // the binaries.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -127,7 +130,7 @@ TEST(PoseCsv, ContractEveryKLastRowBadRowsAndAccuracy) {
   }
   std::istringstream in(csv.str());
   std::ostringstream out, err;
-  ASSERT_EQ(ge::runPoseCsv(in, out, err, "aml", {}, 10), 0);
+  ASSERT_EQ(ge::runPoseCsv(in, out, err, "aml", {}, 10), 3);  // rows were rejected
   const auto rows = parseCsv(out.str());
   EXPECT_EQ(rows[0], (std::vector<std::string>{"t", "px", "py", "pz", "yaw_deg", "cost"}));
   const long data_rows = static_cast<long>(fl.steps.size()) + 3;  // 304: rows 10, 20, …, 300 and 303
@@ -150,7 +153,7 @@ TEST(PoseCsv, ContractEveryKLastRowBadRowsAndAccuracy) {
   // The EKF answers in the same format.
   std::istringstream in2(csv.str());
   std::ostringstream out2, err2;
-  ASSERT_EQ(ge::runPoseCsv(in2, out2, err2, "ekf", {}, 10), 0);
+  ASSERT_EQ(ge::runPoseCsv(in2, out2, err2, "ekf", {}, 10), 3);
   EXPECT_EQ(parseCsv(out2.str()).size(), rows.size());
 }
 
@@ -180,4 +183,36 @@ TEST(Binaries, TrilaterateAndPoseRun) {
   EXPECT_EQ(pr[0][0], "t");
   EXPECT_EQ(pr[1][0], "0.1");
   EXPECT_EQ(pr[2][0], "0.2");
+}
+
+namespace {
+// The exit code of cmd with input on stdin (stdout and stderr discarded).
+int exitCode(const std::string& cmd, const std::string& input) {
+  const auto in_path = std::filesystem::temp_directory_path() / ("glint_est_rc_" + std::to_string(::getpid()) + ".csv");
+  std::ofstream(in_path) << input;
+  const int rc = std::system((cmd + " < " + in_path.string() + " > /dev/null 2>&1").c_str());
+  std::filesystem::remove(in_path);
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+}  // namespace
+
+TEST(Binaries, ExitCodesSayWhetherInputWasRejected) {
+  const std::string good = "case,x,y,z,range\ngood,0,0,0,2.1656407827707715\ngood,4,0,0,2.947880594596735\n"
+                           "good,0,4,0,3.3301651610693423\ngood,0,0,3,2.7730849247724096\n";
+  EXPECT_EQ(exitCode(GLINT_TRILATERATE_EXE, good), 0);
+  EXPECT_EQ(exitCode(GLINT_TRILATERATE_EXE, kTrilatInput), 3);  // broken, line, nan, neg, short
+  int without = 0;
+  std::istringstream in(kTrilatInput);
+  std::ostringstream out, err;
+  ge::runTrilaterateCsv(in, out, err, {}, &without);
+  EXPECT_EQ(without, 5);  // broken, line (degenerate), nan, neg, short; flat is ambiguous
+  const std::string pose_good = "t,vix,viy,viz,vjx,vjy,vjz,range\n0,0,0,0,0,0,0,3\n0.1,1,0,0,0,1,0,3.1\n";
+  EXPECT_EQ(exitCode(GLINT_POSE_EXE, pose_good), 0);
+  EXPECT_EQ(exitCode(GLINT_POSE_EXE, pose_good + "0.2,1,0,0,0,1,0,abc\n"), 3);
+  // Options: finite and in range, else exit 2 before any input is read.
+  EXPECT_EQ(exitCode(std::string(GLINT_TRILATERATE_EXE) + " --sigma nan", good), 2);
+  EXPECT_EQ(exitCode(std::string(GLINT_TRILATERATE_EXE) + " --sigma -1", good), 2);
+  EXPECT_EQ(exitCode(std::string(GLINT_POSE_EXE) + " --tau inf", pose_good), 2);
+  EXPECT_EQ(exitCode(std::string(GLINT_POSE_EXE) + " --range-sigma 0", pose_good), 2);
+  EXPECT_EQ(exitCode(std::string(GLINT_POSE_EXE) + " --every 0", pose_good), 2);
 }

@@ -8,3 +8,11 @@ target_link_libraries(test_processes PRIVATE glint_runtime GTest::gtest_main)
 target_compile_definitions(test_processes PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(test_processes glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch)
 gtest_discover_tests(test_processes DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS multiprocess)
+
+# Every live process type under a flood of hostile messages (one test per process type, each in
+# its own network namespace, so that ctest -j runs them side by side).
+add_executable(test_fuzz_processes test_fuzz_processes.cpp)
+target_link_libraries(test_fuzz_processes PRIVATE glint_runtime GTest::gtest_main Threads::Threads)
+target_compile_definitions(test_fuzz_processes PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_fuzz_processes glint-sim glint-agent glint-sim-agent glint-estimator glint-controller)
+gtest_discover_tests(test_fuzz_processes DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 90 LABELS multiprocess)

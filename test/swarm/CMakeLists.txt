@@ -21,3 +21,11 @@ gtest_discover_tests(test_replay DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABE
 add_executable(test_swarm_config test_swarm_config.cpp)
 target_link_libraries(test_swarm_config PRIVATE glint_swarm GTest::gtest_main)
 gtest_discover_tests(test_swarm_config DISCOVERY_TIMEOUT 30)
+
+# Every process's and tool's command-line checks (bad options: exit code 2 and a reason).
+add_executable(test_options test_options.cpp)
+target_include_directories(test_options PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../runtime)  # process_harness.hpp
+target_link_libraries(test_options PRIVATE glint_runtime GTest::gtest_main)
+target_compile_definitions(test_options PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_options glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-replay glint-status)
+gtest_discover_tests(test_options DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS multiprocess)

@@ -6,7 +6,8 @@ add_executable(test_vision
   test_blink_code.cpp
   test_detector.cpp
   test_real_frames.cpp
-  test_tools.cpp)
+  test_tools.cpp
+  test_detect_limits.cpp)
 target_link_libraries(test_vision PRIVATE glint_vision glint_test_support GTest::gtest_main)
 target_compile_definitions(test_vision PRIVATE
   GLINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

@@ -116,6 +116,18 @@ void BM_DetectorFrame(benchmark::State& st) {
 }
 BENCHMARK(BM_DetectorFrame)->Unit(benchmark::kMicrosecond);
 
+// The hostile frame: 800 x 800 with a lit pixel every 4 px, 40000 blobs; the cap (max_blobs, 512
+// by default) keeps tracking and pairing from going quadratic in them. Arg: max_blobs.
+void BM_DetectorSpecks(benchmark::State& st) {
+  cv::Mat img(800, 800, CV_8UC1, cv::Scalar(0));
+  for (int r = 0; r < 800; r += 4)
+    for (int c = 0; c < 800; c += 4) img.at<std::uint8_t>(r, c) = 200;
+  DetectorConfig cfg;
+  cfg.max_blobs = static_cast<int>(st.range(0));
+  for (auto _ : st) benchmark::DoNotOptimize(detectSingleFrame(img, cfg).size());
+}
+BENCHMARK(BM_DetectorSpecks)->Arg(512)->Arg(4096)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -2,7 +2,8 @@
 //   cam2world: stdin CSV rows "row,col" -> stdout "X,Y,Z" (unit vector, OCamCalib model frame)
 //   world2cam: stdin CSV rows "X,Y,Z"   -> stdout "row,col"
 // An optional header line (first line, not numeric) is answered with the output header. A bad
-// row is reported on stderr with its line number and skipped; the exit status is then 1.
+// row is reported on stderr with its line number and skipped; the exit status is then 1 (2: a
+// rejected command line or calibration).
 #include <CLI/CLI.hpp>
 
 #include <cerrno>
@@ -14,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "runtime/cli_checks.hpp"
 #include "vision/ocam_model.hpp"
 
 namespace {
@@ -52,7 +54,7 @@ int main(int argc, char** argv) {
   app.add_option("MODE", mode, "cam2world or world2cam")
       ->required()
       ->check(CLI::IsMember({"cam2world", "world2cam"}));
-  CLI11_PARSE(app, argc, argv);
+  if (const int code = glint::runtime::cli::parse(app, argc, argv); code >= 0) return code;
 
   glint::vision::OcamModel model;
   try {

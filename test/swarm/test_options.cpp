@@ -1,0 +1,91 @@
+// Every process and tool refuses a bad command line with exit code 2 and a line naming the option
+// and what it accepts — before it starts anything: negative counts, NaN, inf, 1e308, zero speeds,
+// gains of the wrong sign, a swarm too large, a run folder under a file. Inside a private network
+// namespace, so that a regression that starts a process anyway reaches nothing.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "process_harness.hpp"
+
+namespace fs = std::filesystem;
+using glint::testing::InNamespace;
+
+namespace {
+
+struct ToolResult {
+  int status;
+  std::string err;
+};
+
+ToolResult run(const std::string& args) {
+  const std::string err_path =
+      (fs::temp_directory_path() / ("glint_options_" + std::to_string(::getpid()) + ".err")).string();
+  const std::string cmd = "timeout 20 " + glint::testing::binDir() + "/" + args + " --lcm-url " +
+                          "'" + glint::testing::kTestLcmUrl + "' < /dev/null > /dev/null 2> " + err_path;
+  const int rc = std::system(cmd.c_str());
+  std::ifstream in(err_path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  fs::remove(err_path);
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
+}
+
+}  // namespace
+
+class BadOption : public InNamespace, public ::testing::WithParamInterface<std::pair<std::string, std::string>> {};
+
+TEST_P(BadOption, IsRefusedWithExitCode2AndAReason) {
+  const auto& [args, expected] = GetParam();
+  const ToolResult r = run(args);
+  EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+  EXPECT_NE(r.err.find(expected), std::string::npos) << args << ": expected '" << expected << "' in\n" << r.err;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryProcess, BadOption,
+    ::testing::Values(
+        std::pair<std::string, std::string>{"glint-launch --agents -1", "--agents: -1 is not in [1, 64]"},
+        std::pair<std::string, std::string>{"glint-launch --agents 65", "--agents: 65 is not in [1, 64]"},
+        std::pair<std::string, std::string>{"glint-launch --duration -5", "--duration: -5 is not in (0, 86400]"},
+        std::pair<std::string, std::string>{"glint-launch --tau nan", "--tau: nan is not a finite number"},
+        std::pair<std::string, std::string>{"glint-launch --speed 0", "--speed: 0 is not in [0.01, 100]"},
+        std::pair<std::string, std::string>{"glint-launch --seed -3", "--seed"},
+        std::pair<std::string, std::string>{"glint-controller --id 1 --k-xy -5", "--k-xy: -5 is not in [0, 20]"},
+        std::pair<std::string, std::string>{"glint-controller --id 1 --v-max 1e308", "--v-max: 1e308 is not in (0, 20]"},
+        std::pair<std::string, std::string>{"glint-controller --id 1 --timeout inf", "--timeout: inf is not a finite"},
+        std::pair<std::string, std::string>{"glint-controller --id -1", "--id: -1 is not in [0, 1023]"},
+        std::pair<std::string, std::string>{"glint-estimator --id 0 --tau nan", "--tau: nan is not a finite number"},
+        std::pair<std::string, std::string>{"glint-estimator --id 0 --stale-after -1", "--stale-after: -1 is not in"},
+        std::pair<std::string, std::string>{"glint-estimator --id 0 --camera-pitch 7", "--camera-pitch: 7 is not in"},
+        std::pair<std::string, std::string>{"glint-estimator --id 0 --marker-spacing inf", "--marker-spacing"},
+        std::pair<std::string, std::string>{"glint-agent --id 0 --rate nan", "--rate: nan is not a finite number"},
+        std::pair<std::string, std::string>{"glint-agent --id 0 --camera --frame-rate 0", "--frame-rate: 0 is not in"},
+        std::pair<std::string, std::string>{"glint-agent --id 0 --camera --threshold 255", "--threshold: 255 is not in"},
+        std::pair<std::string, std::string>{"glint-sim-agent --id 0 --rate 1e308", "--rate: 1e308 is not in"},
+        std::pair<std::string, std::string>{"glint-sim --speed 0", "--speed: 0 is not in [0.01, 100]"},
+        std::pair<std::string, std::string>{"glint-sim --agents 1000", "--agents: 1000 is not in [1, 64]"},
+        std::pair<std::string, std::string>{"glint-sim --step-ms nan", "--step-ms: nan is not a finite number"},
+        std::pair<std::string, std::string>{"glint-sim --duration -1", "--duration: -1 is not in"},
+        std::pair<std::string, std::string>{"glint-status --duration nan", "--duration: nan is not a finite number"},
+        std::pair<std::string, std::string>{"glint-replay /dev/null --out /tmp/x.lcmlog --tau -1", "--tau: -1 is not in"},
+        std::pair<std::string, std::string>{"glint-replay /dev/null --out /tmp/x.lcmlog --anchor-after nan",
+                                            "--anchor-after: nan is not a finite number"}),
+    [](const ::testing::TestParamInfo<std::pair<std::string, std::string>>& info) {
+      return "case" + std::to_string(info.index);
+    });
+
+TEST_F(InNamespace, LaunchReportsARunFolderUnderAFile) {
+  const fs::path file = fs::temp_directory_path() / ("glint_options_file_" + std::to_string(::getpid()));
+  std::ofstream(file) << "not a folder\n";
+  const ToolResult r = run("glint-launch --scenario formation-converge --out " + (file / "run").string());
+  fs::remove(file);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("glint-launch: error: cannot create the run folder"), std::string::npos) << r.err;
+}
