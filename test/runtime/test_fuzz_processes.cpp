@@ -3,7 +3,8 @@
 // fingerprint followed by garbage, truncations, inflated array counts, absurd values (NaN, inf,
 // 1e308), far-future, INT64_MAX and negative times — mixed with valid ones so that it keeps
 // working. Checked: it stays alive, its heartbeat never falls silent for more than 2 s, its peak
-// resident memory (VmHWM) stays bounded, everything it publishes is finite, and SIGINT sent during
+// resident memory (VmHWM) stays bounded, it keeps publishing and all it publishes is finite and
+// plausible (positions within 10 km, speeds within 100 m/s), and SIGINT sent during
 // the flood stops it within 1 s. The figures are printed (messages, peak RSS, longest heartbeat
 // gap, stop time) and recorded as test properties.
 #include <gtest/gtest.h>
@@ -20,6 +21,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -314,6 +316,25 @@ bool finite(const glint::status_t& m) {
   return finite(m.uptime_s) && finite(m.receive_rate_hz) && finite(m.publish_rate_hz);
 }
 
+// Absurd but finite: beyond anything a small swarm flies (positions within 10 km, speeds and
+// commands within 100 m/s).
+template <class Msg>
+bool plausible(const Msg&) { return true; }
+bool small(const double (&v)[3], double limit) { return std::hypot(v[0], v[1], v[2]) <= limit; }
+bool plausible(const glint::relative_poses_t& m) {
+  for (const auto& p : m.poses)
+    if (p.valid && !small(p.position_m, 1e4)) return false;
+  return true;
+}
+bool plausible(const glint::velocity_cmd_t& m) { return small(m.vel_mps, 100.0); }
+bool plausible(const glint::agent_state_t& m) { return small(m.vel_mps, 100.0) && std::abs(m.height_m) <= 1e4; }
+bool plausible(const glint::odometry_t& m) { return small(m.vel_mps, 100.0) && std::abs(m.height_m) <= 1e4; }
+bool plausible(const glint::truth_t& m) {
+  for (const auto& p : m.position_m)
+    if (p.size() == 3 && std::hypot(p[0], p[1], p[2]) > 1e4) return false;
+  return true;
+}
+
 double peakRssMb(pid_t pid) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/status");
   std::string line;
@@ -343,6 +364,7 @@ class Listener {
       std::lock_guard<std::mutex> lock(mutex_);
       ++outputs_;
       if (!finite(m)) ++non_finite_;
+      else if (!plausible(m)) ++absurd_;
     }, 10000);
   }
   void start() {
@@ -378,6 +400,10 @@ class Listener {
     std::lock_guard<std::mutex> lock(mutex_);
     return non_finite_;
   }
+  int64_t absurd() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return absurd_;
+  }
 
  private:
   LcmBus bus_;
@@ -388,7 +414,7 @@ class Listener {
   double max_gap_s_ = 0.0;
   std::chrono::steady_clock::time_point last_beat_;
   glint::status_t last_{};
-  int64_t outputs_ = 0, non_finite_ = 0;
+  int64_t outputs_ = 0, non_finite_ = 0, absurd_ = 0;
 };
 
 struct Target {
@@ -397,6 +423,9 @@ struct Target {
   std::string status_channel;
   std::function<std::vector<Channel>()> channels;
   std::function<void(Listener&)> watch;
+  // Non-empty: why the hostile flood still stops this process (a check it waits for); the case is
+  // skipped with this message unless GLINT_FUZZ_ALL=1.
+  std::string hostile_pending;
 };
 
 // gtest prints a parameter it cannot print as its bytes: the label says it all.
@@ -409,11 +438,15 @@ class FuzzProcess : public InNamespace, public ::testing::WithParamInterface<Tar
 
 TEST_P(FuzzProcess, MalformedFlood) { fuzz(Flood::kMalformed); }
 
-// Correct for the finished system; disabled until the checks before decoding (inflated counts:
-// today a resize to the count before the bytes are known, hundreds of MB to GB per message) and
-// the time and value sanity on receipt (INT64_MAX and far-future times, 1e308 commands) are in.
-// Run it with --gtest_also_run_disabled_tests.
-TEST_P(FuzzProcess, DISABLED_HostileFlood) { fuzz(Flood::kHostile); }
+// Correct for the finished system. A process that still waits for the checks before decoding
+// (inflated counts: a resize to the count before the bytes are known, GBs per message) or the time
+// sanity on receipt (an INT64_MAX time stalls it) is skipped, saying so; GLINT_FUZZ_ALL=1 runs it.
+TEST_P(FuzzProcess, HostileFlood) {
+  const char* all = std::getenv("GLINT_FUZZ_ALL");
+  if (!GetParam().hostile_pending.empty() && !(all && std::string(all) == "1"))
+    GTEST_SKIP() << GetParam().label << ": " << GetParam().hostile_pending;
+  fuzz(Flood::kHostile);
+}
 
 void FuzzProcess::fuzz(Flood kind) {
   const Target& t = GetParam();
@@ -469,12 +502,13 @@ void FuzzProcess::fuzz(Flood kind) {
   listener.stop();
 
   std::printf("[fuzz %s] %-16s sent %lld in %.1f s; it received %lld, decode errors %lld, rejected %lld, dropped %lld; "
-              "published %lld checked (%lld non-finite); peak RSS %.1f MB; longest heartbeat gap %.2f s; "
+              "published %lld checked (%lld non-finite, %lld absurd); peak RSS %.1f MB; longest heartbeat gap %.2f s; "
               "SIGINT -> exit %d in %.3f s\n",
               kind == Flood::kHostile ? "hostile" : "malformed", t.label.c_str(), static_cast<long long>(sent.load()), flood_s,
               static_cast<long long>(status.messages_received), static_cast<long long>(status.decode_errors),
               static_cast<long long>(status.rejected_inputs), static_cast<long long>(status.dropped),
-              static_cast<long long>(listener.outputs()), static_cast<long long>(listener.nonFinite()), peak_mb,
+              static_cast<long long>(listener.outputs()), static_cast<long long>(listener.nonFinite()),
+              static_cast<long long>(listener.absurd()), peak_mb,
               max_gap_s, code, stop_s);
   RecordProperty("messages_sent", std::to_string(sent.load()));
   RecordProperty("peak_rss_mb", std::to_string(peak_mb));
@@ -488,6 +522,8 @@ void FuzzProcess::fuzz(Flood kind) {
   EXPECT_GT(peak_mb, 0.0);
   EXPECT_LE(peak_mb, kMaxPeakRssMb) << t.label << "'s memory grew under the flood";
   EXPECT_EQ(listener.nonFinite(), 0) << t.label << " published non-finite values";
+  EXPECT_EQ(listener.absurd(), 0) << t.label << " published absurd values";
+  EXPECT_GT(listener.outputs(), 0) << t.label << " published nothing under the flood";
   EXPECT_EQ(code, 0) << t.label << " did not exit 0 after SIGINT\n" << child.output();
   EXPECT_LE(stop_s, kMaxStopS) << t.label << " took too long to stop on SIGINT";
 }
@@ -500,17 +536,22 @@ std::vector<Target> targets() {
                                              {"AGENT_STATE_1", agentStateMaker(1)},
                                              {"AGENT_STATE_2", agentStateMaker(2)}};
                },
-               [](Listener& l) { l.watch<glint::relative_poses_t>("REL_POSE_0"); }});
+               [](Listener& l) { l.watch<glint::relative_poses_t>("REL_POSE_0"); },
+               "waits for the checks before decoding (inflated AGENT_STATE counts: 3.7 GB RSS, heartbeat silent, "
+               "SIGINT ignored) and the time sanity"});
   v.push_back({"controller", {"glint-controller", "--id", "1"}, "STATUS_CONTROLLER_1",
                [] {
                  return std::vector<Channel>{{"FORMATION", formationMaker()},
                                              {"REL_POSE_1", relativePosesMaker(1)},
                                              {"ODOM_1", odometryMaker(1)}};
                },
-               [](Listener& l) { l.watch<glint::velocity_cmd_t>("CMD_VEL_1"); }});
+               [](Listener& l) { l.watch<glint::velocity_cmd_t>("CMD_VEL_1"); },
+               "waits for the checks before decoding (inflated FORMATION / REL_POSE counts: 4.3 GB RSS, heartbeat "
+               "silent) and the time sanity"});
   v.push_back({"agent", {"glint-agent", "--id", "1"}, "STATUS_AGENT_1",
                [] { return std::vector<Channel>{{"ODOM_1", odometryMaker(1)}, {"UWB_RANGE", rangeMaker()}}; },
-               [](Listener& l) { l.watch<glint::agent_state_t>("AGENT_STATE_1"); }});
+               [](Listener& l) { l.watch<glint::agent_state_t>("AGENT_STATE_1"); },
+               "waits for the time sanity (an INT64_MAX ODOM_1 time: it spins, no heartbeat, SIGINT ignored)"});
   v.push_back({"sim_agent_camera",
                {"glint-sim-agent", "--id", "0", "--camera", "--scenario", "reflection-indoor"},
                "STATUS_AGENT_0",
@@ -521,7 +562,8 @@ std::vector<Target> targets() {
                [](Listener& l) {
                  l.watch<glint::agent_state_t>("AGENT_STATE_0");
                  l.watch<glint::blob_observation_t>("BLOBS_0");
-               }});
+               },
+               "waits for the checks before decoding (an inflated TRUTH count: SIGSEGV) and the time sanity"});
   v.push_back({"sim", {"glint-sim", "--duration", "600"}, "STATUS_SIM_ALL",
                [] {
                  return std::vector<Channel>{{"CMD_VEL_0", velocityMaker(0)}, {"CMD_VEL_1", velocityMaker(1)},
@@ -532,7 +574,8 @@ std::vector<Target> targets() {
                  l.watch<glint::odometry_t>("ODOM_[0-9]+");
                  l.watch<glint::uwb_range_t>("UWB_RANGE");
                  l.watch<glint::formation_t>("FORMATION");
-               }});
+               },
+               ""});
   return v;
 }
 
