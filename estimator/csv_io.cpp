@@ -1,6 +1,7 @@
 // glint (BSD-3-Clause): CSV front ends of the estimator tools.
 #include "estimator/csv_io.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -59,6 +60,7 @@ int runTrilaterateCsv(std::istream& in, std::ostream& out, std::ostream& err,
   auto flush = [&]() {
     if (!cur) return;
     TrilaterationResult r;
+    bool inconsistent = false;
     if (cur->bad) {
       r.status = TrilaterationStatus::kInvalid;
     } else {
@@ -66,14 +68,25 @@ int runTrilaterateCsv(std::istream& in, std::ostream& out, std::ostream& err,
       if (r.status != TrilaterationStatus::kOk) err << "case " << cur->name << ": " << toString(r.status)
                                                    << ": " << r.reason << "\n";
     }
+    const bool solved = r.status == TrilaterationStatus::kOk || r.status == TrilaterationStatus::kAmbiguous;
+    if (solved) {
+      double worst = 0.0;
+      for (std::size_t k = 0; k < cur->anchors.size(); ++k)
+        worst = std::max(worst, std::abs((r.p_m - cur->anchors[k]).norm() - cur->ranges[k]));
+      if (!(worst <= options.residual_gate_sigmas * options.range_sigma_m)) {
+        inconsistent = true;
+        err << "case " << cur->name << ": inconsistent: a range residual of " << worst << " m exceeds "
+            << options.residual_gate_sigmas << " sigma (" << options.residual_gate_sigmas * options.range_sigma_m
+            << " m)\n";
+      }
+    }
     out << cur->name << ",";
-    if (r.status == TrilaterationStatus::kOk || r.status == TrilaterationStatus::kAmbiguous)
+    if (solved)
       out << fmt(r.p_m.x()) << "," << fmt(r.p_m.y()) << "," << fmt(r.p_m.z());
     else
       out << ",,";
-    out << "," << toString(r.status) << "\n";
-    if (without_position && r.status != TrilaterationStatus::kOk && r.status != TrilaterationStatus::kAmbiguous)
-      ++*without_position;
+    out << "," << (inconsistent ? "inconsistent" : toString(r.status)) << "\n";
+    if (without_position && (!solved || inconsistent)) ++*without_position;
     ++written;
     cur.reset();
   };

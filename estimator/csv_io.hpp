@@ -18,9 +18,11 @@ std::vector<std::string> splitCsvLine(const std::string& line);
 std::optional<double> parseNumber(const std::string& field);
 
 // Input: optional header "case,x,y,z,range", one anchor per row, consecutive rows with the same case
-// form one problem. Output: "case,x,y,z,status". Returns the number of cases written;
-// *without_position (when given) counts the cases that gave no position (a rejected row, invalid
-// or degenerate input: every status but ok and ambiguous).
+// form one problem. Output: "case,x,y,z,status"; status "inconsistent" (with the best-fit
+// position) when the largest range residual fails the residual test (options.residual_gate_sigmas).
+// Returns the number of cases written; *without_position (when given) counts the cases that gave
+// no trustworthy position (a rejected row, invalid, degenerate or inconsistent input: every status
+// but ok and ambiguous).
 int runTrilaterateCsv(std::istream& in, std::ostream& out, std::ostream& err,
                       const TrilaterationOptions& options, int* without_position = nullptr);
 

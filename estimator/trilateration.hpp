@@ -30,6 +30,10 @@ struct TrilaterationOptions {
   // by less than ambiguity_chi2 · σ², and it is a different point if farther than 2σ.
   double range_sigma_m = 0.10;
   double ambiguity_chi2 = 9.0;
+  // glint-trilaterate's residual test: a solution whose largest range residual
+  // | |p - a_k| - d_k | exceeds this many range_sigma_m is reported "inconsistent" (ranges that no
+  // single point explains: an outlier, a wrong anchor), not ok.
+  double residual_gate_sigmas = 5.0;
   // Collinear if the second principal extent of the anchors is below this fraction of the first.
   double collinear_tolerance = 1e-3;
   int ml_max_iterations = 50;

@@ -216,3 +216,34 @@ TEST(Binaries, ExitCodesSayWhetherInputWasRejected) {
   EXPECT_EQ(exitCode(std::string(GLINT_POSE_EXE) + " --range-sigma 0", pose_good), 2);
   EXPECT_EQ(exitCode(std::string(GLINT_POSE_EXE) + " --every 0", pose_good), 2);
 }
+
+TEST(TrilaterateCsv, InconsistentRangesAreFlaggedNotOk) {
+  // Six anchors around the target (1.5, 1.2, 0.9), the range to (4, 0, 0) 3 m too long: no point
+  // explains them all (with four anchors a wrong point can still fit within noise).
+  const std::string csv = "case,x,y,z,range\n"
+                          "wild,0,0,0,2.1213203435596424\n"
+                          "wild,4,0,0,5.9154759474226504\n"
+                          "wild,0,4,0,3.3015148038438356\n"
+                          "wild,0,0,3,2.8460498941515415\n"
+                          "wild,4,4,0,3.8600518131237562\n"
+                          "wild,4,4,3,4.3011626335213133\n"
+                          "good,0,0,0,2.1656407827707715\n"
+                          "good,4,0,0,2.947880594596735\n"
+                          "good,0,4,0,3.3301651610693423\n"
+                          "good,0,0,3,2.7730849247724096\n";
+  std::istringstream in(csv);
+  std::ostringstream out, err;
+  int without = 0;
+  EXPECT_EQ(ge::runTrilaterateCsv(in, out, err, {}, &without), 2);
+  const auto rows = parseCsv(out.str());
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[1][0], "wild");
+  EXPECT_EQ(rows[1][4], "inconsistent");
+  EXPECT_FALSE(rows[1][1].empty());  // the best fit is still given
+  EXPECT_EQ(rows[2][4], "ok");
+  EXPECT_EQ(without, 1);
+  EXPECT_NE(err.str().find("case wild: inconsistent: a range residual of"), std::string::npos) << err.str();
+  EXPECT_EQ(exitCode(GLINT_TRILATERATE_EXE, csv), 3);
+  // A gate wide enough accepts it.
+  EXPECT_EQ(exitCode(std::string(GLINT_TRILATERATE_EXE) + " --gate 1000", csv), 0);
+}
