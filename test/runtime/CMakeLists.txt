@@ -15,4 +15,6 @@ add_executable(test_fuzz_processes test_fuzz_processes.cpp)
 target_link_libraries(test_fuzz_processes PRIVATE glint_runtime GTest::gtest_main Threads::Threads)
 target_compile_definitions(test_fuzz_processes PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(test_fuzz_processes glint-sim glint-agent glint-sim-agent glint-estimator glint-controller)
-gtest_discover_tests(test_fuzz_processes DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 90 LABELS multiprocess)
+# RUN_SERIAL: the floods load both cores; beside them a live swarm run (test_replay) starves and
+# loses messages.
+gtest_discover_tests(test_fuzz_processes DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 90 RUN_SERIAL TRUE LABELS multiprocess)

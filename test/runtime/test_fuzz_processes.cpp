@@ -44,7 +44,7 @@ namespace {
 
 constexpr int64_t kMessages = 100000;
 constexpr double kMaxHeartbeatGapS = 2.0;
-constexpr double kMaxPeakRssMb = 400.0;
+constexpr double kMaxPeakRssMb = 256.0;
 constexpr double kMaxStopS = 1.0;
 
 template <class Msg>
