@@ -1,5 +1,8 @@
 #include "runtime/process.hpp"
 
+#include <sys/time.h>
+#include <unistd.h>
+
 #include <cstdio>
 
 #include "runtime/cli_checks.hpp"
@@ -16,7 +19,29 @@
 namespace glint::runtime {
 
 namespace {
-void onSignal(int) { Process::stopFlag() = true; }
+// The stop watchdog: while Process::run's loop runs, SIGINT/SIGTERM also arms a 0.9 s timer; the
+// loop checks the stop flag between messages, so a clean stop takes milliseconds, and only a
+// handler stuck on one input (whatever it was) lets the timer fire: the process then says so and
+// exits with code 3, so that a stop is honoured within 1 s whatever arrived. Off outside run():
+// glint-launch takes its time to stop its children.
+std::atomic<bool> g_watchdog_armed{false};
+constexpr long kStopWatchdogUs = 900000;
+
+void onStopWatchdog(int) {
+  static const char kText[] = "glint: the process did not stop within 0.9 s of the signal (a handler is stuck): forced exit\n";
+  (void)!::write(STDERR_FILENO, kText, sizeof(kText) - 1);
+  ::_exit(3);
+}
+
+void onSignal(int) {
+  Process::stopFlag() = true;
+  if (g_watchdog_armed) {
+    itimerval t{};
+    t.it_value.tv_sec = kStopWatchdogUs / 1000000;
+    t.it_value.tv_usec = kStopWatchdogUs % 1000000;
+    ::setitimer(ITIMER_REAL, &t, nullptr);
+  }
+}
 }  // namespace
 
 std::atomic<bool>& Process::stopFlag() {
@@ -63,6 +88,7 @@ Process::Process(std::string name, const ProcessOptions& options)
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
+  std::signal(SIGALRM, onStopWatchdog);
 
   const std::string url = resolveLcmUrl(options_.lcm_url);
   bus_ = openBus(url);
@@ -103,7 +129,11 @@ void Process::publishHeartbeat(int8_t state) {
 
 int Process::run() {
   publishHeartbeat(status_t::STATE_STARTING);
+  g_watchdog_armed = true;
   const int status = bus_->run(&stopFlag());
+  g_watchdog_armed = false;
+  const itimerval off{};
+  ::setitimer(ITIMER_REAL, &off, nullptr);
   publishHeartbeat(status_t::STATE_STOPPING);
   const auto& c = bus_->counters();
   spdlog::info("stopped: received {}, published {}, decode errors {}, rejected {}, dropped {}, handler errors {}",

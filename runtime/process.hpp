@@ -44,7 +44,9 @@ class Process {
   const std::string& name() const { return name_; }
   int id() const { return options_.id; }
 
-  // Runs the loop until SIGINT/SIGTERM (or the end of a file:// log). Returns the exit code.
+  // Runs the loop until SIGINT/SIGTERM (or the end of a file:// log). Returns the exit code. While
+  // it runs, a signal also arms a 0.9 s stop watchdog: a handler stuck on one input cannot keep
+  // the process from stopping (it exits with code 3, saying so).
   int run();
   // Set by the signal handler; tests and tools may set it too.
   static std::atomic<bool>& stopFlag();
