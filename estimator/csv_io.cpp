@@ -1,6 +1,7 @@
 // glint (BSD-3-Clause): CSV front ends of the estimator tools.
 #include "estimator/csv_io.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -45,7 +46,8 @@ std::string fmt(double v) {
 }  // namespace
 
 int runTrilaterateCsv(std::istream& in, std::ostream& out, std::ostream& err,
-                      const TrilaterationOptions& options) {
+                      const TrilaterationOptions& options, int* without_position) {
+  if (without_position) *without_position = 0;
   out << "case,x,y,z,status\n";
   struct Case {
     std::string name;
@@ -58,6 +60,7 @@ int runTrilaterateCsv(std::istream& in, std::ostream& out, std::ostream& err,
   auto flush = [&]() {
     if (!cur) return;
     TrilaterationResult r;
+    bool inconsistent = false;
     if (cur->bad) {
       r.status = TrilaterationStatus::kInvalid;
     } else {
@@ -65,12 +68,25 @@ int runTrilaterateCsv(std::istream& in, std::ostream& out, std::ostream& err,
       if (r.status != TrilaterationStatus::kOk) err << "case " << cur->name << ": " << toString(r.status)
                                                    << ": " << r.reason << "\n";
     }
+    const bool solved = r.status == TrilaterationStatus::kOk || r.status == TrilaterationStatus::kAmbiguous;
+    if (solved) {
+      double worst = 0.0;
+      for (std::size_t k = 0; k < cur->anchors.size(); ++k)
+        worst = std::max(worst, std::abs((r.p_m - cur->anchors[k]).norm() - cur->ranges[k]));
+      if (!(worst <= options.residual_gate_sigmas * options.range_sigma_m)) {
+        inconsistent = true;
+        err << "case " << cur->name << ": inconsistent: a range residual of " << worst << " m exceeds "
+            << options.residual_gate_sigmas << " sigma (" << options.residual_gate_sigmas * options.range_sigma_m
+            << " m)\n";
+      }
+    }
     out << cur->name << ",";
-    if (r.status == TrilaterationStatus::kOk || r.status == TrilaterationStatus::kAmbiguous)
+    if (solved)
       out << fmt(r.p_m.x()) << "," << fmt(r.p_m.y()) << "," << fmt(r.p_m.z());
     else
       out << ",,";
-    out << "," << toString(r.status) << "\n";
+    out << "," << (inconsistent ? "inconsistent" : toString(r.status)) << "\n";
+    if (without_position && (!solved || inconsistent)) ++*without_position;
     ++written;
     cur.reset();
   };
@@ -208,6 +224,7 @@ int runPoseCsv(std::istream& in, std::ostream& out, std::ostream& err, const std
   long lineno = 1;
   bool last_emitted = false;
   std::string last_t;
+  long rejected = 0;
   while (std::getline(in, line)) {
     ++lineno;
     const auto f = splitCsvLine(line);
@@ -219,8 +236,10 @@ int runPoseCsv(std::istream& in, std::ostream& out, std::ostream& err, const std
     RangeStep s;
     if (!parsePoseRow(f, cols, &s, &reason)) {
       err << "row " << row + 1 << " (line " << lineno << "): " << reason << "\n";
+      ++rejected;
     } else if (!est->update(s, &reason)) {
       err << "row " << row + 1 << " (line " << lineno << ", t=" << t_text << "): rejected: " << reason << "\n";
+      ++rejected;
     } else if (!reason.empty()) {
       err << "row " << row + 1 << " (line " << lineno << ", t=" << t_text << "): " << reason << "\n";
     }
@@ -231,7 +250,8 @@ int runPoseCsv(std::istream& in, std::ostream& out, std::ostream& err, const std
     }
   }
   if (row >= 0 && !last_emitted) emit(last_t);
-  return 0;
+  if (rejected > 0) err << rejected << " row(s) rejected\n";
+  return rejected > 0 ? 3 : 0;
 }
 
 }  // namespace glint::estimator

@@ -41,3 +41,11 @@ target_link_libraries(test_signed_swarm PRIVATE glint_runtime nlohmann_json::nlo
 target_compile_definitions(test_signed_swarm PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(test_signed_swarm glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-eval glint-replay)
 gtest_discover_tests(test_signed_swarm DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 240 LABELS multiprocess)
+
+# Every process's and tool's command-line checks (bad options: exit code 2 and a reason).
+add_executable(test_options test_options.cpp)
+target_include_directories(test_options PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../runtime)  # process_harness.hpp
+target_link_libraries(test_options PRIVATE glint_runtime GTest::gtest_main)
+target_compile_definitions(test_options PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_options glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-replay glint-status)
+gtest_discover_tests(test_options DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS multiprocess)
