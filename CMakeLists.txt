@@ -32,6 +32,7 @@ include(cmake/GlintRooms.cmake)
 # libraries link only the rooms below it; the swarm-wide tools (swarm/) may use everything.
 add_subdirectory(lcmtypes)
 add_subdirectory(runtime)
+add_subdirectory(sanity)
 add_subdirectory(geometry)
 add_subdirectory(vision)
 add_subdirectory(estimator)

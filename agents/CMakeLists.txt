@@ -6,7 +6,7 @@ add_library(glint_agent STATIC
   detector_front_end.cpp
   onboard_camera.cpp)
 glint_room(glint_agent agents)
-target_link_libraries(glint_agent PUBLIC glint_vision glint_lcmtypes glint_runtime)
+target_link_libraries(glint_agent PUBLIC glint_vision glint_lcmtypes glint_runtime glint_sanity_messages)
 target_compile_definitions(glint_agent PRIVATE
   GLINT_DEFAULT_CALIBRATION="${CMAKE_SOURCE_DIR}/config/cameras/calib_results_bf_uv_fe.txt")
 

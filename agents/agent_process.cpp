@@ -6,6 +6,7 @@
 
 #include "agents/onboard_camera.hpp"
 #include "runtime/process.hpp"
+#include "sanity/message_checks.hpp"
 
 namespace glint::agents {
 
@@ -27,6 +28,7 @@ AgentProcess::AgentProcess(runtime::Bus& bus, AgentSettings settings, std::uniqu
       settings_(settings),
       builder_(settings.id, static_cast<int64_t>(1e6 / settings.rate_hz)),
       camera_(std::move(camera)),
+      time_gate_(settings.time_gate),
       state_channel_(runtime::channel("AGENT_STATE", settings.id)),
       blobs_channel_(runtime::channel("BLOBS", settings.id)),
       image_channel_(runtime::channel("IMAGE", settings.id)) {
@@ -37,12 +39,35 @@ AgentProcess::AgentProcess(runtime::Bus& bus, AgentSettings settings, std::uniqu
   bus_.subscribe<odometry_t>(runtime::channel("ODOM", settings_.id),
                              [this](const odometry_t& odom, const std::string& channel) { onOdometry(odom, channel); },
                              500);
-  bus_.subscribe<uwb_range_t>("UWB_RANGE", [this](const uwb_range_t& range, const std::string& channel) {
-    if (auto why = builder_.addRange(range); !why.empty()) bus_.reject(channel, why);
-  }, 5000);
+  bus_.subscribe<uwb_range_t>(
+      "UWB_RANGE", [this](const uwb_range_t& range, const std::string& channel) { onRange(range, channel); }, 5000);
+}
+
+bool AgentProcess::timeOk(const std::string& channel, int sender_id, int64_t utime, bool* rebased) {
+  std::optional<int64_t> wall;
+  if (time_gate_.params().max_wall_skew_us > 0 && !bus_.isLog()) wall = sanity::wallClockUs();
+  const auto c = time_gate_.check(channel + "/" + std::to_string(sender_id), utime, wall);
+  if (!c.ok()) bus_.reject(channel, c.reason);
+  if (c.rebased()) spdlog::warn("{} from {}: message time jumped and stayed; taken as the new time", channel, sender_id);
+  *rebased = c.rebased();
+  return c.ok();
+}
+
+void AgentProcess::onRange(const uwb_range_t& range, const std::string& channel) {
+  if (range.initiator_id != settings_.id && range.responder_id != settings_.id) return;  // not ours
+  if (const char* why = sanity::check(range); *why) return bus_.reject(channel, why);
+  bool rebased = false;
+  if (!timeOk(channel, range.sender_id, range.utime, &rebased)) return;
+  if (rebased) builder_.restartRanges();
+  if (auto why = builder_.addRange(range); !why.empty()) bus_.reject(channel, why);
 }
 
 void AgentProcess::onOdometry(const odometry_t& odom, const std::string& channel) {
+  if (const char* why = sanity::check(odom); *why) return bus_.reject(channel, why);
+  if (odom.sender_id != settings_.id) return bus_.reject(channel, "odometry of another aircraft");
+  bool rebased = false;
+  if (!timeOk(channel, odom.sender_id, odom.utime, &rebased)) return;
+  if (rebased) builder_.restartOdometry();
   // The camera sees it first: a sample it refuses (non-finite attitude) is no good for the
   // broadcast either.
   if (camera_) {

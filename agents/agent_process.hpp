@@ -23,6 +23,7 @@
 #include "agents/camera_source.hpp"
 #include "agents/detector_front_end.hpp"
 #include "runtime/bus.hpp"
+#include "sanity/time_gate.hpp"
 
 namespace glint::agents {
 
@@ -31,6 +32,9 @@ struct AgentSettings {
   double rate_hz = 10.0;        // AGENT_STATE broadcast rate
   bool camera = false;          // --camera: the camera back end was asked for
   bool publish_images = false;  // also publish every frame on IMAGE_<id>
+  // Per-source message-time checks on ODOM_<id> and UWB_RANGE (sanity/time_gate.hpp); the wall
+  // clock check (max_wall_skew_us) applies on a live bus only, and is off unless set.
+  sanity::TimeGateParams time_gate;
 };
 
 // The agent's own command-line options (--rate, --camera, --publish-images), bound to settings;
@@ -50,16 +54,22 @@ class AgentProcess {
   const CameraSource* camera() const { return camera_.get(); }
   std::int64_t statesPublished() const { return states_published_; }
   std::int64_t blobFramesPublished() const { return blob_frames_published_; }
+  const sanity::TimeGate<std::string>& timeGate() const { return time_gate_; }
 
  private:
   void onOdometry(const odometry_t& odom, const std::string& channel);
+  void onRange(const uwb_range_t& range, const std::string& channel);
   void onFrame(const CameraImage& frame);
+  // Checks msg's time against its source's (channel + sender); false: refused and counted.
+  // *rebased: the source's clock jumped and is taken afresh.
+  bool timeOk(const std::string& channel, int sender_id, int64_t utime, bool* rebased);
 
   runtime::Bus& bus_;
   AgentSettings settings_;
   AgentStateBuilder builder_;
   std::unique_ptr<CameraSource> camera_;
   std::unique_ptr<DetectorFrontEnd> front_end_;
+  sanity::TimeGate<std::string> time_gate_;
   std::string state_channel_, blobs_channel_, image_channel_;
   std::int64_t states_published_ = 0, blob_frames_published_ = 0;
 };

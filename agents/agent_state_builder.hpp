@@ -1,6 +1,7 @@
 // Builds the 10 Hz agent-state broadcast from the aircraft's odometry and the ranges it takes
 // part in, on message time: a broadcast is due whenever odometry time crosses the next period
-// boundary. Velocity is the mean over the period (what the receiver integrates).
+// boundary. Velocity is the mean over the period (what the receiver integrates). Message times
+// are checked for bounds and jumps before they get here (AgentProcess).
 #pragma once
 
 #include <glint/agent_state_t.hpp>
@@ -61,8 +62,22 @@ class AgentStateBuilder {
     ranges_.clear();
     displacement_m_[0] = displacement_m_[1] = displacement_m_[2] = 0;
     integrated_s_ = 0;
-    while (next_due_utime_ <= last_odom_utime_) next_due_utime_ += period_us_;
+    // The next boundary after the latest odometry, in one step: a long gap costs no loop.
+    if (next_due_utime_ <= last_odom_utime_)
+      next_due_utime_ += ((last_odom_utime_ - next_due_utime_) / period_us_ + 1) * period_us_;
     return msg;
+  }
+
+  // The source's clock jumped (a restart, a new log: see sanity/time_gate.hpp): what was kept on
+  // the old time is dropped, the next sample starts afresh.
+  void restartOdometry() {
+    last_odom_utime_ = next_due_utime_ = -1;
+    displacement_m_[0] = displacement_m_[1] = displacement_m_[2] = 0;
+    integrated_s_ = 0;
+  }
+  void restartRanges() {
+    last_range_utime_ = -1;
+    ranges_.clear();
   }
 
  private:

@@ -5,7 +5,7 @@ glint_room(glint_controller controller)
 target_link_libraries(glint_controller PUBLIC glint_geometry Eigen3::Eigen)
 
 add_library(glint_controller_node STATIC controller_node.cpp)
-target_link_libraries(glint_controller_node PUBLIC glint_controller glint_lcmtypes)
+target_link_libraries(glint_controller_node PUBLIC glint_controller glint_lcmtypes glint_sanity_messages)
 
 # The process object: the node on a bus (live or log), with its options.
 add_library(glint_controller_process STATIC controller_process.cpp)

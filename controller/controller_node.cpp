@@ -5,6 +5,8 @@
 #include <cmath>
 #include <utility>
 
+#include "sanity/message_checks.hpp"
+
 namespace glint::controller {
 
 bool sameShape(const FormationShape& a, const FormationShape& b) {
@@ -18,6 +20,9 @@ bool sameShape(const FormationShape& a, const FormationShape& b) {
 
 namespace {
 
+// The time gate's sources: the node hears one sender per channel (its own aircraft).
+constexpr int kOdometrySource = 0, kPosesSource = 1;
+
 ControllerParams withLeaderHold(const ControllerNodeOptions& options) {
   ControllerParams p = options.params;
   p.leader_hold_position = options.leader && options.leader_hold;
@@ -27,12 +32,13 @@ ControllerParams withLeaderHold(const ControllerNodeOptions& options) {
 }  // namespace
 
 ControllerNode::ControllerNode(int self_id, ControllerNodeOptions options)
-    : options_(std::move(options)), controller_(self_id, withLeaderHold(options_)) {
+    : options_(std::move(options)), controller_(self_id, withLeaderHold(options_)), time_gate_(options_.time_gate) {
   last_command_.reason = "no command yet";
 }
 
 std::vector<std::string> ControllerNode::onFormation(const glint::formation_t& msg, FormationUpdate* update) {
   if (update != nullptr) *update = FormationUpdate{};
+  if (const char* why = sanity::check(msg); *why) return {why};
   if (msg.num_agents != static_cast<int>(msg.agent_id.size()) || msg.offset_m.size() != msg.agent_id.size())
     return {"formation with inconsistent counts"};
   FormationShape shape;
@@ -52,6 +58,11 @@ std::vector<std::string> ControllerNode::onFormation(const glint::formation_t& m
 std::vector<std::string> ControllerNode::onOdometry(const glint::odometry_t& msg, std::vector<glint::velocity_cmd_t>* out) {
   const Eigen::Vector3d vel_mps(msg.vel_mps[0], msg.vel_mps[1], msg.vel_mps[2]);  // frame L_i
   if (!vel_mps.allFinite() || !std::isfinite(msg.height_m)) return {"odometry not finite"};
+  if (const char* why = sanity::check(msg); *why) return {why};
+  if (msg.sender_id != selfId()) return {"odometry of another aircraft"};
+  const auto t = checkTime(kOdometrySource, msg.utime);
+  if (!t.ok()) return {t.reason};
+  if (t.rebased()) first_odom_utime_ = last_odom_utime_ = next_leader_utime_ = -1;  // a new clock
   if (msg.utime <= last_odom_utime_) return {"odometry out of order"};
   if (first_odom_utime_ < 0) first_odom_utime_ = msg.utime;
   if (last_odom_utime_ >= 0) own_position_m_.head<2>() += vel_mps.head<2>() * ((msg.utime - last_odom_utime_) * 1e-6);
@@ -72,6 +83,9 @@ std::vector<std::string> ControllerNode::onOdometry(const glint::odometry_t& msg
 std::vector<std::string> ControllerNode::onRelativePoses(const glint::relative_poses_t& msg,
                                                          std::vector<glint::velocity_cmd_t>* out) {
   if (options_.leader) return {};
+  if (const char* why = sanity::check(msg); *why) return {why};
+  if (msg.sender_id != selfId()) return {"relative poses of another observer"};
+  if (const auto t = checkTime(kPosesSource, msg.utime); !t.ok()) return {t.reason};
   // One estimate per neighbour: the fused one where there is one, else UWB (reflection and
   // marker-baseline poses see only what is in the camera's view).
   std::set<int> fused_valid;
@@ -95,6 +109,13 @@ std::vector<std::string> ControllerNode::onRelativePoses(const glint::relative_p
   const auto m = emit(controller_.compute(msg.utime, estimates), msg.utime);
   if (out != nullptr) out->push_back(m);
   return {};
+}
+
+sanity::TimeCheck ControllerNode::checkTime(int source, int64_t utime) {
+  return time_gate_.check(source, utime,
+                          wall_clock_us_ && options_.time_gate.max_wall_skew_us > 0
+                              ? std::optional<int64_t>(wall_clock_us_())
+                              : std::nullopt);
 }
 
 glint::velocity_cmd_t ControllerNode::emit(const VelocityCommand& cmd, int64_t utime) {

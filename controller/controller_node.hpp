@@ -12,12 +12,14 @@
 #include <glint/velocity_cmd_t.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "controller/formation_controller.hpp"
+#include "sanity/time_gate.hpp"
 
 namespace glint::controller {
 
@@ -26,6 +28,8 @@ struct ControllerNodeOptions {
   double anchor_after_s = 0.0;  // leader: message time after its first odometry before it anchors
   bool leader_hold = true;      // leader: P-control back to its anchor from integrated odometry
   ControllerParams params;      // leader_hold_position is set from leader && leader_hold
+  // Per-source message-time checks on ODOM_<id> and REL_POSE_<id> (sanity/time_gate.hpp).
+  sanity::TimeGateParams time_gate;
 };
 
 // What a FORMATION message did.
@@ -50,9 +54,14 @@ class ControllerNode {
   // The last command computed (hover before the first one).
   const VelocityCommand& lastCommand() const { return last_command_; }
   bool hasCommanded() const { return commands_ > 0; }
+  // The receiver's wall clock for the time gate's optional wall check (live buses only; unset:
+  // no wall check).
+  void setWallClock(std::function<int64_t()> wall_clock_us) { wall_clock_us_ = std::move(wall_clock_us); }
+  const sanity::TimeGate<int>& timeGate() const { return time_gate_; }
 
  private:
   glint::velocity_cmd_t emit(const VelocityCommand& cmd, int64_t utime);
+  sanity::TimeCheck checkTime(int source, int64_t utime);
 
   ControllerNodeOptions options_;
   FormationController controller_;
@@ -60,6 +69,8 @@ class ControllerNode {
   int64_t first_odom_utime_ = -1, last_odom_utime_ = -1, next_leader_utime_ = -1;  // µs
   VelocityCommand last_command_;
   int64_t commands_ = 0;
+  sanity::TimeGate<int> time_gate_;  // sources: kOdometrySource, kPosesSource
+  std::function<int64_t()> wall_clock_us_;
 };
 
 // True when both shapes have the same leader and the same offsets (within 1e-9 m).

@@ -31,6 +31,7 @@ std::vector<std::string> controllerArgs(const ControllerNodeOptions& o) {
 ControllerProcess::ControllerProcess(runtime::Bus& bus, int self_id, const ControllerNodeOptions& options,
                                      runtime::Process* process)
     : bus_(bus), process_(process), node_(self_id, options), cmd_channel_(runtime::channel("CMD_VEL", self_id)) {
+  if (!bus_.isLog()) node_.setWallClock(sanity::wallClockUs);  // used only when max_wall_skew_us > 0
   bus_.subscribe<glint::formation_t>(
       "FORMATION", [this](const glint::formation_t& m, const std::string& c) { onFormation(m, c); }, 10);
   bus_.subscribe<glint::relative_poses_t>(

@@ -15,7 +15,7 @@ add_library(glint_estimator STATIC
   marker_baseline.cpp
   pose_fusion.cpp)
 glint_room(glint_estimator estimator)
-target_link_libraries(glint_estimator PUBLIC glint_geometry Eigen3::Eigen)
+target_link_libraries(glint_estimator PUBLIC glint_geometry glint_sanity Eigen3::Eigen)
 
 # The localizer: one module per measurement source (sources/: UWB, reflection, marker baseline,
 # range; each with its measurement formation, gate, timeout and status) and the fusion on top.
@@ -33,7 +33,7 @@ target_link_libraries(glint_localizer PUBLIC glint_estimator glint_vision)
 
 # The node: glint messages to the localizer's plain structs and its estimates to relative_poses_t.
 add_library(glint_estimator_node STATIC estimator_node.cpp)
-target_link_libraries(glint_estimator_node PUBLIC glint_localizer glint_lcmtypes)
+target_link_libraries(glint_estimator_node PUBLIC glint_localizer glint_lcmtypes glint_sanity_messages)
 
 # The process object: the node on a bus (live or log), with its settings and options.
 add_library(glint_estimator_process STATIC estimator_process.cpp)

@@ -8,6 +8,9 @@
 #include <map>
 #include <ostream>
 
+#include "sanity/bounds.hpp"
+#include "sanity/time_gate.hpp"
+
 namespace glint::estimator {
 
 std::vector<std::string> splitCsvLine(const std::string& line) {
@@ -66,7 +69,8 @@ int runTrilaterateCsv(std::istream& in, std::ostream& out, std::ostream& err,
                                                    << ": " << r.reason << "\n";
     }
     out << cur->name << ",";
-    if (r.status == TrilaterationStatus::kOk || r.status == TrilaterationStatus::kAmbiguous)
+    if (r.status == TrilaterationStatus::kOk || r.status == TrilaterationStatus::kAmbiguous ||
+        r.status == TrilaterationStatus::kInconsistent)
       out << fmt(r.p_m.x()) << "," << fmt(r.p_m.y()) << "," << fmt(r.p_m.z());
     else
       out << ",,";
@@ -146,6 +150,19 @@ bool parsePoseRow(const std::vector<std::string>& f, const PoseColumns& cols, Ra
   return true;
 }
 
+// Why a row's finite values are beyond what two aircraft can do (sanity/bounds.hpp), or "".
+// Non-finite and non-positive values are the estimators' own checks (checkRangeStep).
+const char* implausibleRow(const RangeStep& s) {
+  auto beyond = [](double v, const sanity::Bound& b) { return std::isfinite(v) && !b.holds(v); };
+  for (int a = 0; a < 3; ++a)
+    if (beyond(s.v_i_mps[a], sanity::bounds::kSpeedMps) || beyond(s.v_j_mps[a], sanity::bounds::kSpeedMps))
+      return "velocity beyond 50 m/s";
+  if (beyond(s.range_m, sanity::bounds::kRangeM) && s.range_m > 0) return "range beyond 1000 m";
+  if ((s.z_i_m && beyond(*s.z_i_m, sanity::bounds::kHeightM)) || (s.z_j_m && beyond(*s.z_j_m, sanity::bounds::kHeightM)))
+    return "height out of [-10, 1000] m";
+  return "";
+}
+
 bool readPoseHeader(std::istream& in, PoseColumns* cols, std::ostream* err) {
   std::string line;
   if (!std::getline(in, line)) {
@@ -180,7 +197,7 @@ std::vector<RangeStep> readPoseCsv(std::istream& in) {
 
 int runPoseCsv(std::istream& in, std::ostream& out, std::ostream& err, const std::string& kind,
                const PairwiseParams& params, int every) {
-  auto est = makePairwiseEstimator(kind, params);
+  std::unique_ptr<PairwiseEstimator> est = makePairwiseEstimator(kind, params);
   if (!est) {
     err << "unknown estimator '" << kind << "' (aml|ekf)\n";
     return 2;
@@ -192,7 +209,8 @@ int runPoseCsv(std::istream& in, std::ostream& out, std::ostream& err, const std
   auto emit = [&](const std::string& t) {
     const PoseEstimate e = est->estimate();
     out << t << ",";
-    if (e.valid) {
+    // An estimate beyond plausibility (sanity/bounds.hpp) is not printed as one.
+    if (e.valid && e.p_m.allFinite() && std::isfinite(e.yaw_rad) && e.p_m.norm() <= sanity::bounds::kEstimateMaxM) {
       double yaw_deg = e.yaw_rad * 180.0 / M_PI;
       if (yaw_deg >= 360.0) yaw_deg -= 360.0;
       out << fmt(e.p_m.x()) << "," << fmt(e.p_m.y()) << "," << fmt(e.p_m.z()) << "," << fmt(yaw_deg)
@@ -202,6 +220,10 @@ int runPoseCsv(std::istream& in, std::ostream& out, std::ostream& err, const std
     }
     out << "\n";
   };
+  // One row with a wild time must not freeze the rest (the estimator wants increasing times):
+  // the gate refuses it without taking its time; a real jump is taken after a few rows.
+  sanity::TimeGate<int> gate;
+  std::optional<double> last_t_s;  // of the last row the estimator took
   std::string line, pending_line, reason;
   std::vector<std::string> prev;
   long row = -1;  // data row index
@@ -217,12 +239,24 @@ int runPoseCsv(std::istream& in, std::ostream& out, std::ostream& err, const std
     const std::string t_text = ti < f.size() ? f[ti] : std::string();
     last_t = t_text;
     RangeStep s;
+    sanity::TimeCheck tc;
     if (!parsePoseRow(f, cols, &s, &reason)) {
       err << "row " << row + 1 << " (line " << lineno << "): " << reason << "\n";
+    } else if (const char* why = implausibleRow(s); *why) {
+      err << "row " << row + 1 << " (line " << lineno << ", t=" << t_text << "): rejected: " << why << "\n";
+    } else if (!(tc = gate.checkSeconds(0, s.t_s)).ok()) {
+      err << "row " << row + 1 << " (line " << lineno << ", t=" << t_text << "): rejected: " << tc.reason << "\n";
+    } else if (tc.rebased() && last_t_s && !(s.t_s > *last_t_s)) {
+      err << "row " << row + 1 << " (line " << lineno << ", t=" << t_text << "): time jumped back and stayed: "
+          << "the estimator starts over\n";
+      est = makePairwiseEstimator(kind, params);
+      if (!est->update(s, &reason)) err << "row " << row + 1 << ": rejected: " << reason << "\n";
+      else last_t_s = s.t_s;
     } else if (!est->update(s, &reason)) {
       err << "row " << row + 1 << " (line " << lineno << ", t=" << t_text << "): rejected: " << reason << "\n";
-    } else if (!reason.empty()) {
-      err << "row " << row + 1 << " (line " << lineno << ", t=" << t_text << "): " << reason << "\n";
+    } else {
+      last_t_s = s.t_s;
+      if (!reason.empty()) err << "row " << row + 1 << " (line " << lineno << ", t=" << t_text << "): " << reason << "\n";
     }
     last_emitted = false;
     if (row >= 1 && row % every == 0) {

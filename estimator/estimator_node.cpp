@@ -1,6 +1,10 @@
 #include "estimator/estimator_node.hpp"
 
 #include <cmath>
+#include <string>
+
+#include "sanity/bounds.hpp"
+#include "sanity/message_checks.hpp"
 
 namespace glint::estimator {
 
@@ -82,27 +86,109 @@ glint::relative_poses_t toMessage(int self_id, const LocalizerOutput& out) {
   return poses;
 }
 
-EstimatorNode::EstimatorNode(int self_id, SwarmEstimatorParams params)
-    : localizer_(self_id, LocalizerParams{std::move(params), RangeSourceParams{}, FusionParams{}}) {}
+namespace {
+
+// The time gate's source for the camera's frames (aircraft ids are the agent states' sources).
+constexpr int kBlobsSource = -2;
+
+// Why a pose is not worth publishing as valid ("" when it is): non-finite numbers, or farther
+// than any neighbour a swarm's radios reach.
+const char* implausible(const glint::relative_pose_t& p) {
+  double n2 = 0;
+  for (double v : p.position_m) n2 += v * v;
+  if (!std::isfinite(n2) || !std::isfinite(p.yaw_rad)) return "not finite";
+  for (double c : p.covariance)
+    if (!std::isfinite(c)) return "covariance not finite";
+  if (n2 > sanity::bounds::kEstimateMaxM * sanity::bounds::kEstimateMaxM) return "farther than 1 km";
+  return "";
+}
+
+}  // namespace
+
+EstimatorNode::EstimatorNode(int self_id, SwarmEstimatorParams params, sanity::TimeGateParams time_gate)
+    : self_id_(self_id),
+      params_{std::move(params), RangeSourceParams{}, FusionParams{}},
+      localizer_(std::make_unique<Localizer>(self_id, params_)),
+      time_gate_(time_gate) {}
 EstimatorNode::~EstimatorNode() = default;
 
 void EstimatorNode::enableCamera(const vision::OcamModel& model, CameraEstimationParams params) {
-  localizer_.enableCamera(model, std::move(params));
+  camera_.emplace(model, params);
+  localizer_->enableCamera(model, std::move(params));
+}
+
+void EstimatorNode::restart() {
+  localizer_ = std::make_unique<Localizer>(self_id_, params_);
+  if (camera_) localizer_->enableCamera(camera_->first, camera_->second);
+  last_output_ = LocalizerOutput{};
+  ++restarts_;
+}
+
+sanity::TimeCheck EstimatorNode::checkTime(int source, int64_t utime) {
+  return time_gate_.check(source, utime,
+                          wall_clock_us_ && time_gate_.params().max_wall_skew_us > 0
+                              ? std::optional<int64_t>(wall_clock_us_())
+                              : std::nullopt);
 }
 
 std::vector<std::string> EstimatorNode::onBlobs(const glint::blob_observation_t& msg) {
-  if (!localizer_.cameraEnabled()) return {"camera path not enabled"};
+  if (!localizer_->cameraEnabled()) return {"camera path not enabled"};
   if (msg.sender_id != selfId()) return {"blobs of another aircraft"};
   if (msg.num_blobs != static_cast<int>(msg.blobs.size())) return {"inconsistent blob count"};
-  return localizer_.addBlobFrame(toBlobFrame(msg));
+  if (const char* why = sanity::check(msg); *why) return {why};
+  const auto t = checkTime(kBlobsSource, msg.utime);
+  if (!t.ok()) return {t.reason};
+  std::vector<std::string> reasons;
+  if (t.rebased()) {
+    restart();
+    reasons.push_back("camera clock jumped: the estimator starts over");
+  }
+  auto more = localizer_->addBlobFrame(toBlobFrame(msg));
+  reasons.insert(reasons.end(), more.begin(), more.end());
+  return reasons;
 }
 
 std::vector<std::string> EstimatorNode::onAgentState(const glint::agent_state_t& msg,
                                                      std::vector<glint::relative_poses_t>* out) {
-  auto reasons = localizer_.addAgentState(toSample(msg));
+  if (const char* why = sanity::check(msg); *why) return {why};
+  const auto t = checkTime(msg.sender_id, msg.utime);
+  if (!t.ok()) return {t.reason};
+  std::vector<std::string> reasons;
+  if (t.rebased()) {
+    restart();
+    reasons.push_back("clock of aircraft " + std::to_string(msg.sender_id) + " jumped: the estimator starts over");
+  }
+  AgentStateSample sample = toSample(msg);
+  // A carried range out of bounds, or measured far from its broadcast, is dropped alone.
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < msg.ranges.size(); ++k) {
+    if (const char* why = sanity::checkCarriedRange(msg.ranges[k], msg.utime); *why) {
+      reasons.push_back(why);
+      continue;
+    }
+    sample.ranges[kept++] = sample.ranges[k];
+  }
+  sample.ranges.resize(kept);
+  auto more = localizer_->addAgentState(sample);
+  reasons.insert(reasons.end(), more.begin(), more.end());
   if (msg.sender_id == selfId() && out != nullptr) {
-    last_output_ = localizer_.update(msg.utime);
-    out->push_back(toMessage(selfId(), last_output_));
+    last_output_ = localizer_->update(msg.utime);
+    glint::relative_poses_t poses = toMessage(selfId(), last_output_);
+    for (auto& p : poses.poses) {
+      if (!p.valid) continue;
+      if (const char* why = implausible(p); *why) {
+        reasons.push_back("estimate of aircraft " + std::to_string(p.target_id) + " " + why + ": published invalid");
+        const auto keep = p;
+        p = glint::relative_pose_t{};
+        p.utime = keep.utime;
+        p.sender_id = keep.sender_id;
+        p.target_id = keep.target_id;
+        p.source = keep.source;
+        p.stale = keep.stale;
+        p.age_s = std::isfinite(keep.age_s) ? keep.age_s : 0.0;
+      }
+    }
+    out->push_back(std::move(poses));
   }
   return reasons;
 }

@@ -15,11 +15,15 @@
 #include <glint/blob_observation_t.hpp>
 #include <glint/relative_poses_t.hpp>
 
+#include <functional>
 #include <map>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "estimator/localizer.hpp"
+#include "sanity/time_gate.hpp"
 #include "vision/ocam_model.hpp"
 
 namespace glint::estimator {
@@ -30,9 +34,15 @@ BlobFrame toBlobFrame(const glint::blob_observation_t& msg);
 glint::relative_pose_t toMessage(int self_id, const LocalizedPose& pose);
 glint::relative_poses_t toMessage(int self_id, const LocalizerOutput& out);
 
+// What arrives is checked first (sanity/): bounds on every field, and each sender's message time
+// against what it said before (a far-future broadcast would otherwise make every later one "out
+// of order" while the estimate stayed valid). A sender whose clock really jumped (a restart, a
+// new log) is taken afresh after a few consistent broadcasts, and the localizer starts over: its
+// histories are on the old time. What goes out is checked too: a pose beyond plausibility
+// (non-finite, or |p| > 1 km) is published valid = false, with the reason returned.
 class EstimatorNode {
  public:
-  EstimatorNode(int self_id, SwarmEstimatorParams params);
+  EstimatorNode(int self_id, SwarmEstimatorParams params, sanity::TimeGateParams time_gate = {});
   ~EstimatorNode();
 
   // One agent-state broadcast (the observer's own or a neighbour's). Returns why anything was
@@ -41,21 +51,34 @@ class EstimatorNode {
 
   // Turns the camera path on (the model must describe the camera whose blobs arrive).
   void enableCamera(const vision::OcamModel& model, CameraEstimationParams params);
-  bool cameraEnabled() const { return localizer_.cameraEnabled(); }
+  bool cameraEnabled() const { return localizer_->cameraEnabled(); }
   // One camera frame of the observer (BLOBS_<self>). Returns why anything was refused.
   std::vector<std::string> onBlobs(const glint::blob_observation_t& msg);
 
-  int selfId() const { return localizer_.selfId(); }
+  int selfId() const { return localizer_->selfId(); }
 
   // The fusion of each neighbour at the last own broadcast (which sources, gated or not).
-  const std::map<int, FusedPose>& lastFusion() const { return localizer_.lastFusion(); }
+  const std::map<int, FusedPose>& lastFusion() const { return localizer_->lastFusion(); }
   // The last own broadcast's estimates and source statuses per neighbour.
   const LocalizerOutput& lastOutput() const { return last_output_; }
-  const Localizer& localizer() const { return localizer_; }
+  const Localizer& localizer() const { return *localizer_; }
+  // The receiver's wall clock for the time gate's optional wall check (live buses only).
+  void setWallClock(std::function<int64_t()> wall_clock_us) { wall_clock_us_ = std::move(wall_clock_us); }
+  const sanity::TimeGate<int>& timeGate() const { return time_gate_; }
+  int64_t restarts() const { return restarts_; }
 
  private:
-  Localizer localizer_;
+  sanity::TimeCheck checkTime(int source, int64_t utime);
+  void restart();  // a new, empty localizer with the same parameters (and camera)
+
+  int self_id_;
+  LocalizerParams params_;
+  std::optional<std::pair<vision::OcamModel, CameraEstimationParams>> camera_;
+  std::unique_ptr<Localizer> localizer_;
   LocalizerOutput last_output_;
+  sanity::TimeGate<int> time_gate_;  // sources: aircraft ids (AGENT_STATE), kBlobsSource
+  std::function<int64_t()> wall_clock_us_;
+  int64_t restarts_ = 0;
 };
 
 }  // namespace glint::estimator

@@ -53,7 +53,10 @@ std::vector<std::string> estimatorArgs(const EstimatorSettings& s) {
 
 EstimatorProcess::EstimatorProcess(runtime::Bus& bus, int self_id, const EstimatorSettings& settings,
                                    runtime::Process* process)
-    : bus_(bus), node_(self_id, settings.resolvedSwarmParams()), out_channel_(runtime::channel("REL_POSE", self_id)) {
+    : bus_(bus),
+      node_(self_id, settings.resolvedSwarmParams(), settings.time_gate),
+      out_channel_(runtime::channel("REL_POSE", self_id)) {
+  if (!bus_.isLog()) node_.setWallClock(sanity::wallClockUs);  // used only when max_wall_skew_us > 0
   bus_.subscribe<glint::agent_state_t>(
       "AGENT_STATE_[0-9]+", [this](const glint::agent_state_t& m, const std::string& c) { onAgentState(m, c); }, 2000);
   std::string detail = "estimator " + settings.swarm.kind;

@@ -29,6 +29,9 @@ struct EstimatorSettings {
   std::string reflection_preset = "indoor";  // indoor | outdoor (paper 000, Table I)
   double marker_spacing_m = 0.35;
   double mount_pitch_rad = 0.0;  // camera pitched down from body x
+  // Per-sender message-time checks (sanity/time_gate.hpp); the wall-clock check applies on a live
+  // bus only and is off unless max_wall_skew_us is set (simulated time is not wall time).
+  sanity::TimeGateParams time_gate;
 
   SwarmEstimatorParams resolvedSwarmParams() const;  // joint_mode applied
   CameraEstimationParams cameraParams(int self_id) const;

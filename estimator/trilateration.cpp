@@ -15,6 +15,7 @@ const char* toString(TrilaterationStatus status) {
     case TrilaterationStatus::kAmbiguous: return "ambiguous";
     case TrilaterationStatus::kDegenerate: return "degenerate";
     case TrilaterationStatus::kInvalid: return "invalid";
+    case TrilaterationStatus::kInconsistent: return "inconsistent";
   }
   return "invalid";
 }
@@ -244,6 +245,15 @@ TrilaterationResult trilaterate(const std::vector<Eigen::Vector3d>& anchors_m,
     res.status = TrilaterationStatus::kDegenerate;
     res.p_m.setZero();
     res.reason = "no finite solution";
+    return res;
+  }
+  if (n >= 4) {
+    const double rms_m = std::sqrt(std::max(0.0, mlCost(anchors_m, ranges_m, best_ml)) / double(n));
+    if (!(rms_m <= options.consistency_k * options.range_sigma_m)) {
+      res.status = TrilaterationStatus::kInconsistent;
+      res.reason = "ranges inconsistent: RMS residual " + std::to_string(rms_m) + " m of the best fit exceeds " +
+                   std::to_string(options.consistency_k) + " sigma (" + std::to_string(options.range_sigma_m) + " m)";
+    }
   }
   return res;
 }

@@ -18,6 +18,8 @@ enum class TrilaterationStatus {
   kAmbiguous,   // a mirror solution fits (near-)equally well: near-coplanar anchors
   kDegenerate,  // fewer than 3 anchors, or collinear ones: a circle of solutions
   kInvalid,     // NaN / infinite coordinates or ranges, or negative ranges
+  kInconsistent,  // the best fit leaves an RMS range residual above consistency_k · σ: the ranges
+                  // disagree (an outlier, a wrong anchor); p_m is that fit, not to be trusted
 };
 
 const char* toString(TrilaterationStatus status);
@@ -33,6 +35,9 @@ struct TrilaterationOptions {
   // Collinear if the second principal extent of the anchors is below this fraction of the first.
   double collinear_tolerance = 1e-3;
   int ml_max_iterations = 50;
+  // With more anchors than unknowns (4+), the fit's RMS residual sqrt(Σ (|p − a_k| − d_k)² / n)
+  // above consistency_k · range_sigma_m is kInconsistent. Honest noise leaves it below σ.
+  double consistency_k = 5.0;
 };
 
 struct TrilaterationResult {

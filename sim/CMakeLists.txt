@@ -10,7 +10,7 @@ target_compile_definitions(glint_sim PUBLIC GLINT_DEFAULT_CONFIG_DIR="${CMAKE_SO
 target_link_libraries(glint_sim PUBLIC glint_geometry glint_vision Eigen3::Eigen yaml-cpp ${OpenCV_LIBS})
 
 add_executable(glint-sim sim_main.cpp)
-target_link_libraries(glint-sim PRIVATE glint_runtime glint_sim)
+target_link_libraries(glint-sim PRIVATE glint_runtime glint_sim glint_sanity_messages)
 
 add_library(glint_sim_camera STATIC simulated_camera.cpp)
 target_link_libraries(glint_sim_camera PUBLIC glint_sim glint_agent)

@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "runtime/process.hpp"
+#include "sim/command_gate.hpp"
 #include "sim/messages.hpp"
 #include "sim/scenario.hpp"
 #include "sim/scenario_path.hpp"
@@ -65,11 +66,13 @@ class SimProcess {
   }
 
  private:
+  // CMD_VEL_<i> moves aircraft i only (sim/command_gate.hpp); its timeout runs from the
+  // simulator's own time of receipt, whatever the command's utime says.
   void onCommand(const glint::velocity_cmd_t& cmd, const std::string& channel) {
-    const Eigen::Vector3d vel_mps = cmd.mode == glint::velocity_cmd_t::MODE_HOVER
-                                        ? Eigen::Vector3d::Zero()
-                                        : Eigen::Vector3d(cmd.vel_mps[0], cmd.vel_mps[1], cmd.vel_mps[2]);
-    if (!world_->setVelocityCommand(cmd.target_id, vel_mps, cmd.utime))
+    Eigen::Vector3d vel_mps;
+    if (auto why = glint::sim::commandRefusal(channel, cmd, world_->numAgents(), &vel_mps); !why.empty())
+      return process_.bus().reject(channel, why);
+    if (!world_->setVelocityCommand(cmd.target_id, vel_mps, world_->utime()))
       process_.bus().reject(channel, "command for an unknown aircraft or not finite");
   }
 

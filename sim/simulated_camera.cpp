@@ -10,6 +10,7 @@
 #include "geometry/rotation.hpp"
 #include "sim/scenario.hpp"
 #include "sim/scenario_path.hpp"
+#include "sanity/message_checks.hpp"
 
 namespace glint::sim {
 
@@ -90,6 +91,12 @@ void SimulatedCamera::subscribe(runtime::Bus& bus, FrameHandler on_frame) {
 
 std::string SimulatedCamera::addTruth(const truth_t& msg, const FrameHandler& on_frame) {
   if (msg.num_agents < 0 || static_cast<int>(msg.agent_id.size()) != msg.num_agents) return "truth arrays malformed";
+  if (const char* why = sanity::check(msg); *why) return why;
+  // A wild time must neither freeze the frames ("out of order" ever after) nor start a render
+  // loop over a gap of centuries; a simulator that really restarted is taken after a few.
+  const auto t = truth_gate_.check(0, msg.utime);
+  if (!t.ok()) return t.reason;
+  if (t.rebased()) prev_truth_.reset(), last_truth_.reset();
   if (last_truth_ && msg.utime <= last_truth_->utime) return "truth out of order";
   TruthEvent e = toTruthEvent(msg);
   for (const auto& a : e.agents)

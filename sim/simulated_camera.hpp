@@ -26,6 +26,7 @@
 #include "agents/camera_source.hpp"
 #include "sim/camera_renderer.hpp"
 #include "sim/events.hpp"
+#include "sanity/time_gate.hpp"
 
 namespace glint::sim {
 
@@ -68,6 +69,7 @@ class SimulatedCamera final : public agents::CameraSource {
   std::unique_ptr<CameraRenderer> renderer_;
   agents::OdometryHistory odometry_;
   std::optional<TruthEvent> prev_truth_, last_truth_;
+  sanity::TimeGate<int> truth_gate_;  // one source: the simulator
   std::int64_t next_frame_ = -1;  // next frame index to render
   std::int64_t frames_rendered_ = 0, frames_dropped_ = 0;
   RenderedFrame frame_;

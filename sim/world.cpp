@@ -97,8 +97,16 @@ bool World::inTakeoff() const {
 bool World::setVelocityCommand(int id, const Eigen::Vector3d& vel_own_mps, int64_t utime) {
   if (id < 0 || id >= numAgents() || !vel_own_mps.allFinite()) return false;
   Agent& a = agents_[static_cast<std::size_t>(id)];
-  a.cmd_own = vel_own_mps;
-  a.cmd_utime = utime;
+  // A finite but huge command (1.7e308) would overflow to inf in the rotation to the world frame
+  // and leave NaN for good: scaled down here (direction kept), then step() clamps it to the
+  // aircraft's limits as every command (an ordinary command passes unchanged, bit for bit).
+  Eigen::Vector3d v = vel_own_mps;
+  const double m = v.cwiseAbs().maxCoeff();
+  if (m > 1e3) v *= 1e3 / m;
+  a.cmd_own = v;
+  // The timeout runs from the command's time, never later than now: a stamp in the future cannot
+  // keep a command standing.
+  a.cmd_utime = std::min(utime, now_utime_);
   a.has_cmd = true;
   return true;
 }

@@ -25,7 +25,8 @@ class World {
   StepEvents step(double dt_s);
 
   // Velocity command for aircraft id, expressed in ITS OWN odometry frame L_i (the only frame its
-  // controller knows); utime is the command's message time. It is used until it is older than
+  // controller knows); utime is the command's time (glint-sim gives its own receipt time; a later
+  // stamp counts as now). It is clamped to the aircraft's limits and used until it is older than
   // dynamics.command_timeout_s, then the aircraft hovers. Returns false (and ignores it) for an
   // unknown id or a non-finite vector. Ignored during the built-in takeoff.
   bool setVelocityCommand(int id, const Eigen::Vector3d& vel_own_mps, int64_t utime);

@@ -16,12 +16,16 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "estimator/csv_io.hpp"
 #include "estimator/reflection.hpp"
+#include "sanity/bounds.hpp"
+#include "sanity/time_gate.hpp"
 #include "vision/camera_frames.hpp"
 #include "vision/ocam_model.hpp"
 
@@ -42,7 +46,11 @@ std::string fmt(double v) {
 int run(const gv::OcamModel& model, int samples, std::uint64_t seed) {
   ge::ReflectionParams params = ge::ReflectionParams::outdoor();
   params.samples = samples;
-  ge::ReflectionEstimator est(params, {}, seed);
+  auto est = std::make_unique<ge::ReflectionEstimator>(params, ge::ParticleFilterParams{}, seed);
+  // One frame with a wild time must not freeze the rest (the filter refuses times going back):
+  // the gate refuses it without taking its time; a real jump is taken after a few frames.
+  glint::sanity::TimeGate<int> gate;
+  double last_t_s = -std::numeric_limits<double>::infinity();
 
   std::map<std::string, int> col;  // column name -> field index
   for (int i = 0; i < static_cast<int>(kColumns.size()); ++i) col[kColumns[i]] = i;  // no header
@@ -101,6 +109,19 @@ int run(const gv::OcamModel& model, int samples, std::uint64_t seed) {
       bad("incomplete reflection fields");
       continue;
     }
+    if (!glint::sanity::bounds::kHeightM.holds(v[1])) {
+      bad("z_o not in [-10, 1000] m");
+      continue;
+    }
+    const auto tc = gate.checkSeconds(0, v[0]);
+    if (!tc.ok()) {
+      bad(std::string("t rejected: ") + tc.reason);
+      continue;
+    }
+    if (tc.rebased() && !(v[0] >= last_t_s)) {
+      bad("time jumped back and stayed: the filter starts over");
+      est = std::make_unique<ge::ReflectionEstimator>(params, ge::ParticleFilterParams{}, seed);
+    }
     const double roll = v[2], pitch = v[3];
     ge::ReflectionMeasurement m;
     m.z_o_m = v[1];
@@ -114,13 +135,15 @@ int run(const gv::OcamModel& model, int samples, std::uint64_t seed) {
         m.reflection_h = gv::pixelToGravity(model, v[10], v[11], roll, pitch);
       }
     }
-    const auto res = est.update(v[0], m);
+    const auto res = est->update(v[0], m);
     if (res.status == ge::FrameStatus::kRejected) {
       bad(res.reason);
       continue;
     }
+    last_t_s = v[0];
     std::cout << fmt(v[0]) << ',';
-    if (res.estimate.valid) {
+    if (res.estimate.valid && res.estimate.position_m.allFinite() &&
+        res.estimate.position_m.norm() <= glint::sanity::bounds::kEstimateMaxM) {
       const auto& p = res.estimate.position_m;
       std::cout << fmt(p.x()) << ',' << fmt(p.y()) << ',' << fmt(p.z()) << '\n';
     } else {

@@ -1,6 +1,7 @@
 # The agent library (glint_agent) on its own, without the simulator: the detector front end, the
 # onboard camera source and the agent process over a memq:// bus.
-add_executable(test_agent test_detector_front_end.cpp test_onboard_camera.cpp test_agent_process.cpp)
+add_executable(test_agent test_detector_front_end.cpp test_onboard_camera.cpp test_agent_process.cpp
+  test_agent_sanity.cpp)
 target_link_libraries(test_agent PRIVATE glint_agent GTest::gtest_main)
 target_compile_definitions(test_agent PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_agent TEST_PREFIX "agent." DISCOVERY_TIMEOUT 30)

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include "estimator/csv_io.hpp"
@@ -180,4 +181,101 @@ TEST(Binaries, TrilaterateAndPoseRun) {
   EXPECT_EQ(pr[0][0], "t");
   EXPECT_EQ(pr[1][0], "0.1");
   EXPECT_EQ(pr[2][0], "0.2");
+}
+
+namespace {
+
+// The flight of ContractEveryKLastRowBadRowsAndAccuracy as glint-pose input; `extra` may add a
+// row after row k.
+template <class Extra>
+std::string poseInput(Extra extra) {
+  glint::test::FlightConfig cfg;
+  cfg.seed = 8;
+  cfg.sigma_range_m = 0.1;
+  cfg.sigma_vel_mps = 0.05;
+  cfg.yaw_true_rad = 211.3 * M_PI / 180.0;
+  const auto fl = glint::test::simulateFlight(cfg);
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "t,vix,viy,viz,vjx,vjy,vjz,range\n";
+  for (size_t k = 0; k < fl.steps.size(); ++k) {
+    const auto& s = fl.steps[k];
+    csv << s.t_s << "," << s.v_i_mps.x() << "," << s.v_i_mps.y() << "," << s.v_i_mps.z() << "," << s.v_j_mps.x()
+        << "," << s.v_j_mps.y() << "," << s.v_j_mps.z() << "," << s.range_m << "\n";
+    extra(k, s, csv);
+  }
+  return csv.str();
+}
+
+std::vector<std::string> lastPoseRow(const std::string& input, std::string* err_text = nullptr) {
+  std::istringstream in(input);
+  std::ostringstream out, err;
+  EXPECT_EQ(ge::runPoseCsv(in, out, err, "aml", {}, 1000000), 0);
+  if (err_text) *err_text = err.str();
+  return parseCsv(out.str()).back();
+}
+
+}  // namespace
+
+// One row with a far-future time once froze glint-pose for the rest of the input (every later
+// row "not increasing"): refused alone, the last estimate is the clean run's, bit for bit.
+TEST(PoseCsv, FarFutureTimeDoesNotFreezeTheRest) {
+  const auto clean = lastPoseRow(poseInput([](size_t, const ge::RangeStep&, std::ostream&) {}));
+  std::string err;
+  const auto poisoned = lastPoseRow(poseInput([](size_t k, const ge::RangeStep& s, std::ostream& o) {
+    if (k == 100) o << "1e9,0,0,0,0,0,0," << s.range_m << "\n";
+  }), &err);
+  ASSERT_EQ(clean.size(), 6u);
+  ASSERT_FALSE(clean[1].empty());
+  for (int c = 1; c < 6; ++c) EXPECT_EQ(poisoned[c], clean[c]) << c;
+  EXPECT_NE(err.find("jumped ahead"), std::string::npos) << err;
+  EXPECT_EQ(err.find("not increasing"), std::string::npos) << err;
+}
+
+// A velocity of 1e20 m/s once made glint-pose print positions of -5e18 m.
+TEST(PoseCsv, AbsurdVelocityIsRefused) {
+  const auto clean = lastPoseRow(poseInput([](size_t, const ge::RangeStep&, std::ostream&) {}));
+  std::string err;
+  const auto poisoned = lastPoseRow(poseInput([](size_t k, const ge::RangeStep& s, std::ostream& o) {
+    if (k == 100) o << s.t_s + 0.01 << ",1e20,0,0,0,0,0," << s.range_m << "\n";
+  }), &err);
+  for (int c = 1; c < 6; ++c) EXPECT_EQ(poisoned[c], clean[c]) << c;
+  EXPECT_NE(err.find("beyond 50 m/s"), std::string::npos) << err;
+}
+
+// The input's time restarts at 0 (two files concatenated): after 5 rows the estimator starts
+// over on the new time and estimates again.
+TEST(PoseCsv, RestartedTimeIsTakenAfterFiveRows) {
+  const std::string once = poseInput([](size_t, const ge::RangeStep&, std::ostream&) {});
+  const std::string twice = once + once.substr(once.find('\n') + 1);
+  std::string err;
+  const auto last = lastPoseRow(twice, &err);
+  const auto clean = lastPoseRow(once);
+  EXPECT_NE(err.find("starts over"), std::string::npos) << err;
+  ASSERT_FALSE(last[1].empty());
+  EXPECT_NEAR(std::stod(last[1]), std::stod(clean[1]), 0.5);
+  EXPECT_NEAR(std::stod(last[2]), std::stod(clean[2]), 0.5);
+}
+
+// glint-trilaterate once said `ok` for ranges no point fits.
+TEST(Trilaterate, InconsistentRangesAreFlagged) {
+  const std::vector<Eigen::Vector3d> anchors{{0, 0, 0}, {4, 0, 0}, {0, 4, 0}, {0, 0, 3}, {4, 4, 1}};
+  const Eigen::Vector3d p(1.5, 1.0, 0.7);
+  std::vector<double> ranges;
+  for (const auto& a : anchors) ranges.push_back((a - p).norm());
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::vector<double> noisy = ranges;
+  for (auto& r : noisy) r += 0.1 * n01(rng);  // honest noise at the assumed sigma
+  EXPECT_EQ(ge::trilaterate(anchors, noisy).status, ge::TrilaterationStatus::kOk);
+  std::vector<double> wild = ranges;
+  wild[1] = 40.0;
+  wild[3] = 0.2;
+  const auto r = ge::trilaterate(anchors, wild);
+  EXPECT_EQ(r.status, ge::TrilaterationStatus::kInconsistent) << r.reason;
+  EXPECT_STREQ(ge::toString(r.status), "inconsistent");
+  std::istringstream in("case,x,y,z,range\nw,0,0,0,1\nw,4,0,0,50\nw,0,4,0,1\nw,0,0,3,50\nw,4,4,1,1\n");
+  std::ostringstream out, err;
+  ge::runTrilaterateCsv(in, out, err, {});
+  EXPECT_EQ(parseCsv(out.str()).back().back(), "inconsistent");
 }

@@ -1,0 +1,158 @@
+// EstimatorNode against poisoned agent states: one far-future or absurd broadcast is refused
+// before it reaches the localizer, so the run goes on exactly as without it; a swarm whose clock
+// restarts is taken again after a few broadcasts.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "estimator/estimator_node.hpp"
+#include "sensor_simulator.hpp"
+
+using namespace glint::estimator;
+using glint::estimator::testing::KinematicSwarm;
+
+namespace {
+
+glint::agent_state_t messageOf(const AgentStateSample& s, int64_t time_shift_us = 0) {
+  glint::agent_state_t m{};
+  m.utime = s.utime + time_shift_us;
+  m.sender_id = s.id;
+  for (int a = 0; a < 3; ++a) m.vel_mps[a] = s.vel_mps[a];
+  m.height_m = s.height_m;
+  for (const auto& r : s.ranges) {
+    glint::uwb_range_t g{};
+    g.utime = r.utime + time_shift_us;
+    g.initiator_id = r.id_a;
+    g.responder_id = r.id_b;
+    g.range_m = r.range_m;
+    m.ranges.push_back(g);
+  }
+  m.num_ranges = static_cast<int32_t>(m.ranges.size());
+  return m;
+}
+
+struct FlightRun {
+  std::vector<glint::relative_poses_t> out;
+  std::vector<std::string> reasons;
+  const glint::relative_pose_t* fused(int target) const {
+    for (const auto& p : out.back().poses)
+      if (p.target_id == target && p.source == glint::relative_pose_t::SOURCE_FUSED) return &p;
+    return nullptr;
+  }
+};
+
+// 30 s of the kinematic swarm seen by aircraft 0; at step `poison_at`, poison(m) is sent as an
+// extra broadcast of aircraft 2.
+template <class Poison>
+FlightRun fly(int poison_at, Poison poison) {
+  KinematicSwarm swarm;
+  EstimatorNode node(0, SwarmEstimatorParams{});
+  FlightRun run;
+  for (int k = 0; k < 300; ++k) {
+    for (const auto& s : swarm.step()) {
+      const auto m = messageOf(s);
+      if (k == poison_at && s.id == 2) {
+        auto bad = m;
+        poison(&bad);
+        for (auto& why : node.onAgentState(bad, &run.out)) run.reasons.push_back(why);
+      }
+      for (auto& why : node.onAgentState(m, &run.out)) run.reasons.push_back(why);
+    }
+  }
+  return run;
+}
+
+void expectSamePoses(const FlightRun& a, const FlightRun& b) {
+  ASSERT_EQ(a.out.size(), b.out.size());
+  const auto& pa = a.out.back().poses;
+  const auto& pb = b.out.back().poses;
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    EXPECT_EQ(pa[k].valid, pb[k].valid);
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(pa[k].position_m[i], pb[k].position_m[i]);  // bit for bit
+    EXPECT_EQ(pa[k].yaw_rad, pb[k].yaw_rad);
+  }
+}
+
+}  // namespace
+
+TEST(EstimatorSanity, CleanRunRefusesNothing) {
+  const FlightRun clean = fly(-1, [](glint::agent_state_t*) {});
+  EXPECT_TRUE(clean.reasons.empty()) << clean.reasons.front();
+  ASSERT_NE(clean.fused(2), nullptr);
+  EXPECT_TRUE(clean.fused(2)->valid);
+}
+
+// One far-future AGENT_STATE_2 once made every later state of aircraft 2 rejected, while its
+// estimate stayed valid.
+TEST(EstimatorSanity, FarFutureStateIsRefusedAndChangesNothing) {
+  const FlightRun clean = fly(-1, [](glint::agent_state_t*) {});
+  const FlightRun poisoned = fly(100, [](glint::agent_state_t* m) { m->utime += 1000'000'000; });
+  ASSERT_EQ(poisoned.reasons.size(), 1u);
+  EXPECT_NE(poisoned.reasons[0].find("jumped ahead"), std::string::npos) << poisoned.reasons[0];
+  expectSamePoses(clean, poisoned);
+  ASSERT_NE(poisoned.fused(2), nullptr);
+  EXPECT_TRUE(poisoned.fused(2)->valid);
+  EXPECT_FALSE(poisoned.fused(2)->stale);
+  EXPECT_LT(poisoned.fused(2)->age_s, 0.5);
+}
+
+// One AGENT_STATE_2 with a velocity of 1e20 m/s once put aircraft 2 at 4e18 m, published valid.
+TEST(EstimatorSanity, AbsurdVelocityIsRefusedAndChangesNothing) {
+  const FlightRun clean = fly(-1, [](glint::agent_state_t*) {});
+  const FlightRun poisoned = fly(100, [](glint::agent_state_t* m) {
+    m->vel_mps[0] = 1e20;
+    m->utime += 1;
+  });
+  ASSERT_EQ(poisoned.reasons.size(), 1u);
+  EXPECT_NE(poisoned.reasons[0].find("velocity"), std::string::npos) << poisoned.reasons[0];
+  expectSamePoses(clean, poisoned);
+  for (const auto& p : poisoned.out.back().poses) {
+    if (!p.valid) continue;
+    EXPECT_LT(std::hypot(p.position_m[0], p.position_m[1], p.position_m[2]), 10.0);
+  }
+}
+
+// A carried range measured far from its broadcast is dropped alone; the broadcast is used.
+TEST(EstimatorSanity, FarOffCarriedRangeIsDroppedAlone) {
+  const FlightRun poisoned = fly(100, [](glint::agent_state_t* m) {
+    m->utime -= 1;  // just before the honest one: both are in order
+    m->ranges.clear();
+    glint::uwb_range_t r{};
+    r.utime = m->utime + 3600'000'000;
+    r.initiator_id = 2;
+    r.responder_id = 0;
+    r.range_m = 2.0;
+    m->ranges.push_back(r);
+    m->num_ranges = 1;
+  });
+  ASSERT_EQ(poisoned.reasons.size(), 1u) << poisoned.reasons.back();
+  EXPECT_NE(poisoned.reasons[0].find("carried range"), std::string::npos) << poisoned.reasons[0];
+  EXPECT_TRUE(poisoned.fused(2)->valid);
+}
+
+// The whole swarm's clock restarts (a new log): 4 broadcasts per aircraft refused, the fifth
+// re-bases it and the estimator starts over; the estimates come back.
+TEST(EstimatorSanity, RestartedClockIsReacceptedAfterFiveBroadcasts) {
+  KinematicSwarm swarm;
+  EstimatorNode node(0, SwarmEstimatorParams{});
+  std::vector<glint::relative_poses_t> out;
+  std::vector<std::string> reasons;
+  for (int k = 0; k < 200; ++k)
+    for (const auto& s : swarm.step()) node.onAgentState(messageOf(s, 500'000'000), &out);
+  for (int k = 0; k < 200; ++k)
+    for (const auto& s : swarm.step())
+      for (auto& why : node.onAgentState(messageOf(s), &out)) reasons.push_back(why);
+  EXPECT_EQ(node.timeGate().rebased(), 4);  // one per aircraft
+  EXPECT_GE(node.restarts(), 1);
+  int refused = 0;
+  for (const auto& r : reasons) refused += r.find("jumped back") != std::string::npos;
+  EXPECT_EQ(refused, 4 * 4);
+  bool valid = false;
+  for (const auto& p : out.back().poses)
+    if (p.target_id == 2 && p.source == glint::relative_pose_t::SOURCE_FUSED) valid = p.valid;
+  EXPECT_TRUE(valid);
+  EXPECT_LT(out.back().utime, 100'000'000);  // on the new clock
+}
