@@ -36,7 +36,8 @@ inline constexpr int kMaxAgents = 1024;               // aircraft in a formation
 inline constexpr int kMaxPoses = 4096;                // poses in one relative_poses_t
 inline constexpr int kMaxBlobs = 4096;                // blobs in one camera frame
 inline constexpr int kMaxImageSidePx = 10000;         // image width/height, pixels
-inline constexpr Bound kPixel{-1.0, 10000.0};         // a blob's centroid or extent, pixels
+inline constexpr Bound kPixel{-1e5, 1e5};            // a blob's centroid or extent, pixels: it may lie
+                                                      // off the image (a projection), never 10^5 away
 // A range inside an agent state: measured at most this long before or after the state's time
 // (a broadcast carries the ranges of its last period).
 inline constexpr int64_t kRangeInStateSkewUs = 10'000'000;

@@ -120,8 +120,8 @@ inline const char* check(const glint::blob_observation_t& m) {
   if (m.num_blobs < 0 || m.num_blobs > bounds::kMaxBlobs || m.num_blobs != static_cast<int32_t>(m.blobs.size()))
     return "blob count out of bounds or inconsistent";
   for (const auto& b : m.blobs) {
-    if (!bounds::kPixel.holds(b.row_px) || !bounds::kPixel.holds(b.col_px)) return "blob centroid out of the image";
-    if (!bounds::kPixel.holds(b.extent_v_px) || !bounds::kPixel.holds(b.extent_h_px)) return "blob extent out of bounds";
+    if (!bounds::kPixel.holds(b.row_px) || !bounds::kPixel.holds(b.col_px)) return "blob centroid beyond 1e5 px";
+    if (!bounds::kPixel.holds(b.extent_v_px) || !bounds::kPixel.holds(b.extent_h_px)) return "blob extent beyond 1e5 px";
     if (b.area_px < 0) return "blob area negative";
   }
   return "";
