@@ -333,3 +333,25 @@ TEST(ReflectionAccuracy, OtherRealCalibrations) {
   }
   EXPECT_GE(n, 1);
 }
+
+// One frame with a far-future time once froze glint-reflect for the rest of the input (every
+// later frame "time went backwards"): refused alone, the output is the clean run's minus nothing.
+TEST(ReflectionAccuracy, GlintReflectSurvivesOneFarFutureTime) {
+  const auto frames = track(indoorSetting(), 5, kAzimuths[0], 7);
+  std::string clean_in = kHeader, poisoned_in = kHeader;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    clean_in += gt::toCsvRow(frames[k]);
+    poisoned_in += gt::toCsvRow(frames[k]);
+    if (k == frames.size() / 3) {
+      auto wild = frames[k];
+      wild.t_s = 1e9;
+      poisoned_in += gt::toCsvRow(wild);
+    }
+  }
+  std::string clean_err, poisoned_err;
+  const std::string clean = runBinary(gt::defaultCalib() + " --seed 3", clean_in, &clean_err);
+  const std::string poisoned = runBinary(gt::defaultCalib() + " --seed 3", poisoned_in, &poisoned_err);
+  EXPECT_EQ(poisoned, clean);  // the wild frame printed nothing, every later frame as without it
+  EXPECT_NE(poisoned_err.find("jumped ahead"), std::string::npos) << poisoned_err;
+  EXPECT_EQ(poisoned_err.find("backwards"), std::string::npos) << poisoned_err;
+}
