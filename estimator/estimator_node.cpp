@@ -91,9 +91,9 @@ namespace {
 // The time gate's source for the camera's frames (aircraft ids are the agent states' sources).
 constexpr int kBlobsSource = -2;
 
-// Why a pose is not worth publishing as valid ("" when it is): non-finite numbers, or farther
-// than any neighbour a swarm's radios reach.
-const char* implausible(const glint::relative_pose_t& p) {
+}  // namespace
+
+const char* implausiblePose(const glint::relative_pose_t& p) {
   double n2 = 0;
   for (double v : p.position_m) n2 += v * v;
   if (!std::isfinite(n2) || !std::isfinite(p.yaw_rad)) return "not finite";
@@ -103,7 +103,22 @@ const char* implausible(const glint::relative_pose_t& p) {
   return "";
 }
 
-}  // namespace
+void markImplausibleInvalid(glint::relative_poses_t* poses, std::vector<std::string>* reasons) {
+  for (auto& p : poses->poses) {
+    if (!p.valid) continue;
+    if (const char* why = implausiblePose(p); *why) {
+      reasons->push_back("estimate of aircraft " + std::to_string(p.target_id) + " " + why + ": published invalid");
+      const auto keep = p;
+      p = glint::relative_pose_t{};
+      p.utime = keep.utime;
+      p.sender_id = keep.sender_id;
+      p.target_id = keep.target_id;
+      p.source = keep.source;
+      p.stale = keep.stale;
+      p.age_s = std::isfinite(keep.age_s) ? keep.age_s : 0.0;
+    }
+  }
+}
 
 EstimatorNode::EstimatorNode(int self_id, SwarmEstimatorParams params, sanity::TimeGateParams time_gate)
     : self_id_(self_id),
@@ -174,20 +189,7 @@ std::vector<std::string> EstimatorNode::onAgentState(const glint::agent_state_t&
   if (msg.sender_id == selfId() && out != nullptr) {
     last_output_ = localizer_->update(msg.utime);
     glint::relative_poses_t poses = toMessage(selfId(), last_output_);
-    for (auto& p : poses.poses) {
-      if (!p.valid) continue;
-      if (const char* why = implausible(p); *why) {
-        reasons.push_back("estimate of aircraft " + std::to_string(p.target_id) + " " + why + ": published invalid");
-        const auto keep = p;
-        p = glint::relative_pose_t{};
-        p.utime = keep.utime;
-        p.sender_id = keep.sender_id;
-        p.target_id = keep.target_id;
-        p.source = keep.source;
-        p.stale = keep.stale;
-        p.age_s = std::isfinite(keep.age_s) ? keep.age_s : 0.0;
-      }
-    }
+    markImplausibleInvalid(&poses, &reasons);
     out->push_back(std::move(poses));
   }
   return reasons;

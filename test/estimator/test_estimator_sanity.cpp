@@ -156,3 +156,37 @@ TEST(EstimatorSanity, RestartedClockIsReacceptedAfterFiveBroadcasts) {
   EXPECT_TRUE(valid);
   EXPECT_LT(out.back().utime, 100'000'000);  // on the new clock
 }
+
+// What the estimator publishes is checked too: a valid pose at 4e18 m or with a NaN is published
+// valid = false, with a reason; a plausible one passes untouched.
+TEST(EstimatorSanity, ImplausibleEstimateIsPublishedInvalid) {
+  glint::relative_poses_t poses{};
+  poses.utime = 5'000'000;
+  poses.sender_id = 0;
+  poses.poses.resize(3);
+  for (int k = 0; k < 3; ++k) {
+    auto& p = poses.poses[k];
+    p.utime = poses.utime;
+    p.target_id = k + 1;
+    p.valid = true;
+    p.source = glint::relative_pose_t::SOURCE_FUSED;
+    p.position_m[0] = 3.0;
+    p.sources = 1;
+  }
+  poses.poses[1].position_m[0] = 4e18;
+  poses.poses[2].yaw_rad = std::nan("");
+  poses.num_poses = 3;
+  std::vector<std::string> reasons;
+  markImplausibleInvalid(&poses, &reasons);
+  ASSERT_EQ(reasons.size(), 2u);
+  EXPECT_NE(reasons[0].find("aircraft 2 farther than 1 km"), std::string::npos) << reasons[0];
+  EXPECT_NE(reasons[1].find("aircraft 3 not finite"), std::string::npos) << reasons[1];
+  EXPECT_TRUE(poses.poses[0].valid);
+  EXPECT_EQ(poses.poses[0].position_m[0], 3.0);
+  for (int k = 1; k < 3; ++k) {
+    EXPECT_FALSE(poses.poses[k].valid);
+    EXPECT_EQ(poses.poses[k].position_m[0], 0.0);
+    EXPECT_EQ(poses.poses[k].sources, 0);
+    EXPECT_EQ(poses.poses[k].target_id, k + 1);
+  }
+}
