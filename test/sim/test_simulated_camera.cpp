@@ -145,3 +145,24 @@ TEST(SimulatedCamera, AgentProcessPublishesRenderedBlobsOverMemq) {
   EXPECT_EQ(agent.blobFramesPublished(), 61);
   EXPECT_EQ(bus.counters().rejected, 0);
 }
+
+// One TRUTH with a far-future time once froze the camera ("out of order" ever after) and could
+// start a render loop over the gap: refused alone, the frames go on.
+TEST(SimulatedCamera, FarFutureTruthIsRefusedAndFramesGoOn) {
+  const std::vector<Body> bodies = {{{0, 0, 1.25}, 0.0, 0.0}, {{5.0, 0.0, 1.0}, M_PI, 0.0}};
+  SimulatedFrontEnd fe(cameraSetup("floor-pvc", "compact", 20.0));
+  std::vector<glint::agents::CameraFrame> frames;
+  for (int64_t u = 0; u <= 200000; u += 20000) {
+    fe.addOdometry(odomAt(u + 1, bodies[0], 0));
+    EXPECT_EQ(fe.addTruth(truthAt(u, bodies), &frames), "");
+  }
+  const auto before = frames.size();
+  EXPECT_NE(fe.addTruth(truthAt(int64_t{4'000'000'000'000'000}, bodies), &frames), "");
+  EXPECT_NE(fe.addTruth(truthAt(int64_t{1} << 62, bodies), &frames), "");  // beyond the bounds
+  EXPECT_EQ(frames.size(), before);
+  for (int64_t u = 220000; u <= 400000; u += 20000) {
+    fe.addOdometry(odomAt(u + 1, bodies[0], 0));
+    EXPECT_EQ(fe.addTruth(truthAt(u, bodies), &frames), "") << u;
+  }
+  EXPECT_EQ(frames.size() - before, 12u);  // 60 Hz over the next 200 ms
+}
