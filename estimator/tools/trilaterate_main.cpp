@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   opt.method = *glint::estimator::parseTrilaterationMethod(method);
   opt.range_sigma_m = sigma_m;
   opt.residual_gate_sigmas = opt_gate;
+  opt.consistency_k = opt_gate;  // one gate for both residual tests
   std::ios::sync_with_stdio(false);
   int without_position = 0;
   glint::estimator::runTrilaterateCsv(std::cin, std::cout, std::cerr, opt, &without_position);
