@@ -247,6 +247,9 @@ TEST(TrilaterateCsv, InconsistentRangesAreFlaggedNotOk) {
   EXPECT_EQ(exitCode(GLINT_TRILATERATE_EXE, csv), 3);
   // A gate wide enough accepts it.
   EXPECT_EQ(exitCode(std::string(GLINT_TRILATERATE_EXE) + " --gate 1000", csv), 0);
+}
+
+namespace {
 
 // The flight of ContractEveryKLastRowBadRowsAndAccuracy as glint-pose input; `extra` may add a
 // row after row k.

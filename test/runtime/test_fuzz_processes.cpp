@@ -423,9 +423,6 @@ struct Target {
   std::string status_channel;
   std::function<std::vector<Channel>()> channels;
   std::function<void(Listener&)> watch;
-  // Non-empty: why the hostile flood still stops this process (a check it waits for); the case is
-  // skipped with this message unless GLINT_FUZZ_ALL=1.
-  std::string hostile_pending;
 };
 
 // gtest prints a parameter it cannot print as its bytes: the label says it all.
@@ -438,13 +435,10 @@ class FuzzProcess : public InNamespace, public ::testing::WithParamInterface<Tar
 
 TEST_P(FuzzProcess, MalformedFlood) { fuzz(Flood::kMalformed); }
 
-// Correct for the finished system. A process that still waits for the checks before decoding
-// (inflated counts: a resize to the count before the bytes are known, GBs per message) or the time
-// sanity on receipt (an INT64_MAX time stalls it) is skipped, saying so; GLINT_FUZZ_ALL=1 runs it.
+// Well-formed messages carrying inflated counts (once a resize to the count before the bytes were
+// known: GBs per message, SIGSEGV), absurd values and INT64_MAX / far-future / negative times
+// (once a stall): every process type stays alive, heartbeats on time and publishes nothing absurd.
 TEST_P(FuzzProcess, HostileFlood) {
-  const char* all = std::getenv("GLINT_FUZZ_ALL");
-  if (!GetParam().hostile_pending.empty() && !(all && std::string(all) == "1"))
-    GTEST_SKIP() << GetParam().label << ": " << GetParam().hostile_pending;
   fuzz(Flood::kHostile);
 }
 
@@ -536,22 +530,17 @@ std::vector<Target> targets() {
                                              {"AGENT_STATE_1", agentStateMaker(1)},
                                              {"AGENT_STATE_2", agentStateMaker(2)}};
                },
-               [](Listener& l) { l.watch<glint::relative_poses_t>("REL_POSE_0"); },
-               "waits for the checks before decoding (inflated AGENT_STATE counts: 3.7 GB RSS, heartbeat silent, "
-               "SIGINT ignored) and the time sanity"});
+               [](Listener& l) { l.watch<glint::relative_poses_t>("REL_POSE_0"); }});
   v.push_back({"controller", {"glint-controller", "--id", "1"}, "STATUS_CONTROLLER_1",
                [] {
                  return std::vector<Channel>{{"FORMATION", formationMaker()},
                                              {"REL_POSE_1", relativePosesMaker(1)},
                                              {"ODOM_1", odometryMaker(1)}};
                },
-               [](Listener& l) { l.watch<glint::velocity_cmd_t>("CMD_VEL_1"); },
-               "waits for the checks before decoding (inflated FORMATION / REL_POSE counts: 4.3 GB RSS, heartbeat "
-               "silent) and the time sanity"});
+               [](Listener& l) { l.watch<glint::velocity_cmd_t>("CMD_VEL_1"); }});
   v.push_back({"agent", {"glint-agent", "--id", "1"}, "STATUS_AGENT_1",
                [] { return std::vector<Channel>{{"ODOM_1", odometryMaker(1)}, {"UWB_RANGE", rangeMaker()}}; },
-               [](Listener& l) { l.watch<glint::agent_state_t>("AGENT_STATE_1"); },
-               "waits for the time sanity (an INT64_MAX ODOM_1 time: it spins, no heartbeat, SIGINT ignored)"});
+               [](Listener& l) { l.watch<glint::agent_state_t>("AGENT_STATE_1"); }});
   v.push_back({"sim_agent_camera",
                {"glint-sim-agent", "--id", "0", "--camera", "--scenario", "reflection-indoor"},
                "STATUS_AGENT_0",
@@ -562,8 +551,7 @@ std::vector<Target> targets() {
                [](Listener& l) {
                  l.watch<glint::agent_state_t>("AGENT_STATE_0");
                  l.watch<glint::blob_observation_t>("BLOBS_0");
-               },
-               "waits for the checks before decoding (an inflated TRUTH count: SIGSEGV) and the time sanity"});
+               }});
   v.push_back({"sim", {"glint-sim", "--duration", "600"}, "STATUS_SIM_ALL",
                [] {
                  return std::vector<Channel>{{"CMD_VEL_0", velocityMaker(0)}, {"CMD_VEL_1", velocityMaker(1)},
@@ -574,8 +562,7 @@ std::vector<Target> targets() {
                  l.watch<glint::odometry_t>("ODOM_[0-9]+");
                  l.watch<glint::uwb_range_t>("UWB_RANGE");
                  l.watch<glint::formation_t>("FORMATION");
-               },
-               ""});
+               }});
   return v;
 }
 
