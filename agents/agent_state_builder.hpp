@@ -7,6 +7,7 @@
 #include <glint/agent_state_t.hpp>
 #include <glint/odometry_t.hpp>
 #include <glint/uwb_range_t.hpp>
+#include <glint/encoded_checks.hpp>
 
 #include <cmath>
 #include <optional>
@@ -40,6 +41,10 @@ class AgentStateBuilder {
     if (!std::isfinite(range.range_m) || range.range_m <= 0) return "range not finite or not positive";
     if (range.utime <= last_range_utime_) return "range out of order";
     last_range_utime_ = range.utime;
+    // Every receiver refuses a broadcast over the type's declared maximum: under a flood of ranges
+    // keep the period's first ones and say so, rather than lose the whole broadcast.
+    if (ranges_.size() >= static_cast<size_t>(lcmtypes::limits::agent_state_t_num_ranges))
+      return "more ranges this period than one broadcast may carry";
     ranges_.push_back(range);
     return {};
   }

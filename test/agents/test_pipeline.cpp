@@ -41,3 +41,31 @@ TEST(AgentStateBuilder, BroadcastsMeanVelocityAndItsRangesAt10Hz) {
   bad.range_m = std::nan("");
   EXPECT_FALSE(b.addRange(bad).empty());
 }
+
+// A flood of ranges in one period: the broadcast carries at most the type's declared maximum (a
+// larger one every receiver would refuse whole); the rest are refused with a reason.
+TEST(AgentStateBuilder, CapsTheRangesOfOneBroadcast) {
+  glint::agents::AgentStateBuilder b(1, 100000);
+  glint::odometry_t o{};
+  o.sender_id = 1;
+  o.utime = 1000;
+  ASSERT_TRUE(b.addOdometry(o).empty());
+  ASSERT_FALSE(b.takeDue().has_value());  // the first period ends at 0.1 s
+  const int64_t cap = glint::lcmtypes::limits::agent_state_t_num_ranges;
+  int refused = 0;
+  for (int64_t k = 0; k < cap + 100; ++k) {
+    glint::uwb_range_t r{};
+    r.utime = 2000 + k;
+    r.initiator_id = 1;
+    r.responder_id = 2;
+    r.range_m = 3.0;
+    refused += b.addRange(r).empty() ? 0 : 1;
+  }
+  EXPECT_EQ(refused, 100);
+  o.utime = 200000;
+  ASSERT_TRUE(b.addOdometry(o).empty());
+  const auto state = b.takeDue();
+  ASSERT_TRUE(state.has_value());
+  EXPECT_EQ(state->num_ranges, cap);
+  EXPECT_EQ(static_cast<int64_t>(state->ranges.size()), cap);
+}
