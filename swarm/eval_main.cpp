@@ -44,6 +44,7 @@
 #include "runtime/log_bus.hpp"
 #include "runtime/signing.hpp"
 #include "swarm/eval.hpp"
+#include "swarm/formation_message.hpp"
 
 #ifndef GLINT_SCRIPTS_DIR
 #define GLINT_SCRIPTS_DIR "scripts"
@@ -113,13 +114,7 @@ void handleTruth(const glint::truth_t& msg, LogContents& log) {
 }
 
 void handleFormation(const glint::formation_t& msg, LogContents& log) {
-  ev::FormationShape shape;
-  shape.utime = msg.utime;
-  shape.leader_id = msg.leader_id;
-  for (int k = 0; k < msg.num_agents; ++k) {
-    if (msg.offset_m[k].size() != 3 || !finiteAll(msg.offset_m[k].data(), 3)) continue;
-    shape.offsets_m[msg.agent_id[k]] = Eigen::Vector3d(msg.offset_m[k][0], msg.offset_m[k][1], msg.offset_m[k][2]);
-  }
+  ev::FormationShape shape = ev::toFormationShape(msg);
   // The sim repeats its shape every second: keep only changes.
   if (!log.shapes.empty()) {
     const auto& prev = log.shapes.back();

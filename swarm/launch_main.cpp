@@ -29,6 +29,7 @@
 #include "runtime/cli_checks.hpp"
 #include "runtime/process.hpp"
 #include "swarm/eval.hpp"
+#include "swarm/formation_message.hpp"
 #include "swarm/swarm_config.hpp"
 
 namespace fs = std::filesystem;
@@ -70,17 +71,7 @@ void onTruth(const glint::truth_t& t, Progress* p) {
   p->formation.add(positions_m, *p->shape);
 }
 
-void onFormation(const glint::formation_t& f, Progress* p) {
-  glint::eval::FormationShape shape;
-  shape.utime = f.utime;
-  shape.leader_id = f.leader_id;
-  for (int k = 0; k < f.num_agents && k < static_cast<int>(f.offset_m.size()); ++k) {
-    if (f.offset_m[k].size() != 3) continue;
-    const Eigen::Vector3d o(f.offset_m[k][0], f.offset_m[k][1], f.offset_m[k][2]);
-    if (o.allFinite()) shape.offsets_m[f.agent_id[k]] = o;
-  }
-  p->shape = std::move(shape);
-}
+void onFormation(const glint::formation_t& f, Progress* p) { p->shape = glint::eval::toFormationShape(f); }
 
 std::string progressLine(const Progress& p, double duration_s, double since_s) {
   auto show = [](std::optional<double> v) {

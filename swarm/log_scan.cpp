@@ -32,7 +32,6 @@ bool scanLog(const std::string& path, LogScan* scan) {
       if (lcmtypes::decodeChecked(r.data.data(), r.data.size(), &f)) scan->formation_leader_id = f.leader_id;
     }
   }
-  scan->corrupt_records = reader.corruptRecords();
   return true;
 }
 

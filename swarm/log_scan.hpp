@@ -11,7 +11,7 @@ namespace glint::swarm {
 struct LogScan {
   std::set<int> agent_ids;                 // every AGENT_STATE_<i> channel
   std::optional<int> formation_leader_id;  // the first FORMATION that decodes
-  int64_t events = 0, blob_events = 0, corrupt_records = 0;
+  int64_t events = 0, blob_events = 0;
 };
 
 // "AGENT_STATE_12" with prefix "AGENT_STATE_" -> 12; nullopt unless prefix + at most 6 digits.

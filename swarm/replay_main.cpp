@@ -100,7 +100,7 @@ std::map<int, glint::swarm::AircraftConfig> configure(const ReplayOptions& opt, 
                : swarm            ? swarm->scenario.leader_id
                                   : scan.formation_leader_id.value_or(0);
   const double anchor_after_s =
-      opt.anchor_after_s >= 0 ? opt.anchor_after_s : swarm ? swarm->scenario.takeoff_duration_s + 0.5 : 0.5;
+      opt.anchor_after_s >= 0 ? opt.anchor_after_s : swarm ? swarm->leader_anchor_after_s : 0.5;
   std::map<int, glint::swarm::AircraftConfig> out;
   for (int id : scan.agent_ids) {
     const bool in_scenario = swarm && id < static_cast<int>(swarm->aircraft.size());

@@ -30,7 +30,8 @@ SwarmConfig configureSwarm(const std::string& scenario_name_or_path, const Swarm
   if (overrides.duration_s > 0) s.duration_s = overrides.duration_s;
   if (overrides.seed >= 0) s.seed = static_cast<uint64_t>(overrides.seed);
   // The leader anchors once the take-off is over (half a second after it).
-  const double anchor_after_s = s.takeoff_duration_s + 0.5;
+  config.leader_anchor_after_s = s.takeoff_duration_s + 0.5;
+  const double anchor_after_s = config.leader_anchor_after_s;
   for (int id = 0; id < s.numAgents(); ++id) {
     AircraftConfig a = defaultAircraft(id, overrides, id == s.leader_id, anchor_after_s);
     a.camera = s.hasCamera(id);

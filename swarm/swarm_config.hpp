@@ -45,6 +45,7 @@ struct SwarmConfig {
   std::string scenario_path;       // the file it came from
   SwarmOverrides overrides;
   std::vector<AircraftConfig> aircraft;  // index = id
+  double leader_anchor_after_s = 0.5;    // the leader anchors half a second after the take-off
 };
 
 // Throws sim::ScenarioError (or std::runtime_error) with the file and field on a bad scenario.
