@@ -41,6 +41,7 @@
 #include <glint/status_t.hpp>
 #include <glint/truth_t.hpp>
 
+#include "runtime/data_dir.hpp"
 #include "runtime/log_bus.hpp"
 #include "runtime/signing.hpp"
 #include "swarm/eval.hpp"
@@ -280,8 +281,7 @@ std::optional<std::string> findPython() {
 }
 
 fs::path scriptsDir() {
-  if (const char* env = std::getenv("GLINT_SCRIPTS_DIR"); env && *env) return env;
-  return GLINT_SCRIPTS_DIR;
+  return glint::runtime::dataDir("GLINT_SCRIPTS_DIR", "scripts", GLINT_SCRIPTS_DIR);
 }
 
 // ---------------------------------------------------------------------------------------------

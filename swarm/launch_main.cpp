@@ -8,6 +8,7 @@
 // Exit codes: 0 the run finished or was stopped cleanly; 1 a process died or did not stop
 // cleanly; 2 a rejected command line, scenario or run folder (nothing was started).
 #include <glint/formation_t.hpp>
+#include <glint/odometry_t.hpp>
 #include <glint/relative_poses_t.hpp>
 #include <glint/status_t.hpp>
 #include <glint/truth_t.hpp>
@@ -30,6 +31,7 @@
 #include "runtime/process.hpp"
 #include "swarm/eval.hpp"
 #include "swarm/formation_message.hpp"
+#include "swarm/host_launch.hpp"
 #include "swarm/swarm_config.hpp"
 
 namespace fs = std::filesystem;
@@ -43,6 +45,13 @@ struct LaunchOptions {
   std::string out_dir;
   double tau_s = 0.0;  // > 0: override the swarm's forgetting time
   bool record = true;
+  // Per host (host_launch.hpp): the aircraft this host runs ("" = all), without the simulator,
+  // the multicast TTL (-1: as the URL says), and the wall-clock waits.
+  std::string aircraft;
+  bool no_sim = false;
+  int ttl = -1;
+  double wait_swarm_s = 10.0, wait_sim_s = 300.0, sim_silence_s = 10.0;
+  std::set<int> local_ids;  // resolved from `aircraft`
   glint::swarm::SwarmOverrides overrides;
   glint::runtime::ProcessOptions process;
 };
@@ -112,6 +121,7 @@ class Launcher {
   // Per aircraft: agent, estimator, controller; each with exactly the configured settings.
   void startAircraft() {
     for (const auto& a : config_.aircraft) {
+      if (opt_.local_ids.count(a.id) == 0) continue;  // another host's aircraft
       const std::string sid = std::to_string(a.id);
       // With a camera, the simulator's build of the agent: the scenario gives the scene it renders.
       std::vector<std::string> agent{bin_dir_ + (a.camera ? "/glint-sim-agent" : "/glint-agent")};
@@ -195,16 +205,58 @@ void parse(CLI::App& app, LaunchOptions& opt) {
   app.add_option("--joint", opt.overrides.joint, "joint refinement of every estimator: auto (on for aml, off for ekf), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}));
   app.add_flag("!--no-record", opt.record, "do not record the run with lcm-logger");
+  // A swarm across hosts (README, "A swarm across hosts").
+  app.add_option("--aircraft", opt.aircraft, "only these aircraft's processes on this host, e.g. 0,1 (default: all)");
+  app.add_flag("--no-sim", opt.no_sim, "no simulator on this host: wait for another host's (TRUTH/ODOM) and stop at the scenario's end");
+  app.add_option("--ttl", opt.ttl, "multicast TTL of the udpm URL: 0 stays on this host, 1 crosses the LAN")
+      ->check(InRange(0, 1));
+  app.add_option("--wait-swarm", opt.wait_swarm_s, "with the simulator: seconds to wait for every aircraft's heartbeats before it starts")
+      ->check(InRange(0.0, 3600.0));
+  app.add_option("--wait-sim", opt.wait_sim_s, "with --no-sim: seconds to wait for the simulator")->check(Positive(86400.0));
+  app.add_option("--sim-silence", opt.sim_silence_s, "with --no-sim: seconds the simulator may fall silent before the run is given up")
+      ->check(Positive(3600.0));
+}
+
+// This host's share of the swarm: its aircraft, and the URL with the TTL it sends with. Throws
+// with the reason (a bad --aircraft, --ttl on a URL that is not udpm).
+std::string configureHost(LaunchOptions& opt, int num_agents, const std::string& url) {
+  if (opt.aircraft.empty()) {
+    for (int id = 0; id < num_agents; ++id) opt.local_ids.insert(id);
+  } else {
+    try {
+      opt.local_ids = glint::swarm::parseAircraftList(opt.aircraft, num_agents);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("--aircraft: ") + e.what());
+    }
+  }
+  std::string host_url = url;
+  try {
+    if (opt.ttl >= 0) host_url = glint::swarm::withTtl(url, opt.ttl);
+    if (host_url.rfind("udpm://", 0) == 0 && glint::swarm::udpmTtl(host_url) > 0 &&
+        glint::swarm::multicastRouteInterface() == "lo")
+      spdlog::warn("ttl {} but multicast is routed to lo: no other host will hear this one (route 224.0.0.0/4 to the "
+                   "LAN interface: ip route replace 224.0.0.0/4 dev IFACE)", glint::swarm::udpmTtl(host_url));
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("--ttl/--lcm-url: ") + e.what());
+  }
+  return host_url;
 }
 
 // Runs until the scenario ends, Ctrl-C or a death; returns the death ("" if none).
-std::string watch(glint::runtime::Bus& bus, Launcher& launcher, Progress& p, double duration_s, bool* finished) {
+std::string watch(glint::runtime::Bus& bus, Launcher& launcher, Progress& p, double duration_s, bool* finished,
+                  glint::swarm::SimulatorWatch* remote_sim) {
   const bool tty = isatty(STDOUT_FILENO);
   std::string died;
   auto last_print = std::chrono::steady_clock::now();
   while (!glint::runtime::Process::stopFlag()) {
     bus.spinOnce(20);
     died = launcher.firstDeath(finished);
+    if (remote_sim) {  // another host's simulator: its end, or its silence
+      using State = glint::swarm::SimulatorWatch::State;
+      const State state = remote_sim->poll(std::chrono::steady_clock::now());
+      *finished = state == State::kFinished;
+      if (state == State::kNeverHeard || state == State::kSilent) died = remote_sim->describe();
+    }
     if (*finished || !died.empty()) break;
     const auto now = std::chrono::steady_clock::now();
     const double since_s = std::chrono::duration<double>(now - last_print).count();
@@ -234,9 +286,10 @@ int main(int argc, char** argv) {
 
   glint::swarm::SwarmConfig config;
   std::unique_ptr<glint::runtime::Process> self;
-  const std::string url = glint::runtime::resolveLcmUrl(opt.process.lcm_url);
+  std::string url = glint::runtime::resolveLcmUrl(opt.process.lcm_url);
   try {
     config = glint::swarm::configureSwarm(opt.scenario, opt.overrides);
+    url = opt.process.lcm_url = configureHost(opt, config.scenario.numAgents(), url);
     if (opt.out_dir.empty()) {
       char stamp[32];
       const std::time_t now = std::time(nullptr);
@@ -280,25 +333,42 @@ int main(int argc, char** argv) {
     if (s.process != "glint-launch") p.heard.insert(c);
   }, 1000);
 
-  // Wait until every process is up (its first heartbeat) before the simulator starts.
-  const auto wait_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (static_cast<int>(p.heard.size()) < 3 * n && std::chrono::steady_clock::now() < wait_deadline &&
-         !glint::runtime::Process::stopFlag())
-    bus.spinOnce(50);
-  const size_t heartbeats_from = p.heard.size();
-  launcher.startSim();
-  spdlog::info("{} processes started ({} heartbeats before the simulator); run folder {}", launcher.size(),
-               heartbeats_from, opt.out_dir);
+  std::optional<glint::swarm::SimulatorWatch> remote_sim;
+  if (opt.no_sim) {
+    // Another host's simulator: the run follows its time (TRUTH, or this host's ODOM_<i>).
+    remote_sim.emplace(duration_s, opt.wait_sim_s, opt.sim_silence_s, std::chrono::steady_clock::now());
+    auto on_time = [&](int64_t utime, const std::string& c) { remote_sim->onTime(c, utime, std::chrono::steady_clock::now()); };
+    bus.subscribe<glint::truth_t>("TRUTH", [on_time](const glint::truth_t& t, const std::string& c) { on_time(t.utime, c); }, 200);
+    for (const int id : opt.local_ids)
+      bus.subscribe<glint::odometry_t>(glint::runtime::channel("ODOM", id),
+                                       [on_time](const glint::odometry_t& o, const std::string& c) { on_time(o.utime, c); }, 200);
+    spdlog::info("{} processes started (aircraft {}), no simulator on this host: waiting for it up to {} s; run folder {}",
+                 launcher.size(), opt.aircraft.empty() ? "all" : opt.aircraft, opt.wait_sim_s, opt.out_dir);
+  } else {
+    // Wait until every process of the swarm (on any host) is up, its first heartbeat, before the
+    // simulator starts.
+    const auto wait_deadline = std::chrono::steady_clock::now() +
+                               std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(opt.wait_swarm_s));
+    while (static_cast<int>(p.heard.size()) < 3 * n && std::chrono::steady_clock::now() < wait_deadline &&
+           !glint::runtime::Process::stopFlag())
+      bus.spinOnce(50);
+    const size_t heartbeats_from = p.heard.size();
+    launcher.startSim();
+    spdlog::info("{} processes started ({} of the swarm's {} heartbeats before the simulator); run folder {}",
+                 launcher.size(), heartbeats_from, 3 * n, opt.out_dir);
+  }
 
   bool finished = false;
-  const std::string died = watch(bus, launcher, p, duration_s, &finished);
+  const std::string died = watch(bus, launcher, p, duration_s, &finished, remote_sim ? &*remote_sim : nullptr);
   // Stop: processes first, the logger last so it records their final heartbeats.
   const std::vector<std::string> crashed = launcher.stopAll();
   if (logger) logger->stop(std::chrono::milliseconds(3000), SIGINT);
   launcher.writeProcesses(crashed);
 
   if (!died.empty()) {
-    std::cerr << "glint-launch: process died: " << died << "; its log: " << opt.out_dir << "/logs/\n";
+    const bool sim_lost = remote_sim && remote_sim->poll(std::chrono::steady_clock::now()) !=
+                                            glint::swarm::SimulatorWatch::State::kRunning;
+    std::cerr << "glint-launch: " << (sim_lost ? "" : "process died: ") << died << "; its log: " << opt.out_dir << "/logs/\n";
     return 1;
   }
   if (!crashed.empty()) {

@@ -49,3 +49,18 @@ target_link_libraries(test_options PRIVATE glint_runtime GTest::gtest_main)
 target_compile_definitions(test_options PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(test_options glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-replay glint-status)
 gtest_discover_tests(test_options DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS multiprocess)
+
+# Per-host launch: the aircraft list, the TTL, the multicast route, the watch of another host's
+# simulator.
+add_executable(test_host_launch test_host_launch.cpp)
+target_link_libraries(test_host_launch PRIVATE glint_swarm GTest::gtest_main)
+gtest_discover_tests(test_host_launch DISCOVERY_TIMEOUT 30)
+
+# A swarm across three hosts: three network namespaces on a bridge in the test's own namespace,
+# udpm ttl=1, per-host glint-launch; the one-host run's figures within 10 % (multi-process).
+add_executable(test_lan test_lan.cpp)
+target_include_directories(test_lan PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../runtime)  # process_harness.hpp
+target_link_libraries(test_lan PRIVATE glint_runtime nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(test_lan PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_lan glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-eval)
+gtest_discover_tests(test_lan DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 240 LABELS multiprocess)

@@ -1,0 +1,212 @@
+// A swarm across three hosts on a private test LAN: three network namespaces ("hosts" A, B, C),
+// each joined by a veth pair to a bridge in this test's own private network namespace (so
+// nothing touches a real interface), udpm with ttl=1. Host A runs the simulator, aircraft 0 and
+// the recorder; B runs aircraft 1 and 2, C aircraft 3 and 4, both with --no-sim (they wait for
+// A's simulator and stop at the scenario's end by themselves). The five-aircraft
+// formation-converge must give the figures of the same run on one host (ttl=0) within 10 %:
+// convergence time, relative error and formation error after convergence. Host A's recording
+// must hold every host's traffic, the LAN's veths must have carried it, and no namespace may have
+// any interface or route but the test LAN's.
+//
+// GLINT_LAN_BIN_DIRS=dirA:dirB:dirC runs each host's glint-launch (and everything it starts)
+// from its own folder, e.g. three unpacked .deb trees (scripts/lan-demo --from-deb does).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <lcm/lcm-cpp.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "process_harness.hpp"
+
+namespace fs = std::filesystem;
+using glint::testing::Child;
+using glint::testing::InNamespace;
+using namespace std::chrono_literals;
+
+namespace {
+
+// The settings both runs share: the scenario's 5 aircraft, seed 7, a shortened run for CI.
+const std::vector<std::string> kRun{"--scenario", "formation-converge", "--seed", "7", "--duration", "40", "--speed", "2"};
+const char* kLanUrl = "udpm://239.255.76.67:7667?ttl=1&recv_buf_size=4194304";
+
+std::string shell(const std::string& cmd, int* status = nullptr) {
+  std::string out;
+  if (FILE* p = ::popen((cmd + " 2>&1").c_str(), "r")) {
+    char buf[512];
+    while (std::fgets(buf, sizeof(buf), p)) out += buf;
+    const int rc = ::pclose(p);
+    if (status) *status = rc;
+  } else if (status) {
+    *status = -1;
+  }
+  return out;
+}
+
+nlohmann::json readJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return nullptr;
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+struct Figures {
+  double convergence_s = NAN, relative_after_m = NAN, formation_after_m = NAN;
+};
+
+// glint-eval of a run folder's log.
+Figures evaluate(const std::string& bin_dir, const std::string& dir, std::string* error) {
+  Child eval({bin_dir + "/glint-eval", dir + "/swarm.lcmlog", "--out", dir + "/eval", "--no-plots"}, dir + "/eval.log");
+  if (eval.waitExit(60000ms) != 0) {
+    *error = "glint-eval failed:\n" + eval.output();
+    return {};
+  }
+  const auto s = readJson(dir + "/eval/summary.json");
+  Figures f;
+  auto num = [](const nlohmann::json& j) { return j.is_number() ? j.get<double>() : NAN; };
+  f.convergence_s = num(s["convergence_time_s"]);
+  f.relative_after_m = num(s["relative_error_m"]["after_convergence"]);
+  f.formation_after_m = num(s["formation_error_m"]["after_convergence"]);
+  return f;
+}
+
+std::map<std::string, int> channelsIn(const std::string& log) {
+  std::map<std::string, int> channels;
+  lcm::LogFile file(log, "r");
+  if (!file.good()) return channels;
+  while (const lcm::LogEvent* e = file.readNextEvent()) ++channels[e->channel];
+  return channels;
+}
+
+class Lan : public InNamespace {
+ protected:
+  void SetUp() override {
+    InNamespace::SetUp();
+    if (IsSkipped()) return;
+    tag_ = "glint-lan-" + std::to_string(getpid());
+    if (!createLan()) GTEST_SKIP() << "LAN test skipped: could not create the namespaces / veths / bridge:\n" << log_;
+    std::vector<std::string> dirs;
+    if (const char* env = std::getenv("GLINT_LAN_BIN_DIRS")) {
+      std::stringstream s(env);
+      for (std::string d; std::getline(s, d, ':');) dirs.push_back(d);
+    }
+    for (int h = 0; h < 3; ++h) bin_[h] = dirs.size() == 3 ? dirs[h] : glint::testing::binDir();
+  }
+  void TearDown() override {
+    if (tag_.empty()) return;
+    for (const char* h : {"a", "b", "c"}) shell("ip netns del " + ns(h));
+  }
+
+  std::string ns(const std::string& host) const { return tag_ + "-" + host; }
+
+  // The bridge lives in this test's private namespace; each host's eth0 is the other end of a
+  // veth whose bridge end (lan-<host>) is a bridge port. Multicast snooping off: with no IGMP
+  // querier on the test LAN the bridge must flood the group to every port.
+  bool createLan() {
+    std::string cmd = "set -e; ip link add glintbr0 type bridge mcast_snooping 0; ip link set glintbr0 up";
+    int n = 1;
+    for (const char* h : {"a", "b", "c"}) {
+      const std::string name = ns(h), port = std::string("lan-") + h, ip = "10.77.0." + std::to_string(n++) + "/24";
+      cmd += "; ip netns add " + name + "; ip link add " + port + " type veth peer name eth0 netns " + name +
+             "; ip link set " + port + " master glintbr0 up; ip -n " + name + " link set lo up; ip -n " + name +
+             " addr add " + ip + " dev eth0; ip -n " + name + " link set eth0 up; ip -n " + name +
+             " route add 224.0.0.0/4 dev eth0";
+    }
+    int status = 0;
+    log_ = shell("sh -c '" + cmd + "'", &status);
+    return status == 0;
+  }
+
+  std::unique_ptr<Child> launchOn(const std::string& host, int h, std::vector<std::string> args, const std::string& dir) {
+    std::vector<std::string> argv{"ip", "netns", "exec", ns(host), bin_[h] + "/glint-launch", "--lcm-url", kLanUrl,
+                                  "--out", dir};
+    argv.insert(argv.end(), kRun.begin(), kRun.end());
+    argv.insert(argv.end(), args.begin(), args.end());
+    return std::make_unique<Child>(argv, dir + ".launch.log");
+  }
+
+  uint64_t counter(const std::string& port, const char* which) const {
+    std::ifstream in("/sys/class/net/" + port + "/statistics/" + which);
+    uint64_t v = 0;
+    in >> v;
+    return v;
+  }
+
+  std::string tag_, log_;
+  std::string bin_[3];
+};
+
+}  // namespace
+
+TEST_F(Lan, FiveAircraftOnThreeHostsGiveTheOneHostFigures) {
+  const std::string base = ::testing::TempDir() + "/" + tag_;
+  fs::remove_all(base);
+  fs::create_directories(base);
+  std::string error;
+
+  // The reference: the same run on one host (this namespace's lo, ttl=0).
+  std::vector<std::string> argv{glint::testing::binDir() + "/glint-launch", "--lcm-url", glint::testing::kTestLcmUrl,
+                                "--out", base + "/one-host"};
+  argv.insert(argv.end(), kRun.begin(), kRun.end());
+  Child one(argv, base + "/one-host.launch.log");
+  ASSERT_EQ(one.waitExit(120000ms), 0) << one.output();
+  const Figures ref = evaluate(glint::testing::binDir(), base + "/one-host", &error);
+  ASSERT_TRUE(error.empty()) << error;
+
+  // The LAN: B and C first (they wait for the simulator), then A, which waits for all 15
+  // processes' heartbeats before its simulator starts.
+  const uint64_t tx_before = counter("lan-a", "rx_packets");  // the bridge port receives what A sends
+  auto b = launchOn("b", 1, {"--aircraft", "1,2", "--no-sim", "--no-record"}, base + "/host-b");
+  auto c = launchOn("c", 2, {"--aircraft", "3,4", "--no-sim", "--no-record"}, base + "/host-c");
+  auto a = launchOn("a", 0, {"--aircraft", "0"}, base + "/host-a");
+  ASSERT_EQ(a->waitExit(120000ms), 0) << a->output();
+  EXPECT_EQ(b->waitExit(20000ms), 0) << b->output();
+  EXPECT_EQ(c->waitExit(20000ms), 0) << c->output();
+  EXPECT_NE(b->output().find("scenario finished"), std::string::npos) << b->output();
+  EXPECT_NE(a->output().find("15 of the swarm's 15 heartbeats before the simulator"), std::string::npos) << a->output();
+  const Figures lan = evaluate(bin_[0], base + "/host-a", &error);
+  ASSERT_TRUE(error.empty()) << error;
+
+  std::printf("one host (ttl=0): convergence %.2f s, relative error after %.3f m, formation error after %.3f m\n",
+              ref.convergence_s, ref.relative_after_m, ref.formation_after_m);
+  std::printf("3-host LAN (ttl=1): convergence %.2f s, relative error after %.3f m, formation error after %.3f m\n",
+              lan.convergence_s, lan.relative_after_m, lan.formation_after_m);
+  ASSERT_TRUE(std::isfinite(ref.convergence_s) && std::isfinite(ref.relative_after_m) && std::isfinite(ref.formation_after_m));
+  EXPECT_NEAR(lan.convergence_s, ref.convergence_s, 0.1 * ref.convergence_s);
+  EXPECT_NEAR(lan.relative_after_m, ref.relative_after_m, 0.1 * ref.relative_after_m);
+  EXPECT_NEAR(lan.formation_after_m, ref.formation_after_m, 0.1 * ref.formation_after_m);
+
+  // Host A's recorder heard every host: every aircraft's poses and every process's heartbeat.
+  const auto channels = channelsIn(base + "/host-a/swarm.lcmlog");
+  for (int id = 0; id < 5; ++id) {
+    for (const char* ch : {"REL_POSE_", "AGENT_STATE_", "CMD_VEL_", "STATUS_ESTIMATOR_", "STATUS_AGENT_", "STATUS_CONTROLLER_"}) {
+      const std::string name = ch + std::to_string(id);
+      EXPECT_GT(channels.count(name) ? channels.at(name) : 0, 10) << name << " missing from host A's recording";
+    }
+  }
+
+  // The traffic went over the test LAN: every host's bridge port carried thousands of packets.
+  for (const char* port : {"lan-a", "lan-b", "lan-c"}) {
+    EXPECT_GT(counter(port, "rx_packets"), 1000u) << port;
+    EXPECT_GT(counter(port, "tx_packets"), 1000u) << port;
+  }
+  EXPECT_GT(counter("lan-a", "rx_packets"), tx_before + 1000);
+  // Nothing can leave: this namespace holds only lo, the bridge and its three ports, each host
+  // only lo and its eth0 on the test LAN, and no host has a route but the LAN's and multicast's.
+  std::string links = shell("ip -o link show | awk -F': ' '{print $2}' | cut -d@ -f1 | sort | tr '\\n' ' '");
+  EXPECT_EQ(links, "glintbr0 lan-a lan-b lan-c lo ");
+  for (const char* h : {"a", "b", "c"}) {
+    EXPECT_EQ(shell("ip -n " + ns(h) + " -o link show | awk -F': ' '{print $2}' | cut -d@ -f1 | sort | tr '\\n' ' '"),
+              "eth0 lo ") << h;
+    const std::string routes = shell("ip -n " + ns(h) + " route show table all type unicast; ip -n " + ns(h) +
+                                     " route show table main");
+    EXPECT_EQ(routes.find("default"), std::string::npos) << h << ": " << routes;
+    EXPECT_NE(routes.find("224.0.0.0/4 dev eth0"), std::string::npos) << h << ": " << routes;
+  }
+  fs::remove_all(base);
+}
