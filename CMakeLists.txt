@@ -42,6 +42,9 @@ add_subdirectory(sim)
 add_subdirectory(agents)
 add_subdirectory(swarm)
 
+# cmake --install, the exported CMake package (find_package(glint)) and the .deb (CPack).
+include(cmake/GlintInstall.cmake)
+
 if(GLINT_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()

@@ -7,8 +7,8 @@ add_library(glint_agent STATIC
   onboard_camera.cpp)
 glint_room(glint_agent agents)
 target_link_libraries(glint_agent PUBLIC glint_vision glint_lcmtypes glint_runtime glint_sanity_messages)
-target_compile_definitions(glint_agent PRIVATE
-  GLINT_DEFAULT_CALIBRATION="${CMAKE_SOURCE_DIR}/config/cameras/calib_results_bf_uv_fe.txt")
+# The build tree's config folder; installed, PREFIX/share/glint/config (runtime/data_dir.hpp).
+target_compile_definitions(glint_agent PRIVATE GLINT_BUILD_TREE_CONFIG_DIR="${CMAKE_SOURCE_DIR}/config")
 
 add_executable(glint-agent agent_main.cpp)
 target_link_libraries(glint-agent PRIVATE glint_agent)

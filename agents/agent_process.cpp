@@ -7,6 +7,7 @@
 
 #include "agents/onboard_camera.hpp"
 #include "runtime/cli_checks.hpp"
+#include "runtime/data_dir.hpp"
 #include "runtime/process.hpp"
 #include "sanity/message_checks.hpp"
 
@@ -97,7 +98,8 @@ void AgentProcess::onFrame(const CameraImage& frame) {
 
 CameraSourceFactory onboardCameraFactory() {
   struct Options {
-    std::string calib = GLINT_DEFAULT_CALIBRATION;
+    std::string calib = runtime::dataDir("GLINT_CONFIG_DIR", "config", GLINT_BUILD_TREE_CONFIG_DIR) +
+                        "/cameras/calib_results_bf_uv_fe.txt";
     OnboardCameraConfig camera;
     vision::DetectorConfig detector;
     int camera_id = 0;

@@ -11,10 +11,12 @@ function(glint_room target room)
     file(CREATE_LINK ${CMAKE_SOURCE_DIR}/${room} ${root}/${room} SYMBOLIC)
   endif()
   get_target_property(kind ${target} TYPE)
+  # The build tree's root only; an installed library's headers are under PREFIX/include
+  # (cmake/GlintInstall.cmake).
   if(kind STREQUAL "INTERFACE_LIBRARY")
-    target_include_directories(${target} INTERFACE ${root})
+    target_include_directories(${target} INTERFACE $<BUILD_INTERFACE:${root}>)
   elseif(kind MATCHES "LIBRARY")
-    target_include_directories(${target} PUBLIC ${root})
+    target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${root}>)
   else()
     target_include_directories(${target} PRIVATE ${root})  # an executable: its own room only
   endif()

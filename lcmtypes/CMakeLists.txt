@@ -37,7 +37,7 @@ add_custom_target(glint_lcmtypes_cpp DEPENDS ${GLINT_LCM_HEADERS} ${GLINT_LCM_CH
 
 add_library(glint_lcmtypes INTERFACE)
 add_dependencies(glint_lcmtypes glint_lcmtypes_cpp)
-target_include_directories(glint_lcmtypes INTERFACE ${GLINT_LCM_CPP_DIR})
+target_include_directories(glint_lcmtypes INTERFACE $<BUILD_INTERFACE:${GLINT_LCM_CPP_DIR}> $<INSTALL_INTERFACE:include>)
 glint_room(glint_lcmtypes lcmtypes)  # lcmtypes/check.hpp
 target_link_libraries(glint_lcmtypes INTERFACE glint::lcm)
 # GCC 12 miscompiles lcm_coretypes.h float/double decoding under strict aliasing (docs/lcm.md).

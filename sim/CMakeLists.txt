@@ -7,7 +7,8 @@ add_library(glint_sim STATIC
   camera_renderer.cpp)
 glint_room(glint_sim sim)
 target_compile_definitions(glint_sim PUBLIC GLINT_DEFAULT_CONFIG_DIR="${CMAKE_SOURCE_DIR}/config")
-target_link_libraries(glint_sim PUBLIC glint_geometry glint_vision Eigen3::Eigen yaml-cpp ${OpenCV_LIBS})
+# glint_cli: header-only, no LCM (runtime/data_dir.hpp: the data found relative to the install prefix).
+target_link_libraries(glint_sim PUBLIC glint_geometry glint_vision glint_cli Eigen3::Eigen yaml-cpp ${OpenCV_LIBS})
 
 add_executable(glint-sim sim_main.cpp)
 target_link_libraries(glint-sim PRIVATE glint_runtime glint_sim glint_sanity_messages)

@@ -1,14 +1,16 @@
-// Where scenarios live: a path as given, else config/scenarios/NAME.yaml under $GLINT_CONFIG_DIR
-// or the source tree's config/ (compiled in).
+// Where scenarios live: a path as given, else config/scenarios/NAME.yaml under $GLINT_CONFIG_DIR,
+// the install prefix's share/glint/config, or the source tree's config/ (compiled in; the build
+// tree). runtime/data_dir.hpp says why in that order.
 #pragma once
 #include <fstream>
 #include <string>
 
+#include "runtime/data_dir.hpp"
+
 namespace glint::sim {
 
 inline std::string configDir() {
-  if (const char* env = std::getenv("GLINT_CONFIG_DIR"); env != nullptr && *env != '\0') return env;
-  return GLINT_DEFAULT_CONFIG_DIR;
+  return runtime::dataDir("GLINT_CONFIG_DIR", "config", GLINT_DEFAULT_CONFIG_DIR);
 }
 
 inline std::string resolveScenarioPath(const std::string& name_or_path) {

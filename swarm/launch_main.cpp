@@ -232,6 +232,10 @@ std::string configureHost(LaunchOptions& opt, int num_agents, const std::string&
   std::string host_url = url;
   try {
     if (opt.ttl >= 0) host_url = glint::swarm::withTtl(url, opt.ttl);
+    // One LAN at most: a swarm's traffic is never routed beyond it.
+    if (host_url.rfind("udpm://", 0) == 0 && glint::swarm::udpmTtl(host_url) > 1)
+      throw std::invalid_argument("ttl=" + std::to_string(glint::swarm::udpmTtl(host_url)) +
+                                  " would route the swarm beyond its LAN (0: this host, 1: the LAN)");
     if (host_url.rfind("udpm://", 0) == 0 && glint::swarm::udpmTtl(host_url) > 0 &&
         glint::swarm::multicastRouteInterface() == "lo")
       spdlog::warn("ttl {} but multicast is routed to lo: no other host will hear this one (route 224.0.0.0/4 to the "

@@ -130,11 +130,21 @@ class Lan : public InNamespace {
     return std::make_unique<Child>(argv, dir + ".launch.log");
   }
 
+  // Packets through `port` of this namespace (/proc/net/dev is per network namespace; /sys is
+  // not, it was mounted for the root's).
   uint64_t counter(const std::string& port, const char* which) const {
-    std::ifstream in("/sys/class/net/" + port + "/statistics/" + which);
-    uint64_t v = 0;
-    in >> v;
-    return v;
+    std::ifstream in("/proc/net/dev");
+    for (std::string line; std::getline(in, line);) {
+      const size_t colon = line.find(':');
+      if (colon == std::string::npos) continue;
+      const size_t begin = line.find_first_not_of(' ');
+      if (line.substr(begin, colon - begin) != port) continue;
+      std::istringstream fields(line.substr(colon + 1));
+      uint64_t v[16] = {};
+      for (auto& x : v) fields >> x;
+      return std::string(which) == "rx_packets" ? v[1] : v[9];  // receive: bytes packets ...; transmit from field 8
+    }
+    return 0;
   }
 
   std::string tag_, log_;

@@ -62,6 +62,7 @@ INSTANTIATE_TEST_SUITE_P(
         std::pair<std::string, std::string>{"glint-launch --aircraft=-1", "--aircraft: '-1' is not an aircraft id"},
         std::pair<std::string, std::string>{"glint-launch --aircraft 0,,1", "--aircraft: '' is not an aircraft id"},
         std::pair<std::string, std::string>{"glint-launch --ttl 2", "--ttl: 2 is not in [0, 1]"},
+        std::pair<std::string, std::string>{"glint-launch --ttl 1 --aircraft 1,x", "--aircraft: 'x' is not an aircraft id"},
         std::pair<std::string, std::string>{"glint-launch --no-sim --wait-sim 0", "--wait-sim: 0 is not in (0, 86400]"},
         std::pair<std::string, std::string>{"glint-launch --no-sim --sim-silence nan", "--sim-silence: nan is not a finite"},
         std::pair<std::string, std::string>{"glint-controller --id 1 --k-xy -5", "--k-xy: -5 is not in [0, 20]"},

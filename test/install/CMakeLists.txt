@@ -1,0 +1,6 @@
+# Installing: cmake --install into a prefix that is then moved; the installed processes find their
+# data relative to it; a project outside glint builds against it with find_package(glint).
+add_test(NAME install.ConsumerBuildsAgainstMovedPrefix
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
+                 -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/check_install.cmake)
+set_tests_properties(install.ConsumerBuildsAgainstMovedPrefix PROPERTIES TIMEOUT 300)
