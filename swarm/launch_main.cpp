@@ -279,6 +279,35 @@ std::string watch(glint::runtime::Bus& bus, Launcher& launcher, Progress& p, dou
   return died;
 }
 
+// Starts the simulator here, once the whole swarm (on any host) sent its heartbeats; or, with
+// --no-sim, returns the watch that follows another host's simulator.
+std::unique_ptr<glint::swarm::SimulatorWatch> startSimulator(const LaunchOptions& opt, glint::runtime::Bus& bus,
+                                                             Launcher& launcher, Progress& p, int n, double duration_s) {
+  if (opt.no_sim) {
+    // Another host's simulator: the run follows its time (TRUTH, or this host's ODOM_<i>).
+    auto watch = std::make_unique<glint::swarm::SimulatorWatch>(duration_s, opt.wait_sim_s, opt.sim_silence_s,
+                                                                 std::chrono::steady_clock::now());
+    auto on_time = [w = watch.get()](int64_t utime, const std::string& c) { w->onTime(c, utime, std::chrono::steady_clock::now()); };
+    bus.subscribe<glint::truth_t>("TRUTH", [on_time](const glint::truth_t& t, const std::string& c) { on_time(t.utime, c); }, 200);
+    for (const int id : opt.local_ids)
+      bus.subscribe<glint::odometry_t>(glint::runtime::channel("ODOM", id),
+                                       [on_time](const glint::odometry_t& o, const std::string& c) { on_time(o.utime, c); }, 200);
+    spdlog::info("{} processes started (aircraft {}), no simulator on this host: waiting for it up to {} s; run folder {}",
+                 launcher.size(), opt.aircraft.empty() ? "all" : opt.aircraft, opt.wait_sim_s, opt.out_dir);
+    return watch;
+  }
+  const auto wait_deadline = std::chrono::steady_clock::now() +
+                             std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(opt.wait_swarm_s));
+  while (static_cast<int>(p.heard.size()) < 3 * n && std::chrono::steady_clock::now() < wait_deadline &&
+         !glint::runtime::Process::stopFlag())
+    bus.spinOnce(50);
+  const size_t heartbeats_from = p.heard.size();
+  launcher.startSim();
+  spdlog::info("{} processes started ({} of the swarm's {} heartbeats before the simulator); run folder {}",
+               launcher.size(), heartbeats_from, 3 * n, opt.out_dir);
+  return nullptr;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -337,33 +366,10 @@ int main(int argc, char** argv) {
     if (s.process != "glint-launch") p.heard.insert(c);
   }, 1000);
 
-  std::optional<glint::swarm::SimulatorWatch> remote_sim;
-  if (opt.no_sim) {
-    // Another host's simulator: the run follows its time (TRUTH, or this host's ODOM_<i>).
-    remote_sim.emplace(duration_s, opt.wait_sim_s, opt.sim_silence_s, std::chrono::steady_clock::now());
-    auto on_time = [&](int64_t utime, const std::string& c) { remote_sim->onTime(c, utime, std::chrono::steady_clock::now()); };
-    bus.subscribe<glint::truth_t>("TRUTH", [on_time](const glint::truth_t& t, const std::string& c) { on_time(t.utime, c); }, 200);
-    for (const int id : opt.local_ids)
-      bus.subscribe<glint::odometry_t>(glint::runtime::channel("ODOM", id),
-                                       [on_time](const glint::odometry_t& o, const std::string& c) { on_time(o.utime, c); }, 200);
-    spdlog::info("{} processes started (aircraft {}), no simulator on this host: waiting for it up to {} s; run folder {}",
-                 launcher.size(), opt.aircraft.empty() ? "all" : opt.aircraft, opt.wait_sim_s, opt.out_dir);
-  } else {
-    // Wait until every process of the swarm (on any host) is up, its first heartbeat, before the
-    // simulator starts.
-    const auto wait_deadline = std::chrono::steady_clock::now() +
-                               std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(opt.wait_swarm_s));
-    while (static_cast<int>(p.heard.size()) < 3 * n && std::chrono::steady_clock::now() < wait_deadline &&
-           !glint::runtime::Process::stopFlag())
-      bus.spinOnce(50);
-    const size_t heartbeats_from = p.heard.size();
-    launcher.startSim();
-    spdlog::info("{} processes started ({} of the swarm's {} heartbeats before the simulator); run folder {}",
-                 launcher.size(), heartbeats_from, 3 * n, opt.out_dir);
-  }
+  const std::unique_ptr<glint::swarm::SimulatorWatch> remote_sim = startSimulator(opt, bus, launcher, p, n, duration_s);
 
   bool finished = false;
-  const std::string died = watch(bus, launcher, p, duration_s, &finished, remote_sim ? &*remote_sim : nullptr);
+  const std::string died = watch(bus, launcher, p, duration_s, &finished, remote_sim.get());
   // Stop: processes first, the logger last so it records their final heartbeats.
   const std::vector<std::string> crashed = launcher.stopAll();
   if (logger) logger->stop(std::chrono::milliseconds(3000), SIGINT);
