@@ -12,6 +12,7 @@ GLINT_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   openjdk-17-jdk-headless libjchart2d-java
   iproute2 util-linux procps
+  dpkg-dev
   python3 python3-matplotlib python3-numpy
   xvfb
 )

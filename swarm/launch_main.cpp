@@ -178,6 +178,8 @@ class Launcher {
   }
 
   size_t size() const { return managed_.size(); }
+  const std::string& binDir() const { return bin_dir_; }
+  const std::string& scenarioPath() const { return config_.scenario_path; }
 
  private:
   const LaunchOptions& opt_;
@@ -355,6 +357,8 @@ int main(int argc, char** argv) {
                                             (fs::path(opt.out_dir) / "logs" / "lcm-logger.log").string());
   }
   Launcher launcher(opt, std::move(config), url);
+  spdlog::info("this host: aircraft {}{}; binaries {}, scenario {}", opt.aircraft.empty() ? "all" : opt.aircraft,
+               opt.no_sim ? ", no simulator" : "", launcher.binDir(), launcher.scenarioPath());
   launcher.startAircraft();
 
   Progress p;
