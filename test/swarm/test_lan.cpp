@@ -12,7 +12,7 @@
 // any interface or route but the test LAN's.
 //
 // GLINT_LAN_BIN_DIRS=dirA:dirB:dirC runs each host's glint-launch (and everything it starts)
-// from its own folder, e.g. three unpacked .deb trees (scripts/lan-demo --from-deb does).
+// from its own folder, e.g. three unpacked copies of the .deb (dpkg-deb -x DEB ROOT: ROOT/usr/bin).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
