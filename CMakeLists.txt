@@ -40,6 +40,7 @@ add_subdirectory(estimator)
 add_subdirectory(controller)
 add_subdirectory(sim)
 add_subdirectory(agents)
+add_subdirectory(importers)
 add_subdirectory(swarm)
 
 if(GLINT_BUILD_TESTS)

@@ -16,19 +16,37 @@ void addAgentOptions(CLI::App& app, AgentSettings& s) {
   app.add_option("--rate", s.rate_hz, "agent-state broadcast rate, Hz")->check(runtime::cli::InRange(0.5, 100.0));
   app.add_flag("--camera", s.camera, "run the camera back end: detect blobs in every frame, publish BLOBS_<id>");
   app.add_flag("--publish-images", s.publish_images, "also publish the camera's frames on IMAGE_<id>");
+  app.add_option_function<std::vector<std::string>>(
+      "--tag",
+      [&s](const std::vector<std::string>& tags) {
+        s.tag_offsets_m.clear();
+        for (const auto& t : tags) {
+          std::array<double, 3> l{};
+          char tail = 0;
+          if (std::sscanf(t.c_str(), "%lf,%lf,%lf%c", &l[0], &l[1], &l[2], &tail) != 3)
+            throw CLI::ValidationError("--tag", "'" + t + "' is not X,Y,Z (m)");
+          for (double x : l)
+            if (!(std::abs(x) <= 5.0)) throw CLI::ValidationError("--tag", "'" + t + "': each |x| must be <= 5 m");
+          s.tag_offsets_m.push_back(l);
+        }
+        if (s.tag_offsets_m.size() > 16) throw CLI::ValidationError("--tag", "at most 16 tags");
+      },
+      "a UWB antenna's lever arm X,Y,Z on the body (m, x forward, y left, z up); repeat per tag, id = order");
 }
 
 std::vector<std::string> agentArgs(const AgentSettings& s) {
   std::vector<std::string> a{"--rate", runtime::exactArg(s.rate_hz)};
   if (s.camera) a.push_back("--camera");
   if (s.publish_images) a.push_back("--publish-images");
+  for (const auto& l : s.tag_offsets_m)
+    a.insert(a.end(), {"--tag", runtime::exactArg(l[0]) + "," + runtime::exactArg(l[1]) + "," + runtime::exactArg(l[2])});
   return a;
 }
 
 AgentProcess::AgentProcess(runtime::Bus& bus, AgentSettings settings, std::unique_ptr<CameraSource> camera)
     : bus_(bus),
       settings_(settings),
-      builder_(settings.id, static_cast<int64_t>(1e6 / settings.rate_hz)),
+      builder_(settings.id, static_cast<int64_t>(1e6 / settings.rate_hz), settings.tag_offsets_m),
       camera_(std::move(camera)),
       time_gate_(settings.time_gate),
       state_channel_(runtime::channel("AGENT_STATE", settings.id)),

@@ -9,6 +9,8 @@
 // (sim/simulated_camera.hpp). Both run agentMain() and report as "glint-agent".
 #pragma once
 
+#include <array>
+
 #include <glint/odometry_t.hpp>
 
 #include <CLI/CLI.hpp>
@@ -35,6 +37,9 @@ struct AgentSettings {
   // Per-source message-time checks on ODOM_<id> and UWB_RANGE (sanity/time_gate.hpp); the wall
   // clock check (max_wall_skew_us) applies on a live bus only, and is off unless set.
   sanity::TimeGateParams time_gate;
+  // --tag X,Y,Z (repeated): the UWB antennas on the body (tag id = position in the list), lever
+  // arms in m, body frame; broadcast in every AGENT_STATE. None: one antenna at the body origin.
+  std::vector<std::array<double, 3>> tag_offsets_m;
 };
 
 // The agent's own command-line options (--rate, --camera, --publish-images), bound to settings;

@@ -9,6 +9,7 @@
 #include <glint/uwb_range_t.hpp>
 #include <glint/encoded_checks.hpp>
 
+#include <array>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -18,7 +19,9 @@ namespace glint::agents {
 
 class AgentStateBuilder {
  public:
-  AgentStateBuilder(int id, int64_t period_us) : id_(id), period_us_(period_us) {}
+  // tag_offsets_m: the aircraft's UWB antennas (id = index), lever arms in the body frame, m.
+  AgentStateBuilder(int id, int64_t period_us, std::vector<std::array<double, 3>> tag_offsets_m = {})
+      : id_(id), period_us_(period_us), tags_(std::move(tag_offsets_m)) {}
 
   // Returns why the sample was refused, or an empty string.
   std::string addOdometry(const odometry_t& odom) {
@@ -64,6 +67,11 @@ class AgentStateBuilder {
     msg.yaw_rate_radps = latest_.yaw_rate_radps;
     msg.ranges = std::move(ranges_);
     msg.num_ranges = static_cast<int32_t>(msg.ranges.size());
+    for (size_t k = 0; k < tags_.size(); ++k) {
+      msg.tag_id.push_back(static_cast<int32_t>(k));
+      msg.tag_offset_m.push_back({tags_[k][0], tags_[k][1], tags_[k][2]});
+    }
+    msg.num_tags = static_cast<int32_t>(msg.tag_id.size());
     ranges_.clear();
     displacement_m_[0] = displacement_m_[1] = displacement_m_[2] = 0;
     integrated_s_ = 0;
@@ -93,6 +101,7 @@ class AgentStateBuilder {
   double displacement_m_[3] = {0, 0, 0};
   double integrated_s_ = 0;
   std::vector<uwb_range_t> ranges_;
+  std::vector<std::array<double, 3>> tags_;
 };
 
 }  // namespace glint::agents

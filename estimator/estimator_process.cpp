@@ -37,6 +37,8 @@ void addEstimatorOptions(CLI::App& app, EstimatorSettings& s) {
       ->check(CLI::IsMember({"auto", "on", "off"}));
   app.add_option("--stale-after", s.swarm.stale_after_s, "message time without data before a neighbour is stale, s")
       ->check(Positive(600.0));
+  app.add_flag("--ignore-lever-arms", [&s](int64_t) { s.swarm.lever_arms = false; },
+               "treat every UWB antenna as if at its body origin (ignore the broadcast tag offsets)");
   app.add_option("--calib", s.calibration_path, "camera calibration (OCamCalib): turns on the camera path (BLOBS_<id>)");
   app.add_option("--reflection", s.reflection_preset, "reflection estimator parameters, Table I: indoor or outdoor")
       ->check(CLI::IsMember({"indoor", "outdoor"}));
@@ -49,6 +51,7 @@ void addEstimatorOptions(CLI::App& app, EstimatorSettings& s) {
 std::vector<std::string> estimatorArgs(const EstimatorSettings& s) {
   std::vector<std::string> a{"--estimator", s.swarm.kind,       "--tau",         runtime::exactArg(s.swarm.pairwise.tau_s),
                              "--joint",     s.joint_mode,       "--stale-after", runtime::exactArg(s.swarm.stale_after_s)};
+  if (!s.swarm.lever_arms) a.push_back("--ignore-lever-arms");
   if (!s.calibration_path.empty()) {
     a.insert(a.end(), {"--calib", s.calibration_path, "--reflection", s.reflection_preset, "--marker-spacing",
                        runtime::exactArg(s.marker_spacing_m), "--camera-pitch", runtime::exactArg(s.mount_pitch_rad)});
@@ -75,6 +78,8 @@ EstimatorProcess::EstimatorProcess(runtime::Bus& bus, int self_id, const Estimat
         600);
     detail += ", camera (" + settings.reflection_preset + ")";
   }
+  process_ = process;
+  detail_ = detail;
   if (process != nullptr) process->setDetail(detail);
 }
 
@@ -85,6 +90,7 @@ void EstimatorProcess::onAgentState(const glint::agent_state_t& msg, const std::
   for (const auto& why : node_.onAgentState(msg, &out)) bus_.reject(channel, why);
   for (const auto& poses : out) bus_.publish(out_channel_, poses);
   if (!out.empty()) logFusedSources(msg.utime);
+  if (process_ != nullptr && msg.sender_id == node_.selfId()) process_->setDetail(detail_ + "; " + robustCountsText(robustCounts()));
 }
 
 // Which sources each neighbour's fused pose used: counted per own broadcast, logged as a share per

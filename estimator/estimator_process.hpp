@@ -49,6 +49,8 @@ class EstimatorProcess {
                    runtime::Process* process = nullptr);
 
   const EstimatorNode& node() const { return node_; }
+  // The NLOS accounting of the UWB estimators (estimator/robust_ranges.hpp).
+  const RobustRangeCounts& robustCounts() const { return node_.localizer().uwb().swarm().robustCounts(); }
 
  private:
   void onAgentState(const glint::agent_state_t& msg, const std::string& channel);
@@ -59,6 +61,8 @@ class EstimatorProcess {
   std::string out_channel_;
   std::map<int, std::map<std::string, int>> fused_sources_;  // per neighbour: broadcasts per source set
   int64_t fused_log_utime_ = -1;
+  runtime::Process* process_ = nullptr;
+  std::string detail_;  // the heartbeat's detail, the robust counts appended
 };
 
 }  // namespace glint::estimator

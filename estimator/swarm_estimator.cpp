@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "estimator/joint_refiner.hpp"
+#include "estimator/lever_arm.hpp"
 #include "geometry/rotation.hpp"
 
 namespace glint::estimator {
@@ -42,8 +43,11 @@ std::vector<std::string> SwarmEstimator::addAgentState(const AgentStateSample& s
     const Segment& last = track.segments.back();
     cum_start_m = last.cum_start_m + last.vel_mps * ((last.end_utime - last.start_utime) * 1e-6);
   }
-  track.segments.push_back(Segment{start, state.utime, state.vel_mps, state.height_m, cum_start_m});
+  const double yaw_start = track.segments.empty() ? state.yaw_rad : track.segments.back().yaw_end_rad;
+  track.segments.push_back(
+      Segment{start, state.utime, state.vel_mps, state.height_m, cum_start_m, yaw_start, state.yaw_rad});
   track.covered_utime = state.utime;
+  track.tags_m = state.tags_m;
   latest_utime_ = std::max(latest_utime_, state.utime);
 
   for (const auto& r : state.ranges) {
@@ -56,7 +60,9 @@ std::vector<std::string> SwarmEstimator::addAgentState(const AgentStateSample& s
     if (params_.joint) {
       // Both ends report a range: keep one. The copies should agree; if not, the smaller wins
       // whichever arrives first (NLOS errors are positive), so arrival order still does not matter.
-      const RangeKey key{r.utime, std::min(r.id_a, r.id_b), std::max(r.id_a, r.id_b)};
+      const bool a_lo = r.id_a < r.id_b;
+      const RangeKey key{r.utime, a_lo ? r.id_a : r.id_b, a_lo ? r.id_b : r.id_a, a_lo ? r.tag_a : r.tag_b,
+                         a_lo ? r.tag_b : r.tag_a};
       const auto [it, inserted] = joint_ranges_.emplace(key, JointRangeRecord{r.range_m});
       if (!inserted && r.range_m < it->second.range_m) it->second = JointRangeRecord{r.range_m};
     }
@@ -124,16 +130,30 @@ void SwarmEstimator::processQueue(std::vector<std::string>* reasons) {
       if (!meanVelocity(self_it->second, from, r.utime, &step.v_i_mps, &z_i) ||
           !meanVelocity(other_it->second, from, r.utime, &step.v_j_mps, &z_j))
         continue;
+      // The estimator follows the antennas: a change of antenna or heading since the last range
+      // moves them, as a velocity over the interval (none to spread it over: the jump is lost).
+      const bool self_first = r.id_a == self_id_;
+      const Eigen::Vector3d lever_i = leverAt(self_it->second, r.utime, self_first ? r.tag_a : r.tag_b);
+      const Eigen::Vector3d lever_j = leverAt(other_it->second, r.utime, self_first ? r.tag_b : r.tag_a);
+      const double dt_s = (r.utime - from) * 1e-6;
+      if (p.last_range_utime >= 0 && dt_s > 1e-3) {
+        step.v_i_mps += (lever_i - p.lever_self_m) / dt_s;
+        step.v_j_mps += (lever_j - p.lever_other_m) / dt_s;
+      }
       if (params_.use_heights) {
-        step.z_i_m = z_i;
-        step.z_j_m = z_j;
+        step.z_i_m = z_i + lever_i.z();
+        step.z_j_m = z_j + lever_j.z();
       }
       std::string why;
       if (!p.estimator->update(step, &why)) {
         reasons->push_back(why.empty() ? "range rejected by the estimator" : why);
         continue;
       }
+      ++robust_counts_.pairwise_ranges;
+      if (!why.empty()) ++robust_counts_.pairwise_gated;  // used for the odometry, the range gated
       p.last_range_utime = r.utime;
+      p.lever_self_m = lever_i;
+      p.lever_other_m = lever_j;
     }
   }
   // Forget velocity no pending or future range can need (keep 5 s of margin).
@@ -142,7 +162,7 @@ void SwarmEstimator::processQueue(std::vector<std::string>* reasons) {
   if (params_.joint) {
     keep_from = std::min(keep_from, latest_utime_ - joint_keep_us);
     joint_ranges_.erase(joint_ranges_.begin(),
-                        joint_ranges_.lower_bound(RangeKey{latest_utime_ - joint_keep_us, -1, -1}));
+                        joint_ranges_.lower_bound(RangeKey{latest_utime_ - joint_keep_us, -1, -1, -2, -2}));
   }
   for (const auto& [id, p] : pairs_) {
     if (p.last_range_utime >= 0) keep_from = std::min(keep_from, p.last_range_utime);
@@ -171,7 +191,11 @@ std::vector<NeighbourPose> SwarmEstimator::estimates(int64_t now_utime) {
   // without the joint refinement, else to start or check the joint solution and for fallbacks.
   const auto ensurePairwise = [&](size_t k) {
     if (have_pairwise[k]) return;
-    out[k].pose = pairs_.at(out[k].id).estimator->estimate();
+    const Pair& pr = pairs_.at(out[k].id);
+    out[k].pose = pr.estimator->estimate();
+    // Antenna-to-antenna → body-to-body (the lever arms of the latest range, L_self and L_j).
+    if (out[k].pose.valid)
+      out[k].pose.p_m += pr.lever_self_m - geometry::rotZ(out[k].pose.yaw_rad, pr.lever_other_m);
     have_pairwise[k] = true;
   };
   have_pairwise.assign(out.size(), false);
@@ -190,6 +214,16 @@ bool SwarmEstimator::cumulativeAt(const AgentTrack& track, int64_t utime, Eigen:
   if (it == track.segments.end()) return false;
   *cum_m = it->cum_start_m + it->vel_mps * ((utime - it->start_utime) * 1e-6);
   return true;
+}
+
+Eigen::Vector3d SwarmEstimator::leverAt(const AgentTrack& track, int64_t utime, int tag) const {
+  if (!params_.lever_arms || tag < 0) return Eigen::Vector3d::Zero();
+  const auto t = track.tags_m.find(tag);
+  if (t == track.tags_m.end() || track.segments.empty()) return Eigen::Vector3d::Zero();
+  const auto it = std::lower_bound(track.segments.begin(), track.segments.end(), utime,
+                                   [](const Segment& s, int64_t u) { return s.end_utime < u; });
+  const Segment& seg = it == track.segments.end() ? track.segments.back() : *it;
+  return leverArmInOwnFrame(t->second, headingAt(seg.start_utime, seg.yaw_start_rad, seg.end_utime, seg.yaw_end_rad, utime));
 }
 
 void SwarmEstimator::selectJointCandidates(const std::function<void(size_t)>& ensure_pairwise,
@@ -247,10 +281,12 @@ void SwarmEstimator::gatherJointRanges(std::vector<NeighbourPose>* out, JointPro
       break;
     }
     ranges.clear();
+    joint_scratch_records_.clear();
     jp->counts.assign(ids.size() + 1, 0);
-    const auto first = joint_ranges_.upper_bound(RangeKey{t_n - window_us, std::numeric_limits<int>::max(), 0});
+    const int kMax = std::numeric_limits<int>::max();
+    const auto first = joint_ranges_.upper_bound(RangeKey{t_n - window_us, kMax, kMax, kMax, kMax});
     for (auto it = first; it != joint_ranges_.end() && std::get<0>(it->first) <= t_n; ++it) {
-      const auto [utime, lo, hi] = it->first;
+      const auto [utime, lo, hi, tag_lo, tag_hi] = it->first;
       const auto ia = index.find(lo), ib = index.find(hi);
       if (ia == index.end() || ib == index.end()) continue;
       JointRangeRecord& rec = it->second;
@@ -258,6 +294,9 @@ void SwarmEstimator::gatherJointRanges(std::vector<NeighbourPose>* out, JointPro
         rec.have_cum = cumulativeAt(tracks_.at(lo), utime, &rec.cum_lo_m) &&
                        cumulativeAt(tracks_.at(hi), utime, &rec.cum_hi_m);
         if (!rec.have_cum) continue;
+        // The antennas' positions instead of the bodies' (the unknowns stay the bodies at t_N).
+        rec.cum_lo_m += leverAt(tracks_.at(lo), utime, tag_lo);
+        rec.cum_hi_m += leverAt(tracks_.at(hi), utime, tag_hi);
       }
       JointRange r;
       r.a = ia->second;
@@ -268,6 +307,7 @@ void SwarmEstimator::gatherJointRanges(std::vector<NeighbourPose>* out, JointPro
       r.disp_a_m = jp->cum_now[r.a] - rec.cum_lo_m;
       r.disp_b_m = jp->cum_now[r.b] - rec.cum_hi_m;
       ranges.push_back(r);
+      joint_scratch_records_.push_back(&rec);
       ++jp->counts[r.a];
       ++jp->counts[r.b];
     }
@@ -436,6 +476,20 @@ void SwarmEstimator::publishJoint(const JointProblem& jp, const JointRefiner& re
   }
 }
 
+void SwarmEstimator::countDownweighted(const std::vector<JointAgentState>& solution, double scale_m) {
+  for (size_t k = 0; k < joint_scratch_.size() && k < joint_scratch_records_.size(); ++k) {
+    JointRangeRecord& rec = *joint_scratch_records_[k];
+    if (!rec.counted) {
+      rec.counted = true;
+      ++robust_counts_.joint_ranges;
+    }
+    if (!rec.downweighted && std::abs(jointRangeResidual(joint_scratch_[k], solution)) > scale_m) {
+      rec.downweighted = true;
+      ++robust_counts_.joint_downweighted;
+    }
+  }
+}
+
 void SwarmEstimator::refineJointly(const std::function<void(size_t)>& ensure_pairwise,
                                    std::vector<NeighbourPose>* out) {
   if (tracks_.find(self_id_) == tracks_.end()) return;
@@ -463,6 +517,7 @@ void SwarmEstimator::refineJointly(const std::function<void(size_t)>& ensure_pai
 
   const JointRefiner refiner(rp);
   const JointResult res = refiner.solve(joint_scratch_, jp.heights, &solution);
+  countDownweighted(solution, rp.robust_k_sigma * rp.range_sigma_m);
   publishJoint(jp, refiner, res, solution, check || cold, ensure_pairwise, out);
 }
 

@@ -30,6 +30,7 @@
 
 #include "estimator/joint_refiner.hpp"
 #include "estimator/pose_estimator.hpp"
+#include "estimator/robust_ranges.hpp"
 
 namespace glint::estimator {
 
@@ -37,6 +38,7 @@ struct RangeSample {
   int64_t utime = 0;  // µs
   int id_a = 0, id_b = 0;
   double range_m = 0.0;
+  int tag_a = -1, tag_b = -1;  // antenna at each end (AgentStateSample::tags); -1: the body origin
 };
 
 // What one agent broadcasts (agent_state_t without LCM). Frame L_id.
@@ -48,6 +50,7 @@ struct AgentStateSample {
   double yaw_rad = 0.0;
   double yaw_rate_radps = 0.0;
   std::vector<RangeSample> ranges;                   // ranges this agent took part in
+  std::map<int, Eigen::Vector3d> tags_m;             // its antennas: tag id → lever arm, body frame (m)
 };
 
 struct NeighbourPose {
@@ -66,6 +69,10 @@ struct SwarmEstimatorParams {
   PairwiseParams pairwise;
   double stale_after_s = 2.0;    // message time without ranges / broadcasts → stale
   bool use_heights = true;       // pin Δz from both heights (poor vertical motion)
+  // Antennas off the body origin (estimator/lever_arm.hpp): each range is taken between the two
+  // tags it names, placed by the broadcast lever arms and headings. false: every antenna is
+  // assumed at its body origin (the switch that shows what ignoring the offsets costs).
+  bool lever_arms = true;
   // Joint refinement over the whole swarm's ranges (see the file comment).
   bool joint = true;
   double joint_window_s = 20.0;       // ranges and heights older than this (before t_N) are dropped
@@ -106,6 +113,8 @@ class SwarmEstimator {
   std::vector<NeighbourPose> estimates(int64_t now_utime);
 
   int selfId() const { return self_id_; }
+  // How many ranges were refused or down-weighted as outliers (NLOS), since the start.
+  const RobustRangeCounts& robustCounts() const { return robust_counts_; }
   int64_t latestUtime() const { return latest_utime_; }
 
  private:
@@ -114,16 +123,21 @@ class SwarmEstimator {
     Eigen::Vector3d vel_mps;
     double height_m;
     Eigen::Vector3d cum_start_m;  // displacement from the first broadcast's start to start_utime, own frame
+    double yaw_start_rad = 0.0, yaw_end_rad = 0.0;  // body heading in the own frame at both ends
   };
   struct AgentTrack {
     std::deque<Segment> segments;
     int64_t covered_utime = -1;  // velocity known up to here
+    std::map<int, Eigen::Vector3d> tags_m;  // the latest broadcast's antennas
   };
   struct Pair {
     std::unique_ptr<PairwiseEstimator> estimator;
     int64_t last_range_utime = -1;    // latest range fed to the estimator
     int64_t newest_range_utime = -1;  // latest range seen (queued or used)
     std::deque<RangeSample> queue;    // ranges waiting for both ends' velocity, by utime
+    // Lever arms (own frames) of the antennas of the latest range fed: the pairwise estimator
+    // tracks the antenna-to-antenna vector, moved to the bodies when it is read.
+    Eigen::Vector3d lever_self_m = Eigen::Vector3d::Zero(), lever_other_m = Eigen::Vector3d::Zero();
   };
 
   // Mean velocity of agent id over (from, to], from its piecewise-constant broadcasts.
@@ -131,6 +145,9 @@ class SwarmEstimator {
                     double* height_m) const;
   // Cumulative own-frame displacement of the track at t (within its segments); false outside.
   static bool cumulativeAt(const AgentTrack& track, int64_t utime, Eigen::Vector3d* cum_m);
+  // Where antenna tag of the track sits relative to its body origin at utime, own frame (zero
+  // without lever arms, for -1 or an unknown tag).
+  Eigen::Vector3d leverAt(const AgentTrack& track, int64_t utime, int tag) const;
   void processQueue(std::vector<std::string>* reasons);
   Pair& pair(int neighbour_id);
   // Runs the joint refinement on top of the pairwise poses in *out (same order as pairs_).
@@ -165,12 +182,13 @@ class SwarmEstimator {
                                std::vector<NeighbourPose>* out) const;
   double jointTau() const { return params_.joint_tau_s > 0 ? params_.joint_tau_s : params_.pairwise.tau_s; }
 
-  // A range of any two agents, deduplicated by (utime, lower id, higher id).
-  using RangeKey = std::tuple<int64_t, int, int>;
+  // A range of any two agents, deduplicated by (utime, lower id, higher id, their antennas).
+  using RangeKey = std::tuple<int64_t, int, int, int, int>;
   struct JointRangeRecord {
     double range_m;
     bool have_cum = false;                                        // cumulative ends known
     Eigen::Vector3d cum_lo_m = Eigen::Vector3d::Zero(), cum_hi_m = Eigen::Vector3d::Zero();
+    bool counted = false, downweighted = false;  // in robust_counts_ already
   };
   struct JointMemory {  // last joint solution of a neighbour, for the warm start
     Eigen::Vector3d p_m;    // L_self at t_utime
@@ -188,6 +206,9 @@ class SwarmEstimator {
   std::map<int, JointMemory> joint_memory_;
   int64_t last_check_utime_ = -1;  // t_N of the latest check against pairwise / other starts
   std::vector<JointRange> joint_scratch_;  // the ranges of one solve
+  std::vector<JointRangeRecord*> joint_scratch_records_;  // their records (valid during one solve)
+  RobustRangeCounts robust_counts_;
+  void countDownweighted(const std::vector<JointAgentState>& solution, double scale_m);
   int64_t latest_utime_ = -1;
 };
 

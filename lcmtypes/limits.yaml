@@ -14,6 +14,7 @@
 
 agent_state_t:
   num_ranges: 4096      # ranges taken part in per 10 Hz broadcast (the simulator draws 250 Hz in all)
+  num_tags: 16          # UWB antennas on one aircraft
 blob_observation_t:
   num_blobs: 4096       # blobs per camera frame
 formation_t:
@@ -27,3 +28,9 @@ image_t:
 status_t:
   process: 256
   detail: 4096
+dataset_info_t:
+  format: 64
+  source: 4096
+  odometry: 256
+  height: 256
+  note: 4096

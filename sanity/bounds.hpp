@@ -32,6 +32,9 @@ inline constexpr Bound kPositionM{-10000.0, 10000.0}; // simulator truth, world 
 inline constexpr double kEstimateMaxM = 1000.0;       // |p| of a relative pose worth publishing valid
 inline constexpr int kAgentIdMax = 1023;              // aircraft ids 0..kAgentIdMax (-1: swarm-wide)
 inline constexpr int kMaxRangesPerState = 4096;       // ranges in one agent-state broadcast
+inline constexpr int kMaxTagsPerAgent = 16;           // UWB antennas on one aircraft
+inline constexpr int kTagIdMax = 1023;                // tag ids 0..kTagIdMax (-1 in a range: no tag table)
+inline constexpr Bound kTagOffsetM{-5.0, 5.0};        // an antenna's lever arm on the body, m
 inline constexpr int kMaxAgents = 1024;               // aircraft in a formation or truth message
 inline constexpr int kMaxPoses = 4096;                // poses in one relative_poses_t
 inline constexpr int kMaxBlobs = 4096;                // blobs in one camera frame

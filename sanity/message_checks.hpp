@@ -22,6 +22,9 @@ inline const char* check(const glint::uwb_range_t& m) {
   if (!utimeHolds(m.utime)) return "range time out of bounds";
   if (!senderIdHolds(m.sender_id)) return "range sender id out of bounds";
   if (!agentIdHolds(m.initiator_id) || !agentIdHolds(m.responder_id)) return "range aircraft id out of bounds";
+  if (m.initiator_tag < -1 || m.initiator_tag > bounds::kTagIdMax || m.responder_tag < -1 ||
+      m.responder_tag > bounds::kTagIdMax)
+    return "range tag id out of bounds";
   if (!bounds::kRangeM.holds(m.range_m) || !(m.range_m > 0)) return "range not in (0, 1000] m";
   return "";
 }
@@ -50,6 +53,16 @@ inline const char* check(const glint::agent_state_t& m) {
   if (m.num_ranges < 0 || m.num_ranges > bounds::kMaxRangesPerState ||
       m.num_ranges != static_cast<int32_t>(m.ranges.size()))
     return "agent state range count out of bounds or inconsistent";
+  if (m.num_tags < 0 || m.num_tags > bounds::kMaxTagsPerAgent || m.num_tags != static_cast<int32_t>(m.tag_id.size()) ||
+      m.tag_offset_m.size() != m.tag_id.size())
+    return "agent state tag count out of bounds or inconsistent";
+  for (size_t k = 0; k < m.tag_id.size(); ++k) {
+    if (m.tag_id[k] < 0 || m.tag_id[k] > bounds::kTagIdMax) return "agent state tag id out of bounds";
+    for (size_t l = 0; l < k; ++l)
+      if (m.tag_id[l] == m.tag_id[k]) return "agent state tag ids not distinct";
+    for (double x : m.tag_offset_m[k])
+      if (!bounds::kTagOffsetM.holds(x)) return "agent state tag offset not finite or beyond 5 m";
+  }
   return "";
 }
 

@@ -17,6 +17,7 @@ struct RangeEvent {
   int id_a = 0;       // initiator (lower id in the paper's schedule)
   int id_b = 0;
   double range_m = 0.0;  // noisy, biased, sometimes an NLOS outlier
+  int tag_a = -1, tag_b = -1;  // the antennas (index into Scenario::uwb.tag_offsets_m); -1: body origin
 };
 
 struct OdometryEvent {

@@ -17,6 +17,8 @@ inline glint::uwb_range_t toMessage(const RangeEvent& r) {
   msg.initiator_id = r.id_a;
   msg.responder_id = r.id_b;
   msg.range_m = r.range_m;
+  msg.initiator_tag = r.tag_a;
+  msg.responder_tag = r.tag_b;
   return msg;
 }
 

@@ -189,6 +189,9 @@ void validateScenario(const Scenario& s, const std::string& src) {
                                     std::to_string(s.formation_offsets_m.size()));
   }
   if (s.leader_id < 0 || s.leader_id >= n) fail("leader_id", "not an agent id");
+  if (static_cast<int>(s.uwb.tag_offsets_m.size()) > kMaxTags) fail("uwb.tag_offsets_m", "at most 16 tags");
+  for (const auto& l : s.uwb.tag_offsets_m)
+    if (!l.allFinite() || l.cwiseAbs().maxCoeff() > kMaxTagOffsetM) fail("uwb.tag_offsets_m", "each |x| <= 5 m");
   if (!(s.duration_s > 0.0 && s.duration_s <= kMaxDurationS)) fail("duration_s", "must be in (0, 86400]");
   if (!(s.rates.ranging_hz > 0.0 && s.rates.ranging_hz <= 100000.0)) fail("rates.ranging_hz", "must be in (0, 1e5]");
   if (!(s.rates.odometry_hz > 0.0 && s.rates.odometry_hz <= 10000.0)) fail("rates.odometry_hz", "must be in (0, 1e4]");
@@ -502,6 +505,16 @@ void readCamera(const Reader& r, const YAML::Node& n, CameraScenario& c) {
   if (n["sigma"]) c.sigma = static_cast<int>(r.integer(n["sigma"], "camera.sigma"));
 }
 
+// uwb: tag_offsets_m: [[x, y, z], ...] (body frame, m), the same on every aircraft.
+void readUwbTags(const Reader& r, const YAML::Node& n, UwbTags& u) {
+  r.checkKeys(n, "uwb", {"tag_offsets_m"});
+  const YAML::Node t = n["tag_offsets_m"];
+  if (!t) return;
+  if (!t.IsSequence()) r.fail("uwb.tag_offsets_m", "expected a list of [x, y, z]", t);
+  for (std::size_t k = 0; k < t.size(); ++k)
+    u.tag_offsets_m.push_back(r.vec3(t[k], "uwb.tag_offsets_m[" + std::to_string(k) + "]"));
+}
+
 }  // namespace
 
 Scenario parseScenario(const std::string& yaml_text, const std::string& source_name) {
@@ -510,7 +523,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
   if (!root || root.IsNull()) r.fail("(file)", "empty scenario");
   r.checkKeys(root, "", {"name", "description", "seed", "duration_s", "leader_id", "num_agents",
                          "formation", "agents", "takeoff", "rates", "noise", "dynamics", "layout",
-                         "camera"});
+                         "camera", "uwb"});
   Scenario s;
   readHeader(r, root, s);
   if (const YAML::Node n = root["layout"]) readLayout(r, n, s.layout);
@@ -519,6 +532,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
   if (const YAML::Node n = root["noise"]) readNoise(r, n, s.noise);
   if (const YAML::Node n = root["dynamics"]) readDynamics(r, n, s.dynamics);
   if (const YAML::Node n = root["camera"]) readCamera(r, n, s.camera);
+  if (const YAML::Node n = root["uwb"]) readUwbTags(r, n, s.uwb);
   validateScenario(s, source_name);
   return s;
 }

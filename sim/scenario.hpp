@@ -113,6 +113,15 @@ struct CameraScenario {
   std::string reflection = "indoor";
 };
 
+// UWB antennas: every aircraft carries the same tags, tag k at tag_offsets_m[k] (body frame: x
+// forward, y left, z up). Empty: one antenna at the body origin. Each ranging slot of a pair
+// takes the next combination of the two ends' tags, round robin.
+struct UwbTags {
+  std::vector<Eigen::Vector3d> tag_offsets_m;
+};
+inline constexpr int kMaxTags = 16;
+inline constexpr double kMaxTagOffsetM = 5.0;
+
 // The largest swarm a scenario or a command line may ask for (each aircraft is three processes
 // and the ranging is all-pairs), the longest run and the fastest real-time factor.
 inline constexpr int kMaxAgents = 64;
@@ -136,6 +145,7 @@ struct Scenario {
   DynamicsParams dynamics;
   Layout layout;
   CameraScenario camera;
+  UwbTags uwb;
 
   int numAgents() const { return static_cast<int>(agents.size()); }
   bool hasCamera(int id) const {

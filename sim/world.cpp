@@ -83,6 +83,7 @@ World::World(const Scenario& scenario, int64_t start_utime)
       pair_bias_m_.push_back(z.range_bias_m + z.range_pair_bias_sigma_m * rng_init_.gauss());
     }
   }
+  pair_slot_count_.assign(pairs_.size(), 0);
 }
 
 double World::frameYawOffset(const Agent& a) const {
@@ -195,13 +196,25 @@ void World::emitRanges(int64_t until_utime, StepEvents* out) {
     const double u_mag = rng_range_.uni();
     if (u_drop < z.range_drop_prob) continue;
     const auto [ia, ib] = pairs_[k];
-    const double true_m =
-        (agents_[static_cast<std::size_t>(ia)].p - agents_[static_cast<std::size_t>(ib)].p).norm();
+    // Between two antennas: the pair's next combination of tags, round robin (none: the bodies).
+    const std::vector<Eigen::Vector3d>& tags = scenario_.uwb.tag_offsets_m;
+    int tag_a = -1, tag_b = -1;
+    Eigen::Vector3d lever_a = Eigen::Vector3d::Zero(), lever_b = Eigen::Vector3d::Zero();
+    const Agent& A = agents_[static_cast<std::size_t>(ia)];
+    const Agent& B = agents_[static_cast<std::size_t>(ib)];
+    if (!tags.empty()) {
+      const std::size_t nt = tags.size(), combo = pair_slot_count_[k]++ % (nt * nt);
+      tag_a = static_cast<int>(combo / nt);
+      tag_b = static_cast<int>(combo % nt);
+      lever_a = rotZ(A.yaw_rad, tags[static_cast<std::size_t>(tag_a)]);  // body → world (tilt neglected)
+      lever_b = rotZ(B.yaw_rad, tags[static_cast<std::size_t>(tag_b)]);
+    }
+    const double true_m = ((A.p + lever_a) - (B.p + lever_b)).norm();
     double r = true_m + pair_bias_m_[k] + z.range_sigma_m * n;
     if (u_out < z.range_outlier_prob) {
       r += z.range_outlier_min_m + u_mag * (z.range_outlier_max_m - z.range_outlier_min_m);
     }
-    out->ranges.push_back(RangeEvent{t, ia, ib, std::max(0.0, r)});
+    out->ranges.push_back(RangeEvent{t, ia, ib, std::max(0.0, r), tag_a, tag_b});
   }
 }
 

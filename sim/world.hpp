@@ -73,6 +73,7 @@ class World {
   std::vector<Agent> agents_;
   std::vector<std::pair<int, int>> pairs_;
   std::vector<double> pair_bias_m_;
+  std::vector<std::size_t> pair_slot_count_;  // ranging slots so far per pair (tag round robin)
   std::size_t next_pair_ = 0;
   int64_t range_period_us_;
   int64_t odom_period_us_;

@@ -44,6 +44,7 @@
 #include "runtime/log_bus.hpp"
 #include "runtime/signing.hpp"
 #include "swarm/eval.hpp"
+#include "swarm/eval_dataset.hpp"
 #include "swarm/formation_message.hpp"
 
 #ifndef GLINT_SCRIPTS_DIR
@@ -80,6 +81,7 @@ struct LogContents {
   std::map<std::string, int64_t> fused_sources;  // valid fused poses per set of sources used
   int64_t poses_total = 0, poses_invalid = 0, poses_stale = 0, poses_non_finite = 0, poses_self = 0;
   std::set<int> observers;
+  std::optional<glint::dataset_info_t> dataset;  // an imported log (glint-import): what from
 };
 
 // "REL_POSE_3" -> 3; nullopt for anything else.
@@ -192,6 +194,8 @@ bool readLog(const std::string& path, LogContents& log, std::string& error, cons
         if (const auto observer = relPoseObserver(channel)) handleRelPoses(*observer, m, log);
       },
       1);
+  bus->subscribe<glint::dataset_info_t>(
+      "DATASET", [&](const glint::dataset_info_t& m, const std::string&) { if (!log.dataset) log.dataset = m; }, 1);
   bus->subscribe<glint::status_t>(
       "STATUS_.*", [&](const glint::status_t& m, const std::string& channel) { log.last_status[channel] = m; }, 1);
   bus->run();
@@ -523,6 +527,12 @@ json summaryJson(const ev::RunReport& report, const ev::TruthTrack& truth, const
   summary["formation_error_m"] = {{"mean", opt(report.formation_err_mean_m)},
                                   {"after_convergence", opt(report.formation_err_after_m)}};
   addSources(report, summary);
+  const double half_s = 0.5 * static_cast<double>(truth.lastUtime() - truth.firstUtime()) / 1e6;
+  const bool planar = ev::planarRun(log.dataset);
+  summary["dataset"] = ev::datasetJson(log.dataset);
+  summary["per_pair"] = ev::perPairJson(ev::pairFigures(report.errors, report.primary, half_s, planar),
+                                        ev::sourceName(report.primary), half_s, planar);
+  summary["robust_ranges"] = ev::robustJson(log.last_status);
   addReflectionComparison(report, truth, log, summary);
   addLogFacts(report, log, options, summary);
   summary["frames"] = {
@@ -576,6 +586,21 @@ void printSummary(const ev::RunReport& report, const json& summary, const fs::pa
               showOpt(h.heading_after, "deg", 1).c_str());
   std::printf("  formation error    mean %s, after convergence %s\n", showOpt(report.formation_err_mean_m, "m").c_str(),
               showOpt(report.formation_err_after_m, "m").c_str());
+  if (const json& d = summary["dataset"]; !d.is_null())
+    std::printf("  dataset            %s, %s, heights %s\n", d["format"].get<std::string>().c_str(),
+                d["odometry"].get<std::string>().c_str(), d["heights"].get<std::string>().c_str());
+  for (const json& p : summary["per_pair"]["pairs"]) {
+    const auto show = [](const json& v) { return v.is_null() ? std::string("-") : num(v.get<double>(), 3); };
+    std::printf("  pair %d->%d          median %s m, second half %s m, heading median %s deg (%d estimates)\n",
+                p["observer"].get<int>(), p["target"].get<int>(), show(p["relative_error_median_m"]).c_str(),
+                show(p["relative_error_median_second_half_m"]).c_str(), show(p["heading_error_median_deg"]).c_str(),
+                p["estimates"].get<int>());
+  }
+  const json& rr = summary["robust_ranges"];
+  if (rr["joint_ranges"].get<long long>() + rr["pairwise_ranges"].get<long long>() > 0)
+    std::printf("  outlier ranges     %lld/%lld down-weighted (joint), %lld/%lld gated (pairwise)\n",
+                rr["joint_downweighted"].get<long long>(), rr["joint_ranges"].get<long long>(),
+                rr["pairwise_gated"].get<long long>(), rr["pairwise_ranges"].get<long long>());
   const int64_t decode_total = summary["decode_errors"]["total"].get<int64_t>();
   if (decode_total > 0) std::printf("  decode errors      %lld (skipped)\n", static_cast<long long>(decode_total));
   std::printf("  written to %s\n", out_dir.c_str());

@@ -24,6 +24,7 @@
 #include <unistd.h>
 
 #include <glint/formation_t.hpp>
+#include <glint/status_t.hpp>
 
 #include <chrono>
 #include <cstdio>
@@ -112,6 +113,22 @@ std::map<int, glint::swarm::AircraftConfig> configure(const ReplayOptions& opt, 
   return out;
 }
 
+// One last STATUS_ESTIMATOR_<i> per replayed estimator, at the log's last time: what its UWB
+// estimators refused or down-weighted as outliers (the live heartbeat's detail says the same).
+void publishRobustCounts(glint::runtime::LogBus& bus,
+                         const std::vector<std::unique_ptr<glint::estimator::EstimatorProcess>>& estimators) {
+  for (const auto& e : estimators) {
+    glint::status_t s{};
+    s.utime = bus.stats().last_timestamp_us;
+    s.sender_id = e->node().selfId();
+    s.process = "glint-replay";
+    s.state = glint::status_t::STATE_STOPPING;
+    s.last_message_utime = s.utime;
+    s.detail = "estimator (replayed); " + glint::estimator::robustCountsText(e->robustCounts());
+    bus.publish(glint::runtime::channel("STATUS_ESTIMATOR", s.sender_id), s);
+  }
+}
+
 int replay(const ReplayOptions& opt) {
   glint::swarm::LogScan scan;
   if (!glint::swarm::scanLog(opt.in_path, &scan)) {
@@ -173,6 +190,7 @@ int replay(const ReplayOptions& opt) {
   Progress progress(!opt.quiet);
   while (bus->spinOnce(0) > 0) progress.update(bus->fractionRead());
   progress.finish();
+  publishRobustCounts(*bus, estimators);
   if (!bus->outputGood()) {
     std::cerr << "glint-replay: error: writing " << opt.out_path << " failed\n";
     return 2;
@@ -224,6 +242,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "on", "off"}));
   app.add_option("--tau", opt.tau_s, "forgetting time constant of every UWB estimator, s (default: the swarm's)")
       ->check(glint::runtime::cli::Positive(3600.0));
+  app.add_flag("--ignore-lever-arms", [&opt](int64_t) { opt.overrides.lever_arms = false; },
+               "every estimator treats the UWB antennas as if at the body origins");
   app.add_flag("--controllers", opt.controllers, "also run the formation controllers (CMD_VEL_<i>)");
   app.add_option("--scenario", opt.scenario,
                  "the run's scenario (name or path): its cameras and, with --controllers, its leader and anchor delay, "

@@ -15,6 +15,7 @@ AircraftConfig defaultAircraft(int id, const SwarmOverrides& overrides, bool lea
   a.estimator.swarm.kind = overrides.estimator;
   a.estimator.swarm.pairwise.tau_s = overrides.tau_s.value_or(kSwarmTauS);
   a.estimator.joint_mode = overrides.joint;
+  a.estimator.swarm.lever_arms = overrides.lever_arms;
   a.controller.leader = leader;
   if (leader) a.controller.anchor_after_s = anchor_after_s;
   return a;
@@ -36,6 +37,7 @@ SwarmConfig configureSwarm(const std::string& scenario_name_or_path, const Swarm
     AircraftConfig a = defaultAircraft(id, overrides, id == s.leader_id, anchor_after_s);
     a.camera = s.hasCamera(id);
     a.agent.camera = a.camera;
+    for (const auto& l : s.uwb.tag_offsets_m) a.agent.tag_offsets_m.push_back({l.x(), l.y(), l.z()});
     if (a.camera) {
       const auto& c = s.camera;
       a.estimator.calibration_path = sim::calibrationPath(c.calibration);

@@ -25,6 +25,7 @@ struct SwarmOverrides {
   std::string estimator = "aml";     // aml | ekf
   std::string joint = "auto";        // auto | on | off
   std::optional<double> tau_s;       // forgetting time of every UWB estimator
+  bool lever_arms = true;            // false: every estimator ignores the antennas' offsets
 };
 
 // The swarm's forgetting time: shorter than the estimator's own default (15 s) because the

@@ -37,6 +37,11 @@ target_link_libraries(test_localizer PRIVATE glint_estimator_node glint_agent gl
 target_compile_definitions(test_localizer PRIVATE GLINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(test_localizer DISCOVERY_TIMEOUT 60)
 
+# Antennas off the body origin (lever arms, two tags) and NLOS ranges on simulated flights.
+add_executable(test_lever_arm_nlos test_lever_arm_nlos.cpp)
+target_link_libraries(test_lever_arm_nlos PRIVATE glint_estimator_node glint_agent glint_sim GTest::gtest_main)
+gtest_discover_tests(test_lever_arm_nlos DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
 if(GLINT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(glint_bench_estimator bench_estimator.cpp)

@@ -82,7 +82,9 @@ struct KinematicSwarm {
 class WorldSensorSimulator {
  public:
   explicit WorldSensorSimulator(const sim::Scenario& scenario, int64_t period_us = 100000) : world_(scenario, 0) {
-    for (int id = 0; id < world_.numAgents(); ++id) builders_.emplace_back(id, period_us);
+    std::vector<std::array<double, 3>> tags;
+    for (const auto& l : scenario.uwb.tag_offsets_m) tags.push_back({l.x(), l.y(), l.z()});
+    for (int id = 0; id < world_.numAgents(); ++id) builders_.emplace_back(id, period_us, tags);
   }
 
   struct Step {

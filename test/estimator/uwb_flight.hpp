@@ -28,12 +28,14 @@ struct PipelineResult {
   int rejected_ranges = 0;
   std::map<int, std::vector<double>> errors_by_neighbour_m;
   int joint_poses = 0, pairwise_poses = 0;  // which source the fresh estimates came from
+  glint::estimator::RobustRangeCounts robust;  // the observer's outlier accounting at the end
 };
 
 struct FlyOptions {
   bool joint = true;         // SwarmEstimatorParams::joint
   bool hold = false;         // zero commands: only the gusts move the aircraft
   double eval_last_s = 10.0; // errors over the last this many seconds
+  bool lever_arms = true;    // SwarmEstimatorParams::lever_arms
 };
 
 // Flies the scenario with random velocity commands (so that relative motion makes the pose
@@ -51,6 +53,7 @@ inline PipelineResult fly(const std::string& kind, uint64_t seed, double duratio
   params.kind = kind;
   params.pairwise.tau_s = tau_s;
   params.joint = opt.joint;
+  params.lever_arms = opt.lever_arms;
   glint::estimator::SwarmEstimator estimator(0, params);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> gauss(0.0, 0.25);
@@ -109,6 +112,7 @@ inline PipelineResult fly(const std::string& kind, uint64_t seed, double duratio
       }
     }
   }
+  result.robust = estimator.robustCounts();
   return result;
 }
 
