@@ -26,7 +26,6 @@ void twoTagsOff(glint::sim::Scenario& s) {
   centred(s);
   s.uwb.tag_offsets_m = {Eigen::Vector3d(0.15, 0.0, 0.0), Eigen::Vector3d(0.0, 0.15, 0.0)};  // two arms
 }
-void clean(glint::sim::Scenario& s) { s.noise.range_outlier_prob = 0.0; }
 void nlos10(glint::sim::Scenario& s) {
   s.noise.range_outlier_prob = 0.10;
   s.noise.range_outlier_min_m = 0.3;
@@ -56,10 +55,16 @@ Figures flySeeds(void (*tweak)(glint::sim::Scenario&), bool lever_arms, const ch
   return f;
 }
 
+// The clean single-antenna flights serve both tests (flown once).
+const Figures& centredFigures() {
+  static const Figures f = flySeeds(centred, true, "one antenna at the origin");
+  return f;
+}
+
 }  // namespace
 
 TEST(LeverArm, TwoOffsetTagsModelledMatchOneCentredIgnoredAreWorse) {
-  const Figures one = flySeeds(centred, true, "one antenna at the origin");
+  const Figures& one = centredFigures();
   const Figures two = flySeeds(twoTagsOff, true, "two tags 0.15 m off, modelled");
   const Figures ignored = flySeeds(twoTagsOff, false, "two tags 0.15 m off, ignored");
   ASSERT_GT(one.pos_m.size(), 50u);
@@ -71,7 +76,7 @@ TEST(LeverArm, TwoOffsetTagsModelledMatchOneCentredIgnoredAreWorse) {
 }
 
 TEST(Nlos, TenPercentBiasedRangesStayWithinTwentyPercentOfClean) {
-  const Figures c = flySeeds(clean, true, "clean");
+  const Figures& c = centredFigures();  // clean: no NLOS
   const Figures n = flySeeds(nlos10, true, "10 % NLOS, +0.3..1.5 m");
   ASSERT_GT(c.pos_m.size(), 50u);
   ASSERT_EQ(n.pos_m.size(), c.pos_m.size());

@@ -23,13 +23,13 @@ namespace {
 
 const std::string kBin = GLINT_BIN_DIR;
 
-struct Run {
+struct CmdResult {
   int rc = -1;
   std::string out;  // stdout and stderr
 };
 
-Run run(const std::string& cmd) {
-  Run r;
+CmdResult run(const std::string& cmd) {
+  CmdResult r;
   FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
   if (!p) return r;
   char buf[4096];
@@ -52,13 +52,13 @@ json importReplayEval(const std::string& format, const fs::path& src, const fs::
                       const std::string& tag) {
   const fs::path log = dir / (format + ".lcmlog");
   if (!fs::exists(log)) {
-    const Run imp = run(kBin + "/glint-import " + format + " " + src.string() + " --out " + log.string());
+    const CmdResult imp = run(kBin + "/glint-import " + format + " " + src.string() + " --out " + log.string());
     EXPECT_EQ(imp.rc, 0) << imp.out;
   }
   const fs::path replayed = dir / (tag + ".lcmlog");
-  const Run rep = run(kBin + "/glint-replay " + log.string() + " --out " + replayed.string() + " --quiet " + replay_opts);
+  const CmdResult rep = run(kBin + "/glint-replay " + log.string() + " --out " + replayed.string() + " --quiet " + replay_opts);
   EXPECT_EQ(rep.rc, 0) << rep.out;
-  const Run ev = run(kBin + "/glint-eval " + replayed.string() + " --out " + (dir / tag).string() + " --no-plots");
+  const CmdResult ev = run(kBin + "/glint-eval " + replayed.string() + " --out " + (dir / tag).string() + " --no-plots");
   EXPECT_EQ(ev.rc, 0) << ev.out;
   std::printf("%s", ev.out.c_str());
   std::ifstream in(dir / tag / "summary.json");
@@ -93,8 +93,9 @@ TEST(ImportPipeline, TiersMovingPairAgainstMocapNextToTheEkfBaseline) {
   const double ekf_late = (*e13)["relative_error_median_second_half_m"].get<double>();
   std::printf("TIERS 1->3 second-half median: aml %.3f m, ekf %.3f m\n", aml_late, ekf_late);
   EXPECT_GT((*a13)["estimates"].get<int>(), 50);
-  EXPECT_LT(aml_late, 1.5);
-  EXPECT_TRUE(std::isfinite(ekf_late));
+  // Measured: aml 0.63 m, the ekf baseline 7.7 m (it loses the heading on this short, biased log).
+  EXPECT_LT(aml_late, 1.0);
+  EXPECT_LT(aml_late, ekf_late);
   fs::remove_all(dir);
 }
 
@@ -123,11 +124,11 @@ TEST(ImportPipeline, BadInputExitsOneNamingFileAndLine) {
   {
     std::ofstream(dir / "src" / "uwb_ranges.csv", std::ios::app) << "1.0,1665477220.0,n_7,n_3,-3.5\n";
   }
-  const Run r = run(kBin + "/glint-import tiers " + (dir / "src").string() + " --out " + (dir / "x.lcmlog").string());
+  const CmdResult r = run(kBin + "/glint-import tiers " + (dir / "src").string() + " --out " + (dir / "x.lcmlog").string());
   EXPECT_EQ(r.rc, 1) << r.out;
   EXPECT_NE(r.out.find("uwb_ranges.csv:4022: column 'range_m': -3.5 is out of"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir / "x.lcmlog"));
-  const Run usage = run(kBin + "/glint-import kitti " + (dir / "src").string() + " --out " + (dir / "x.lcmlog").string());
+  const CmdResult usage = run(kBin + "/glint-import kitti " + (dir / "src").string() + " --out " + (dir / "x.lcmlog").string());
   EXPECT_EQ(usage.rc, 2) << usage.out;
   fs::remove_all(dir);
 }

@@ -199,7 +199,7 @@ TEST(TiersImport, NonFiniteAndAbsurdValuesNameFileLineAndColumn) {
       {"uwb_ranges.csv", 9, "range_m", "5000", "column 'range_m': 5000 is out of"},
       {"odom.csv", 11, "vx_body", "1e300", "column 'vx_body': 1e300 is out of"},
       {"odom.csv", 12, "wz", "inf", "column 'wz': 'inf' is not a finite number"},
-      {"mocap.csv", 20, "x", "abc", "column 'x': 'abc' is not a finite number"},
+      {"mocap.csv", 23, "x", "abc", "column 'x': 'abc' is not a finite number"},
   };
   for (const auto& c : cases) {
     const fs::path dir = copyOf(tiersDir(), "bad");
