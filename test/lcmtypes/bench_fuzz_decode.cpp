@@ -41,6 +41,7 @@ GLINT_FUZZ(odometry_t);
 GLINT_FUZZ(relative_pose_t);
 GLINT_FUZZ(relative_poses_t);
 GLINT_FUZZ(status_t);
+GLINT_FUZZ(dataset_info_t);
 GLINT_FUZZ(truth_t);
 GLINT_FUZZ(uwb_range_t);
 GLINT_FUZZ(velocity_cmd_t);

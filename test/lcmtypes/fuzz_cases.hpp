@@ -8,6 +8,7 @@
 #include <glint/agent_state_t.hpp>
 #include <glint/blob_observation_t.hpp>
 #include <glint/blob_t.hpp>
+#include <glint/dataset_info_t.hpp>
 #include <glint/formation_t.hpp>
 #include <glint/image_t.hpp>
 #include <glint/odometry_t.hpp>
@@ -64,6 +65,8 @@ inline void randomize(glint::uwb_range_t& m, Rng& rng) {
   m.initiator_id = anyInt32(rng);
   m.responder_id = anyInt32(rng);
   m.range_m = anyDouble(rng);
+  m.initiator_tag = anyInt32(rng);
+  m.responder_tag = anyInt32(rng);
 }
 inline void randomize(glint::odometry_t& m, Rng& rng) {
   m.utime = anyInt64(rng);
@@ -85,6 +88,24 @@ inline void randomize(glint::agent_state_t& m, Rng& rng) {
   m.num_ranges = anyCount(rng, lim::agent_state_t_num_ranges);
   m.ranges.resize(static_cast<std::size_t>(m.num_ranges));
   for (auto& r : m.ranges) randomize(r, rng);
+  m.num_tags = anyCount(rng, lim::agent_state_t_num_tags);
+  m.tag_id.resize(static_cast<std::size_t>(m.num_tags));
+  m.tag_offset_m.resize(static_cast<std::size_t>(m.num_tags));
+  for (auto& t : m.tag_id) t = anyInt32(rng);
+  for (auto& o : m.tag_offset_m)
+    for (double& x : o) x = anyDouble(rng);
+}
+inline void randomize(glint::dataset_info_t& m, Rng& rng) {
+  m.utime = anyInt64(rng);
+  m.sender_id = anyInt32(rng);
+  m.format = anyString(rng, lim::dataset_info_t_format);
+  m.source = anyString(rng, lim::dataset_info_t_source);
+  m.odometry_kind = anyInt8(rng);
+  m.odometry = anyString(rng, lim::dataset_info_t_odometry);
+  m.odometry_noise_mps = anyDouble(rng);
+  m.height_kind = anyInt8(rng);
+  m.height = anyString(rng, lim::dataset_info_t_height);
+  m.note = anyString(rng, lim::dataset_info_t_note);
 }
 inline void randomize(glint::blob_t& m, Rng& rng) {
   m.row_px = anyDouble(rng);

@@ -10,6 +10,7 @@
 #include <glint/odometry_t.hpp>
 #include <glint/relative_pose_t.hpp>
 #include <glint/relative_poses_t.hpp>
+#include <glint/dataset_info_t.hpp>
 #include <glint/status_t.hpp>
 #include <glint/truth_t.hpp>
 #include <glint/uwb_range_t.hpp>
@@ -35,6 +36,8 @@ glint::uwb_range_t makeRange(int64_t utime, int a, int b, double range_m) {
   r.initiator_id = a;
   r.responder_id = b;
   r.range_m = range_m;
+  r.initiator_tag = -1;
+  r.responder_tag = -1;
   return r;
 }
 
@@ -277,4 +280,36 @@ TEST(Messages, TruncatedBufferIsRejected) {
   EXPECT_LT(out.decode(buffer.data(), 0, static_cast<int>(buffer.size()) - 5), 0);
   glint::odometry_t foreign;  // another type's fingerprint
   EXPECT_LT(foreign.decode(buffer.data(), 0, static_cast<int>(buffer.size())), 0);
+}
+
+TEST(Messages, AntennasAndDatasetInfoRoundTrip) {
+  glint::agent_state_t in{};
+  in.utime = 100000;
+  in.sender_id = 2;
+  auto r = makeRange(99000, 2, 1, 1.5);
+  r.initiator_tag = 1;
+  r.responder_tag = 0;
+  in.ranges = {r};
+  in.num_ranges = 1;
+  in.tag_id = {0, 1};
+  in.tag_offset_m = {{0.13189, -0.17245, -0.05249}, {-0.17542, 0.15712, -0.05307}};
+  in.num_tags = 2;
+  const auto out = roundTrip(in);
+  ASSERT_EQ(out.num_tags, 2);
+  EXPECT_EQ(out.ranges[0].initiator_tag, 1);
+  EXPECT_EQ(out.ranges[0].responder_tag, 0);
+  EXPECT_DOUBLE_EQ(out.tag_offset_m[1][1], 0.15712);
+  glint::dataset_info_t d{};
+  d.utime = 1665477211000000;
+  d.sender_id = -1;
+  d.format = "miluv";
+  d.source = "test/data/miluv-excerpt";
+  d.odometry_kind = glint::dataset_info_t::ODOMETRY_MOCAP_DERIVED;
+  d.odometry = "mocap-derived odometry";
+  d.odometry_noise_mps = 0.05;
+  d.height_kind = glint::dataset_info_t::HEIGHT_MEASURED;
+  const auto back = roundTrip(d);
+  EXPECT_EQ(back.format, "miluv");
+  EXPECT_EQ(back.odometry_kind, glint::dataset_info_t::ODOMETRY_MOCAP_DERIVED);
+  EXPECT_DOUBLE_EQ(back.odometry_noise_mps, 0.05);
 }

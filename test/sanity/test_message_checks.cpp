@@ -106,3 +106,35 @@ TEST(MessageChecks, AbsurdValuesAreRefused) {
   p.num_poses = 1;
   EXPECT_STRNE(check(p), "");
 }
+
+// Antennas: tag ids in range, distinct, lever arms finite and within 5 m, counts consistent.
+TEST(MessageChecks, TagTablesAndRangeTagsAreBounded) {
+  glint::agent_state_t s = state();
+  s.tag_id = {0, 7};
+  s.tag_offset_m = {{0.15, 0.0, -0.05}, {0.0, 0.15, 0.0}};
+  s.num_tags = 2;
+  s.ranges[0].initiator_tag = 7;
+  s.ranges[0].responder_tag = -1;
+  EXPECT_STREQ(check(s), "");
+  EXPECT_STREQ(check(s.ranges[0]), "");
+  auto bad = s;
+  bad.num_tags = 3;
+  EXPECT_STRNE(check(bad), "");
+  bad = s;
+  bad.tag_id[1] = 0;
+  EXPECT_STREQ(check(bad), "agent state tag ids not distinct");
+  bad = s;
+  bad.tag_id[0] = 5000;
+  EXPECT_STREQ(check(bad), "agent state tag id out of bounds");
+  bad = s;
+  bad.tag_offset_m[1][2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_STREQ(check(bad), "agent state tag offset not finite or beyond 5 m");
+  bad = s;
+  bad.tag_offset_m[0][0] = 6.0;
+  EXPECT_STREQ(check(bad), "agent state tag offset not finite or beyond 5 m");
+  auto r = s.ranges[0];
+  r.responder_tag = -2;
+  EXPECT_STREQ(check(r), "range tag id out of bounds");
+  r.responder_tag = 1024;
+  EXPECT_STREQ(check(r), "range tag id out of bounds");
+}

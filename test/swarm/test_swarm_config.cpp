@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "agents/agent_process.hpp"
 #include "controller/controller_process.hpp"
 #include "swarm/swarm_config.hpp"
 
@@ -95,4 +96,37 @@ TEST(SwarmConfig, ArgumentsCarryTheSettingsExactly) {
   EXPECT_EQ(cb.anchor_after_s, c.anchor_after_s);
   EXPECT_EQ(cb.params.k_xy_1ps, c.params.k_xy_1ps);
   EXPECT_EQ(cb.params.v_sat_mps, c.params.v_sat_mps);
+}
+
+// Antennas: the scenario's tags reach every agent, and --tag / --ignore-lever-arms carry them exactly.
+TEST(SwarmConfig, AntennasReachTheAgentsAndTheEstimatorsExactly) {
+  const auto config = glint::swarm::configureSwarm("antennas-nlos", {});
+  ASSERT_EQ(config.aircraft.size(), 5u);
+  for (const auto& a : config.aircraft) {
+    ASSERT_EQ(a.agent.tag_offsets_m.size(), 2u);
+    EXPECT_EQ(a.agent.tag_offsets_m[0][0], 0.15);
+    EXPECT_EQ(a.agent.tag_offsets_m[1][1], 0.15);
+    EXPECT_TRUE(a.estimator.swarm.lever_arms);
+  }
+  EXPECT_DOUBLE_EQ(config.scenario.noise.range_outlier_prob, 0.10);
+  glint::agents::AgentSettings s;
+  s.tag_offsets_m = {{std::nextafter(0.15, 1.0), -1.0 / 3.0, 0.0}, {0.0, 0.2, -0.05}};
+  const auto back = parsed<glint::agents::AgentSettings>(
+      glint::agents::agentArgs(s), [](CLI::App& app, auto& st) { glint::agents::addAgentOptions(app, st); });
+  ASSERT_EQ(back.tag_offsets_m.size(), 2u);
+  EXPECT_EQ(back.tag_offsets_m[0], s.tag_offsets_m[0]);
+  EXPECT_EQ(back.tag_offsets_m[1], s.tag_offsets_m[1]);
+  EXPECT_THROW((parsed<glint::agents::AgentSettings>({"--tag", "0.1,nan,0"},
+                                                     [](CLI::App& app, auto& st) { glint::agents::addAgentOptions(app, st); })),
+               CLI::ValidationError);
+  EXPECT_THROW((parsed<glint::agents::AgentSettings>({"--tag", "9,0,0"},
+                                                     [](CLI::App& app, auto& st) { glint::agents::addAgentOptions(app, st); })),
+               CLI::ValidationError);
+  glint::swarm::SwarmOverrides o;
+  o.lever_arms = false;
+  const auto ignored = glint::swarm::configureSwarm("antennas-nlos", o);
+  const auto eb = parsed<glint::estimator::EstimatorSettings>(
+      glint::estimator::estimatorArgs(ignored.aircraft[0].estimator),
+      [](CLI::App& app, auto& st) { glint::estimator::addEstimatorOptions(app, st); });
+  EXPECT_FALSE(eb.swarm.lever_arms);
 }
