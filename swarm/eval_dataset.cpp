@@ -1,5 +1,6 @@
 #include "swarm/eval_dataset.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 
@@ -54,20 +55,31 @@ nlohmann::json perPairJson(const std::vector<PairFigures>& pairs, const std::str
 }
 
 nlohmann::json robustJson(const std::map<std::string, glint::status_t>& last_status) {
+  // Per estimator id: a replay's own count (STATUS_REPLAY_ESTIMATOR_<i>) wins over the recorded
+  // live heartbeat's (STATUS_ESTIMATOR_<i>, copied into the replayed log).
+  std::map<std::string, std::array<long long, 4>> by_id;
+  std::map<std::string, std::string> from;
+  for (const std::string prefix : {"STATUS_ESTIMATOR_", "STATUS_REPLAY_ESTIMATOR_"}) {
+    for (const auto& [channel, s] : last_status) {
+      if (channel.rfind(prefix, 0) != 0) continue;
+      const auto at = s.detail.find("ranges down-weighted ");
+      std::array<long long, 4> v{};
+      if (at == std::string::npos || std::sscanf(s.detail.c_str() + at, "ranges down-weighted %lld/%lld (joint), gated %lld/%lld",
+                                                 &v[0], &v[1], &v[2], &v[3]) != 4)
+        continue;
+      by_id[channel.substr(prefix.size())] = v;
+      from[channel.substr(prefix.size())] = channel;
+    }
+  }
   nlohmann::json per = nlohmann::json::object();
   long long dw = 0, jr = 0, gated = 0, pr = 0;
-  for (const auto& [channel, s] : last_status) {
-    if (channel.rfind("STATUS_ESTIMATOR_", 0) != 0) continue;
-    const auto at = s.detail.find("ranges down-weighted ");
-    long long a = 0, b = 0, c = 0, d = 0;
-    if (at == std::string::npos ||
-        std::sscanf(s.detail.c_str() + at, "ranges down-weighted %lld/%lld (joint), gated %lld/%lld", &a, &b, &c, &d) != 4)
-      continue;
-    per[channel] = {{"joint_downweighted", a}, {"joint_ranges", b}, {"pairwise_gated", c}, {"pairwise_ranges", d}};
-    dw += a;
-    jr += b;
-    gated += c;
-    pr += d;
+  for (const auto& [id, v] : by_id) {
+    per[id] = {{"joint_downweighted", v[0]}, {"joint_ranges", v[1]}, {"pairwise_gated", v[2]}, {"pairwise_ranges", v[3]},
+               {"channel", from[id]}};
+    dw += v[0];
+    jr += v[1];
+    gated += v[2];
+    pr += v[3];
   }
   return {{"definition",
            "joint: distinct ranges whose residual exceeded the Cauchy scale (3 sigma) at a solution; pairwise: "

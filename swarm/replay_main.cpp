@@ -113,8 +113,9 @@ std::map<int, glint::swarm::AircraftConfig> configure(const ReplayOptions& opt, 
   return out;
 }
 
-// One last STATUS_ESTIMATOR_<i> per replayed estimator, at the log's last time: what its UWB
-// estimators refused or down-weighted as outliers (the live heartbeat's detail says the same).
+// One STATUS_REPLAY_ESTIMATOR_<i> per replayed estimator, at the log's last time: what its UWB
+// estimators refused or down-weighted as outliers (the live heartbeat's detail says the same; the
+// recorded STATUS_ESTIMATOR_<i> stay copied one to one).
 void publishRobustCounts(glint::runtime::LogBus& bus,
                          const std::vector<std::unique_ptr<glint::estimator::EstimatorProcess>>& estimators) {
   for (const auto& e : estimators) {
@@ -125,7 +126,7 @@ void publishRobustCounts(glint::runtime::LogBus& bus,
     s.state = glint::status_t::STATE_STOPPING;
     s.last_message_utime = s.utime;
     s.detail = "estimator (replayed); " + glint::estimator::robustCountsText(e->robustCounts());
-    bus.publish(glint::runtime::channel("STATUS_ESTIMATOR", s.sender_id), s);
+    bus.publish(glint::runtime::channel("STATUS_REPLAY_ESTIMATOR", s.sender_id), s);
   }
 }
 
