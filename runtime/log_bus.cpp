@@ -88,6 +88,7 @@ int LogBus::spinOnce(int /*timeout_ms*/) {
     return 1;
   }
   stats_.corrupt_records = reader_.corruptRecords();
+  stats_.truncated_tail_bytes = reader_.truncatedTailBytes();
   if (writer_) writer_->flush();  // the end of the input: the output is complete on disk
   return -1;
 }

@@ -29,6 +29,7 @@ struct LogBusStats {
   int64_t events_in = 0;        // intact input records
   int64_t dropped_inputs = 0;   // matched drop_regex
   int64_t corrupt_records = 0;  // skipped by the reader
+  int64_t truncated_tail_bytes = 0;  // a last record cut off at the end (not corruption)
   int64_t first_timestamp_us = -1, last_timestamp_us = -1;
   std::map<std::string, int64_t> events_per_channel;  // intact input records, dropped ones too
 };

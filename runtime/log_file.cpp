@@ -1,5 +1,6 @@
 #include "runtime/log_file.hpp"
 
+#include <algorithm>
 #include <array>
 
 namespace glint::runtime {
@@ -33,7 +34,9 @@ LogReader::~LogReader() {
   if (file_ != nullptr) std::fclose(file_);
 }
 
-bool LogReader::readHeaderAt(int64_t offset, LogRecord* record, int32_t* channel_length, int32_t* data_length) {
+bool LogReader::readHeaderAt(int64_t offset, LogRecord* record, int32_t* channel_length, int32_t* data_length,
+                             bool* cut_short) {
+  *cut_short = false;
   std::array<uint8_t, kHeaderBytes> h{};
   if (offset + kHeaderBytes > size_ || std::fseek(file_, offset, SEEK_SET) != 0 ||
       std::fread(h.data(), 1, h.size(), file_) != h.size())
@@ -45,8 +48,22 @@ bool LogReader::readHeaderAt(int64_t offset, LogRecord* record, int32_t* channel
   *data_length = static_cast<int32_t>(bigEndian(h.data() + 24, 4));
   const int64_t left = size_ - offset - kHeaderBytes;
   // Lengths are checked against the limits and the bytes present before anything is allocated.
-  return *channel_length > 0 && *channel_length <= kMaxChannelLength && *data_length >= 0 &&
-         *data_length <= kMaxDataBytes && int64_t{*channel_length} + *data_length <= left;
+  const bool plausible = *channel_length > 0 && *channel_length <= kMaxChannelLength && *data_length >= 0 &&
+                         *data_length <= kMaxDataBytes;
+  *cut_short = plausible && int64_t{*channel_length} + *data_length > left;
+  return plausible && !*cut_short;
+}
+
+void LogReader::endWithPartialHeader() {
+  const int64_t left = size_ - position_;
+  if (left <= 0) return;
+  // A cut-off header starts with (a prefix of) the sync word; anything else is damage.
+  std::array<uint8_t, 4> s{};
+  const size_t n = static_cast<size_t>(std::min<int64_t>(left, 4));
+  bool sync_prefix = std::fseek(file_, position_, SEEK_SET) == 0 && std::fread(s.data(), 1, n, file_) == n;
+  for (size_t k = 0; sync_prefix && k < n; ++k) sync_prefix = s[k] == static_cast<uint8_t>(kSync >> (24 - 8 * k));
+  if (sync_prefix) truncated_tail_bytes_ = left;
+  else ++corrupt_;
 }
 
 bool LogReader::resync(int64_t from) {
@@ -71,10 +88,17 @@ bool LogReader::next(LogRecord* record) {
   if (file_ == nullptr) return false;
   while (position_ + kHeaderBytes <= size_) {
     int32_t channel_length = 0, data_length = 0;
-    if (!readHeaderAt(position_, record, &channel_length, &data_length)) {
-      ++corrupt_;
-      if (!resync(position_ + 1)) break;
-      continue;
+    bool cut_short = false;
+    if (!readHeaderAt(position_, record, &channel_length, &data_length, &cut_short)) {
+      const int64_t at = position_;
+      if (resync(position_ + 1)) {
+        ++corrupt_;
+        continue;
+      }
+      // Nothing after it: a record cut off at the end (the logger stopped mid-write), or damage.
+      if (cut_short) truncated_tail_bytes_ = size_ - at;
+      else ++corrupt_;
+      break;
     }
     record->channel.resize(static_cast<size_t>(channel_length));
     record->data.resize(static_cast<size_t>(data_length));
@@ -95,6 +119,7 @@ bool LogReader::next(LogRecord* record) {
     position_ += kHeaderBytes + channel_length + data_length;
     return true;
   }
+  if (position_ + kHeaderBytes > size_) endWithPartialHeader();
   position_ = size_;
   return false;
 }

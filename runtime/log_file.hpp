@@ -4,6 +4,12 @@
 // reader resynchronises on the next sync word); it never crashes the reader or ends it early.
 // A channel name that is not printable ASCII marks a damaged record too.
 //
+// A truncated tail is not corruption: a logger killed mid-write leaves its last record cut off
+// (a header whose lengths run past the end of the file, or part of a header). When nothing after
+// it looks like a record (no further sync word), those bytes are a truncated tail: reported on
+// their own (truncatedTailBytes), not counted as a corrupt record. The same bytes followed by
+// more records are corruption in the middle.
+//
 // Record layout, big-endian: u32 sync 0xEDA1DA01, i64 event number, i64 timestamp (µs),
 // i32 channel length, i32 data length, channel bytes, data bytes.
 #pragma once
@@ -36,15 +42,21 @@ class LogReader {
   // The next intact record; false at the end of the file.
   bool next(LogRecord* record);
   int64_t corruptRecords() const { return corrupt_; }  // skipped regions
+  // Bytes of a last record cut off at the end of the file (0: none); known once next() is false.
+  int64_t truncatedTailBytes() const { return truncated_tail_bytes_; }
   int64_t bytesRead() const { return position_; }
   int64_t sizeBytes() const { return size_; }
 
  private:
-  bool readHeaderAt(int64_t offset, LogRecord* record, int32_t* channel_length, int32_t* data_length);
+  // False for a bad header; *cut_short: a plausible header whose record runs past the end.
+  bool readHeaderAt(int64_t offset, LogRecord* record, int32_t* channel_length, int32_t* data_length,
+                    bool* cut_short);
+  // At the end of the file with fewer bytes than a header left: a cut-off header or garbage.
+  void endWithPartialHeader();
   bool resync(int64_t from);
 
   std::FILE* file_ = nullptr;
-  int64_t size_ = 0, position_ = 0, corrupt_ = 0;
+  int64_t size_ = 0, position_ = 0, corrupt_ = 0, truncated_tail_bytes_ = 0;
 };
 
 class LogWriter {

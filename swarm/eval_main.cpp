@@ -14,7 +14,9 @@
 // Exit codes: 0 written (plots may have been skipped with a warning), 1 the log cannot be
 // evaluated (unreadable, no TRUTH), 2 bad usage or an output that cannot be written, 3 written,
 // but corrupt records or undecodable messages had to be skipped (a damaged or tampered log
-// scores only what is left; --tolerate-corrupt accepts that with exit 0).
+// scores only what is left; --tolerate-corrupt accepts that with exit 0). A last record cut off (a
+// logger stopped mid-write) is a truncated tail, not corruption: a warning, summary.json's
+// truncated_tail_bytes, exit 0.
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -77,6 +79,7 @@ struct LogContents {
   std::map<std::string, int64_t> messages;             // per channel
   std::map<std::string, int64_t> decode_errors;        // per channel
   int64_t events = 0, corrupt_records = 0;
+  int64_t truncated_tail_bytes = 0;  // a last record cut off (not corruption)
   std::map<std::string, int64_t> fused_sources;  // valid fused poses per set of sources used
   int64_t poses_total = 0, poses_invalid = 0, poses_stale = 0, poses_non_finite = 0, poses_self = 0;
   std::set<int> observers;
@@ -199,6 +202,7 @@ bool readLog(const std::string& path, LogContents& log, std::string& error, cons
   log.messages = bus->stats().events_per_channel;
   log.decode_errors = bus->decodeErrorsPerChannel();
   log.corrupt_records = bus->stats().corrupt_records;
+  log.truncated_tail_bytes = bus->stats().truncated_tail_bytes;
   return true;
 }
 
@@ -491,6 +495,7 @@ void addLogFacts(const ev::RunReport& report, const LogContents& log, const Opti
   for (const auto& [channel, n] : log.decode_errors) decode_total += n;
   summary["decode_errors"] = {{"total", decode_total}, {"per_channel", log.decode_errors}};
   summary["corrupt_log_records"] = log.corrupt_records;
+  summary["truncated_tail_bytes"] = log.truncated_tail_bytes;
   summary["fused_sources"] = log.fused_sources;  // what the valid fused poses rested on (relative_pose_t.sources)
   summary["messages"] = log.messages;
   json heartbeats = json::object();
@@ -591,6 +596,10 @@ int run(const Options& options) {
   int64_t undecodable = 0;
   for (const auto& [channel, n] : log.decode_errors) undecodable += n;
   const bool skipped = log.corrupt_records > 0 || undecodable > 0;
+  // A last record cut off (a logger stopped mid-write) loses only that record: a warning, exit 0.
+  if (log.truncated_tail_bytes > 0)
+    std::fprintf(stderr, "glint-eval: warning: %s ends with a truncated record (%lld bytes, ignored)\n",
+                 options.log_path.c_str(), static_cast<long long>(log.truncated_tail_bytes));
   if (skipped)
     std::fprintf(stderr, "glint-eval: %s: skipped %lld corrupt records and %lld undecodable messages%s\n",
                  options.log_path.c_str(), static_cast<long long>(log.corrupt_records),

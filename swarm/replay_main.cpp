@@ -20,7 +20,8 @@
 //
 // Exit codes: 0 written, 1 the input cannot be read or holds no AGENT_STATE_<i>, 2 bad usage or
 // the output cannot be written, 3 written, but corrupt records or undecodable messages had to be
-// skipped (--tolerate-corrupt accepts that with exit 0).
+// skipped (--tolerate-corrupt accepts that with exit 0). A last record cut off (a logger stopped
+// mid-write) is a truncated tail, not corruption: a warning, exit 0.
 #include <unistd.h>
 
 #include <glint/formation_t.hpp>
@@ -200,6 +201,10 @@ int replay(const ReplayOptions& opt) {
                    static_cast<long long>(v.truncated));
     }
   }
+  // A last record cut off (a logger stopped mid-write) loses only that record: a warning, exit 0.
+  if (const int64_t tail = bus->stats().truncated_tail_bytes; tail > 0)
+    std::fprintf(stderr, "glint-replay: warning: %s ends with a truncated record (%lld bytes, ignored)\n",
+                 opt.in_path.c_str(), static_cast<long long>(tail));
   const int64_t corrupt = bus->stats().corrupt_records, undecodable = bus->counters().decode_errors;
   if (corrupt == 0 && undecodable == 0) return 0;
   if (!opt.tolerate_corrupt || !opt.quiet)

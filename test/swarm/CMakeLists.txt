@@ -26,7 +26,7 @@ gtest_discover_tests(test_swarm_config DISCOVERY_TIMEOUT 30)
 # glint-replay binaries: no crash, bounded memory, exit 3 unless --tolerate-corrupt.
 if(TARGET glint-eval AND TARGET glint-replay)
   add_executable(test_crafted_logs test_crafted_logs.cpp)
-  target_link_libraries(test_crafted_logs PRIVATE glint_lcmtypes GTest::gtest_main)
+  target_link_libraries(test_crafted_logs PRIVATE glint_lcmtypes nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(test_crafted_logs PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   add_dependencies(test_crafted_logs glint-eval glint-replay)
   gtest_discover_tests(test_crafted_logs DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)

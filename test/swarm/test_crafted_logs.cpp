@@ -2,7 +2,9 @@
 // whose data length claims 2 GB, 30 % of every payload's bytes flipped, 200 flipped bytes
 // anywhere, and intact records holding the 112-byte messages with inflated counts. Each must end
 // without a crash, with a bounded peak RSS (measured on the child), a message saying how much
-// was skipped and exit 3 — or exit 0 with --tolerate-corrupt. The clean log exits 0.
+// was skipped and exit 3 — or exit 0 with --tolerate-corrupt. The clean log exits 0. A log whose
+// last record is cut off (a logger killed mid-write) is a truncated tail: a warning, exit 0; the
+// same cut in the middle is corruption.
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <spawn.h>
@@ -14,6 +16,8 @@
 #include <glint/formation_t.hpp>
 #include <glint/relative_poses_t.hpp>
 #include <glint/truth_t.hpp>
+
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -263,6 +267,60 @@ TEST(CraftedLogs, InflatedCountsInIntactRecords) {
     EXPECT_EQ(r.exit_code, tolerate ? 0 : 3) << r.err;
     EXPECT_LT(r.peak_rss_mb, kMaxRssMb);
   }
+}
+
+nlohmann::json summary() {
+  std::ifstream in(dir() / "eval" / "summary.json");
+  return nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+}
+
+// A logger killed mid-write leaves its last record cut off: inside the header, the channel name
+// or the payload. Both tools read everything before it, warn, and exit 0; summary.json says how
+// many bytes were cut off and counts no corrupt record.
+TEST(CraftedLogs, CutOffLastRecordIsATruncatedTail) {
+  std::vector<std::size_t> offsets;
+  const std::string bytes = serialize(cleanRun(), &offsets);
+  const std::size_t last = offsets.back(), last_size = bytes.size() - last;
+  ASSERT_GT(last_size, 40u);
+  ASSERT_EQ(eval(writeFile("whole.lcmlog", bytes), false).exit_code, 0);
+  const auto whole = summary();
+  for (const std::size_t keep : {std::size_t{3}, std::size_t{17}, std::size_t{30}, last_size - 1}) {
+    const fs::path log = writeFile("cut.lcmlog", bytes.substr(0, last + keep));
+    const Outcome e = eval(log, false);
+    EXPECT_EQ(e.signal, 0);
+    EXPECT_EQ(e.exit_code, 0) << "cut " << keep << " bytes into the last record: " << e.err;
+    EXPECT_NE(e.err.find("ends with a truncated record (" + std::to_string(keep) + " bytes"), std::string::npos)
+        << e.err;
+    const auto s = summary();
+    ASSERT_TRUE(s.is_object());
+    EXPECT_EQ(s["truncated_tail_bytes"], keep);
+    EXPECT_EQ(s["corrupt_log_records"], 0);
+    // Every record before the cut is read: the last one (a REL_POSE_1) alone is missing.
+    EXPECT_EQ(s["messages"]["REL_POSE_1"].get<int>(), whole["messages"]["REL_POSE_1"].get<int>() - 1);
+    EXPECT_EQ(s["messages"]["TRUTH"], whole["messages"]["TRUTH"]);
+    const Outcome r = replay(log, false);
+    EXPECT_EQ(r.signal, 0);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("ends with a truncated record"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(whole["truncated_tail_bytes"], 0);
+}
+
+// The same cut record with intact records after it is damage in the middle: exit 3 (0 tolerated).
+TEST(CraftedLogs, CutRecordInTheMiddleIsCorruption) {
+  std::vector<std::size_t> offsets;
+  const std::string bytes = serialize(cleanRun(), &offsets);
+  const std::size_t k = offsets.size() / 2, cut_at = offsets[k] + (offsets[k + 1] - offsets[k]) / 2;
+  const fs::path log = writeFile("cut_middle.lcmlog", bytes.substr(0, cut_at) + bytes.substr(offsets[k + 1]));
+  expectSkippedAndSaid(log);
+  ASSERT_EQ(eval(log, false).exit_code, 3);
+  const auto s = summary();
+  EXPECT_EQ(s["corrupt_log_records"], 1);
+  EXPECT_EQ(s["truncated_tail_bytes"], 0);
+  // Garbage shorter than a header at the end (not the start of a record) is damage too.
+  const fs::path junk = writeFile("junk_tail.lcmlog", bytes + std::string("\x13\x37junk", 6));
+  EXPECT_EQ(eval(junk, false).exit_code, 3);
+  EXPECT_EQ(summary()["corrupt_log_records"], 1);
 }
 
 }  // namespace
