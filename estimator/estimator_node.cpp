@@ -169,9 +169,26 @@ std::vector<std::string> EstimatorNode::onAgentState(const glint::agent_state_t&
   const auto t = checkTime(msg.sender_id, msg.utime);
   if (!t.ok()) return {t.reason};
   std::vector<std::string> reasons;
-  if (t.rebased()) {
-    restart();
-    reasons.push_back("clock of aircraft " + std::to_string(msg.sender_id) + " jumped: the estimator starts over");
+  const bool own = msg.sender_id == selfId();
+  if (t.rebased() && own) {
+    restart();  // the observer's own clock is every estimate's reference
+    reasons.push_back("own clock jumped: the estimator starts over");
+  } else if (t.rebased()) {
+    localizer_->forgetAgent(msg.sender_id);  // only that neighbour: the others go on untouched
+    ++forgotten_;
+    reasons.push_back("clock of aircraft " + std::to_string(msg.sender_id) + " jumped: its estimate starts over");
+  }
+  // A neighbour's time is judged against the observer's own too: a neighbour on another clock
+  // (jumped and re-based, not yet back) would otherwise move the swarm's latest time, and with it
+  // every other neighbour's staleness and history.
+  if (own) {
+    own_utime_ = t.rebased() ? msg.utime : std::max(own_utime_, msg.utime);
+  } else if (own_utime_ >= 0) {
+    const int64_t d = sanity::saturatingDiff(msg.utime, own_utime_), limit = time_gate_.params().max_forward_us;
+    if (d > limit || d < -limit) {
+      reasons.push_back("state of aircraft " + std::to_string(msg.sender_id) + " too far from the observer's own time");
+      return reasons;
+    }
   }
   AgentStateSample sample = toSample(msg);
   // A carried range out of bounds, or measured far from its broadcast, is dropped alone.

@@ -42,8 +42,10 @@ void markImplausibleInvalid(glint::relative_poses_t* poses, std::vector<std::str
 // What arrives is checked first (sanity/): bounds on every field, and each sender's message time
 // against what it said before (a far-future broadcast would otherwise make every later one "out
 // of order" while the estimate stayed valid). A sender whose clock really jumped (a restart, a
-// new log) is taken afresh after a few consistent broadcasts, and the localizer starts over: its
-// histories are on the old time. What goes out is checked too: a pose beyond plausibility
+// new log) is taken afresh after a few consistent broadcasts: a neighbour is forgotten alone
+// (Localizer::forgetAgent; the other neighbours' estimates go on untouched) and its broadcasts
+// are used again once they are back within the gate's window of the observer's own time; the
+// observer's own clock jumping restarts the whole localizer (every history is on the old time). What goes out is checked too: a pose beyond plausibility
 // (non-finite, or |p| > 1 km) is published valid = false, with the reason returned.
 class EstimatorNode {
  public:
@@ -71,6 +73,8 @@ class EstimatorNode {
   void setWallClock(std::function<int64_t()> wall_clock_us) { wall_clock_us_ = std::move(wall_clock_us); }
   const sanity::TimeGate<int>& timeGate() const { return time_gate_; }
   int64_t restarts() const { return restarts_; }
+  // Neighbours forgotten because their clock jumped (each jump that re-based one).
+  int64_t forgotten() const { return forgotten_; }
 
  private:
   sanity::TimeCheck checkTime(int source, int64_t utime);
@@ -83,7 +87,8 @@ class EstimatorNode {
   LocalizerOutput last_output_;
   sanity::TimeGate<int> time_gate_;  // sources: aircraft ids (AGENT_STATE), kBlobsSource
   std::function<int64_t()> wall_clock_us_;
-  int64_t restarts_ = 0;
+  int64_t restarts_ = 0, forgotten_ = 0;
+  int64_t own_utime_ = -1;  // latest own broadcast accepted (µs); -1: none yet
 };
 
 }  // namespace glint::estimator

@@ -87,6 +87,13 @@ std::vector<std::string> Localizer::addAgentState(const AgentStateSample& state)
   return reasons;
 }
 
+void Localizer::forgetAgent(int id) {
+  if (id == selfId()) return;
+  uwb_.forgetAgent(id);
+  fusion_.forget(id);
+  last_fusion_.erase(id);
+}
+
 std::vector<std::string> Localizer::addBlobFrame(const BlobFrame& frame) {
   if (!camera_) return {"camera path not enabled"};
   if (!std::isfinite(frame.height_m) || !(frame.height_m > 0) || !std::isfinite(frame.roll_rad) ||

@@ -99,6 +99,10 @@ class Localizer {
   int selfId() const { return uwb_.selfId(); }
   // Any agent's broadcast (the observer's own or a neighbour's). Returns why anything was refused.
   std::vector<std::string> addAgentState(const AgentStateSample& state);
+  // Neighbour id's clock jumped (a restart, a new log): what the UWB source and the fusion kept of
+  // it is dropped, every other neighbour goes on untouched. The camera and range sources rest on
+  // the observer's own clock and keep theirs.
+  void forgetAgent(int id);
 
   // Turns the camera path on (the model must describe the camera whose frames arrive).
   void enableCamera(const vision::OcamModel& model, CameraEstimationParams params);

@@ -113,6 +113,7 @@ class PoseFusion {
   FusedPose fuse(int target_id, const std::optional<UwbInput>& uwb, const std::optional<ReflectionInput>& refl,
                  const std::optional<RangeInput>& range = std::nullopt);
   const FusionParams& params() const { return params_; }
+  void forget(int target_id) { tracks_.erase(target_id); }
 
  private:
   struct Track {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 #include "estimator/joint_refiner.hpp"
@@ -72,6 +73,15 @@ std::vector<std::string> SwarmEstimator::addAgentState(const AgentStateSample& s
   }
   processQueue(&reasons);
   return reasons;
+}
+
+void SwarmEstimator::forgetAgent(int id) {
+  if (id == self_id_) return;
+  tracks_.erase(id);
+  pairs_.erase(id);
+  joint_memory_.erase(id);
+  for (auto it = joint_ranges_.begin(); it != joint_ranges_.end();)
+    it = (std::get<1>(it->first) == id || std::get<2>(it->first) == id) ? joint_ranges_.erase(it) : std::next(it);
 }
 
 bool SwarmEstimator::meanVelocity(const AgentTrack& track, int64_t from_utime, int64_t to_utime,

@@ -107,6 +107,11 @@ class SwarmEstimator {
 
   int selfId() const { return self_id_; }
   int64_t latestUtime() const { return latest_utime_; }
+  // Forgets neighbour id (its clock jumped: what was kept of it is on the old time): its
+  // broadcasts, its pairwise estimator and queued ranges, its joint memory and every range of
+  // it in the joint window. Nothing of any other neighbour changes; the next broadcast of id
+  // starts it afresh. Not for the observer itself (its clock is everyone's reference).
+  void forgetAgent(int id);
 
  private:
   struct Segment {

@@ -4,6 +4,7 @@
 // a range or a broadcast of the neighbour marks it stale (published, flagged, not fused).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -30,6 +31,12 @@ class UwbSource {
   static SourceStatus status(const NeighbourPose& n);
 
   const SwarmEstimator& swarm() const { return swarm_; }
+  // Neighbour id's clock jumped: its estimate starts over (SwarmEstimator::forgetAgent).
+  void forgetAgent(int id) {
+    swarm_.forgetAgent(id);
+    estimates_.erase(std::remove_if(estimates_.begin(), estimates_.end(), [id](const NeighbourPose& n) { return n.id == id; }),
+                     estimates_.end());
+  }
   int selfId() const { return swarm_.selfId(); }
 
  private:

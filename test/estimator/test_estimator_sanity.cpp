@@ -3,7 +3,9 @@
 // restarts is taken again after a few broadcasts.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -128,7 +130,8 @@ TEST(EstimatorSanity, FarOffCarriedRangeIsDroppedAlone) {
     m->ranges.push_back(r);
     m->num_ranges = 1;
   });
-  ASSERT_EQ(poisoned.reasons.size(), 1u) << poisoned.reasons.back();
+  // (an empty list must not be read for the message: with the check off there is no reason at all)
+  ASSERT_EQ(poisoned.reasons.size(), 1u) << (poisoned.reasons.empty() ? "none" : poisoned.reasons.back());
   EXPECT_NE(poisoned.reasons[0].find("carried range"), std::string::npos) << poisoned.reasons[0];
   EXPECT_TRUE(poisoned.fused(2)->valid);
 }
@@ -189,4 +192,122 @@ TEST(EstimatorSanity, ImplausibleEstimateIsPublishedInvalid) {
     EXPECT_EQ(poses.poses[k].sources, 0);
     EXPECT_EQ(poses.poses[k].target_id, k + 1);
   }
+}
+
+namespace {
+
+// 40 s of the kinematic swarm seen by aircraft 0; with jump, aircraft 2's clock (its broadcasts
+// and the ranges they carry) runs 1000 s ahead over steps [100, 130) and is back after. Every
+// output is kept, and aircraft 2's true position in L_0 at the end.
+struct JumpRun {
+  std::vector<glint::relative_poses_t> out;
+  std::vector<std::string> reasons;
+  Eigen::Vector3d truth_2_m = Eigen::Vector3d::Zero();
+  int64_t forgotten = 0, restarts = 0;
+};
+
+JumpRun flyWithJump(const SwarmEstimatorParams& params, bool jump) {
+  KinematicSwarm swarm;
+  EstimatorNode node(0, params);
+  JumpRun run;
+  for (int k = 0; k < 400; ++k) {
+    for (const auto& s : swarm.step()) {
+      const bool off = jump && s.id == 2 && k >= 100 && k < 130;
+      for (auto& why : node.onAgentState(messageOf(s, off ? 1000'000'000 : 0), &run.out)) run.reasons.push_back(why);
+    }
+  }
+  const Eigen::Vector3d d = swarm.pos_w[2] - swarm.pos_w[0];
+  run.truth_2_m = Eigen::AngleAxisd(-swarm.theta_rad[0], Eigen::Vector3d::UnitZ()) * d;
+  run.forgotten = node.forgotten();
+  run.restarts = node.restarts();
+  return run;
+}
+
+const glint::relative_pose_t* fusedOf(const glint::relative_poses_t& m, int target) {
+  for (const auto& p : m.poses)
+    if (p.target_id == target && p.source == glint::relative_pose_t::SOURCE_FUSED) return &p;
+  return nullptr;
+}
+
+int countWith(const std::vector<std::string>& reasons, const std::string& needle) {
+  int n = 0;
+  for (const auto& r : reasons) n += r.find(needle) != std::string::npos;
+  return n;
+}
+
+}  // namespace
+
+// A neighbour whose clock jumps is forgotten alone: with pairwise estimates (each neighbour on
+// its own) the other neighbours' poses are bit-identical to a clean run's at every output, and
+// the jumped one is re-acquired once its clock is back.
+TEST(EstimatorSanity, JumpedNeighbourIsForgottenAloneOthersBitIdentical) {
+  SwarmEstimatorParams params;
+  params.joint = false;
+  const JumpRun clean = flyWithJump(params, false);
+  const JumpRun jumped = flyWithJump(params, true);
+  EXPECT_EQ(jumped.forgotten, 2);  // when it jumped ahead, when it came back
+  EXPECT_EQ(jumped.restarts, 0);
+  EXPECT_EQ(countWith(jumped.reasons, "jumped ahead"), 4);
+  EXPECT_EQ(countWith(jumped.reasons, "jumped back"), 4);
+  EXPECT_EQ(countWith(jumped.reasons, "too far from the observer's own time"), 30 - 4);
+  ASSERT_EQ(jumped.out.size(), clean.out.size());
+  int compared = 0;
+  for (std::size_t k = 0; k < clean.out.size(); ++k) {
+    for (int target : {1, 3}) {
+      for (const auto& a : clean.out[k].poses) {
+        if (a.target_id != target) continue;
+        const glint::relative_pose_t* b = nullptr;
+        for (const auto& p : jumped.out[k].poses)
+          if (p.target_id == target && p.source == a.source) b = &p;
+        ASSERT_NE(b, nullptr) << "output " << k << " target " << target;
+        ASSERT_EQ(a.valid, b->valid) << "output " << k;
+        for (int i = 0; i < 3; ++i) ASSERT_EQ(a.position_m[i], b->position_m[i]) << "output " << k;  // bit for bit
+        ASSERT_EQ(a.yaw_rad, b->yaw_rad) << "output " << k;
+        ASSERT_EQ(a.stale, b->stale) << "output " << k;
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 1000);
+  // Aircraft 2: invalid or stale right after the jump, valid again and close to the truth at the end.
+  const auto* during = fusedOf(jumped.out[125], 2);
+  EXPECT_TRUE(during == nullptr || !during->valid || during->stale);
+  const auto* last = fusedOf(jumped.out.back(), 2);
+  ASSERT_NE(last, nullptr);
+  EXPECT_TRUE(last->valid);
+  EXPECT_FALSE(last->stale);
+  const Eigen::Vector3d p(last->position_m[0], last->position_m[1], last->position_m[2]);
+  EXPECT_LT((p - jumped.truth_2_m).norm(), 0.5) << "re-acquired at " << p.transpose() << ", truth "
+                                                << jumped.truth_2_m.transpose();
+}
+
+// With the joint refinement (the default) the neighbours are coupled through the swarm's ranges,
+// so forgetting aircraft 2 changes the others slightly, but they go on: valid at every output
+// after the jump (a whole restart would drop them all), near the clean run's poses.
+TEST(EstimatorSanity, JumpedNeighbourWithJointRefinementLeavesTheOthersGoingOn) {
+  const JumpRun clean = flyWithJump(SwarmEstimatorParams{}, false);
+  const JumpRun jumped = flyWithJump(SwarmEstimatorParams{}, true);
+  EXPECT_EQ(jumped.forgotten, 2);
+  EXPECT_EQ(jumped.restarts, 0);
+  ASSERT_EQ(jumped.out.size(), clean.out.size());
+  double worst_m = 0.0;
+  for (std::size_t k = 100; k < clean.out.size(); ++k) {
+    for (int target : {1, 3}) {
+      const auto* a = fusedOf(clean.out[k], target);
+      const auto* b = fusedOf(jumped.out[k], target);
+      ASSERT_NE(a, nullptr);
+      ASSERT_NE(b, nullptr) << "output " << k;
+      ASSERT_TRUE(a->valid);
+      ASSERT_TRUE(b->valid) << "output " << k << " target " << target;
+      worst_m = std::max(worst_m, std::hypot(a->position_m[0] - b->position_m[0], a->position_m[1] - b->position_m[1],
+                                             a->position_m[2] - b->position_m[2]));
+    }
+  }
+  std::printf("[ jump     ] joint: aircraft 1 and 3 at most %.3f m from the clean run after aircraft 2's jump\n", worst_m);
+  EXPECT_LT(worst_m, 0.3);
+  const auto* last = fusedOf(jumped.out.back(), 2);
+  ASSERT_NE(last, nullptr);
+  EXPECT_TRUE(last->valid);
+  const Eigen::Vector3d p(last->position_m[0], last->position_m[1], last->position_m[2]);
+  EXPECT_LT((p - jumped.truth_2_m).norm(), 0.5) << p.transpose() << " vs " << jumped.truth_2_m.transpose();
 }
