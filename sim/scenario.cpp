@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <random>
@@ -326,6 +327,10 @@ void readHeader(const Reader& r, YAML::Node& root, Scenario& s) {
     s.seed = static_cast<uint64_t>(seed);
   }
   r.optNumber(root, "duration_s", "", &s.duration_s);
+  if (const YAML::Node k = root["swarm_key"]) {
+    if (!k.IsScalar() || k.Scalar().empty()) r.fail("swarm_key", "expected the path of a key file", k);
+    s.swarm_key_path = k.Scalar();
+  }
 }
 
 void readLayout(const Reader& r, const YAML::Node& n, Layout& l) {
@@ -510,7 +515,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
   if (!root || root.IsNull()) r.fail("(file)", "empty scenario");
   r.checkKeys(root, "", {"name", "description", "seed", "duration_s", "leader_id", "num_agents",
                          "formation", "agents", "takeoff", "rates", "noise", "dynamics", "layout",
-                         "camera"});
+                         "camera", "swarm_key"});
   Scenario s;
   readHeader(r, root, s);
   if (const YAML::Node n = root["layout"]) readLayout(r, n, s.layout);
@@ -543,7 +548,11 @@ Scenario loadScenario(const std::string& path) {
   if (!in) throw ScenarioError(path + ": cannot open scenario file");
   std::stringstream ss;
   ss << in.rdbuf();
-  return parseScenario(ss.str(), path);
+  Scenario s = parseScenario(ss.str(), path);
+  // The key file is named relative to the scenario file, wherever the reader runs.
+  if (!s.swarm_key_path.empty() && std::filesystem::path(s.swarm_key_path).is_relative())
+    s.swarm_key_path = (std::filesystem::absolute(path).parent_path() / s.swarm_key_path).lexically_normal().string();
+  return s;
 }
 
 }  // namespace glint::sim

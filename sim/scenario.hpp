@@ -136,6 +136,10 @@ struct Scenario {
   DynamicsParams dynamics;
   Layout layout;
   CameraScenario camera;
+  // swarm_key: the swarm key file every process of the run signs with (runtime/signing.hpp);
+  // relative to the scenario file (loadScenario makes it absolute); empty: unsigned. glint-launch
+  // refuses a missing, unreadable or too short key; its --swarm-key takes precedence.
+  std::string swarm_key_path;
 
   int numAgents() const { return static_cast<int>(agents.size()); }
   bool hasCamera(int id) const {

@@ -31,6 +31,7 @@
 #include "swarm/eval.hpp"
 #include "swarm/formation_message.hpp"
 #include "swarm/swarm_config.hpp"
+#include "swarm/swarm_key.hpp"
 
 namespace fs = std::filesystem;
 using glint::runtime::ChildProcess;
@@ -50,6 +51,7 @@ struct LaunchOptions {
 struct Managed {
   std::string name;  // "glint-estimator-3"
   std::unique_ptr<ChildProcess> child;
+  std::vector<std::string> argv;  // as started (processes.json)
 };
 
 // What the progress line shows, on message time.
@@ -106,7 +108,7 @@ class Launcher {
 
   void start(const std::string& label, std::vector<std::string> argv) {
     const std::string log = (fs::path(opt_.out_dir) / "logs" / (label + ".log")).string();
-    managed_.push_back(Managed{label, std::make_unique<ChildProcess>(std::move(argv), log)});
+    managed_.push_back(Managed{label, std::make_unique<ChildProcess>(argv, log), argv});
   }
 
   // Per aircraft: agent, estimator, controller; each with exactly the configured settings.
@@ -164,6 +166,7 @@ class Launcher {
     processes["crashed"] = crashed.size();
     processes["crashed_names"] = crashed;
     for (const auto& m : managed_) processes["names"].push_back(m.name);
+    for (const auto& m : managed_) processes["argv"][m.name] = m.argv;
     std::ofstream(fs::path(opt_.out_dir) / "processes.json") << processes.dump(2) << "\n";
   }
 
@@ -252,8 +255,8 @@ int main(int argc, char** argv) {
       throw std::runtime_error("cannot create the run folder " + opt.out_dir + ": " +
                                (ec ? ec.message() : std::string("not a folder")));
     opt.process.id = -1;
-    // The children get the key file too; an absolute path whatever their working directory.
-    if (!opt.process.swarm_key_path.empty()) opt.process.swarm_key_path = fs::absolute(opt.process.swarm_key_path).string();
+    // The children get the key file too (--swarm-key, else the scenario's swarm_key).
+    opt.process.swarm_key_path = glint::swarm::runSwarmKeyPath(opt.process.swarm_key_path, config);
     self = std::make_unique<glint::runtime::Process>("glint-launch", opt.process);
   } catch (const std::exception& e) {
     std::cerr << "glint-launch: error: " << e.what() << "\n";

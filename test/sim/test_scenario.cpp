@@ -2,7 +2,12 @@
 // broken files fail with a message that names the file and the field.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "sim/scenario.hpp"
@@ -171,6 +176,23 @@ TEST(SimScenario, ResizeKeepsEverythingButTheAgents) {
   const Scenario hold = resizeScenario(loadScenario(kScenarioDir + "formation-hold.yaml"), 10);
   EXPECT_DOUBLE_EQ(hold.takeoff_height_m, 1.0);
   for (const auto& a : hold.agents) EXPECT_DOUBLE_EQ(a.position_m.z(), 0.0);
+}
+
+// swarm_key names the run's key file relative to the scenario file; a key that is not a path fails.
+TEST(SimScenario, SwarmKeyIsRelativeToTheScenarioFile) {
+  const std::string dir = ::testing::TempDir() + "/glint_scenario_key_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir + "/keys");
+  std::ifstream base(kScenarioDir + "formation-converge.yaml");
+  std::stringstream text;
+  text << base.rdbuf() << "\nswarm_key: keys/swarm.key\n";
+  std::ofstream(dir + "/keyed.yaml") << text.str();
+  const Scenario s = loadScenario(dir + "/keyed.yaml");
+  EXPECT_EQ(s.swarm_key_path, std::filesystem::path(dir + "/keys/swarm.key").lexically_normal().string());
+  EXPECT_EQ(loadScenario(kScenarioDir + "formation-converge.yaml").swarm_key_path, "");
+  EXPECT_EQ(parseScenario("num_agents: 3\nswarm_key: /etc/glint/swarm.key\n").swarm_key_path, "/etc/glint/swarm.key");
+  expectError("num_agents: 3\nswarm_key: [a, b]\n", {"broken.yaml", "swarm_key", "path of a key file"});
+  expectError("num_agents: 3\nswarm_key: \"\"\n", {"swarm_key", "path of a key file"});
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -49,3 +49,12 @@ target_link_libraries(test_options PRIVATE glint_runtime GTest::gtest_main)
 target_compile_definitions(test_options PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(test_options glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-replay glint-status)
 gtest_discover_tests(test_options DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS multiprocess)
+
+# A scenario's swarm_key: glint-launch refuses a bad key before starting anything and hands a
+# good one to every child (multi-process, in a private network namespace).
+add_executable(test_scenario_key test_scenario_key.cpp)
+target_include_directories(test_scenario_key PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../runtime)  # process_harness.hpp
+target_link_libraries(test_scenario_key PRIVATE glint_runtime nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(test_scenario_key PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_scenario_key glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-eval)
+gtest_discover_tests(test_scenario_key DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS multiprocess)
