@@ -34,6 +34,9 @@ const std::vector<size_t>& LogBus::subscribersOf(const std::string& channel) {
 
 bool LogBus::sendBytes(const std::string& channel, const void* data, uint32_t size) {
   if (writer_) writer_->write(now_us_, channel, data, size);
+  // Looped back only where someone on this bus listens (the route is cached per channel): a
+  // replay publishes far more than its processes hear back.
+  if (subscribersOf(channel).empty()) return true;
   const auto* bytes = static_cast<const uint8_t*>(data);
   loopback_.push_back(Published{channel, std::vector<uint8_t>(bytes, bytes + size)});
   return true;
