@@ -1,11 +1,15 @@
 // Helpers for multi-process tests: a private network namespace for the whole test process (so
 // nothing leaves the machine and parallel tests cannot hear each other), the InNamespace fixture
-// that enters it, and child processes with their stderr kept in a file.
+// that enters it, child processes with their stderr kept in a file, a process's heartbeats heard
+// on a bus, and the files a run leaves (whole files, JSON).
 #pragma once
 
 #include <gtest/gtest.h>
 #include <sched.h>
 #include <unistd.h>
+
+#include <glint/status_t.hpp>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cstdlib>
@@ -16,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "runtime/bus.hpp"
 #include "runtime/child_process.hpp"
 
 namespace glint::testing {
@@ -53,6 +58,55 @@ class InNamespace : public ::testing::Test {
     return ::testing::TempDir() + "/" + name + "_" + std::to_string(getpid()) + ".log";
   }
 };
+
+// Spins the bus until pred() holds or the timeout passes; false on the timeout.
+template <class Pred>
+bool spinUntil(glint::runtime::Bus& bus, Pred pred, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!pred()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    bus.spinOnce(20);
+  }
+  return true;
+}
+
+// The heartbeats (status_t) heard on a bus on the channels matching channel_regex, optionally
+// only those of one process name: how many, and the last.
+struct Heartbeats {
+  glint::status_t last{};
+  int beats = 0;
+  Heartbeats(glint::runtime::Bus& bus, const std::string& channel_regex, std::string process = "")
+      : bus_(bus), process_(std::move(process)) {
+    bus.subscribe<glint::status_t>(channel_regex, [this](const glint::status_t& s, const std::string&) {
+      if (!process_.empty() && s.process != process_) return;
+      last = s;
+      ++beats;
+    }, 100);
+  }
+  // Waits until at least n heartbeats were heard in all.
+  bool awaitCount(int n, std::chrono::milliseconds timeout) { return spinUntil(bus_, [&] { return beats >= n; }, timeout); }
+  // Waits for one more heartbeat than heard so far.
+  bool awaitNext(std::chrono::milliseconds timeout) { return awaitCount(beats + 1, timeout); }
+
+ private:
+  glint::runtime::Bus& bus_;
+  std::string process_;
+};
+
+// A whole file (empty when it cannot be read).
+inline std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A JSON file; null when it is missing, a discarded value when it does not parse.
+inline nlohmann::json readJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return nullptr;
+  return nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+}
 
 inline int countOccurrences(const std::string& text, const std::string& needle) {
   int n = 0;

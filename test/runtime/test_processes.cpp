@@ -18,7 +18,6 @@
 #include "runtime/log_bus.hpp"
 #include "process_harness.hpp"
 
-using glint::runtime::Bus;
 using glint::runtime::LcmBus;
 using glint::runtime::LogBus;
 using glint::runtime::LogBusOptions;
@@ -27,18 +26,9 @@ using namespace std::chrono_literals;
 
 namespace {
 
-using glint::testing::InNamespace;  // process_harness.hpp
-
-// Spins the bus until pred() holds or the timeout passes.
-template <class Pred>
-bool spinUntil(Bus& bus, Pred pred, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!pred()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    bus.spinOnce(20);
-  }
-  return true;
-}
+using glint::testing::Heartbeats;  // process_harness.hpp
+using glint::testing::InNamespace;
+using glint::testing::spinUntil;
 
 glint::odometry_t odometry(int64_t utime) {
   glint::odometry_t o{};
@@ -55,13 +45,9 @@ TEST_F(InNamespace, TwoProcessesOverUdpm) {
   Child agent({glint::testing::binDir() + "/glint-agent", "--id", "1", "--lcm-url", glint::testing::kTestLcmUrl},
               logPath("agent_udpm"));
   LcmBus bus(glint::testing::kTestLcmUrl);
-  glint::status_t last{};
-  int beats = 0;
-  bus.subscribe<glint::status_t>("STATUS_AGENT_1", [&](const glint::status_t& s, const std::string&) {
-    last = s;
-    ++beats;
-  }, 100);
-  ASSERT_TRUE(spinUntil(bus, [&] { return beats >= 1; }, 3000ms)) << "no heartbeat from glint-agent";
+  Heartbeats agent_status(bus, "STATUS_AGENT_1");
+  const glint::status_t& last = agent_status.last;
+  ASSERT_TRUE(agent_status.awaitCount(1, 3000ms)) << "no heartbeat from glint-agent";
   for (int k = 0; k < 10; ++k) bus.publish("ODOM_1", odometry(1000000 + 10000 * k));
   ASSERT_TRUE(spinUntil(bus, [&] { return last.messages_received >= 10; }, 3000ms))
       << "the agent saw " << last.messages_received << " of 10 odometry messages";
@@ -77,13 +63,9 @@ TEST_F(InNamespace, MalformedMessagesAreCountedLoggedOnceAndSurvived) {
   Child agent({glint::testing::binDir() + "/glint-agent", "--id", "1", "--lcm-url", glint::testing::kTestLcmUrl},
               logPath("agent_malformed"));
   LcmBus bus(glint::testing::kTestLcmUrl);
-  glint::status_t last{};
-  int beats = 0;
-  bus.subscribe<glint::status_t>("STATUS_AGENT_1", [&](const glint::status_t& s, const std::string&) {
-    last = s;
-    ++beats;
-  }, 100);
-  ASSERT_TRUE(spinUntil(bus, [&] { return beats >= 1; }, 3000ms));
+  Heartbeats agent_status(bus, "STATUS_AGENT_1");
+  const glint::status_t& last = agent_status.last;
+  ASSERT_TRUE(agent_status.awaitCount(1, 3000ms));
   const uint8_t garbage[5] = {0xde, 0xad, 0xbe, 0xef, 0x00};
   for (int k = 0; k < 5; ++k) bus.publishBytes("ODOM_1", garbage, sizeof(garbage));
   glint::uwb_range_t foreign{};
@@ -109,13 +91,9 @@ TEST_P(StopsOnSigterm, WithinOneSecond) {
   argv.push_back("--lcm-url");
   argv.push_back(glint::testing::kTestLcmUrl);
   LcmBus bus(glint::testing::kTestLcmUrl);
-  int beats = 0;
-  bus.subscribe<glint::status_t>("STATUS_.*", [&](const glint::status_t& s, const std::string&) {
-    if (s.process == name) ++beats;
-  }, 100);
+  Heartbeats heartbeats(bus, "STATUS_.*", name);
   Child child(argv, logPath(name + "_sigterm"));
-  ASSERT_TRUE(spinUntil(bus, [&] { return beats >= 1; }, 5000ms)) << name << " never sent a heartbeat\n"
-                                                                   << child.output();
+  ASSERT_TRUE(heartbeats.awaitCount(1, 5000ms)) << name << " never sent a heartbeat\n" << child.output();
   std::this_thread::sleep_for(200ms);
   const auto start = std::chrono::steady_clock::now();
   child.signal(SIGTERM);

@@ -14,23 +14,14 @@
 #include "camera_test_scene.hpp"
 #include "runtime/bus.hpp"
 
-using glint::runtime::Bus;
 using glint::testing::Body;
 using glint::testing::Child;
+using glint::testing::Heartbeats;
 using glint::testing::InNamespace;
+using glint::testing::spinUntil;
 using namespace std::chrono_literals;
 
 namespace {
-
-template <class Pred>
-bool spinUntil(Bus& bus, Pred pred, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!pred()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    bus.spinOnce(20);
-  }
-  return true;
-}
 
 // Starts argv, waits for its STATUS_AGENT_0 heartbeat, feeds 1 s of ODOM_0 + TRUTH (50 Hz) of
 // reflection-indoor's two aircraft and returns the BLOBS_0 it published.
@@ -38,16 +29,12 @@ std::vector<glint::blob_observation_t> runCameraAgent(const std::vector<std::str
                                                       glint::status_t* status) {
   glint::runtime::LcmBus bus(glint::testing::kTestLcmUrl);
   std::vector<glint::blob_observation_t> blobs;
-  int beats = 0;
-  bus.subscribe<glint::status_t>("STATUS_AGENT_0", [&](const glint::status_t& s, const std::string&) {
-    *status = s;
-    ++beats;
-  }, 100);
+  Heartbeats heartbeats(bus, "STATUS_AGENT_0");
   bus.subscribe<glint::blob_observation_t>("BLOBS_0", [&](const glint::blob_observation_t& m, const std::string&) {
     blobs.push_back(m);
   }, 1000);
   Child agent(argv, log);
-  EXPECT_TRUE(spinUntil(bus, [&] { return beats >= 1; }, 5000ms)) << "no heartbeat\n" << agent.output();
+  EXPECT_TRUE(heartbeats.awaitCount(1, 5000ms)) << "no heartbeat\n" << agent.output();
   const std::vector<Body> bodies = {{{0, 0, 1.25}, 0.0, 0.0}, {{2.0, 0.0, 1.0}, M_PI, 0.0}};
   for (int64_t u = 0; u <= 1000000; u += 20000) {
     bus.publish("ODOM_0", glint::testing::odomAt(u + 1, bodies[0], 0));
@@ -56,8 +43,8 @@ std::vector<glint::blob_observation_t> runCameraAgent(const std::vector<std::str
     bus.spinOnce(0);
   }
   EXPECT_TRUE(spinUntil(bus, [&] { return blobs.size() >= 61; }, 10000ms)) << blobs.size() << " frames\n" << agent.output();
-  const int before = beats;
-  spinUntil(bus, [&] { return beats > before; }, 2000ms);  // a heartbeat after the stream
+  heartbeats.awaitNext(2000ms);  // a heartbeat after the stream
+  *status = heartbeats.last;
   agent.signal(SIGTERM);
   EXPECT_EQ(agent.waitExit(1000ms), 0) << agent.output();
   return blobs;

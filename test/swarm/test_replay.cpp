@@ -35,18 +35,8 @@ using namespace std::chrono_literals;
 
 namespace {
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-nlohmann::json readJson(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return nullptr;
-  return nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-}
+using glint::testing::readFile;  // process_harness.hpp
+using glint::testing::readJson;
 
 // The run every test of this file uses, recorded (and evaluated) on first use. ctest runs each
 // test in a process of its own: the run is kept in TempDir and reused while the binaries that

@@ -34,12 +34,8 @@ using namespace std::chrono_literals;
 
 namespace {
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using glint::testing::readFile;  // process_harness.hpp
+using glint::testing::readJson;
 
 struct SwarmRun {
   int exit_code = -1;
@@ -131,8 +127,7 @@ std::optional<double> evalFormationMean(const std::string& dir, const std::strin
   if (!key.empty()) argv.insert(argv.end(), {"--swarm-key", key});
   Child eval(argv, out + ".log");
   if (eval.waitExit(60000ms) != 0) return std::nullopt;
-  std::ifstream in(out + "/summary.json");
-  const auto summary = nlohmann::json::parse(in, nullptr, false);
+  const auto summary = readJson(out + "/summary.json");
   const auto& mean = summary["formation_error_m"]["mean"];
   if (!mean.is_number()) return std::nullopt;
   return mean.get<double>();
