@@ -167,7 +167,7 @@ TEST(LogReader, SurvivesCorruptRecords) {
   int64_t corrupt = 0;
   const auto got = readAll(path, &corrupt);
   EXPECT_EQ(got.size(), 5u);  // 7 minus the inflated one and the truncated tail
-  EXPECT_GE(corrupt, 3);
+  EXPECT_EQ(corrupt, 2);      // the inflated record, the garbage; the cut-off last record is a tail
   for (const auto& r : got) {
     EXPECT_LE(r.data.size(), 64u);
     EXPECT_TRUE(r.channel == "UWB_RANGE" || r.channel == "REL_POSE_0") << r.channel;
@@ -180,6 +180,8 @@ TEST(LogReader, SurvivesCorruptRecords) {
   EXPECT_EQ(bus.run(), 1);
   EXPECT_EQ(ranges, 4);
   EXPECT_EQ(bus.stats().corrupt_records, corrupt);
+  EXPECT_GT(bus.stats().truncated_tail_bytes, 0);
+  EXPECT_LT(bus.stats().truncated_tail_bytes, static_cast<int64_t>(record_bytes));
 }
 
 TEST(LogReader, EmptyAndTinyFilesEndCleanly) {
