@@ -34,6 +34,9 @@ const std::vector<size_t>& LogBus::subscribersOf(const std::string& channel) {
 
 bool LogBus::sendBytes(const std::string& channel, const void* data, uint32_t size) {
   if (writer_) writer_->write(now_us_, channel, data, size);
+  // Looped back only where someone on this bus listens (the route is cached per channel): a
+  // replay publishes far more than its processes hear back.
+  if (subscribersOf(channel).empty()) return true;
   const auto* bytes = static_cast<const uint8_t*>(data);
   loopback_.push_back(Published{channel, std::vector<uint8_t>(bytes, bytes + size)});
   return true;
@@ -88,6 +91,7 @@ int LogBus::spinOnce(int /*timeout_ms*/) {
     return 1;
   }
   stats_.corrupt_records = reader_.corruptRecords();
+  stats_.truncated_tail_bytes = reader_.truncatedTailBytes();
   if (writer_) writer_->flush();  // the end of the input: the output is complete on disk
   return -1;
 }

@@ -26,7 +26,7 @@ gtest_discover_tests(test_swarm_config DISCOVERY_TIMEOUT 30)
 # glint-replay binaries: no crash, bounded memory, exit 3 unless --tolerate-corrupt.
 if(TARGET glint-eval AND TARGET glint-replay)
   add_executable(test_crafted_logs test_crafted_logs.cpp)
-  target_link_libraries(test_crafted_logs PRIVATE glint_lcmtypes GTest::gtest_main)
+  target_link_libraries(test_crafted_logs PRIVATE glint_lcmtypes nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(test_crafted_logs PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   add_dependencies(test_crafted_logs glint-eval glint-replay)
   gtest_discover_tests(test_crafted_logs DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
@@ -64,3 +64,11 @@ target_link_libraries(test_lan PRIVATE glint_runtime nlohmann_json::nlohmann_jso
 target_compile_definitions(test_lan PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(test_lan glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-eval)
 gtest_discover_tests(test_lan DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 240 LABELS multiprocess)
+# A scenario's swarm_key: glint-launch refuses a bad key before starting anything and hands a
+# good one to every child (multi-process, in a private network namespace).
+add_executable(test_scenario_key test_scenario_key.cpp)
+target_include_directories(test_scenario_key PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../runtime)  # process_harness.hpp
+target_link_libraries(test_scenario_key PRIVATE glint_runtime nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(test_scenario_key PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_scenario_key glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-eval)
+gtest_discover_tests(test_scenario_key DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS multiprocess)
