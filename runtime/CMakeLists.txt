@@ -13,7 +13,8 @@ add_library(glint_runtime STATIC
   log_file.cpp
   log_bus.cpp
   child_process.cpp
-  signing.cpp)
+  signing.cpp
+  fault_injector.cpp)
 glint_room(glint_runtime runtime)
 target_link_libraries(glint_runtime PUBLIC glint_cli glint_lcmtypes spdlog::spdlog CLI11::CLI11 Threads::Threads)
 target_link_libraries(glint_runtime PRIVATE OpenSSL::Crypto)

@@ -21,6 +21,7 @@ std::string resolveLcmUrl(const std::string& cli_url) {
 // ---- Bus: what both backends share.
 
 void Bus::publishBytes(const std::string& channel, const void* data, uint32_t size) {
+  if (faults_ != nullptr && !faults_->allowSend(channel, data, size)) return;  // muted on purpose
   if (outbound_) {
     const auto* bytes = static_cast<const uint8_t*>(data);
     outbound_buffer_.assign(bytes, bytes + size);

@@ -50,6 +50,21 @@ struct BusCounters {
   int64_t last_message_utime = -1;
 };
 
+// Faults injected on purpose (testing only; runtime/fault_injector.hpp implements it). The bus
+// hands every received message to onReceive before anything else (the injector delivers it now,
+// later, twice or never), asks allowSend before sending, and restamps a decoded message's utime
+// with stamp() when skewsClock().
+class BusFaults {
+ public:
+  using Delivery = std::function<void(const void* data, uint32_t size, const std::string& channel)>;
+  virtual ~BusFaults() = default;
+  virtual void onReceive(const std::string& channel, const void* data, uint32_t size,
+                         const std::shared_ptr<const Delivery>& deliver) = 0;
+  virtual bool allowSend(const std::string& channel, const void* data, uint32_t size) = 0;
+  virtual bool skewsClock() const = 0;
+  virtual int64_t stamp(const std::string& channel, int64_t utime) = 0;
+};
+
 class Bus {
  public:
   virtual ~Bus() = default;
@@ -88,6 +103,8 @@ class Bus {
       std::function<bool(const std::string& channel, const uint8_t** data, uint32_t* size, std::string* why)>;
   void setOutboundFilter(OutboundFilter filter) { outbound_ = std::move(filter); }
   void setInboundFilter(InboundFilter filter) { inbound_ = std::move(filter); }
+  // Injected faults (nullptr: none, the default); not owned, must outlive the bus's dispatching.
+  void setFaults(BusFaults* faults) { faults_ = faults; }
 
   // Periodic callbacks: on the wall clock for live buses (heartbeats, watchdogs), on message time
   // for a log.
@@ -127,6 +144,7 @@ class Bus {
   std::vector<uint8_t> encode_buffer_, outbound_buffer_;
   OutboundFilter outbound_;
   InboundFilter inbound_;
+  BusFaults* faults_ = nullptr;
   std::atomic<bool> stop_requested_{false};
 };
 
@@ -170,10 +188,15 @@ std::unique_ptr<Bus> openBus(const std::string& url);
 template <class Msg>
 void Bus::subscribe(const std::string& channel_regex, Handler<Msg> handler, int queue_capacity) {
   if (queue_capacity <= 0) throw BusError("queue capacity for " + channel_regex + " must be positive");
-  subscribeBytes(
-      channel_regex,
+  auto direct = std::make_shared<const BusFaults::Delivery>(
       [this, h = std::move(handler)](const void* data, uint32_t size, const std::string& channel) {
         deliver<Msg>(h, data, size, channel);
+      });
+  subscribeBytes(
+      channel_regex,
+      [this, direct](const void* data, uint32_t size, const std::string& channel) {
+        if (faults_ != nullptr) return faults_->onReceive(channel, data, size, direct);
+        (*direct)(data, size, channel);
       },
       queue_capacity);
 }
@@ -189,6 +212,7 @@ void Bus::deliver(const Handler<Msg>& handler, const void* data, uint32_t size, 
   std::string why;
   // Checked before decoding: an inflated count is refused before the decoder allocates for it.
   if (!lcmtypes::decodeChecked(bytes, size, &msg, &why)) return countDecodeError(channel, why);
+  if (faults_ != nullptr && faults_->skewsClock()) msg.utime = faults_->stamp(channel, msg.utime);
   if (msg.utime > counters_.last_message_utime) counters_.last_message_utime = msg.utime;
   try {
     handler(msg, channel);

@@ -63,6 +63,7 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
   app.add_option("--swarm-key", options.swarm_key_path,
                  "swarm key file (32+ random bytes, raw or hex): sign every message published, refuse unsigned, "
                  "badly signed and replayed ones");
+  addFaultOptions(app, options.faults);
   if (with_id) app.add_option("--id", options.id, "agent id (>= 0)")->required()->check(cli::InRange(0, kMaxAgentId));
 }
 
@@ -102,6 +103,11 @@ Process::Process(std::string name, const ProcessOptions& options)
     signing_ = installSigning(*bus_, SwarmKey::fromFile(options_.swarm_key_path), senderTag(name_, options_.id),
                               first_counter);
   }
+  if (options_.faults.any()) {
+    faults_ = std::make_unique<FaultInjector>(options_.faults);
+    bus_->setFaults(faults_.get());
+    spdlog::warn("testing: injected faults on ({})", faultArgsText(options_.faults));
+  }
   status_channel_ = statusChannel(name_, options_.id);
   start_wall_us_ = last_beat_wall_us_ = wallClockMicros();
   bus_->addTimer(std::chrono::milliseconds(1000), [this] {
@@ -130,7 +136,7 @@ void Process::publishHeartbeat(int8_t state) {
   msg.dropped = c.dropped;
   msg.receive_rate_hz = (c.received - last_received_) / period_s;
   msg.publish_rate_hz = (c.published - last_published_) / period_s;
-  msg.detail = detail_;
+  msg.detail = faults_ ? (detail_.empty() ? "" : detail_ + "; ") + faults_->summary() : detail_;
   last_received_ = c.received;
   last_published_ = c.published;
   last_beat_wall_us_ = now_us;
@@ -148,6 +154,7 @@ int Process::run() {
   const auto& c = bus_->counters();
   spdlog::info("stopped: received {}, published {}, decode errors {}, rejected {}, dropped {}, handler errors {}",
                c.received, c.published, c.decode_errors, c.rejected, c.dropped, c.handler_errors);
+  if (faults_) spdlog::info("{}", faults_->summary());
   if (const VerifierCounts* v = signingCounts())
     spdlog::info("signing: {} signed, {} accepted; refused {} unsigned, {} bad signature, {} replayed, {} truncated",
                  signing_.signer->signedCount(), v->accepted, v->unsigned_messages, v->bad_signature, v->replayed,

@@ -14,6 +14,8 @@
 #include <string>
 
 #include "runtime/bus.hpp"
+#include "runtime/fault_injector.hpp"
+#include "runtime/fault_spec.hpp"
 #include "runtime/signing.hpp"
 
 namespace glint::runtime {
@@ -26,9 +28,11 @@ struct ProcessOptions {
   int id = -1;                   // agent id; -1 for swarm-wide processes
   std::string log_level = "info";
   std::string swarm_key_path;    // empty: no signing (messages as LCM encodes them)
+  FaultSpec faults;              // testing: injected faults (--fault-*, --clock-*); none by default
 };
 
-// Adds --lcm-url, --log-level, --swarm-key and (when with_id) --id to app.
+// Adds --lcm-url, --log-level, --swarm-key, the testing faults (--fault-*, --clock-*) and (when
+// with_id) --id to app.
 void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id = true);
 
 // "glint-estimator", 3 -> "STATUS_ESTIMATOR_3"; id -1 -> "STATUS_ESTIMATOR_ALL".
@@ -59,12 +63,15 @@ class Process {
   void setDegraded(bool degraded) { degraded_ = degraded; }
   // With a swarm key: what the verifier accepted and refused; nullptr without one.
   const VerifierCounts* signingCounts() const { return signing_.verifier ? &signing_.verifier->counts() : nullptr; }
+  // With injected faults: what they did; nullptr without.
+  const FaultInjector* faults() const { return faults_.get(); }
 
  private:
   void publishHeartbeat(int8_t state);
 
   std::string name_;
   ProcessOptions options_;
+  std::unique_ptr<FaultInjector> faults_;  // before bus_: outlives it
   std::unique_ptr<Bus> bus_;
   BusSigning signing_;
   std::string status_channel_;
