@@ -1,6 +1,6 @@
 # controller/: the formation controller (glint_controller, Eigen only), the controller node
 # (glint messages in and out, no transport) and the glint-controller process.
-add_library(glint_controller STATIC formation_controller.cpp)
+add_library(glint_controller STATIC formation_controller.cpp lost_contact.cpp)
 glint_room(glint_controller controller)
 target_link_libraries(glint_controller PUBLIC glint_geometry Eigen3::Eigen)
 

@@ -32,7 +32,8 @@ ControllerParams withLeaderHold(const ControllerNodeOptions& options) {
 }  // namespace
 
 ControllerNode::ControllerNode(int self_id, ControllerNodeOptions options)
-    : options_(std::move(options)), controller_(self_id, withLeaderHold(options_)), time_gate_(options_.time_gate) {
+    : options_(std::move(options)), controller_(self_id, withLeaderHold(options_)), time_gate_(options_.time_gate),
+      contact_(self_id, options_.silent_after_s, options_.leader_silent_after_s) {
   last_command_.reason = "no command yet";
 }
 
@@ -103,10 +104,16 @@ std::vector<std::string> ControllerNode::onRelativePoses(const glint::relative_p
     e.rel_position_m = Eigen::Vector3d(p.position_m[0], p.position_m[1], p.position_m[2]);  // frame L_i
     e.utime = p.utime;
     e.valid = p.valid;
+    e.age_s = p.age_s;
     estimates.push_back(e);
   }
   if (msg.num_poses != static_cast<int>(msg.poses.size())) return {"inconsistent pose count"};
-  const auto m = emit(controller_.compute(msg.utime, estimates), msg.utime);
+  const int leader = controller_.hasShape() ? controller_.shape().leader_id : -1;
+  contact_.update(msg.utime, leader, &estimates);  // the silent ones leave the computation
+  VelocityCommand cmd = controller_.compute(msg.utime, estimates);
+  cmd.neighbours_stale += static_cast<int>(contact_.silentIds().size());
+  if (contact_.leaderLost()) cmd = contact_.hover(cmd);
+  const auto m = emit(cmd, msg.utime);
   if (out != nullptr) out->push_back(m);
   return {};
 }

@@ -19,6 +19,7 @@
 #include <Eigen/Core>
 
 #include "controller/formation_controller.hpp"
+#include "controller/lost_contact.hpp"
 #include "sanity/time_gate.hpp"
 
 namespace glint::controller {
@@ -30,6 +31,11 @@ struct ControllerNodeOptions {
   ControllerParams params;      // leader_hold_position is set from leader && leader_hold
   // Per-source message-time checks on ODOM_<id> and REL_POSE_<id> (sanity/time_gate.hpp).
   sanity::TimeGateParams time_gate;
+  // Lost aircraft (controller/lost_contact.hpp), on message time: a neighbour whose last
+  // measurement is older than silent_after_s leaves the computation until it is heard again; a
+  // follower that has heard its leader and then not for leader_silent_after_s hovers.
+  double silent_after_s = 1.0;
+  double leader_silent_after_s = 0.7;
 };
 
 // What a FORMATION message did.
@@ -58,6 +64,8 @@ class ControllerNode {
   // no wall check).
   void setWallClock(std::function<int64_t()> wall_clock_us) { wall_clock_us_ = std::move(wall_clock_us); }
   const sanity::TimeGate<int>& timeGate() const { return time_gate_; }
+  // Who is silent, and whether the leader is lost (followers).
+  const LostContact& contact() const { return contact_; }
 
  private:
   glint::velocity_cmd_t emit(const VelocityCommand& cmd, int64_t utime);
@@ -70,6 +78,7 @@ class ControllerNode {
   VelocityCommand last_command_;
   int64_t commands_ = 0;
   sanity::TimeGate<int> time_gate_;  // sources: kOdometrySource, kPosesSource
+  LostContact contact_;
   std::function<int64_t()> wall_clock_us_;
 };
 

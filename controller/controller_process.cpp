@@ -25,13 +25,19 @@ void addControllerOptions(CLI::App& app, ControllerNodeOptions& o) {
   app.add_option("--v-max", o.params.v_sat_mps, "saturation of the command norm, m/s")->check(Positive(20.0));
   app.add_option("--timeout", o.params.estimate_timeout_s, "estimates older than this are ignored, s")
       ->check(Positive(60.0));
+  app.add_option("--silent-after", o.silent_after_s, "a neighbour unmeasured this long leaves the computation, s")
+      ->check(Positive(60.0));
+  app.add_option("--leader-silent-after", o.leader_silent_after_s, "follower: hover when the leader is unmeasured this long, s")
+      ->check(Positive(60.0));
 }
 
 std::vector<std::string> controllerArgs(const ControllerNodeOptions& o) {
   std::vector<std::string> a;
   if (o.leader) a.insert(a.end(), {"--leader", "--anchor-after", runtime::exactArg(o.anchor_after_s)});
   a.insert(a.end(), {"--k-xy", runtime::exactArg(o.params.k_xy_1ps), "--k-z", runtime::exactArg(o.params.k_z_1ps), "--v-max",
-                     runtime::exactArg(o.params.v_sat_mps), "--timeout", runtime::exactArg(o.params.estimate_timeout_s)});
+                     runtime::exactArg(o.params.v_sat_mps), "--timeout", runtime::exactArg(o.params.estimate_timeout_s),
+                     "--silent-after", runtime::exactArg(o.silent_after_s), "--leader-silent-after",
+                     runtime::exactArg(o.leader_silent_after_s)});
   return a;
 }
 
@@ -46,6 +52,7 @@ ControllerProcess::ControllerProcess(runtime::Bus& bus, int self_id, const Contr
       [this](const glint::relative_poses_t& m, const std::string& c) {
         std::vector<glint::velocity_cmd_t> out;
         handle(c, node_.onRelativePoses(m, &out), out);
+        for (const auto& e : node_.contact().events()) spdlog::info("{} (message time {:.2f} s)", e, m.utime * 1e-6);
       },
       100);
   bus_.subscribe<glint::odometry_t>(
@@ -80,7 +87,10 @@ void ControllerProcess::handle(const std::string& channel, const std::vector<std
     last_reason_ = cmd.hovering() ? cmd.reason : std::string();
     if (process_ == nullptr) continue;
     process_->setDegraded(cmd.hovering() && !node_.isLeader());
-    process_->setDetail(cmd.hovering() ? "hover: " + cmd.reason : std::string(toString(cmd.mode)));
+    std::string detail = cmd.hovering() ? "hover: " + cmd.reason : std::string(toString(cmd.mode));
+    const auto silent = node_.contact().silentIds();
+    for (size_t k = 0; k < silent.size(); ++k) detail += (k == 0 ? "; silent: " : " ") + std::to_string(silent[k]);
+    process_->setDetail(detail);
   }
 }
 

@@ -24,6 +24,7 @@ struct NeighbourEstimate {
   Eigen::Vector3d rel_position_m = Eigen::Vector3d::Zero();  // neighbour minus self, frame L_i
   int64_t utime = 0;   // µs, message time the estimate refers to
   bool valid = true;   // the estimator's own flag (e.g. not yet converged -> false)
+  double age_s = 0.0;  // message time from the neighbour's last measurement to utime, s
 };
 
 struct ControllerParams {
