@@ -23,10 +23,7 @@ FaultInjector::FaultInjector(FaultSpec spec) : spec_(std::move(spec)), rng_(spec
   if (spec_.burst_loss > 0) {
     // Mean burst length L = 1 / P(bad -> good); long-run loss q = P(good -> bad) / (P(good -> bad) + 1/L).
     burst_leave_ = 1.0 / spec_.burst_length;
-    burst_enter_ = spec_.burst_loss * burst_leave_ / (1.0 - spec_.burst_loss);
-    if (burst_enter_ > 1.0)
-      throw BusError("fault injection: a burst loss of " + cli::detail::number(spec_.burst_loss) +
-                     " needs bursts longer than " + cli::detail::number(spec_.burst_length) + " messages");
+    burst_enter_ = spec_.burst_loss * burst_leave_ / (1.0 - spec_.burst_loss);  // <= 1: checkFaultSpec
   }
   try {
     clock_channels_ = std::regex(spec_.clock_channels, std::regex::ECMAScript);

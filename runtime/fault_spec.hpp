@@ -94,6 +94,10 @@ inline std::string checkFaultSpec(const FaultSpec& s) {
     if (!e.empty()) return e;
   if (!std::isfinite(s.burst_length) || s.burst_length < 1 || s.burst_length > 1e4)
     return "burst_length: " + cli::detail::number(s.burst_length) + " is not in [1, 10000]";
+  // Gilbert-Elliott: P(good -> bad) = q / (L (1 - q)) must be a probability.
+  if (s.burst_loss > 0 && s.burst_loss / (s.burst_length * (1.0 - s.burst_loss)) > 1.0)
+    return "burst_loss: " + cli::detail::number(s.burst_loss) + " needs bursts longer than " +
+           cli::detail::number(s.burst_length) + " messages";
   if (!std::isfinite(s.delay_ms) || s.delay_ms < 0 || s.delay_ms > kMaxFaultDelayMs) return "delay_ms out of [0, 10000]";
   if (!std::isfinite(s.jitter_ms) || s.jitter_ms < 0 || s.jitter_ms > kMaxFaultDelayMs) return "jitter_ms out of [0, 10000]";
   if (!std::isfinite(s.clock_offset_ms) || std::abs(s.clock_offset_ms) > kMaxClockOffsetMs)

@@ -28,6 +28,15 @@ def main(path):
         rows.append((f"MAE {source} x, y, z", ", ".join(fmt(a, " m") for a in axes)))
     p = s.get("processes") or {}
     rows.append(("processes started / crashed", f"{p.get('started')} / {p.get('crashed')}"))
+    for ph in s.get("phases") or []:  # a scenario with faults (glint-eval --phases)
+        f = ph.get("formation_error") or {}
+        extra = ""
+        if ph.get("all_followers_hovering_after_s") is not None:
+            extra += f", all hovering after {ph['all_followers_hovering_after_s']:.1f} s"
+        if ph.get("formation_resumed_after_end_s") is not None:
+            extra += f", resumed {ph['formation_resumed_after_end_s']:.1f} s after"
+        rows.append((f"phase {ph.get('name')} {ph.get('from_s'):.0f}-{ph.get('to_s'):.0f} s",
+                     f"relative {fmt(ph.get('relative_error_m'), ' m')}, formation {fmt(f.get('mean'), ' m')}{extra}"))
     width = max(len(r[0]) for r in rows)
     for name, value in rows:
         print(f"  {name:<{width}}  {value}")

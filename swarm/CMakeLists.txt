@@ -3,12 +3,12 @@
 # run's metrics against truth), with the evaluation library glint_eval.
 find_package(nlohmann_json 3 REQUIRED)
 
-add_library(glint_eval STATIC eval.cpp)
+add_library(glint_eval STATIC eval.cpp phase_eval.cpp)
 glint_room(glint_eval swarm)
 target_link_libraries(glint_eval PUBLIC glint_controller glint_geometry Eigen3::Eigen)
 
 # The swarm configuration (scenario + overrides -> every process's settings) and the log scan.
-add_library(glint_swarm STATIC swarm_config.cpp log_scan.cpp)
+add_library(glint_swarm STATIC swarm_config.cpp log_scan.cpp fault_plan.cpp)
 glint_room(glint_swarm swarm)
 target_link_libraries(glint_swarm PUBLIC glint_sim glint_agent glint_estimator_process glint_controller_process glint_runtime)
 

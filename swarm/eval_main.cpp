@@ -34,6 +34,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <glint/velocity_cmd_t.hpp>
 #include <nlohmann/json.hpp>
 
 #include <glint/formation_t.hpp>
@@ -44,6 +45,7 @@
 #include "runtime/log_bus.hpp"
 #include "runtime/signing.hpp"
 #include "swarm/eval.hpp"
+#include "swarm/phase_report.hpp"
 #include "swarm/formation_message.hpp"
 
 #ifndef GLINT_SCRIPTS_DIR
@@ -66,6 +68,7 @@ struct Options {
   bool no_plots = false;
   bool tolerate_corrupt = false;
   std::string swarm_key_path;  // empty: every message counts
+  std::string phases_path;     // a run's faults.json: figures per phase
 };
 
 // Everything read from the log.
@@ -80,6 +83,7 @@ struct LogContents {
   std::map<std::string, int64_t> fused_sources;  // valid fused poses per set of sources used
   int64_t poses_total = 0, poses_invalid = 0, poses_stale = 0, poses_non_finite = 0, poses_self = 0;
   std::set<int> observers;
+  std::vector<ev::CommandSample> commands;  // CMD_VEL_*, t_s = utime / 1e6 (not yet from t0)
 };
 
 // "REL_POSE_3" -> 3; nullopt for anything else.
@@ -194,6 +198,10 @@ bool readLog(const std::string& path, LogContents& log, std::string& error, cons
       1);
   bus->subscribe<glint::status_t>(
       "STATUS_.*", [&](const glint::status_t& m, const std::string& channel) { log.last_status[channel] = m; }, 1);
+  bus->subscribe<glint::velocity_cmd_t>("CMD_VEL_[0-9]+", [&](const glint::velocity_cmd_t& m, const std::string&) {
+    const double v = std::sqrt(m.vel_mps[0] * m.vel_mps[0] + m.vel_mps[1] * m.vel_mps[1] + m.vel_mps[2] * m.vel_mps[2]);
+    if (std::isfinite(v)) log.commands.push_back({m.utime * 1e-6, m.sender_id, v, m.mode == glint::velocity_cmd_t::MODE_HOVER});
+  }, 1);
   bus->run();
   log.events = bus->stats().events_in;
   log.messages = bus->stats().events_per_channel;
@@ -581,6 +589,17 @@ void printSummary(const ev::RunReport& report, const json& summary, const fs::pa
   std::printf("  written to %s\n", out_dir.c_str());
 }
 
+// summary.json's "phases": the figures per phase of the run's faults.json.
+std::vector<ev::PhaseFigures> addPhases(const ev::RunReport& report, LogContents& log, int64_t t0_utime,
+                                        const std::string& phases_path, json& summary) {
+  std::set<int> followers(log.observers);
+  if (!log.shapes.empty()) followers.erase(log.shapes.back().leader_id);
+  for (auto& c : log.commands) c.t_s -= t0_utime * 1e-6;
+  const auto figures = ev::evaluatePhases(report, log.commands, ev::readPhases(phases_path, t0_utime), followers);
+  summary["phases"] = ev::phasesJson(figures);
+  return figures;
+}
+
 int run(const Options& options) {
   LogContents log;
   std::string error;
@@ -615,11 +634,13 @@ int run(const Options& options) {
     return 2;
   }
   json summary;
+  std::vector<ev::PhaseFigures> phases;
   try {
     writeRelativeErrorCsv(report, out_dir);
     writeErrorsOverTimeCsv(report, params, out_dir);
     writeFormationAndTrajectoryCsv(report, truth, t0_utime, out_dir);
     summary = summaryJson(report, truth, log, params, options);
+    if (!options.phases_path.empty()) phases = addPhases(report, log, t0_utime, options.phases_path, summary);
     writeJson(out_dir / "summary.json", summary);
     if (!options.no_plots) writePlots(out_dir, summary);
   } catch (const std::exception& e) {
@@ -627,6 +648,7 @@ int run(const Options& options) {
     return 2;
   }
   printSummary(report, summary, out_dir);
+  ev::printPhases(phases);
   return skipped && !options.tolerate_corrupt ? 3 : 0;
 }
 
@@ -641,6 +663,7 @@ int main(int argc, char** argv) {
                  "JSON {\"started\": N, \"crashed\": M, \"names\": [...]} from the launcher");
   app.add_option("--scenario-name", options.scenario_name, "scenario name for summary.json");
   app.add_option("--swarm-key", options.swarm_key_path, "the swarm key: count only messages signed with it");
+  app.add_option("--phases", options.phases_path, "a run's faults.json (glint-launch): figures per phase");
   app.add_flag("--no-plots", options.no_plots, "write JSON and CSV only");
   app.add_flag("--tolerate-corrupt", options.tolerate_corrupt,
                "exit 0 even when corrupt records or undecodable messages were skipped (default: exit 3)");

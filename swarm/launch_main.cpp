@@ -29,6 +29,7 @@
 #include "runtime/cli_checks.hpp"
 #include "runtime/process.hpp"
 #include "swarm/eval.hpp"
+#include "swarm/fault_plan.hpp"
 #include "swarm/formation_message.hpp"
 #include "swarm/swarm_config.hpp"
 
@@ -104,7 +105,14 @@ class Launcher {
       : opt_(opt), config_(std::move(config)), url_(std::move(url)),
         bin_dir_(fs::canonical("/proc/self/exe").parent_path().string()) {}
 
+  // Testing: the scenario's faults, over the launcher's own --fault-* (which go to every process).
+  void setFaults(glint::swarm::FaultPlan plan, glint::runtime::FaultSpec base) {
+    plan_ = std::move(plan);
+    base_ = std::move(base);
+  }
+
   void start(const std::string& label, std::vector<std::string> argv) {
+    for (auto& a : glint::runtime::faultArgs(glint::swarm::faultsForProcess(plan_, label, base_))) argv.push_back(a);
     const std::string log = (fs::path(opt_.out_dir) / "logs" / (label + ".log")).string();
     managed_.push_back(Managed{label, std::make_unique<ChildProcess>(std::move(argv), log)});
   }
@@ -174,6 +182,8 @@ class Launcher {
   glint::swarm::SwarmConfig config_;
   std::string url_, bin_dir_;
   std::vector<Managed> managed_;
+  glint::swarm::FaultPlan plan_;
+  glint::runtime::FaultSpec base_;
 };
 
 void parse(CLI::App& app, LaunchOptions& opt) {
@@ -195,6 +205,24 @@ void parse(CLI::App& app, LaunchOptions& opt) {
   app.add_option("--joint", opt.overrides.joint, "joint refinement of every estimator: auto (on for aml, off for ekf), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}));
   app.add_flag("!--no-record", opt.record, "do not record the run with lcm-logger");
+}
+
+// RUN/faults.json: the phases glint-eval reports on and every process's injected faults (as its
+// arguments); throws when a process's faults are out of range. Nothing when there are none.
+void writeFaultsJson(const glint::swarm::FaultPlan& plan, const glint::runtime::FaultSpec& base,
+                     const glint::swarm::SwarmConfig& config, const std::string& out_dir) {
+  nlohmann::json j;
+  std::vector<std::string> labels{"glint-sim"};
+  for (const auto& a : config.aircraft)
+    for (const char* kind : {"agent", "estimator", "controller"}) labels.push_back(std::string("glint-") + kind + "-" + std::to_string(a.id));
+  bool any = !plan.phases.empty();
+  for (const auto& label : labels) {
+    const auto spec = glint::swarm::faultsForProcess(plan, label, base);
+    if (spec.any()) j["processes"][label] = glint::runtime::faultArgsText(spec);
+    any = any || spec.any();
+  }
+  for (const auto& p : plan.phases) j["phases"].push_back({{"name", p.name}, {"from_s", p.from_s}, {"to_s", p.to_s}});
+  if (any) std::ofstream(fs::path(out_dir) / "faults.json") << j.dump(2) << "\n";
 }
 
 // Runs until the scenario ends, Ctrl-C or a death; returns the death ("" if none).
@@ -233,6 +261,8 @@ int main(int argc, char** argv) {
   if (opt.tau_s > 0) opt.overrides.tau_s = opt.tau_s;
 
   glint::swarm::SwarmConfig config;
+  glint::swarm::FaultPlan plan;
+  glint::runtime::FaultSpec fault_base;
   std::unique_ptr<glint::runtime::Process> self;
   const std::string url = glint::runtime::resolveLcmUrl(opt.process.lcm_url);
   try {
@@ -252,6 +282,10 @@ int main(int argc, char** argv) {
       throw std::runtime_error("cannot create the run folder " + opt.out_dir + ": " +
                                (ec ? ec.message() : std::string("not a folder")));
     opt.process.id = -1;
+    plan = glint::swarm::loadFaultPlan(config.scenario_path);
+    fault_base = opt.process.faults;  // the launcher's --fault-* are for its children
+    opt.process.faults = glint::runtime::FaultSpec{};
+    writeFaultsJson(plan, fault_base, config, opt.out_dir);  // checks every process's faults
     // The children get the key file too; an absolute path whatever their working directory.
     if (!opt.process.swarm_key_path.empty()) opt.process.swarm_key_path = fs::absolute(opt.process.swarm_key_path).string();
     self = std::make_unique<glint::runtime::Process>("glint-launch", opt.process);
@@ -269,6 +303,7 @@ int main(int argc, char** argv) {
                                             (fs::path(opt.out_dir) / "logs" / "lcm-logger.log").string());
   }
   Launcher launcher(opt, std::move(config), url);
+  launcher.setFaults(plan, fault_base);
   launcher.startAircraft();
 
   Progress p;

@@ -49,3 +49,17 @@ target_link_libraries(test_options PRIVATE glint_runtime GTest::gtest_main)
 target_compile_definitions(test_options PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(test_options glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-replay glint-status)
 gtest_discover_tests(test_options DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS multiprocess)
+
+# A scenario's faults and phases, and the figures per phase.
+add_executable(test_fault_plan test_fault_plan.cpp)
+target_link_libraries(test_fault_plan PRIVATE glint_swarm glint_eval GTest::gtest_main)
+gtest_discover_tests(test_fault_plan DISCOVERY_TIMEOUT 30)
+
+# A live swarm with injected faults: loss, and the leader silent (multi-process, in a namespace).
+add_executable(test_faulty_swarm test_faulty_swarm.cpp)
+target_include_directories(test_faulty_swarm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../runtime)  # process_harness.hpp
+target_link_libraries(test_faulty_swarm PRIVATE glint_runtime nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(test_faulty_swarm PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+                                                     GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_faulty_swarm glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-eval)
+gtest_discover_tests(test_faulty_swarm DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS multiprocess)
