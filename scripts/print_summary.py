@@ -29,12 +29,14 @@ def main(path):
     p = s.get("processes") or {}
     rows.append(("processes started / crashed", f"{p.get('started')} / {p.get('crashed')}"))
     for ph in s.get("phases") or []:  # a scenario with faults (glint-eval --phases)
-        f = ph.get("formation_error") or {}
+        f = ph.get("formation_error_m") or {}
         extra = ""
         if ph.get("all_followers_hovering_after_s") is not None:
             extra += f", all hovering after {ph['all_followers_hovering_after_s']:.1f} s"
+        if ph.get("followers_following_after_end_s") is not None:
+            extra += f", following {ph['followers_following_after_end_s']:.1f} s after"
         if ph.get("formation_resumed_after_end_s") is not None:
-            extra += f", resumed {ph['formation_resumed_after_end_s']:.1f} s after"
+            extra += f", formation back {ph['formation_resumed_after_end_s']:.1f} s after"
         rows.append((f"phase {ph.get('name')} {ph.get('from_s'):.0f}-{ph.get('to_s'):.0f} s",
                      f"relative {fmt(ph.get('relative_error_m'), ' m')}, formation {fmt(f.get('mean'), ' m')}{extra}"))
     width = max(len(r[0]) for r in rows)

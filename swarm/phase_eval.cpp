@@ -69,6 +69,23 @@ std::optional<double> resumedAfter(const FormationSeries& f, const std::vector<C
   return std::nullopt;
 }
 
+std::optional<double> followingAfter(const std::vector<CommandSample>& cmds, const PhaseSpan& p,
+                                     const std::set<int>& followers) {
+  std::vector<CommandSample> sorted(cmds);
+  std::stable_sort(sorted.begin(), sorted.end(), [](const CommandSample& a, const CommandSample& b) { return a.t_s < b.t_s; });
+  std::map<int, bool> following;
+  for (const auto& c : sorted) {
+    following[c.id] = !c.hover;
+    if (c.t_s < p.to_s || followers.count(c.id) == 0) continue;
+    const bool all = std::all_of(followers.begin(), followers.end(), [&](int id) {
+      const auto it = following.find(id);
+      return it != following.end() && it->second;
+    });
+    if (all) return c.t_s - p.to_s;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::vector<PhaseFigures> evaluatePhases(const RunReport& report, const std::vector<CommandSample>& commands,
@@ -102,6 +119,7 @@ std::vector<PhaseFigures> evaluatePhases(const RunReport& report, const std::vec
     f.all_hovering_after_s = followers.empty() ? std::nullopt : allHoveringAfter(commands, p, followers);
     f.formation_err_before_m = meanIn(report.formation.t_s, report.formation.mean_err_m, p.from_s - 5.0, p.from_s);
     f.formation_resumed_after_s = resumedAfter(report.formation, commands, p, followers, f.formation_err_before_m);
+    if (!followers.empty()) f.following_after_s = followingAfter(commands, p, followers);
     out.push_back(f);
   }
   return out;

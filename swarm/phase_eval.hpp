@@ -45,6 +45,8 @@ struct PhaseFigures {
   // over the 5 s before the phase, with every follower commanding MODE_VELOCITY (unset: never).
   std::optional<double> formation_resumed_after_s;
   std::optional<double> formation_err_before_m;  // that 5 s mean
+  // From the phase's end: every follower's latest command is MODE_VELOCITY again (unset: never).
+  std::optional<double> following_after_s;
 };
 
 std::vector<PhaseFigures> evaluatePhases(const RunReport& report, const std::vector<CommandSample>& commands,

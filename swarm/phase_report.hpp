@@ -57,6 +57,7 @@ inline nlohmann::json phasesJson(const std::vector<PhaseFigures>& figures) {
                                           {"last_second", opt(f.formation_err_end_m)}, {"before", opt(f.formation_err_before_m)}}},
                    {"follower_hover_fraction", f.hover_fraction},
                    {"all_followers_hovering_after_s", opt(f.all_hovering_after_s)},
+                   {"followers_following_after_end_s", opt(f.following_after_s)},
                    {"formation_resumed_after_end_s", opt(f.formation_resumed_after_s)}});
   return out;
 }
@@ -69,12 +70,13 @@ inline void printPhases(const std::vector<PhaseFigures>& figures) {
     return std::string(b);
   };
   for (const auto& f : figures)
-    std::printf("  phase %-14s %5.1f-%5.1f s: relative %s m, formation %s m (max %s), hovering %.0f%%%s%s\n",
+    std::printf("  phase %-14s %5.1f-%5.1f s: relative %s m, formation %s m (max %s), hovering %.0f%%%s%s%s\n",
                 f.span.name.c_str(), f.span.from_s, f.span.to_s, show(f.rel_err_mean_m, "%.3f").c_str(),
                 show(f.formation_err_mean_m, "%.3f").c_str(), show(f.formation_err_max_m, "%.3f").c_str(),
                 100.0 * f.hover_fraction,
                 f.all_hovering_after_s ? (", all hovering after " + show(f.all_hovering_after_s, "%.1f") + " s").c_str() : "",
-                f.formation_resumed_after_s ? (", resumed " + show(f.formation_resumed_after_s, "%.1f") + " s after").c_str() : "");
+                f.following_after_s ? (", following " + show(f.following_after_s, "%.1f") + " s after").c_str() : "",
+                f.formation_resumed_after_s ? (", formation back " + show(f.formation_resumed_after_s, "%.1f") + " s after").c_str() : "");
 }
 
 }  // namespace glint::eval

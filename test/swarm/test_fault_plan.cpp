@@ -129,4 +129,7 @@ TEST(PhaseFigures, HoverTimeResumeAndMeansOnAKnownRun) {
   // 24.0 s on: resumed 4 s after the end.
   ASSERT_TRUE(f[1].formation_resumed_after_s.has_value());
   EXPECT_NEAR(*f[1].formation_resumed_after_s, 4.0, 0.15);
+  // Following again with the first command after the end (20.05 s).
+  ASSERT_TRUE(f[1].following_after_s.has_value());
+  EXPECT_NEAR(*f[1].following_after_s, 0.05, 1e-9);
 }

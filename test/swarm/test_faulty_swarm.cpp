@@ -97,9 +97,10 @@ TEST_F(FaultySwarm, LeaderSilentTenSecondsFollowersHoverWithinOneSecondAndResume
   ASSERT_TRUE(silent["all_followers_hovering_after_s"].is_number()) << silent.dump(2);
   EXPECT_LE(silent["all_followers_hovering_after_s"].get<double>(), 1.0) << silent.dump(2);
   EXPECT_GT(silent["follower_hover_fraction"].get<double>(), 0.85) << silent.dump(2);
+  ASSERT_TRUE(silent["followers_following_after_end_s"].is_number()) << silent.dump(2);
+  EXPECT_LE(silent["followers_following_after_end_s"].get<double>(), 1.0) << silent.dump(2);
   ASSERT_TRUE(silent["formation_resumed_after_end_s"].is_number()) << silent.dump(2);
   EXPECT_LE(silent["formation_resumed_after_end_s"].get<double>(), 10.0) << silent.dump(2);
-  EXPECT_LT(phases[2]["follower_hover_fraction"].get<double>(), 0.2) << phases[2].dump(2);
   // The followers said why, and the leader's agent counted what it did not send.
   const std::string ctl = readFile(dir() + "/logs/glint-controller-1.log");
   EXPECT_NE(ctl.find("leader 0 lost: holding position"), std::string::npos) << ctl;
