@@ -30,6 +30,7 @@
 #include "runtime/cli_checks.hpp"
 #include "runtime/process.hpp"
 #include "swarm/eval.hpp"
+#include "swarm/fault_plan.hpp"
 #include "swarm/formation_message.hpp"
 #include "swarm/host_launch.hpp"
 #include "swarm/swarm_config.hpp"
@@ -115,7 +116,14 @@ class Launcher {
       : opt_(opt), config_(std::move(config)), url_(std::move(url)),
         bin_dir_(fs::canonical("/proc/self/exe").parent_path().string()) {}
 
+  // Testing: the scenario's faults, over the launcher's own --fault-* (which go to every process).
+  void setFaults(glint::swarm::FaultPlan plan, glint::runtime::FaultSpec base) {
+    plan_ = std::move(plan);
+    base_ = std::move(base);
+  }
+
   void start(const std::string& label, std::vector<std::string> argv) {
+    for (auto& a : glint::runtime::faultArgs(glint::swarm::faultsForProcess(plan_, label, base_))) argv.push_back(a);
     const std::string log = (fs::path(opt_.out_dir) / "logs" / (label + ".log")).string();
     managed_.push_back(Managed{label, std::make_unique<ChildProcess>(argv, log), argv});
   }
@@ -189,6 +197,8 @@ class Launcher {
   glint::swarm::SwarmConfig config_;
   std::string url_, bin_dir_;
   std::vector<Managed> managed_;
+  glint::swarm::FaultPlan plan_;
+  glint::runtime::FaultSpec base_;
 };
 
 void parse(CLI::App& app, LaunchOptions& opt) {
@@ -249,6 +259,24 @@ std::string configureHost(LaunchOptions& opt, int num_agents, const std::string&
     throw std::runtime_error(std::string("--ttl/--lcm-url: ") + e.what());
   }
   return host_url;
+}
+
+// RUN/faults.json: the phases glint-eval reports on and every process's injected faults (as its
+// arguments); throws when a process's faults are out of range. Nothing when there are none.
+void writeFaultsJson(const glint::swarm::FaultPlan& plan, const glint::runtime::FaultSpec& base,
+                     const glint::swarm::SwarmConfig& config, const std::string& out_dir) {
+  nlohmann::json j;
+  std::vector<std::string> labels{"glint-sim"};
+  for (const auto& a : config.aircraft)
+    for (const char* kind : {"agent", "estimator", "controller"}) labels.push_back(std::string("glint-") + kind + "-" + std::to_string(a.id));
+  bool any = !plan.phases.empty();
+  for (const auto& label : labels) {
+    const auto spec = glint::swarm::faultsForProcess(plan, label, base);
+    if (spec.any()) j["processes"][label] = glint::runtime::faultArgsText(spec);
+    any = any || spec.any();
+  }
+  for (const auto& p : plan.phases) j["phases"].push_back({{"name", p.name}, {"from_s", p.from_s}, {"to_s", p.to_s}});
+  if (any) std::ofstream(fs::path(out_dir) / "faults.json") << j.dump(2) << "\n";
 }
 
 // Runs until the scenario ends, Ctrl-C or a death; returns the death ("" if none).
@@ -323,6 +351,8 @@ int main(int argc, char** argv) {
   if (opt.tau_s > 0) opt.overrides.tau_s = opt.tau_s;
 
   glint::swarm::SwarmConfig config;
+  glint::swarm::FaultPlan plan;
+  glint::runtime::FaultSpec fault_base;
   std::unique_ptr<glint::runtime::Process> self;
   std::string url = glint::runtime::resolveLcmUrl(opt.process.lcm_url);
   try {
@@ -343,6 +373,10 @@ int main(int argc, char** argv) {
       throw std::runtime_error("cannot create the run folder " + opt.out_dir + ": " +
                                (ec ? ec.message() : std::string("not a folder")));
     opt.process.id = -1;
+    plan = glint::swarm::loadFaultPlan(config.scenario_path);
+    fault_base = opt.process.faults;  // the launcher's --fault-* are for its children
+    opt.process.faults = glint::runtime::FaultSpec{};
+    writeFaultsJson(plan, fault_base, config, opt.out_dir);  // checks every process's faults
     // The children get the key file too (--swarm-key, else the scenario's swarm_key).
     opt.process.swarm_key_path = glint::swarm::runSwarmKeyPath(opt.process.swarm_key_path, config);
     self = std::make_unique<glint::runtime::Process>("glint-launch", opt.process);
@@ -362,6 +396,7 @@ int main(int argc, char** argv) {
   Launcher launcher(opt, std::move(config), url);
   spdlog::info("this host: aircraft {}{}; binaries {}, scenario {}", opt.aircraft.empty() ? "all" : opt.aircraft,
                opt.no_sim ? ", no simulator" : "", launcher.binDir(), launcher.scenarioPath());
+  launcher.setFaults(plan, fault_base);
   launcher.startAircraft();
 
   Progress p;
