@@ -10,6 +10,7 @@ add_library(glint_estimator STATIC
   ekf_pose_estimator.cpp
   csv_io.cpp
   swarm_estimator.cpp
+  swarm_estimator_warm.cpp
   joint_refiner.cpp
   reflection.cpp
   marker_baseline.cpp
@@ -36,8 +37,9 @@ add_library(glint_estimator_node STATIC estimator_node.cpp)
 target_link_libraries(glint_estimator_node PUBLIC glint_localizer glint_lcmtypes glint_sanity_messages)
 
 # The process object: the node on a bus (live or log), with its settings and options.
-add_library(glint_estimator_process STATIC estimator_process.cpp)
-target_link_libraries(glint_estimator_process PUBLIC glint_estimator_node glint_runtime)
+add_library(glint_estimator_process STATIC estimator_process.cpp estimator_checkpointing.cpp checkpoint.cpp)
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(glint_estimator_process PUBLIC glint_estimator_node glint_runtime PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(glint-estimator estimator_main.cpp)
 target_link_libraries(glint-estimator PRIVATE glint_estimator_process)

@@ -67,6 +67,7 @@ class EstimatorNode {
   // The last own broadcast's estimates and source statuses per neighbour.
   const LocalizerOutput& lastOutput() const { return last_output_; }
   const Localizer& localizer() const { return *localizer_; }
+  Localizer& localizer() { return *localizer_; }  // warm restart
   // The receiver's wall clock for the time gate's optional wall check (live buses only).
   void setWallClock(std::function<int64_t()> wall_clock_us) { wall_clock_us_ = std::move(wall_clock_us); }
   const sanity::TimeGate<int>& timeGate() const { return time_gate_; }

@@ -44,6 +44,11 @@ void addEstimatorOptions(CLI::App& app, EstimatorSettings& s) {
       ->check(Positive(10.0));
   app.add_option("--camera-pitch", s.mount_pitch_rad, "camera mount pitch, rad down from body x")
       ->check(InRange(-M_PI_2, M_PI_2));
+  app.add_option("--checkpoint-dir", s.checkpoint_dir, "warm restart: checkpoint into this folder and resume from it");
+  app.add_option("--checkpoint-period", s.checkpoint_period_s, "message time between checkpoints, s")
+      ->check(InRange(0.5, 3600.0));
+  app.add_option("--checkpoint-max-age", s.checkpoint_max_age_s, "oldest checkpoint to resume from, s of message time")
+      ->check(Positive(60.0));
 }
 
 std::vector<std::string> estimatorArgs(const EstimatorSettings& s) {
@@ -60,7 +65,8 @@ EstimatorProcess::EstimatorProcess(runtime::Bus& bus, int self_id, const Estimat
                                    runtime::Process* process)
     : bus_(bus),
       node_(self_id, settings.resolvedSwarmParams(), settings.time_gate),
-      out_channel_(runtime::channel("REL_POSE", self_id)) {
+      out_channel_(runtime::channel("REL_POSE", self_id)),
+      settings_(settings) {
   if (!bus_.isLog()) node_.setWallClock(sanity::wallClockUs);  // used only when max_wall_skew_us > 0
   bus_.subscribe<glint::agent_state_t>(
       "AGENT_STATE_[0-9]+", [this](const glint::agent_state_t& m, const std::string& c) { onAgentState(m, c); }, 2000);
@@ -76,15 +82,18 @@ EstimatorProcess::EstimatorProcess(runtime::Bus& bus, int self_id, const Estimat
     detail += ", camera (" + settings.reflection_preset + ")";
   }
   if (process != nullptr) process->setDetail(detail);
+  if (!settings_.checkpoint_dir.empty()) loadCheckpoint();
 }
 
 void EstimatorProcess::onAgentState(const glint::agent_state_t& msg, const std::string& channel) {
   if (channel != runtime::channel("AGENT_STATE", msg.sender_id))
     return bus_.reject(channel, "sender id does not match the channel");
+  if (!judged_checkpoint_) resumeOrBootstrap(msg.utime);
   std::vector<glint::relative_poses_t> out;
   for (const auto& why : node_.onAgentState(msg, &out)) bus_.reject(channel, why);
   for (const auto& poses : out) bus_.publish(out_channel_, poses);
   if (!out.empty()) logFusedSources(msg.utime);
+  if (!out.empty() && !settings_.checkpoint_dir.empty()) maybeCheckpoint(msg.utime);
 }
 
 // Which sources each neighbour's fused pose used: counted per own broadcast, logged as a share per

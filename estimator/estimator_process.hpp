@@ -7,6 +7,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,12 @@ struct EstimatorSettings {
   // Per-sender message-time checks (sanity/time_gate.hpp); the wall-clock check applies on a live
   // bus only and is off unless max_wall_skew_us is set (simulated time is not wall time).
   sanity::TimeGateParams time_gate;
+  // Warm restart (estimator/checkpoint.hpp): with a folder, the estimator checkpoints there every
+  // checkpoint_period_s of message time and, when it starts, resumes from a checkpoint at most
+  // checkpoint_max_age_s older than the first message it hears (else it bootstraps cold).
+  std::string checkpoint_dir;
+  double checkpoint_period_s = 1.0;
+  double checkpoint_max_age_s = 5.0;
 
   SwarmEstimatorParams resolvedSwarmParams() const;  // joint_mode applied
   CameraEstimationParams cameraParams(int self_id) const;
@@ -53,12 +60,21 @@ class EstimatorProcess {
  private:
   void onAgentState(const glint::agent_state_t& msg, const std::string& channel);
   void logFusedSources(int64_t utime);
+  // Warm restart (estimator_checkpointing.cpp).
+  void loadCheckpoint();
+  void resumeOrBootstrap(int64_t first_utime);
+  void maybeCheckpoint(int64_t utime);
 
   runtime::Bus& bus_;
   EstimatorNode node_;
   std::string out_channel_;
   std::map<int, std::map<std::string, int>> fused_sources_;  // per neighbour: broadcasts per source set
   int64_t fused_log_utime_ = -1;
+  EstimatorSettings settings_;
+  std::optional<WarmState> checkpoint_;  // read at start, until the first own broadcast judges its age
+  bool judged_checkpoint_ = false;
+  int64_t checkpoint_utime_ = -1;  // message time of the last checkpoint written
+  bool checkpoint_write_failed_ = false;
 };
 
 }  // namespace glint::estimator

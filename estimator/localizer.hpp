@@ -113,6 +113,7 @@ class Localizer {
   // The fusion of each neighbour at the last update (which sources, gated or not).
   const std::map<int, FusedPose>& lastFusion() const { return last_fusion_; }
   const UwbSource& uwb() const { return uwb_; }
+  UwbSource& uwb() { return uwb_; }  // warm restart
   const RangeSource& range() const { return range_; }
 
  private:

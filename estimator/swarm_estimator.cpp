@@ -35,6 +35,7 @@ std::vector<std::string> SwarmEstimator::addAgentState(const AgentStateSample& s
     reasons.push_back("agent state out of order");
     return reasons;
   }
+  if (track.bridge_gap) bridgeGap(track, state);
   // The first broadcast covers one nominal period (its velocity is the mean over it).
   const int64_t start = track.covered_utime >= 0 ? track.covered_utime : state.utime - 100000;
   Eigen::Vector3d cum_start_m = Eigen::Vector3d::Zero();
@@ -178,6 +179,7 @@ std::vector<NeighbourPose> SwarmEstimator::estimates(int64_t now_utime) {
   if (params_.joint) refineJointly(ensurePairwise, &out);
   for (size_t k = 0; k < out.size(); ++k)
     if (!out[k].joint) ensurePairwise(k);
+  if (resume_trust_us_ > 0) gateWhileResuming(&out);
   return out;
 }
 
@@ -211,6 +213,10 @@ void SwarmEstimator::selectJointCandidates(const std::function<void(size_t)>& en
       continue;
     }
     if (!joint_memory_.count(n.id)) {
+      if (resume_trust_us_ > 0) {  // a restarted estimator's young pairwise estimate is no start
+        n.source = "restarted: no joint start yet";
+        continue;
+      }
       ensure_pairwise(k);
       if (!n.pose.valid) {
         n.source = "no pairwise estimate to start from";

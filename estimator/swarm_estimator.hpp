@@ -61,6 +61,39 @@ struct NeighbourPose {
   std::string source;    // "joint", or why the pairwise estimate is used ("joint off", "too few ranges", ...)
 };
 
+// What a restarted estimator resumes from (estimator/checkpoint.hpp stores it; what is kept and
+// why: swarm_estimator_warm.cpp): the joint refinement's window — every agent's broadcast
+// velocity history and the swarm's ranges — and its last solution per neighbour. Frames: p_m in
+// L_self; the bias and each track's velocities in the agent's own frame.
+struct WarmNeighbour {
+  int id = 0;
+  int64_t utime = 0;                                   // µs, the time p_m refers to (t_N of its solve)
+  Eigen::Vector3d p_m = Eigen::Vector3d::Zero();       // L_self
+  double yaw_rad = 0.0;                                // heading of L_other in L_self
+  Eigen::Vector2d bias_mps = Eigen::Vector2d::Zero();  // odometry bias relative to the observer's, L_other
+};
+struct WarmSegment {
+  int64_t start_utime = 0, end_utime = 0;              // µs, the period (start, end] the velocity covers
+  Eigen::Vector3d vel_mps = Eigen::Vector3d::Zero();   // mean velocity, L_id
+  double height_m = 0.0;
+};
+struct WarmTrack {
+  int id = 0;
+  std::vector<WarmSegment> segments;  // contiguous, in time order
+};
+struct WarmRange {
+  int64_t utime = 0;
+  int id_lo = 0, id_hi = 0;  // id_lo < id_hi
+  double range_m = 0.0;
+};
+struct WarmState {
+  int self_id = 0;
+  int64_t utime = -1;  // µs, latest message time the estimator had heard
+  std::vector<WarmNeighbour> neighbours;
+  std::vector<WarmTrack> tracks;
+  std::vector<WarmRange> ranges;  // in (utime, lo, hi) order
+};
+
 struct SwarmEstimatorParams {
   std::string kind = "aml";      // "aml" | "ekf"
   PairwiseParams pairwise;
@@ -108,6 +141,23 @@ class SwarmEstimator {
   int selfId() const { return self_id_; }
   int64_t latestUtime() const { return latest_utime_; }
 
+  // Warm restart (swarm_estimator_warm.cpp). warmState: what is worth resuming from now (nothing
+  // without the joint refinement: the pairwise estimators restart cold). warmStart, on a fresh
+  // estimator before its first broadcast: the joint window and solutions come back as they were;
+  // the broadcasts missed while the process was down are bridged as any late broadcast is (the
+  // first one after the gap holds its velocity over it). false and *why when refused (another
+  // aircraft's, or not fresh).
+  WarmState warmState() const;
+  bool warmStart(const WarmState& state, std::string* why = nullptr);
+  int warmStartsApplied() const { return warm_applied_; }
+  // A restarted estimator (with or without a usable checkpoint): for the first trust_after_s of
+  // message time its pairwise estimates, which rest on the few ranges heard since the restart,
+  // are published valid = false ("restarted: pairwise not yet trusted") and are no starting
+  // point for the joint refinement, so only a neighbour resumed from the checkpoint is published
+  // valid meanwhile. Without it (a process's first start) nothing changes.
+  void markRestarted(double trust_after_s = 10.0);
+  bool resuming() const { return resume_trust_us_ > 0; }
+
  private:
   struct Segment {
     int64_t start_utime, end_utime;
@@ -118,6 +168,7 @@ class SwarmEstimator {
   struct AgentTrack {
     std::deque<Segment> segments;
     int64_t covered_utime = -1;  // velocity known up to here
+    bool bridge_gap = false;     // restored from a checkpoint: the next broadcast follows a gap
   };
   struct Pair {
     std::unique_ptr<PairwiseEstimator> estimator;
@@ -189,6 +240,13 @@ class SwarmEstimator {
   int64_t last_check_utime_ = -1;  // t_N of the latest check against pairwise / other starts
   std::vector<JointRange> joint_scratch_;  // the ranges of one solve
   int64_t latest_utime_ = -1;
+  void gateWhileResuming(std::vector<NeighbourPose>* out);
+  // The broadcasts missed while a restarted estimator was down: the velocity ramps linearly from
+  // the last restored one to the first new one (a held velocity would shift every range before
+  // the gap by the error of that guess).
+  void bridgeGap(AgentTrack& track, const AgentStateSample& state);
+  int64_t resume_trust_us_ = 0, resume_start_utime_ = -1;
+  int warm_applied_ = 0;
 };
 
 }  // namespace glint::estimator

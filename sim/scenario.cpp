@@ -510,7 +510,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
   if (!root || root.IsNull()) r.fail("(file)", "empty scenario");
   r.checkKeys(root, "", {"name", "description", "seed", "duration_s", "leader_id", "num_agents",
                          "formation", "agents", "takeoff", "rates", "noise", "dynamics", "layout",
-                         "camera"});
+                         "camera", "kills"});  // kills: glint-launch's (swarm/kill_schedule.hpp)
   Scenario s;
   readHeader(r, root, s);
   if (const YAML::Node n = root["layout"]) readLayout(r, n, s.layout);

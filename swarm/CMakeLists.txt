@@ -3,16 +3,17 @@
 # run's metrics against truth), with the evaluation library glint_eval.
 find_package(nlohmann_json 3 REQUIRED)
 
-add_library(glint_eval STATIC eval.cpp)
+add_library(glint_eval STATIC eval.cpp recovery.cpp)
 glint_room(glint_eval swarm)
 target_link_libraries(glint_eval PUBLIC glint_controller glint_geometry Eigen3::Eigen)
 
 # The swarm configuration (scenario + overrides -> every process's settings) and the log scan.
-add_library(glint_swarm STATIC swarm_config.cpp log_scan.cpp)
+add_library(glint_swarm STATIC swarm_config.cpp log_scan.cpp supervisor.cpp supervised_set.cpp kill_schedule.cpp)
 glint_room(glint_swarm swarm)
-target_link_libraries(glint_swarm PUBLIC glint_sim glint_agent glint_estimator_process glint_controller_process glint_runtime)
+target_link_libraries(glint_swarm PUBLIC glint_sim glint_agent glint_estimator_process glint_controller_process glint_runtime
+                      nlohmann_json::nlohmann_json)
 
-add_executable(glint-eval eval_main.cpp)
+add_executable(glint-eval eval_main.cpp restarts_summary.cpp)
 target_link_libraries(glint-eval PRIVATE glint_eval glint_runtime nlohmann_json::nlohmann_json CLI11::CLI11)
 # Where scripts/plot_run.py lives; $GLINT_SCRIPTS_DIR overrides it at run time.
 target_compile_definitions(glint-eval PRIVATE GLINT_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")

@@ -36,7 +36,9 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <glint/agent_state_t.hpp>
 #include <glint/formation_t.hpp>
+#include <glint/velocity_cmd_t.hpp>
 #include <glint/relative_poses_t.hpp>
 #include <glint/status_t.hpp>
 #include <glint/truth_t.hpp>
@@ -45,6 +47,7 @@
 #include "runtime/signing.hpp"
 #include "swarm/eval.hpp"
 #include "swarm/formation_message.hpp"
+#include "swarm/restarts_summary.hpp"
 
 #ifndef GLINT_SCRIPTS_DIR
 #define GLINT_SCRIPTS_DIR "scripts"
@@ -66,6 +69,7 @@ struct Options {
   bool no_plots = false;
   bool tolerate_corrupt = false;
   std::string swarm_key_path;  // empty: every message counts
+  std::string restarts_path;   // glint-launch's restarts.json (default: beside --processes)
 };
 
 // Everything read from the log.
@@ -80,6 +84,7 @@ struct LogContents {
   std::map<std::string, int64_t> fused_sources;  // valid fused poses per set of sources used
   int64_t poses_total = 0, poses_invalid = 0, poses_stale = 0, poses_non_finite = 0, poses_self = 0;
   std::set<int> observers;
+  std::map<std::string, std::vector<int64_t>> output_utimes;  // REL_POSE_i, AGENT_STATE_i, CMD_VEL_i
 };
 
 // "REL_POSE_3" -> 3; nullopt for anything else.
@@ -190,8 +195,14 @@ bool readLog(const std::string& path, LogContents& log, std::string& error, cons
       "REL_POSE_[0-9]+",
       [&](const glint::relative_poses_t& m, const std::string& channel) {
         if (const auto observer = relPoseObserver(channel)) handleRelPoses(*observer, m, log);
+        log.output_utimes[channel].push_back(m.utime);
       },
       1);
+  // When each process's output was on the bus (recovery after a kill: swarm/recovery.hpp).
+  bus->subscribe<glint::agent_state_t>(
+      "AGENT_STATE_[0-9]+", [&](const glint::agent_state_t& m, const std::string& c) { log.output_utimes[c].push_back(m.utime); }, 1);
+  bus->subscribe<glint::velocity_cmd_t>(
+      "CMD_VEL_[0-9]+", [&](const glint::velocity_cmd_t& m, const std::string& c) { log.output_utimes[c].push_back(m.utime); }, 1);
   bus->subscribe<glint::status_t>(
       "STATUS_.*", [&](const glint::status_t& m, const std::string& channel) { log.last_status[channel] = m; }, 1);
   bus->run();
@@ -477,6 +488,10 @@ json formationJson(const ev::RunReport& report, const LogContents& log) {
 // What the log held besides the estimates: counts, decode errors, heartbeats.
 void addLogFacts(const ev::RunReport& report, const LogContents& log, const Options& options, json& summary) {
   summary["processes"] = readProcesses(options.processes_path);
+  std::string restarts_path = options.restarts_path;
+  if (restarts_path.empty() && !options.processes_path.empty())
+    restarts_path = (fs::path(options.processes_path).parent_path() / "restarts.json").string();
+  summary["restarts"] = ev::restartsSummary(restarts_path, log.output_utimes, summary["t0_utime"].get<int64_t>(), report);
   summary["num_estimates"] = report.errors.size();
   summary["estimates"] = {{"poses_total", log.poses_total},
                           {"invalid", log.poses_invalid},
@@ -640,6 +655,7 @@ int main(int argc, char** argv) {
   app.add_option("--processes", options.processes_path,
                  "JSON {\"started\": N, \"crashed\": M, \"names\": [...]} from the launcher");
   app.add_option("--scenario-name", options.scenario_name, "scenario name for summary.json");
+  app.add_option("--restarts", options.restarts_path, "glint-launch's restarts.json (default: beside --processes)");
   app.add_option("--swarm-key", options.swarm_key_path, "the swarm key: count only messages signed with it");
   app.add_flag("--no-plots", options.no_plots, "write JSON and CSV only");
   app.add_flag("--tolerate-corrupt", options.tolerate_corrupt,

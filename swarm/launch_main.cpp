@@ -2,11 +2,16 @@
 // aircraft, its agent (glint-agent; glint-sim-agent when the scenario gives it a simulated
 // camera), glint-estimator and glint-controller — configured by the swarm configuration
 // (swarm_config.hpp), records everything with lcm-logger into the run folder, shows one live
-// progress line, and stops everything at the end of the scenario, on Ctrl-C, or when a process
-// dies (exit code 1, naming it). The progress line's formation error is glint-eval's
-// (FormationErrorMean), so the last line printed equals summary.json's mean.
-// Exit codes: 0 the run finished or was stopped cleanly; 1 a process died or did not stop
-// cleanly; 2 a rejected command line, scenario or run folder (nothing was started).
+// progress line, and stops everything at the end of the scenario or on Ctrl-C. A process that
+// dies is restarted under a policy with back-off and a budget (swarm/supervisor.hpp); only a
+// spent budget, or the simulator's death, ends the run (exit code 1, naming it). A scenario's
+// `kills:` (swarm/kill_schedule.hpp) are sent on simulated time. restarts.json in the run folder
+// records the restarts and kills (glint-eval merges it into summary.json). The progress line's
+// formation error is glint-eval's (FormationErrorMean), so the last line printed equals
+// summary.json's mean.
+// Exit codes: 0 the run finished or was stopped cleanly; 1 a process died beyond its restart
+// budget or did not stop cleanly; 2 a rejected command line, scenario or run folder (nothing was
+// started).
 #include <glint/formation_t.hpp>
 #include <glint/relative_poses_t.hpp>
 #include <glint/status_t.hpp>
@@ -30,6 +35,8 @@
 #include "runtime/process.hpp"
 #include "swarm/eval.hpp"
 #include "swarm/formation_message.hpp"
+#include "swarm/kill_schedule.hpp"
+#include "swarm/supervised_set.hpp"
 #include "swarm/swarm_config.hpp"
 
 namespace fs = std::filesystem;
@@ -45,16 +52,12 @@ struct LaunchOptions {
   bool record = true;
   glint::swarm::SwarmOverrides overrides;
   glint::runtime::ProcessOptions process;
-};
-
-struct Managed {
-  std::string name;  // "glint-estimator-3"
-  std::unique_ptr<ChildProcess> child;
+  glint::swarm::RestartPolicy restart;
 };
 
 // What the progress line shows, on message time.
 struct Progress {
-  int64_t sim_utime = 0, ranges = 0, poses = 0, last_ranges = 0, last_poses = 0;
+  int64_t sim_utime = 0, first_utime = -1, ranges = 0, poses = 0, last_ranges = 0, last_poses = 0;
   glint::eval::FormationErrorMean formation;
   std::optional<glint::eval::FormationShape> shape;  // the latest FORMATION heard
   std::set<std::string> heard;                       // heartbeat channels
@@ -62,6 +65,7 @@ struct Progress {
 
 void onTruth(const glint::truth_t& t, Progress* p) {
   p->sim_utime = t.utime;
+  if (p->first_utime < 0) p->first_utime = t.utime;
   if (!p->shape || t.num_agents < 0 || static_cast<int>(t.agent_id.size()) != t.num_agents) return;
   std::map<int, Eigen::Vector3d> positions_m;
   for (int k = 0; k < t.num_agents; ++k) {
@@ -102,11 +106,14 @@ class Launcher {
  public:
   Launcher(const LaunchOptions& opt, glint::swarm::SwarmConfig config, std::string url)
       : opt_(opt), config_(std::move(config)), url_(std::move(url)),
-        bin_dir_(fs::canonical("/proc/self/exe").parent_path().string()) {}
+        bin_dir_(fs::canonical("/proc/self/exe").parent_path().string()),
+        set_(opt.restart, (fs::path(opt.out_dir) / "logs").string()) {}
 
+  // Every aircraft's process is supervised; the simulator is the swarm's clock: its end (exit 0)
+  // ends the run, its death fails it.
   void start(const std::string& label, std::vector<std::string> argv) {
-    const std::string log = (fs::path(opt_.out_dir) / "logs" / (label + ".log")).string();
-    managed_.push_back(Managed{label, std::make_unique<ChildProcess>(std::move(argv), log)});
+    const bool sim = label == "glint-sim";
+    set_.start(label, std::move(argv), /*supervised=*/!sim, /*ends_run=*/sim);
   }
 
   // Per aircraft: agent, estimator, controller; each with exactly the configured settings.
@@ -119,6 +126,7 @@ class Launcher {
       if (a.camera) agent.insert(agent.end(), {"--scenario", config_.scenario_path});
       std::vector<std::string> est{bin_dir_ + "/glint-estimator"};
       for (auto& s : glint::estimator::estimatorArgs(a.estimator)) est.push_back(s);
+      est.insert(est.end(), {"--checkpoint-dir", (fs::path(opt_.out_dir) / "checkpoints").string()});
       std::vector<std::string> ctl{bin_dir_ + "/glint-controller"};
       for (auto& s : glint::controller::controllerArgs(a.controller)) ctl.push_back(s);
       start("glint-agent-" + sid, withBus(agent, a.id, url_, opt_.process.swarm_key_path));
@@ -133,47 +141,45 @@ class Launcher {
     start("glint-sim", withBus(sim, -1, url_, opt_.process.swarm_key_path));
   }
 
-  // The first process that died ("" if none); *finished when the simulator ended the scenario.
-  std::string firstDeath(bool* finished) const {
-    for (const auto& m : managed_) {
-      if (m.child->alive()) continue;
-      if (m.name == "glint-sim" && m.child->exitCode() == 0) {
-        *finished = true;
-        return {};
-      }
-      return m.name + " (" + m.child->describeExit() + ")";
+  // Restarts what is due; the fatal death ("" if none); *finished when the simulator ended the
+  // scenario. Sends the scheduled kills that are due on simulated time.
+  std::string firstDeath(bool* finished, const Progress& p) {
+    const double sim_s = p.first_utime < 0 ? -1.0 : (p.sim_utime - p.first_utime) * 1e-6;
+    while (p.first_utime >= 0 && next_kill_ < kills_.size() && kills_[next_kill_].at_s <= sim_s) {
+      const auto& k = kills_[next_kill_++];
+      const bool sent = set_.signal(k.process, k.signal);
+      set_.noteKill(k.process, k.signal_name, k.at_s, sim_s, sent);
+      spdlog::info("scheduled kill at {:.1f} s: SIG{} to {}{}", sim_s, k.signal_name, k.process, sent ? "" : " (not running)");
     }
-    return {};
+    const double now_s = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    return set_.poll(now_s, sim_s, finished);
   }
 
+  void setKills(std::vector<glint::swarm::ScheduledKill> kills) { kills_ = std::move(kills); }
+
   // Stops every process; the names of those that did not stop cleanly.
-  std::vector<std::string> stopAll() {
-    std::vector<std::string> crashed;
-    for (auto& m : managed_) {
-      const bool was_alive = m.child->alive();
-      const int code = m.child->stop(std::chrono::milliseconds(2000));
-      if ((!was_alive && !(m.name == "glint-sim" && code == 0)) || (was_alive && code != 0))
-        crashed.push_back(m.name + " (" + m.child->describeExit() + ")");
-    }
-    return crashed;
-  }
+  std::vector<std::string> stopAll() { return set_.stopAll(); }
 
   void writeProcesses(const std::vector<std::string>& crashed) const {
     nlohmann::json processes;
-    processes["started"] = managed_.size();
+    processes["started"] = set_.size();
     processes["crashed"] = crashed.size();
     processes["crashed_names"] = crashed;
-    for (const auto& m : managed_) processes["names"].push_back(m.name);
+    processes["names"] = set_.names();
+    processes["restarts"] = set_.totalRestarts();
     std::ofstream(fs::path(opt_.out_dir) / "processes.json") << processes.dump(2) << "\n";
+    std::ofstream(fs::path(opt_.out_dir) / "restarts.json") << set_.record().dump(2) << "\n";
   }
 
-  size_t size() const { return managed_.size(); }
+  size_t size() const { return set_.size(); }
 
  private:
   const LaunchOptions& opt_;
   glint::swarm::SwarmConfig config_;
   std::string url_, bin_dir_;
-  std::vector<Managed> managed_;
+  glint::swarm::SupervisedSet set_;
+  std::vector<glint::swarm::ScheduledKill> kills_;
+  size_t next_kill_ = 0;
 };
 
 void parse(CLI::App& app, LaunchOptions& opt) {
@@ -195,6 +201,12 @@ void parse(CLI::App& app, LaunchOptions& opt) {
   app.add_option("--joint", opt.overrides.joint, "joint refinement of every estimator: auto (on for aml, off for ekf), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}));
   app.add_flag("!--no-record", opt.record, "do not record the run with lcm-logger");
+  app.add_option("--restart-budget", opt.restart.budget, "restarts allowed per process over the run (0: a death fails the run)")
+      ->check(CLI::Range(0, 1000));
+  app.add_option("--restart-backoff", opt.restart.backoff_initial_s, "wait before the first restart of a series, s (doubling)")
+      ->check(InRange(0.0, 60.0));
+  app.add_option("--restart-backoff-max", opt.restart.backoff_max_s, "longest wait before a restart, s")
+      ->check(InRange(0.0, 600.0));
 }
 
 // Runs until the scenario ends, Ctrl-C or a death; returns the death ("" if none).
@@ -204,7 +216,7 @@ std::string watch(glint::runtime::Bus& bus, Launcher& launcher, Progress& p, dou
   auto last_print = std::chrono::steady_clock::now();
   while (!glint::runtime::Process::stopFlag()) {
     bus.spinOnce(20);
-    died = launcher.firstDeath(finished);
+    died = launcher.firstDeath(finished, p);
     if (*finished || !died.empty()) break;
     const auto now = std::chrono::steady_clock::now();
     const double since_s = std::chrono::duration<double>(now - last_print).count();
@@ -233,6 +245,7 @@ int main(int argc, char** argv) {
   if (opt.tau_s > 0) opt.overrides.tau_s = opt.tau_s;
 
   glint::swarm::SwarmConfig config;
+  std::vector<glint::swarm::ScheduledKill> kills;
   std::unique_ptr<glint::runtime::Process> self;
   const std::string url = glint::runtime::resolveLcmUrl(opt.process.lcm_url);
   try {
@@ -243,10 +256,16 @@ int main(int argc, char** argv) {
       std::strftime(stamp, sizeof(stamp), "%Y%m%d-%H%M%S", std::localtime(&now));
       opt.out_dir = "runs/" + config.scenario.name + "-" + stamp;
     }
+    if (const std::string why = glint::swarm::checkPolicy(opt.restart); !why.empty())
+      throw std::runtime_error("--restart-backoff-max: " + why);
+    std::vector<int> ids;
+    for (const auto& a : config.aircraft) ids.push_back(a.id);
+    kills = glint::swarm::loadKills(config.scenario_path, ids, config.scenario.duration_s);
     if (config.scenario.numAgents() > glint::sim::kMaxAgents)
       throw std::runtime_error("the scenario has " + std::to_string(config.scenario.numAgents()) +
                                " aircraft: glint-launch starts at most " + std::to_string(glint::sim::kMaxAgents));
     std::error_code ec;
+    fs::remove_all(fs::path(opt.out_dir) / "checkpoints", ec);  // a reused folder: no earlier run's state
     fs::create_directories(fs::path(opt.out_dir) / "logs", ec);
     if (ec || !fs::is_directory(fs::path(opt.out_dir) / "logs"))
       throw std::runtime_error("cannot create the run folder " + opt.out_dir + ": " +
@@ -269,6 +288,7 @@ int main(int argc, char** argv) {
                                             (fs::path(opt.out_dir) / "logs" / "lcm-logger.log").string());
   }
   Launcher launcher(opt, std::move(config), url);
+  launcher.setKills(std::move(kills));
   launcher.startAircraft();
 
   Progress p;

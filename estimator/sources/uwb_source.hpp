@@ -30,6 +30,7 @@ class UwbSource {
   static SourceStatus status(const NeighbourPose& n);
 
   const SwarmEstimator& swarm() const { return swarm_; }
+  SwarmEstimator& swarm() { return swarm_; }  // warm restart
   int selfId() const { return swarm_.selfId(); }
 
  private:

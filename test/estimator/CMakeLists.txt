@@ -37,6 +37,12 @@ target_link_libraries(test_localizer PRIVATE glint_estimator_node glint_agent gl
 target_compile_definitions(test_localizer PRIVATE GLINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(test_localizer DISCOVERY_TIMEOUT 60)
 
+# Warm restart: the checkpoint (round trip, hostile and old checkpoints, atomic replacement) and
+# the swarm estimator resumed from it on a simulated flight.
+add_executable(test_warm_restart test_checkpoint.cpp test_warm_start.cpp)
+target_link_libraries(test_warm_restart PRIVATE glint_estimator_process glint_agent glint_sim GTest::gtest_main)
+gtest_discover_tests(test_warm_restart DISCOVERY_TIMEOUT 60)
+
 if(GLINT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(glint_bench_estimator bench_estimator.cpp)

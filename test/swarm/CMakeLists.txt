@@ -22,6 +22,11 @@ add_executable(test_swarm_config test_swarm_config.cpp)
 target_link_libraries(test_swarm_config PRIVATE glint_swarm GTest::gtest_main)
 gtest_discover_tests(test_swarm_config DISCOVERY_TIMEOUT 30)
 
+# glint-launch's supervision: the restart policy, the scheduled kills, the supervised set.
+add_executable(test_supervisor test_supervisor.cpp)
+target_link_libraries(test_supervisor PRIVATE glint_swarm GTest::gtest_main)
+gtest_discover_tests(test_supervisor DISCOVERY_TIMEOUT 30)
+
 # Crafted logs (2 GB record, flipped bytes, inflated counts) against the glint-eval and
 # glint-replay binaries: no crash, bounded memory, exit 3 unless --tolerate-corrupt.
 if(TARGET glint-eval AND TARGET glint-replay)

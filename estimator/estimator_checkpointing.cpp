@@ -1,0 +1,61 @@
+// EstimatorProcess's warm restart: the checkpoint read at start, judged against the first
+// broadcast heard (before it is used), and written on message time at a bounded rate
+// (estimator/checkpoint.hpp).
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+
+#include "estimator/checkpoint.hpp"
+#include "estimator/estimator_process.hpp"
+
+namespace glint::estimator {
+
+void EstimatorProcess::loadCheckpoint() {
+  std::error_code ec;
+  std::filesystem::create_directories(settings_.checkpoint_dir, ec);
+  const std::string path = checkpointPath(settings_.checkpoint_dir, node_.selfId());
+  if (!std::filesystem::exists(path, ec)) {
+    spdlog::info("no checkpoint at {}: the estimator bootstraps from the swarm's broadcasts", path);
+    return;
+  }
+  // A checkpoint in the folder means this is a restart within the run (glint-launch empties the
+  // folder when a run starts): young pairwise estimates are not trusted, whatever the checkpoint.
+  node_.localizer().uwb().swarm().markRestarted();
+  std::string why;
+  checkpoint_ = readCheckpoint(path, node_.selfId(), &why);
+  if (!checkpoint_) spdlog::warn("checkpoint {} refused: {}; the estimator bootstraps from the swarm's broadcasts", path, why);
+}
+
+void EstimatorProcess::resumeOrBootstrap(int64_t first_utime) {
+  judged_checkpoint_ = true;
+  if (!checkpoint_) return;
+  const std::string why = checkAge(*checkpoint_, first_utime, settings_.checkpoint_max_age_s);
+  if (!why.empty()) {
+    spdlog::warn("checkpoint refused: {}; the estimator bootstraps from the swarm's broadcasts", why);
+  } else {
+    std::string refused;
+    auto& swarm = node_.localizer().uwb().swarm();
+    if (swarm.warmStart(*checkpoint_, &refused))
+      spdlog::info("resumed from the checkpoint of {:.3f} s ({:.3f} s old): {} of {} neighbour(s), {} ranges",
+                   checkpoint_->utime * 1e-6, (first_utime - checkpoint_->utime) * 1e-6, swarm.warmStartsApplied(),
+                   checkpoint_->neighbours.size(), checkpoint_->ranges.size());
+    else
+      spdlog::warn("checkpoint not resumed: {}; the estimator bootstraps from the swarm's broadcasts", refused);
+  }
+  checkpoint_.reset();
+}
+
+void EstimatorProcess::maybeCheckpoint(int64_t utime) {
+  const int64_t period_us = static_cast<int64_t>(settings_.checkpoint_period_s * 1e6);
+  if (checkpoint_utime_ >= 0 && utime - checkpoint_utime_ < period_us && utime >= checkpoint_utime_) return;
+  const SwarmEstimator& swarm = node_.localizer().uwb().swarm();
+  checkpoint_utime_ = utime;
+  std::string why;
+  if (!writeCheckpoint(checkpointPath(settings_.checkpoint_dir, node_.selfId()), swarm.warmState(), &why) &&
+      !checkpoint_write_failed_) {
+    checkpoint_write_failed_ = true;  // logged once
+    spdlog::warn("checkpoint not written: {}", why);
+  }
+}
+
+}  // namespace glint::estimator

@@ -1,0 +1,114 @@
+// Warm restart of SwarmEstimator: what a checkpoint holds and how a restarted estimator resumes.
+//
+// Kept: the joint refinement's window and its solution. The solution per neighbour (position,
+// heading, relative odometry bias) is what takes the swarm many seconds of motion to find; the
+// window — every agent's velocity history and the swarm's ranges over the last joint_window_s —
+// is what makes the next solve as good as the last one: resumed with the solution alone, a
+// restarted estimator solved on half a second of ranges and its error was about twice the
+// others' for many seconds (a short window pins the headings poorly). Both are small: for five
+// aircraft about 1 200 velocity segments and 5 000 ranges.
+// Not kept: the pairwise estimators' recursions (their state is not meant to be exported; they
+// restart cold and are not trusted until they have run a while, see markRestarted), the
+// covariances (each solve computes its own from its window) and the range queues (ranges
+// waiting for a late broadcast: a few tenths of a second, re-sent by nobody, lost like any
+// broadcast missed while the process was down).
+#include <algorithm>
+#include <cmath>
+
+#include "estimator/swarm_estimator.hpp"
+
+namespace glint::estimator {
+
+WarmState SwarmEstimator::warmState() const {
+  WarmState w;
+  w.self_id = self_id_;
+  w.utime = latest_utime_;
+  if (!params_.joint) return w;
+  // What the next solve can use: the window before the latest time, and the stale margin.
+  const int64_t from = latest_utime_ - static_cast<int64_t>((params_.joint_window_s + params_.stale_after_s + 1.0) * 1e6);
+  for (const auto& [id, track] : tracks_) {
+    WarmTrack t{id, {}};
+    for (const auto& s : track.segments)
+      if (s.end_utime >= from) t.segments.push_back(WarmSegment{s.start_utime, s.end_utime, s.vel_mps, s.height_m});
+    if (!t.segments.empty()) w.tracks.push_back(std::move(t));
+  }
+  for (auto it = joint_ranges_.lower_bound(RangeKey{from, -1, -1}); it != joint_ranges_.end(); ++it)
+    w.ranges.push_back(WarmRange{std::get<0>(it->first), std::get<1>(it->first), std::get<2>(it->first), it->second.range_m});
+  for (const auto& [id, jm] : joint_memory_) w.neighbours.push_back(WarmNeighbour{id, jm.t_utime, jm.p_m, jm.yaw_rad, jm.bias_mps});
+  return w;
+}
+
+bool SwarmEstimator::warmStart(const WarmState& state, std::string* why) {
+  const auto refuse = [&](const std::string& reason) {
+    if (why) *why = reason;
+    return false;
+  };
+  if (!params_.joint) return refuse("the joint refinement is off: the pairwise estimators restart cold");
+  if (state.self_id != self_id_) return refuse("the state of aircraft " + std::to_string(state.self_id));
+  if (!tracks_.empty() || !joint_ranges_.empty()) return refuse("the estimator has started already");
+  for (const auto& t : state.tracks) {
+    AgentTrack& track = tracks_[t.id];
+    Eigen::Vector3d cum = Eigen::Vector3d::Zero();  // from the first restored segment's start
+    for (const auto& s : t.segments) {
+      if (!track.segments.empty() && s.start_utime != track.covered_utime) break;  // contiguous only
+      if (s.end_utime <= s.start_utime) break;
+      track.segments.push_back(Segment{s.start_utime, s.end_utime, s.vel_mps, s.height_m, cum});
+      cum += s.vel_mps * ((s.end_utime - s.start_utime) * 1e-6);
+      track.covered_utime = s.end_utime;
+    }
+    track.bridge_gap = true;
+    if (track.segments.empty()) tracks_.erase(t.id);
+  }
+  for (const auto& r : state.ranges)
+    if (r.id_lo < r.id_hi && r.range_m > 0 && std::isfinite(r.range_m))
+      joint_ranges_.emplace(RangeKey{r.utime, r.id_lo, r.id_hi}, JointRangeRecord{r.range_m});
+  const auto self = tracks_.find(self_id_);
+  for (const auto& n : state.neighbours) {
+    const auto other = tracks_.find(n.id);
+    Eigen::Vector3d cum_self, cum_other;
+    if (self == tracks_.end() || other == tracks_.end() || n.id == self_id_ ||
+        !cumulativeAt(self->second, n.utime, &cum_self) || !cumulativeAt(other->second, n.utime, &cum_other))
+      continue;  // its solution is not inside the restored window: that neighbour starts cold
+    joint_memory_[n.id] = JointMemory{n.p_m, n.yaw_rad, n.bias_mps, n.utime, cum_self, cum_other};
+    ++warm_applied_;
+  }
+  latest_utime_ = std::max(latest_utime_, state.utime);
+  return true;
+}
+
+void SwarmEstimator::bridgeGap(AgentTrack& track, const AgentStateSample& state) {
+  track.bridge_gap = false;
+  constexpr int64_t kPeriodUs = 100000, kStepUs = 100000;  // the broadcasts' nominal period
+  if (track.segments.empty() || state.utime - track.covered_utime <= kPeriodUs + kPeriodUs / 2) return;
+  const Eigen::Vector3d v0 = track.segments.back().vel_mps;
+  const int64_t from = track.covered_utime, to = state.utime - kPeriodUs;
+  // Piecewise constant in steps of one period, each the ramp's mean over its step.
+  for (int64_t a = from; a < to; a += kStepUs) {
+    const int64_t b = std::min(to, a + kStepUs);
+    const double mid = (0.5 * (a + b) - from) / static_cast<double>(to - from + kPeriodUs);
+    const Segment& last = track.segments.back();
+    const Eigen::Vector3d cum = last.cum_start_m + last.vel_mps * ((last.end_utime - last.start_utime) * 1e-6);
+    track.segments.push_back(Segment{a, b, v0 + mid * (state.vel_mps - v0), state.height_m, cum});
+    track.covered_utime = b;
+  }
+}
+
+void SwarmEstimator::markRestarted(double trust_after_s) {
+  resume_trust_us_ = std::max<int64_t>(1, static_cast<int64_t>(trust_after_s * 1e6));
+  resume_start_utime_ = -1;
+}
+
+void SwarmEstimator::gateWhileResuming(std::vector<NeighbourPose>* out) {
+  if (resume_start_utime_ < 0) resume_start_utime_ = latest_utime_;
+  if (latest_utime_ - resume_start_utime_ >= resume_trust_us_) {
+    resume_trust_us_ = 0;  // resumed: from now on as any estimator
+    return;
+  }
+  for (auto& n : *out) {
+    if (n.joint || !n.pose.valid) continue;
+    n.pose.valid = false;
+    n.source = "restarted: pairwise not yet trusted";
+  }
+}
+
+}  // namespace glint::estimator
