@@ -27,6 +27,16 @@ add_executable(test_supervisor test_supervisor.cpp)
 target_link_libraries(test_supervisor PRIVATE glint_swarm GTest::gtest_main)
 gtest_discover_tests(test_supervisor DISCOVERY_TIMEOUT 30)
 
+# Supervision and warm restart end to end (multi-process, in a private network namespace): an
+# estimator, an agent and a controller killed mid-run, restarted, recovered; summary.json counts it.
+add_executable(test_supervised_swarm test_supervised_swarm.cpp)
+target_include_directories(test_supervised_swarm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../runtime)  # process_harness.hpp
+target_link_libraries(test_supervised_swarm PRIVATE glint_runtime nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(test_supervised_swarm PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+  GLINT_TEST_SCENARIO="${CMAKE_CURRENT_SOURCE_DIR}/data/restart-short.yaml")
+add_dependencies(test_supervised_swarm glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-eval)
+gtest_discover_tests(test_supervised_swarm DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 180 LABELS multiprocess)
+
 # Crafted logs (2 GB record, flipped bytes, inflated counts) against the glint-eval and
 # glint-replay binaries: no crash, bounded memory, exit 3 unless --tolerate-corrupt.
 if(TARGET glint-eval AND TARGET glint-replay)

@@ -1,0 +1,78 @@
+// Supervision and warm restart end to end, in a private network namespace: glint-launch flies
+// three aircraft (30 s at speed 2) while its scenario kills (SIGKILL) an estimator, an agent and
+// a controller; each is restarted by the launcher, the run ends 0, and glint-eval's summary.json
+// counts the restarts and gives per kill the times the issue asks for: the output back within
+// 1 s, the error back within 10 % of the others' within 2 s (simulated time).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "process_harness.hpp"
+
+namespace fs = std::filesystem;
+using glint::testing::Child;
+using glint::testing::InNamespace;
+
+namespace {
+
+std::string readFile(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+class SupervisedSwarm : public InNamespace {};
+
+TEST_F(SupervisedSwarm, KilledProcessesAreRestartedAndRecover) {
+  const std::string dir = ::testing::TempDir() + "/glint_supervised_" + std::to_string(getpid());
+  fs::remove_all(dir);
+  Child launch({glint::testing::binDir() + "/glint-launch", "--lcm-url", glint::testing::kTestLcmUrl, "--scenario",
+                GLINT_TEST_SCENARIO, "--agents", "3", "--speed", "2", "--out", dir},
+               logPath("supervised_launch"));
+  const int code = launch.waitExit(std::chrono::seconds(90));
+  if (code == -1) launch.stop(std::chrono::milliseconds(3000), SIGINT);
+  const std::string output = launch.output();
+  ASSERT_EQ(code, 0) << output;
+  EXPECT_EQ(glint::testing::countOccurrences(output, "scheduled kill at"), 3) << output;
+  // The restarted estimator resumed from its checkpoint.
+  const std::string est_log = readFile(fs::path(dir) / "logs" / "glint-estimator-1.restart1.log");
+  EXPECT_NE(est_log.find("resumed from the checkpoint"), std::string::npos) << est_log;
+
+  Child eval({glint::testing::binDir() + "/glint-eval", dir + "/swarm.lcmlog", "--out", dir, "--processes",
+              dir + "/processes.json", "--no-plots"},
+             logPath("supervised_eval"));
+  ASSERT_EQ(eval.waitExit(std::chrono::seconds(60)), 0) << eval.output();
+  const auto summary = nlohmann::json::parse(readFile(fs::path(dir) / "summary.json"));
+  const auto& restarts = summary.at("restarts");
+  EXPECT_EQ(restarts.at("total"), 3) << restarts.dump(2);
+  EXPECT_EQ(restarts.at("per_process").at("glint-estimator-1"), 1);
+  EXPECT_EQ(restarts.at("per_process").at("glint-agent-2"), 1);
+  EXPECT_EQ(restarts.at("per_process").at("glint-controller-2"), 1);
+  EXPECT_EQ(summary.at("processes").at("crashed"), 0);
+  ASSERT_EQ(restarts.at("recovery").size(), 3u) << restarts.dump(2);
+  std::printf("%s\n", restarts.at("recovery").dump(2).c_str());
+  for (const auto& r : restarts.at("recovery")) {
+    const std::string what = r.dump();
+    ASSERT_TRUE(r.at("restarted_after_s").is_number()) << what;
+    ASSERT_TRUE(r.at("output_back_after_s").is_number()) << what;
+    EXPECT_LE(r.at("output_back_after_s").get<double>(), 1.0) << what;
+    ASSERT_TRUE(r.at("error_back_after_s").is_number()) << what;
+    EXPECT_LE(r.at("error_back_after_s").get<double>(), 2.0) << what;
+  }
+  const auto& est = restarts.at("recovery")[0];
+  EXPECT_EQ(est.at("kind"), "estimator");
+  ASSERT_TRUE(est.at("valid_estimate_back_after_s").is_number());
+  EXPECT_LE(est.at("valid_estimate_back_after_s").get<double>(), 1.0) << est.dump();
+  // Converged and accurate despite the kills.
+  ASSERT_TRUE(summary.at("convergence_time_s").is_number());
+  fs::remove_all(dir);
+}
