@@ -20,6 +20,7 @@ using json = nlohmann::json;
 
 constexpr int64_t kMaxUtime = 4102444800LL * 1000000LL;  // 2100-01-01, as sanity/bounds.hpp
 constexpr int kMaxId = 1023;
+constexpr int64_t kMaxRangeLeadUs = 10'000'000;
 constexpr double kMaxDistanceM = 1000.0, kMaxBiasMps = 1.0, kMaxSpeedMps = 50.0, kMaxHeightM = 1000.0;
 
 uint64_t fnv1a64(const std::string& s) {
@@ -142,7 +143,9 @@ WarmState parsePayload(const json& j, int expected_self_id) {
     r.id_lo = id(rs[k][1], f + ".id");
     r.id_hi = id(rs[k][2], f + ".id");
     r.range_m = number(rs[k][3], f + ".range", kMaxDistanceM);
-    if (r.id_lo >= r.id_hi || !(r.range_m > 0) || r.utime > w.utime) throw Fail(f + ": ids not ascending, range not positive or time too late");
+    // A broadcast may carry a range taken up to 10 s from its own time (sanity/message_checks.hpp).
+    if (r.id_lo >= r.id_hi || !(r.range_m > 0) || r.utime > w.utime + kMaxRangeLeadUs)
+      throw Fail(f + ": ids not ascending, range not positive or more than 10 s after the checkpoint");
     w.ranges.push_back(r);
   }
   return w;

@@ -37,7 +37,7 @@ struct EstimatorSettings {
   // checkpoint_period_s of message time and, when it starts, resumes from a checkpoint at most
   // checkpoint_max_age_s older than the first message it hears (else it bootstraps cold).
   std::string checkpoint_dir;
-  double checkpoint_period_s = 1.0;
+  double checkpoint_period_s = 0.5;
   double checkpoint_max_age_s = 5.0;
 
   SwarmEstimatorParams resolvedSwarmParams() const;  // joint_mode applied

@@ -205,7 +205,8 @@ void SwarmEstimator::selectJointCandidates(const std::function<void(size_t)>& en
     jp->out_index[n.id] = k;
     if (n.stale) {
       n.source = "stale";
-      joint_memory_.erase(n.id);
+      // A restarted estimator's resumed solution waits for the pair's first range after the restart.
+      if (!(resume_trust_us_ > 0 && pairs_.at(n.id).last_range_utime < 0)) joint_memory_.erase(n.id);
       continue;
     }
     if (tracks_.at(n.id).covered_utime < self_track.covered_utime - max_lag_us) {

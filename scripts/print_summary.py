@@ -28,6 +28,12 @@ def main(path):
         rows.append((f"MAE {source} x, y, z", ", ".join(fmt(a, " m") for a in axes)))
     p = s.get("processes") or {}
     rows.append(("processes started / crashed", f"{p.get('started')} / {p.get('crashed')}"))
+    r = s.get("restarts") or {}
+    if r.get("total"):
+        rows.append(("restarts", ", ".join(f"{k} {v}" for k, v in (r.get("per_process") or {}).items() if v)))
+        for k in r.get("recovery") or []:
+            rows.append((f"  {k.get('process')} killed at {fmt(k.get('killed_at_s'), ' s')}",
+                         f"output back {fmt(k.get('output_back_after_s'), ' s')}, error back {fmt(k.get('error_back_after_s'), ' s')}"))
     width = max(len(r[0]) for r in rows)
     for name, value in rows:
         print(f"  {name:<{width}}  {value}")

@@ -203,7 +203,7 @@ void parse(CLI::App& app, LaunchOptions& opt) {
   app.add_flag("!--no-record", opt.record, "do not record the run with lcm-logger");
   app.add_option("--restart-budget", opt.restart.budget, "restarts allowed per process over the run (0: a death fails the run)")
       ->check(CLI::Range(0, 1000));
-  app.add_option("--restart-backoff", opt.restart.backoff_initial_s, "wait before the first restart of a series, s (doubling)")
+  app.add_option("--restart-backoff", opt.restart.backoff_initial_s, "wait before the first restart of a series, s (doubling; default 0.1)")
       ->check(InRange(0.0, 60.0));
   app.add_option("--restart-backoff-max", opt.restart.backoff_max_s, "longest wait before a restart, s")
       ->check(InRange(0.0, 600.0));

@@ -74,21 +74,26 @@ void errorRecovery(const Side& subject, const Side& others, double kill_s, doubl
   last_bin = std::min(last_bin, std::lround(next_kill_s / kBinS) - 1);
   const long hold = std::lround(p.hold_s / kBinS), wait = std::lround(p.max_wait_s / kBinS);
   r->ratio_before = ratioOver(subject, others, kill_bin - std::lround(p.before_s / kBinS), kill_bin - 1, window);
-  const auto ok = [&](long b) {
-    const auto s = subject.trailing(b, window), o = others.trailing(b, window);
-    return s && o && *s <= (1.0 + p.tolerance) * *o;
+  r->ratio_first_2s = ratioOver(subject, others, kill_bin + 1, std::min(last_bin, kill_bin + std::lround(2.0 / kBinS)), window);
+  // The first bin from which every bin to the end of its hold passes.
+  const auto backFrom = [&](double scale, std::optional<double>* back, std::optional<double>* ratio) {
+    const auto ok = [&](long b) {
+      const auto s = subject.trailing(b, window), o = others.trailing(b, window);
+      return s && o && *s <= scale * (1.0 + p.tolerance) * *o;
+    };
+    for (long start = kill_bin + 1; start <= std::min(last_bin, kill_bin + wait); ++start) {
+      if (!ok(start)) continue;
+      const long end = std::min(start + hold, last_bin);
+      bool held = true;
+      for (long b = start + 1; b <= end && held; ++b) held = ok(b);
+      if (!held) continue;
+      *back = start * kBinS - kill_s;
+      if (ratio) *ratio = ratioOver(subject, others, start, end, window);
+      return;
+    }
   };
-  // The latest bin from which every bin to the end of its hold passes, scanning backwards.
-  for (long start = kill_bin + 1; start <= std::min(last_bin, kill_bin + wait); ++start) {
-    if (!ok(start)) continue;
-    const long end = std::min(start + hold, last_bin);
-    bool held = true;
-    for (long b = start + 1; b <= end && held; ++b) held = ok(b);
-    if (!held) continue;
-    r->error_back_after_s = start * kBinS - kill_s;
-    r->ratio_after = ratioOver(subject, others, start, end, window);
-    return;
-  }
+  backFrom(1.0, &r->error_back_after_s, &r->ratio_after);
+  backFrom(std::max(1.0, r->ratio_before.value_or(1.0)), &r->error_back_vs_before_after_s, nullptr);
 }
 
 }  // namespace

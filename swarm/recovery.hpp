@@ -11,7 +11,9 @@
 // Both sides are trailing moving averages (window_s) of 0.1 s bins; "back" is the first time
 // after the kill from which the killed side stays within (1 + tolerance) of the others' for
 // hold_s (or to the end of the run). ratio_before is the same ratio over the before_s before the
-// kill: what "within 10 %" should be read against, as observers differ by geometry.
+// kill: what "within 10 %" should be read against, as observers differ by geometry (a corner
+// aircraft's estimates are worse than the centre's); error_back_vs_before_after_s is the time
+// until the killed side is back within 10 % of where it stood relative to the others.
 #pragma once
 
 #include <map>
@@ -44,8 +46,10 @@ struct Recovery {
   std::optional<double> output_back_after_s;   // its first message after the kill (REL_POSE_i, AGENT_STATE_i, CMD_VEL_i)
   std::optional<double> valid_back_after_s;    // estimator: its first valid estimate after the kill
   std::optional<double> error_back_after_s;    // within (1 + tolerance) of the others' from here on
+  std::optional<double> error_back_vs_before_after_s;  // the same, against max(1, ratio_before)·(1 + tolerance)·others
   std::optional<double> ratio_before;          // killed side / others, over before_s before the kill
   std::optional<double> ratio_after;           // the same over hold_s from error_back
+  std::optional<double> ratio_first_2s;        // the same over the first 2 s after the kill
 };
 
 // restart_times_s: per process, the simulated times it was restarted at; output_times_s: per

@@ -76,15 +76,18 @@ json restartsSummary(const std::string& path, const std::map<std::string, std::v
                     {"output_back_after_s", opt(r.output_back_after_s)},
                     {"valid_estimate_back_after_s", opt(r.valid_back_after_s)},
                     {"error_back_after_s", opt(r.error_back_after_s)},
+                    {"error_back_vs_before_after_s", opt(r.error_back_vs_before_after_s)},
                     {"error_ratio_before", opt(r.ratio_before)},
-                    {"error_ratio_after", opt(r.ratio_after)}});
+                    {"error_ratio_after", opt(r.ratio_after)},
+                    {"error_ratio_first_2s", opt(r.ratio_first_2s)}});
   }
   out["recovery"] = list;
   out["recovery_definition"] =
       "after each kill (simulated s): restarted = the launcher started it again; output back = its first "
       "REL_POSE_i / AGENT_STATE_i / CMD_VEL_i; error back = first time from which the trailing 1 s mean error of "
       "what it affects (estimator: its estimates; agent: estimates involving it; controller: its formation error) "
-      "stays within 10 % of the rest's for 5 s; ratios: that error / the rest's, 10 s before and over those 5 s";
+      "stays within 10 % of the rest's for 5 s (vs before: within 10 % of its ratio to the rest over the 10 s "
+      "before the kill, if above 1); ratios: that error / the rest's, 10 s before, over those 5 s and over the first 2 s after the kill";
   return out;
 }
 

@@ -18,7 +18,7 @@ namespace glint::swarm {
 
 struct RestartPolicy {
   int budget = 3;                 // restarts per process over the run; 0: a death fails the run
-  double backoff_initial_s = 0.2;
+  double backoff_initial_s = 0.1;  // as systemd's RestartSec: a killed process is back quickly
   double backoff_factor = 2.0;
   double backoff_max_s = 5.0;
   double stable_after_s = 10.0;   // up this long: the next death starts the back-off series again

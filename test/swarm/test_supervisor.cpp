@@ -45,6 +45,7 @@ TEST(RestartPolicy, BackOffDoublesUpToTheMaximumAndTheBudgetEndsIt) {
 TEST(RestartPolicy, AStableRunStartsTheSeriesAgain) {
   RestartPolicy p;
   p.budget = 3;
+  p.backoff_initial_s = 0.2;
   Supervisor s(p);
   s.onStarted("a", 0.0);
   EXPECT_DOUBLE_EQ(s.onDeath("a", 20.0).backoff_s, 0.2);
