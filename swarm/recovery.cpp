@@ -133,7 +133,7 @@ std::vector<Recovery> recoveries(const std::vector<KillRecord>& kills,
     Side subject, others;
     split(r.kind, r.id, errors, formation, &subject, &others);
     // The comparison stops at the next kill, whatever it hits.
-    const double next_kill_s = k + 1 < kills.size() ? kills[k + 1].at_s : 1e18;
+    const double next_kill_s = k + 1 < kills.size() ? kills[k + 1].at_s : 1e8;  // bins stay far from overflow
     errorRecovery(subject, others, kill.at_s, std::max(next_kill_s, kill.at_s), params, &r);
     out.push_back(std::move(r));
   }
