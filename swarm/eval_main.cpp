@@ -178,7 +178,8 @@ void handleRelPoses(int observer, const glint::relative_poses_t& msg, LogContent
 
 // The log read through the bus's log backend, the same path every process's input takes:
 // malformed messages are counted per channel by the bus, corrupt records by the log reader.
-bool readLog(const std::string& path, LogContents& log, std::string& error, const std::string& swarm_key_path) {
+bool readLog(const std::string& path, LogContents& log, std::string& error, const std::string& swarm_key_path,
+             bool output_times) {
   std::unique_ptr<glint::runtime::LogBus> bus;
   try {
     bus = std::make_unique<glint::runtime::LogBus>(glint::runtime::LogBusOptions{path, "", ""});
@@ -198,10 +199,11 @@ bool readLog(const std::string& path, LogContents& log, std::string& error, cons
         log.output_utimes[channel].push_back(m.utime);
       },
       1);
-  // When each process's output was on the bus (recovery after a kill: swarm/recovery.hpp).
-  bus->subscribe<glint::agent_state_t>(
+  // When each process's output was on the bus (recovery after a kill: swarm/recovery.hpp); only
+  // for a supervised run, so that other logs are decoded exactly as before.
+  if (output_times) bus->subscribe<glint::agent_state_t>(
       "AGENT_STATE_[0-9]+", [&](const glint::agent_state_t& m, const std::string& c) { log.output_utimes[c].push_back(m.utime); }, 1);
-  bus->subscribe<glint::velocity_cmd_t>(
+  if (output_times) bus->subscribe<glint::velocity_cmd_t>(
       "CMD_VEL_[0-9]+", [&](const glint::velocity_cmd_t& m, const std::string& c) { log.output_utimes[c].push_back(m.utime); }, 1);
   bus->subscribe<glint::status_t>(
       "STATUS_.*", [&](const glint::status_t& m, const std::string& channel) { log.last_status[channel] = m; }, 1);
@@ -296,6 +298,12 @@ fs::path scriptsDir() {
 }
 
 // ---------------------------------------------------------------------------------------------
+
+// glint-launch's restarts.json: --restarts, else beside --processes ("" if neither).
+std::string restartsPath(const Options& options) {
+  if (!options.restarts_path.empty() || options.processes_path.empty()) return options.restarts_path;
+  return (fs::path(options.processes_path).parent_path() / "restarts.json").string();
+}
 
 json readProcesses(const std::string& path) {
   json out = {{"started", 0}, {"crashed", 0}};
@@ -488,10 +496,7 @@ json formationJson(const ev::RunReport& report, const LogContents& log) {
 // What the log held besides the estimates: counts, decode errors, heartbeats.
 void addLogFacts(const ev::RunReport& report, const LogContents& log, const Options& options, json& summary) {
   summary["processes"] = readProcesses(options.processes_path);
-  std::string restarts_path = options.restarts_path;
-  if (restarts_path.empty() && !options.processes_path.empty())
-    restarts_path = (fs::path(options.processes_path).parent_path() / "restarts.json").string();
-  summary["restarts"] = ev::restartsSummary(restarts_path, log.output_utimes, summary["t0_utime"].get<int64_t>(), report);
+  summary["restarts"] = ev::restartsSummary(restartsPath(options), log.output_utimes, summary["t0_utime"].get<int64_t>(), report);
   summary["num_estimates"] = report.errors.size();
   summary["estimates"] = {{"poses_total", log.poses_total},
                           {"invalid", log.poses_invalid},
@@ -599,7 +604,7 @@ void printSummary(const ev::RunReport& report, const json& summary, const fs::pa
 int run(const Options& options) {
   LogContents log;
   std::string error;
-  if (!readLog(options.log_path, log, error, options.swarm_key_path)) {
+  if (!readLog(options.log_path, log, error, options.swarm_key_path, fs::exists(restartsPath(options)))) {
     std::fprintf(stderr, "glint-eval: %s\n", error.c_str());
     return 1;
   }

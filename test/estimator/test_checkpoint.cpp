@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -172,7 +173,9 @@ TEST(Checkpoint, WriteReplacesAtomically) {
   }
   int reads = 0, good = 0;
   int64_t last_utime = 0;
-  for (; reads < 500; ++reads) {
+  // Until the writer has replaced it a few times (a loaded machine may start it late), at most 20 s.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  for (; reads < 500 || (last_utime < 5'000'000 && std::chrono::steady_clock::now() < deadline); ++reads) {
     std::string why_read;
     const auto c = readCheckpoint(path, 2, &why_read);
     EXPECT_TRUE(c) << why_read;

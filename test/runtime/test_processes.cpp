@@ -217,10 +217,11 @@ TEST_F(InNamespace, LaunchRunsASwarmAndStopsCleanly) {
   EXPECT_EQ(bus.counters().decode_errors, 0);
 }
 
+// Without a restart budget a death ends the run (with one, test_supervised_swarm).
 TEST_F(InNamespace, LaunchNamesAProcessThatDies) {
   const std::string out = ::testing::TempDir() + "/glint_launch_dies_" + std::to_string(getpid());
   Child launch({glint::testing::binDir() + "/glint-launch", "--lcm-url", glint::testing::kTestLcmUrl, "--agents", "3",
-                "--duration", "60", "--speed", "1", "--out", out},
+                "--duration", "60", "--speed", "1", "--out", out, "--restart-budget", "0"},
                logPath("launch_dies"));
   LcmBus bus(glint::testing::kTestLcmUrl);
   bool estimator_up = false;

@@ -75,7 +75,7 @@ TEST(RestartPolicy, BadPoliciesAreRefused) {
   p.backoff_factor = 0.5;
   EXPECT_NE(checkPolicy(p).find("factor"), std::string::npos);
   p = RestartPolicy{};
-  p.backoff_max_s = 0.1;  // below the first
+  p.backoff_max_s = 0.05;  // below the first
   EXPECT_NE(checkPolicy(p).find("longest"), std::string::npos);
   p = RestartPolicy{};
   p.budget = -1;
