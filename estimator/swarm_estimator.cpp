@@ -37,6 +37,7 @@ std::vector<std::string> SwarmEstimator::addAgentState(const AgentStateSample& s
     reasons.push_back("agent state out of order");
     return reasons;
   }
+  if (track.bridge_gap) bridgeGap(track, state);
   // The first broadcast covers one nominal period (its velocity is the mean over it).
   const int64_t start = track.covered_utime >= 0 ? track.covered_utime : state.utime - 100000;
   Eigen::Vector3d cum_start_m = Eigen::Vector3d::Zero();
@@ -212,6 +213,7 @@ std::vector<NeighbourPose> SwarmEstimator::estimates(int64_t now_utime) {
   if (params_.joint) refineJointly(ensurePairwise, &out);
   for (size_t k = 0; k < out.size(); ++k)
     if (!out[k].joint) ensurePairwise(k);
+  if (resume_trust_us_ > 0) gateWhileResuming(&out);
   return out;
 }
 
@@ -247,7 +249,8 @@ void SwarmEstimator::selectJointCandidates(const std::function<void(size_t)>& en
     jp->out_index[n.id] = k;
     if (n.stale) {
       n.source = "stale";
-      joint_memory_.erase(n.id);
+      // A restarted estimator's resumed solution waits for the pair's first range after the restart.
+      if (!(resume_trust_us_ > 0 && pairs_.at(n.id).last_range_utime < 0)) joint_memory_.erase(n.id);
       continue;
     }
     if (tracks_.at(n.id).covered_utime < self_track.covered_utime - max_lag_us) {
@@ -255,6 +258,10 @@ void SwarmEstimator::selectJointCandidates(const std::function<void(size_t)>& en
       continue;
     }
     if (!joint_memory_.count(n.id)) {
+      if (resume_trust_us_ > 0) {  // a restarted estimator's young pairwise estimate is no start
+        n.source = "restarted: no joint start yet";
+        continue;
+      }
       ensure_pairwise(k);
       if (!n.pose.valid) {
         n.source = "no pairwise estimate to start from";

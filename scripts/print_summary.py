@@ -39,6 +39,12 @@ def main(path):
             extra += f", formation back {ph['formation_resumed_after_end_s']:.1f} s after"
         rows.append((f"phase {ph.get('name')} {ph.get('from_s'):.0f}-{ph.get('to_s'):.0f} s",
                      f"relative {fmt(ph.get('relative_error_m'), ' m')}, formation {fmt(f.get('mean'), ' m')}{extra}"))
+    r = s.get("restarts") or {}
+    if r.get("total"):
+        rows.append(("restarts", ", ".join(f"{k} {v}" for k, v in (r.get("per_process") or {}).items() if v)))
+        for k in r.get("recovery") or []:
+            rows.append((f"  {k.get('process')} killed at {fmt(k.get('killed_at_s'), ' s')}",
+                         f"output back {fmt(k.get('output_back_after_s'), ' s')}, error back {fmt(k.get('error_back_after_s'), ' s')}"))
     width = max(len(r[0]) for r in rows)
     for name, value in rows:
         print(f"  {name:<{width}}  {value}")

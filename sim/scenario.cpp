@@ -528,7 +528,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
   if (!root || root.IsNull()) r.fail("(file)", "empty scenario");
   r.checkKeys(root, "", {"name", "description", "seed", "duration_s", "leader_id", "num_agents",
                          "formation", "agents", "takeoff", "rates", "noise", "dynamics", "layout",
-                         "camera", "uwb", "swarm_key",
+                         "camera", "uwb", "swarm_key", "kills",  // kills: glint-launch's (swarm/kill_schedule.hpp)
                          "faults", "phases"});  // testing: read by swarm/fault_plan.hpp
   Scenario s;
   readHeader(r, root, s);

@@ -39,7 +39,9 @@
 #include <glint/velocity_cmd_t.hpp>
 #include <nlohmann/json.hpp>
 
+#include <glint/agent_state_t.hpp>
 #include <glint/formation_t.hpp>
+#include <glint/velocity_cmd_t.hpp>
 #include <glint/relative_poses_t.hpp>
 #include <glint/status_t.hpp>
 #include <glint/truth_t.hpp>
@@ -51,6 +53,7 @@
 #include "swarm/eval_dataset.hpp"
 #include "swarm/phase_report.hpp"
 #include "swarm/formation_message.hpp"
+#include "swarm/restarts_summary.hpp"
 
 #ifndef GLINT_SCRIPTS_DIR
 #define GLINT_SCRIPTS_DIR "scripts"
@@ -73,6 +76,7 @@ struct Options {
   bool tolerate_corrupt = false;
   std::string swarm_key_path;  // empty: every message counts
   std::string phases_path;     // a run's faults.json: figures per phase
+  std::string restarts_path;   // glint-launch's restarts.json (default: beside --processes)
 };
 
 // Everything read from the log.
@@ -90,6 +94,7 @@ struct LogContents {
   std::set<int> observers;
   std::optional<glint::dataset_info_t> dataset;  // an imported log (glint-import): what from
   std::vector<ev::CommandSample> commands;  // CMD_VEL_*, t_s = utime / 1e6 (not yet from t0)
+  std::map<std::string, std::vector<int64_t>> output_utimes;  // REL_POSE_i, AGENT_STATE_i, CMD_VEL_i
 };
 
 // "REL_POSE_3" -> 3; nullopt for anything else.
@@ -183,7 +188,8 @@ void handleRelPoses(int observer, const glint::relative_poses_t& msg, LogContent
 
 // The log read through the bus's log backend, the same path every process's input takes:
 // malformed messages are counted per channel by the bus, corrupt records by the log reader.
-bool readLog(const std::string& path, LogContents& log, std::string& error, const std::string& swarm_key_path) {
+bool readLog(const std::string& path, LogContents& log, std::string& error, const std::string& swarm_key_path,
+             bool output_times) {
   std::unique_ptr<glint::runtime::LogBus> bus;
   try {
     bus = std::make_unique<glint::runtime::LogBus>(glint::runtime::LogBusOptions{path, "", ""});
@@ -200,10 +206,17 @@ bool readLog(const std::string& path, LogContents& log, std::string& error, cons
       "REL_POSE_[0-9]+",
       [&](const glint::relative_poses_t& m, const std::string& channel) {
         if (const auto observer = relPoseObserver(channel)) handleRelPoses(*observer, m, log);
+        log.output_utimes[channel].push_back(m.utime);
       },
       1);
   bus->subscribe<glint::dataset_info_t>(
       "DATASET", [&](const glint::dataset_info_t& m, const std::string&) { if (!log.dataset) log.dataset = m; }, 1);
+  // When each process's output was on the bus (recovery after a kill: swarm/recovery.hpp); only
+  // for a supervised run, so that other logs are decoded exactly as before.
+  if (output_times) bus->subscribe<glint::agent_state_t>(
+      "AGENT_STATE_[0-9]+", [&](const glint::agent_state_t& m, const std::string& c) { log.output_utimes[c].push_back(m.utime); }, 1);
+  if (output_times) bus->subscribe<glint::velocity_cmd_t>(
+      "CMD_VEL_[0-9]+", [&](const glint::velocity_cmd_t& m, const std::string& c) { log.output_utimes[c].push_back(m.utime); }, 1);
   bus->subscribe<glint::status_t>(
       "STATUS_.*", [&](const glint::status_t& m, const std::string& channel) { log.last_status[channel] = m; }, 1);
   bus->subscribe<glint::velocity_cmd_t>("CMD_VEL_[0-9]+", [&](const glint::velocity_cmd_t& m, const std::string&) {
@@ -301,6 +314,12 @@ fs::path scriptsDir() {
 }
 
 // ---------------------------------------------------------------------------------------------
+
+// glint-launch's restarts.json: --restarts, else beside --processes ("" if neither).
+std::string restartsPath(const Options& options) {
+  if (!options.restarts_path.empty() || options.processes_path.empty()) return options.restarts_path;
+  return (fs::path(options.processes_path).parent_path() / "restarts.json").string();
+}
 
 json readProcesses(const std::string& path) {
   json out = {{"started", 0}, {"crashed", 0}};
@@ -493,6 +512,7 @@ json formationJson(const ev::RunReport& report, const LogContents& log) {
 // What the log held besides the estimates: counts, decode errors, heartbeats.
 void addLogFacts(const ev::RunReport& report, const LogContents& log, const Options& options, json& summary) {
   summary["processes"] = readProcesses(options.processes_path);
+  summary["restarts"] = ev::restartsSummary(restartsPath(options), log.output_utimes, summary["t0_utime"].get<int64_t>(), report);
   summary["num_estimates"] = report.errors.size();
   summary["estimates"] = {{"poses_total", log.poses_total},
                           {"invalid", log.poses_invalid},
@@ -633,7 +653,7 @@ std::vector<ev::PhaseFigures> addPhases(const ev::RunReport& report, LogContents
 int run(const Options& options) {
   LogContents log;
   std::string error;
-  if (!readLog(options.log_path, log, error, options.swarm_key_path)) {
+  if (!readLog(options.log_path, log, error, options.swarm_key_path, fs::exists(restartsPath(options)))) {
     std::fprintf(stderr, "glint-eval: %s\n", error.c_str());
     return 1;
   }
@@ -696,6 +716,7 @@ int main(int argc, char** argv) {
   app.add_option("--processes", options.processes_path,
                  "JSON {\"started\": N, \"crashed\": M, \"names\": [...]} from the launcher");
   app.add_option("--scenario-name", options.scenario_name, "scenario name for summary.json");
+  app.add_option("--restarts", options.restarts_path, "glint-launch's restarts.json (default: beside --processes)");
   app.add_option("--swarm-key", options.swarm_key_path, "the swarm key: count only messages signed with it");
   app.add_option("--phases", options.phases_path, "a run's faults.json (glint-launch): figures per phase");
   app.add_flag("--no-plots", options.no_plots, "write JSON and CSV only");

@@ -37,6 +37,7 @@ class UwbSource {
     estimates_.erase(std::remove_if(estimates_.begin(), estimates_.end(), [id](const NeighbourPose& n) { return n.id == id; }),
                      estimates_.end());
   }
+  SwarmEstimator& swarm() { return swarm_; }  // warm restart
   int selfId() const { return swarm_.selfId(); }
 
  private:
