@@ -90,7 +90,8 @@ inline void randomize(glint::agent_state_t& m, Rng& rng) {
   for (auto& r : m.ranges) randomize(r, rng);
   m.num_tags = anyCount(rng, lim::agent_state_t_num_tags);
   m.tag_id.resize(static_cast<std::size_t>(m.num_tags));
-  m.tag_offset_m.resize(static_cast<std::size_t>(m.num_tags));
+  // The encoder reads three numbers per tag whatever the inner vector holds: size them.
+  m.tag_offset_m.assign(static_cast<std::size_t>(m.num_tags), std::vector<double>(3));
   for (auto& t : m.tag_id) t = anyInt32(rng);
   for (auto& o : m.tag_offset_m)
     for (double& x : o) x = anyDouble(rng);
