@@ -146,10 +146,36 @@ std::optional<ReflectionCones> buildCones(const ReflectionMeasurement& m, const 
   c.axis_d = bd;
   c.n4 = horizontalNormal(bd);
   c.n3 = bd.cross(c.n4);
-  c.alpha_d_rad = p.alpha_d_max_rad;
-  c.v_d_rad = p.v_d_max_rad;
+  c.alpha_d_rad = p.alphaD();
+  c.v_d_rad = p.vD();
   c.l_d_m = p.x_max_m / bd.x();  // |p_d| of Eq. 17
   return c;
+}
+
+LengthBand reachableLength(const ReflectionCones& c) {
+  // A point of the reflection cone at length l lies within rho = l tan(max(alpha_r, v_r)) of the
+  // axis point q = a + l d_r; it can be inside the direct cone only if q's distance to the direct
+  // axis is <= (s + rho) tan(max(alpha_d, v_d)) + rho and s - rho <= l_d, s = q . d_d. Scanned on
+  // a grid and widened by one step each way; no reachable grid point: the whole length.
+  constexpr int kSteps = 512;
+  const LengthBand whole{c.l_r_min_m, c.l_r_max_m};
+  if (!(c.l_r_max_m > c.l_r_min_m)) return whole;
+  const double tan_r = std::tan(std::max(c.alpha_r_rad, c.v_r_rad));
+  const double tan_d = std::tan(std::max(c.alpha_d_rad, c.v_d_rad));
+  const double step = (c.l_r_max_m - c.l_r_min_m) / kSteps;
+  int first = -1, last = -1;
+  for (int k = 0; k <= kSteps; ++k) {
+    const double l = c.l_r_min_m + k * step;
+    const Eigen::Vector3d q = c.apex_m + l * c.axis_r;
+    const double rho = l * tan_r, s = q.dot(c.axis_d);
+    if (s + rho <= 0.0 || s - rho > c.l_d_m) continue;
+    if ((q - s * c.axis_d).norm() <= (s + rho) * tan_d + rho) {
+      if (first < 0) first = k;
+      last = k;
+    }
+  }
+  if (first < 0) return whole;
+  return {std::max(c.l_r_min_m, c.l_r_min_m + (first - 1) * step), std::min(c.l_r_max_m, c.l_r_min_m + (last + 1) * step)};
 }
 
 int sampleInliers(const ReflectionCones& c, int n, std::mt19937_64& rng,
@@ -159,13 +185,14 @@ int sampleInliers(const ReflectionCones& c, int n, std::mt19937_64& rng,
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   const double tan_vd = std::tan(c.v_d_rad), tan_ad = std::tan(c.alpha_d_rad);
   const double inv_vd2 = 1.0 / (tan_vd * tan_vd), inv_ad2 = 1.0 / (tan_ad * tan_ad);
-  const double dl = c.l_r_max_m - c.l_r_min_m;
+  const LengthBand band = reachableLength(c);
+  const double dl = band.hi_m - band.lo_m;
   for (int i = 0; i < n; ++i) {
     // Eq. 18: gamma, alpha, v, l uniform.
     const double g = kTwoPi * u01(rng);
     const double ta = std::tan(c.alpha_r_rad * u01(rng));
     const double tv = std::tan(c.v_r_rad * u01(rng));
-    const double l = c.l_r_min_m + dl * u01(rng);
+    const double l = band.lo_m + dl * u01(rng);
     const Eigen::Vector3d pt =
         c.apex_m + l * (c.axis_r + (ta * std::cos(g)) * c.n1 + (tv * std::sin(g)) * c.n2);
     // Eqs. 19-21 inlined (the same test as insideDirectCone).
@@ -230,7 +257,31 @@ Eigen::Vector3d toInverseDepth(const Eigen::Vector3d& p) {
 }
 }  // namespace
 
+void ReflectionEstimator::resetFromInliers(const std::vector<Eigen::Vector3d>& pts) {
+  const int n = static_cast<int>(pos_.size());
+  const int k = std::min(n, static_cast<int>(std::lround(pf_.reset_fraction * n)));
+  if (k <= 0 || pts.empty()) return;
+  // Inliers drawn as the observation sees them: by 1/range^2 in the inverse-depth space (uniform
+  // in 1/range), uniformly otherwise.
+  const bool inv = pf_.observation == ObservationSpace::kInverseDepth;
+  std::vector<double> cum(pts.size());
+  double acc = 0.0;
+  for (std::size_t j = 0; j < pts.size(); ++j) cum[j] = (acc += inv ? 1.0 / pts[j].squaredNorm() : 1.0);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const double w_mean = 1.0 / n;  // the weights sum to 1 between frames
+  for (int r = 0; r < k; ++r) {
+    const int i = pick(rng_);
+    const auto j = static_cast<std::size_t>(std::lower_bound(cum.begin(), cum.end(), u01(rng_) * acc) - cum.begin());
+    pos_[i] = pts[std::min(j, pts.size() - 1)] + pf_.init_jitter_m * Eigen::Vector3d(g(rng_), g(rng_), g(rng_));
+    vel_[i] = vel_[pick(rng_)];
+    w_[i] = w_mean;
+  }
+}
+
 void ReflectionEstimator::updateInliers(const std::vector<Eigen::Vector3d>& pts) {
+  resetFromInliers(pts);
   // The inliers are this frame's observation; we summarise them by their (weighted) mean and
   // scatter and weight each particle with a Cauchy kernel of its Mahalanobis distance to that
   // cloud, w *= 1 / (1 + d^2 / c^2): O(particles + inliers) rather than a kernel sum over every
@@ -278,7 +329,7 @@ void ReflectionEstimator::updateDirect(const Eigen::Vector3d& b) {
   const Eigen::Vector3d bd = b.normalized();
   const Eigen::Vector3d n4 = horizontalNormal(bd);
   const Eigen::Vector3d n3 = bd.cross(n4);
-  const double ta = std::tan(params_.alpha_d_max_rad), tv = std::tan(params_.v_d_max_rad);
+  const double ta = std::tan(params_.alphaD()), tv = std::tan(params_.vD());
   for (std::size_t i = 0; i < pos_.size(); ++i) {
     const double s = pos_[i].dot(bd);
     if (!(s > 1e-6)) {

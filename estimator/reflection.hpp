@@ -40,6 +40,16 @@ inline constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 // Snell's law for the transmission angle). Total internal reflection gives 1.
 using glint::vision::fresnelReflectance;  // vision/fresnel.hpp
 
+// The direct cone's half-widths (alpha_d vertical, v_d horizontal).
+enum class DirectConeMode {
+  // Default: direct_half_width_rad both ways, the direct bearing's own uncertainty (a pixel of
+  // centroid noise, the attitude error, the calibration): a fraction of a degree. The cones'
+  // range band scales with alpha_d + alpha_r against their angular gap 2 z_o / R, so Table I's
+  // 3-4 deg makes it wider than the range itself beyond ~20 m (derivation in reflection.cpp).
+  kMeasured,
+  kTable,  // Table I's alpha_d_max_rad / v_d_max_rad (the paper's values)
+};
+
 enum class AlphaRMode {
   kMeasured,  // alpha_r = measured vertical spread (>= min_half_width_rad); default
   kFloor,     // alpha_r = max(measured spread, alpha_r_max_rad)
@@ -57,6 +67,11 @@ struct ReflectionParams {
   // Floor under a measured half-width (both alpha_r and v_r): ~1 px of the BlueFOX fisheye is
   // 0.22 deg near the centre, so a spread "of zero pixels" still means +-half a pixel or so.
   double min_half_width_rad = 0.25 * kDegToRad;
+  DirectConeMode direct_mode = DirectConeMode::kMeasured;
+  double direct_half_width_rad = 0.5 * kDegToRad;  // DirectConeMode::kMeasured, both ways
+  // The direct cone's (vertical, horizontal) half-widths under direct_mode.
+  double alphaD() const { return direct_mode == DirectConeMode::kTable ? alpha_d_max_rad : direct_half_width_rad; }
+  double vD() const { return direct_mode == DirectConeMode::kTable ? v_d_max_rad : direct_half_width_rad; }
 
   static ReflectionParams indoor();   // Table I indoor 1-2 (x_m 15 m, z_m 2.5 m)
   static ReflectionParams outdoor();  // Table I outdoor 1/3 (x_m 40 m, z_m 10 m)
@@ -104,7 +119,14 @@ std::optional<ReflectionCones> buildCones(const ReflectionMeasurement& m, const 
                                           std::string* reason = nullptr);
 
 // Eq. 18 then Eqs. 19-21: draws n samples on the reflection cone and appends those inside the
-// direct cone to *inliers (cleared first). Returns the number of inliers.
+// direct cone to *inliers (cleared first). Returns the number of inliers. The samples' l is drawn
+// over the part of [l_r_min, l_r_max] where the reflection cone can reach the direct cone at all
+// (a conservative bound, reachableLength): the same inlier distribution as over the whole
+// length, with many more of the n samples landing inside.
+struct LengthBand {
+  double lo_m = 0.0, hi_m = 0.0;
+};
+LengthBand reachableLength(const ReflectionCones& cones);
 int sampleInliers(const ReflectionCones& cones, int n, std::mt19937_64& rng,
                   std::vector<Eigen::Vector3d>* inliers);
 
@@ -137,6 +159,12 @@ struct ParticleFilterParams {
   // sample impoverishment on a near-static target.
   double roughening = 0.5;
   double max_dt_s = 1.0;               // a longer gap restarts the filter
+  // Sensor resetting: on every frame with inliers, this fraction of the particles is redrawn from
+  // the frame's inliers (as the filter starts; velocity from a random particle) before the
+  // Cauchy weighting. Without it the cloud, narrow across the line of sight, collapses along it
+  // too (the angular kernel drives the resampling), the range kernel then weights every particle
+  // alike and the cloud drifts on its velocity: tens of percent of the range beyond 30 m.
+  double reset_fraction = 0.02;
 };
 
 enum class FrameStatus {
@@ -182,6 +210,7 @@ class ReflectionEstimator {
   void initFrom(const std::vector<Eigen::Vector3d>& pts);
   void predict(double dt_s);
   void updateInliers(const std::vector<Eigen::Vector3d>& pts);
+  void resetFromInliers(const std::vector<Eigen::Vector3d>& pts);
   void updateDirect(const Eigen::Vector3d& b_d);
   void normalizeAndResample();
 

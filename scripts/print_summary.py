@@ -26,6 +26,9 @@ def main(path):
         rows.append((f"{key} mean / after convergence", f"{fmt(v.get('mean'), unit)} / {fmt(v.get('after_convergence'), unit)}"))
     for source, axes in (s.get("mae_m") or {}).items():
         rows.append((f"MAE {source} x, y, z", ", ".join(fmt(a, " m") for a in axes)))
+    for source, n in (s.get("nees") or {}).items():
+        run = (n or {}).get("run") or {}
+        rows.append((f"NEES {source} mean / inside 95%", f"{fmt(run.get('mean'))} / {fmt(run.get('inside_95'))}"))
     p = s.get("processes") or {}
     rows.append(("processes started / crashed", f"{p.get('started')} / {p.get('crashed')}"))
     width = max(len(r[0]) for r in rows)

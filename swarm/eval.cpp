@@ -136,6 +136,8 @@ std::optional<EstimateError> estimateError(const Estimate& est, const TruthTrack
   // The true heading of L_j in L_i is fy_j - fy_i.
   const double yaw_true_rad = tj->frame_yaw_rad - ti->frame_yaw_rad;
   e.heading_err_deg = std::abs(wrapAngle(est.yaw_rad - yaw_true_rad)) * kRadToDeg;
+  e.has_cov = est.has_cov;
+  e.cov_m2 = est.cov_m2;
   return e;
 }
 

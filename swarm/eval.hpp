@@ -86,6 +86,8 @@ struct Estimate {
   Source source = Source::kUwb;
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // target relative to observer, frame L_obs
   double yaw_rad = 0.0;                                  // heading of L_tgt in L_obs
+  bool has_cov = false;                                  // the published position covariance, frame L_obs, m^2
+  Eigen::Matrix3d cov_m2 = Eigen::Matrix3d::Zero();
 };
 
 struct EstimateError {
@@ -97,6 +99,8 @@ struct EstimateError {
   Eigen::Vector3d err_local_m = Eigen::Vector3d::Zero();  // p̂_ij - Rz(-fy_i)(p_j - p_i), frame L_i
   double err_norm_m = 0.0;       // Eq. 33: |err_world_m| (= |err_local_m|)
   double heading_err_deg = 0.0;  // |wrap(ψ̂_ij - (fy_j - fy_i))|, degrees, in [0, 180]
+  bool has_cov = false;          // the estimate's position covariance, frame L_i (for the NEES, consistency.hpp)
+  Eigen::Matrix3d cov_m2 = Eigen::Matrix3d::Zero();
 };
 
 // Eq. 33 and the heading error of one estimate against truth interpolated at est.utime;

@@ -43,6 +43,7 @@
 
 #include "runtime/log_bus.hpp"
 #include "runtime/signing.hpp"
+#include "swarm/consistency.hpp"
 #include "swarm/eval.hpp"
 #include "swarm/formation_message.hpp"
 
@@ -167,6 +168,11 @@ void handleRelPoses(int observer, const glint::relative_poses_t& msg, LogContent
     est.source = ev::sourceFromCode(pose.source);
     est.position_m = Eigen::Vector3d(pose.position_m[0], pose.position_m[1], pose.position_m[2]);
     est.yaw_rad = pose.yaw_rad;
+    if (finiteAll(pose.covariance, 16)) {
+      est.has_cov = true;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) est.cov_m2(r, c) = pose.covariance[4 * r + c];  // row-major 4x4
+    }
     log.estimates.push_back(est);
   }
 }
@@ -431,6 +437,39 @@ void addSources(const ev::RunReport& report, json& summary) {
   summary["sources"] = sources;
 }
 
+json neesJson(const ev::NeesStats& s) {
+  return {{"n", s.n},
+          {"skipped", s.skipped},
+          {"mean", s.n > 0 ? json(s.mean) : json(nullptr)},
+          {"median", s.n > 0 ? json(s.median) : json(nullptr)},
+          {"inside_95", s.n > 0 ? json(s.inside_95) : json(nullptr)},
+          {"above_95", s.n > 0 ? json(s.above_95) : json(nullptr)},
+          {"mean_inside_95", s.mean_inside_95()}};
+}
+
+// Covariance consistency per source (swarm/consistency.hpp): the position NEES against TRUTH over
+// the run and from the source's own convergence time on.
+void addConsistency(const ev::RunReport& report, json& summary) {
+  std::map<ev::Source, ev::NeesAccumulator> all, after;
+  for (const auto& e : report.errors) {
+    if (!e.has_cov) continue;
+    all[e.source].add(e.err_local_m, e.cov_m2);
+    const auto src = report.sources.find(e.source);
+    if (src != report.sources.end() && src->second.convergence_time_s && e.t_s >= *src->second.convergence_time_s)
+      after[e.source].add(e.err_local_m, e.cov_m2);
+  }
+  json nees = json::object();
+  for (const auto& [source, acc] : all) {
+    const auto a = after.find(source);
+    nees[ev::sourceName(source)] = {{"run", neesJson(acc.stats())},
+                                    {"after_convergence", a != after.end() ? neesJson(a->second.stats()) : json(nullptr)}};
+  }
+  summary["nees"] = nees;
+  summary["nees_definition"] =
+      "position NEES e^T P^-1 e per estimate, e = estimate - truth and P = its published 3x3 position covariance, "
+      "both in the observer frame L_i; chi-square with 3 dof when consistent: mean 3, 95 % inside [0.216, 9.348]";
+}
+
 // Paper 000, Table III: the reflection estimate against the marker-spacing baseline, paired in
 // time per (observer, target); Wilcoxon signed-rank on |err| per axis (frame L_i).
 void addReflectionComparison(const ev::RunReport& report, const ev::TruthTrack& truth, const LogContents& log,
@@ -523,6 +562,7 @@ json summaryJson(const ev::RunReport& report, const ev::TruthTrack& truth, const
   summary["formation_error_m"] = {{"mean", opt(report.formation_err_mean_m)},
                                   {"after_convergence", opt(report.formation_err_after_m)}};
   addSources(report, summary);
+  addConsistency(report, summary);
   addReflectionComparison(report, truth, log, summary);
   addLogFacts(report, log, options, summary);
   summary["frames"] = {

@@ -20,7 +20,8 @@ add_executable(test_reflection
   test_reflection_geometry.cpp
   test_reflection_filter.cpp
   test_marker_baseline.cpp
-  test_reflection_accuracy.cpp)
+  test_reflection_accuracy.cpp
+  test_reflection_range.cpp)
 target_link_libraries(test_reflection PRIVATE glint_estimator glint_vision glint_test_support GTest::gtest_main)
 target_compile_definitions(test_reflection PRIVATE
   GLINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

@@ -144,6 +144,7 @@ TEST(ReflectionCones, NoiseFreeIntersectionContainsTruth) {
 
 TEST(ReflectionCones, InlierTestEllipticalCrossSection) {
   ge::ReflectionParams p = ge::ReflectionParams::indoor();
+  p.direct_mode = ge::DirectConeMode::kTable;
   p.alpha_d_max_rad = 2 * kDeg;  // vertical narrower than horizontal, to tell the axes apart
   p.v_d_max_rad = 5 * kDeg;
   const auto m = exactMeasurement(Vector3d(6, 0, 0), 1.0, 1 * kDeg);
