@@ -25,6 +25,7 @@ add_library(glint_localizer STATIC
   sources/source_status.cpp
   sources/camera_frame.cpp
   sources/uwb_source.cpp
+  sources/uwb_covariance.cpp
   sources/range_source.cpp
   sources/reflection_source.cpp
   sources/marker_baseline_source.cpp

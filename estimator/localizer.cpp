@@ -7,7 +7,7 @@ namespace glint::estimator {
 
 namespace {
 
-LocalizedPose uwbPose(const NeighbourPose& n, int64_t now_utime) {
+LocalizedPose uwbPose(const NeighbourPose& n, const Eigen::Matrix4d& cov, int64_t now_utime) {
   LocalizedPose p;
   p.target_id = n.id;
   p.kind = PoseKind::kUwb;
@@ -18,7 +18,7 @@ LocalizedPose uwbPose(const NeighbourPose& n, int64_t now_utime) {
   if (p.valid) {
     p.p_m = n.pose.p_m;
     p.yaw_rad = n.pose.yaw_rad;
-    p.cov = n.pose.cov;
+    p.cov = cov;
     p.cost = n.pose.cost;
     p.heading_margin = n.pose.heading_margin;
   }
@@ -134,7 +134,7 @@ LocalizerOutput Localizer::update(int64_t now_utime) {
   for (const auto& n : uwb_.update(now_utime)) {
     NeighbourEstimates& e = out.neighbours[n.id];
     e.id = n.id;
-    e.uwb = uwbPose(n, now_utime);
+    e.uwb = uwbPose(n, uwb_.covariance(n), now_utime);
     e.uwb_status = UwbSource::status(n);
   }
   if (camera_) addCameraEstimates(now_utime, &out.neighbours);
@@ -179,7 +179,7 @@ void Localizer::fuse(int64_t now_utime, std::map<int, NeighbourEstimates>* out) 
     LocalizedPose& p = e.fused;
     p.target_id = id;
     p.kind = PoseKind::kFused;
-    p.utime = now_utime;
+    p.utime = f.valid && f.utime > 0 ? f.utime : now_utime;  // the time the fusion refers to
     p.valid = f.valid;
     // Stale only when no source is left (the UWB fell silent and nothing in view).
     p.stale = !f.valid && n != nullptr && n->stale;

@@ -80,26 +80,24 @@ void carryYaw(const UwbInput& u, const Eigen::Matrix4d& P, const Eigen::Vector3d
 
 }  // namespace
 
-FusedPose fusePair(const std::optional<UwbInput>& uwb_in, const std::optional<ReflectionInput>& refl_in,
-                   const FusionParams& params, double inflation, const std::optional<RangeInput>& range_in) {
-  inflation = std::clamp(std::isfinite(inflation) ? inflation : 1.0, 1.0, params.max_inflation);
+namespace {
+
+// The reflection estimate skew_s later, along its velocity; the covariance grown by what the
+// motion over the skew may add.
+ReflectionInput atTime(const ReflectionInput& r_in, double skew_s, const FusionParams& params) {
+  ReflectionInput r = r_in;
+  const double grow_m = (r.has_velocity ? params.velocity_sigma_mps : params.max_relative_speed_mps) * std::abs(skew_s);
+  if (r.has_velocity) r.p_m += r.v_mps * skew_s;
+  r.cov_m2 = regularised(r.cov_m2, params.min_variance_m2) + grow_m * grow_m * Eigen::Matrix3d::Identity();
+  return r;
+}
+
+FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r, const FusionParams& params,
+                 double inflation, const std::optional<RangeInput>& range_in, int64_t t_ref_us) {
   const bool have_u = uwb_in && usable(*uwb_in);
-  bool have_r = refl_in && usable(*refl_in);
-  const int64_t t_ref_us = have_u ? uwb_in->utime : (have_r ? refl_in->utime : 0);
-  double skew_s = 0.0;
-  if (have_r && have_u) {
-    skew_s = std::abs(static_cast<double>(uwb_in->utime - refl_in->utime)) * 1e-6;
-    if (skew_s > params.max_skew_s) have_r = false;  // too old to stand for the UWB time
-  }
-  if (!have_u && !have_r) return {};
-  if (!have_r) return uwbOnly(*uwb_in, 1.0);
   const bool have_range = range_in && std::isfinite(range_in->range_m) && range_in->range_m > 0 &&
                           std::abs(static_cast<double>(t_ref_us - range_in->utime)) * 1e-6 <= params.max_range_age_s;
-  // The reflection at the UWB time: its covariance grown by the motion possible over the skew.
-  const double grow_m = params.max_relative_speed_mps * skew_s;
-  Eigen::Matrix3d R_m2 =
-      regularised(refl_in->cov_m2, params.min_variance_m2) + grow_m * grow_m * Eigen::Matrix3d::Identity();
-  const ReflectionInput& r = *refl_in;
+  Eigen::Matrix3d R_m2 = r.cov_m2;  // at the UWB time already (atTime)
   const double var_range_m2 = params.range_sigma_m * params.range_sigma_m;
 
   // Does the reflection's own distance agree with the range? (Decides a gated pair.)
@@ -108,6 +106,17 @@ FusedPose fusePair(const std::optional<UwbInput>& uwb_in, const std::optional<Re
     const Eigen::Vector3d g = r.p_m.normalized();
     const double var = g.dot(R_m2 * g) + var_range_m2;
     refl_agrees_with_range = std::abs(r.p_m.norm() - range_in->range_m) <= params.range_gate_sigma * std::sqrt(var);
+  }
+
+  // The reflection's depth is its weak direction (the cones' range band grows with the range);
+  // its bearing is a direct per-frame measurement. A depth the range contradicts is released to
+  // the range: the covariance along the line of sight grown by the squared disagreement, the
+  // bearing kept.
+  if (have_range && !refl_agrees_with_range && r.p_m.norm() > 1e-6) {
+    const Eigen::Vector3d g = r.p_m.normalized();
+    const double miss_m = r.p_m.norm() - range_in->range_m;
+    R_m2 += (miss_m * miss_m) * g * g.transpose();
+    refl_agrees_with_range = true;
   }
 
   Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
@@ -127,7 +136,7 @@ FusedPose fusePair(const std::optional<UwbInput>& uwb_in, const std::optional<Re
     if (!std::isfinite(j) || j * inflation > params.gate_chi2) {
       gated = true;
       bool keep_uwb;
-      if (have_range) keep_uwb = !refl_agrees_with_range;
+      if (have_range) keep_uwb = false;  // the reflection's bearing and the range agree: the UWB pose is off
       else keep_uwb = u.cov.topLeftCorner<3, 3>().trace() <= r.cov_m2.trace();
       if (keep_uwb) {
         FusedPose f = uwbOnly(u, inflation);
@@ -192,6 +201,30 @@ FusedPose fusePair(const std::optional<UwbInput>& uwb_in, const std::optional<Re
   f.cost = use_uwb ? j : 0.0;
   if (use_range) f.cost += std::pow(p.norm() - range_in->range_m, 2) / var_range_m2;
   f.valid = f.p_m.allFinite() && f.cov.allFinite() && std::isfinite(f.yaw_rad);
+  return f;
+}
+
+}  // namespace
+
+FusedPose fusePair(const std::optional<UwbInput>& uwb_in, const std::optional<ReflectionInput>& refl_in,
+                   const FusionParams& params, double inflation, const std::optional<RangeInput>& range_in) {
+  inflation = std::clamp(std::isfinite(inflation) ? inflation : 1.0, 1.0, params.max_inflation);
+  const bool have_u = uwb_in && usable(*uwb_in);
+  bool have_r = refl_in && usable(*refl_in) && (!refl_in->has_velocity || refl_in->v_mps.allFinite());
+  const int64_t t_ref_us = have_u ? uwb_in->utime : (have_r ? refl_in->utime : 0);
+  double skew_s = 0.0;  // signed: the UWB time minus the frame time
+  if (have_r && have_u) {
+    skew_s = static_cast<double>(uwb_in->utime - refl_in->utime) * 1e-6;
+    if (std::abs(skew_s) > params.max_skew_s) have_r = false;  // too far to stand for the UWB time
+  }
+  if (!have_u && !have_r) return {};
+  if (!have_r) {
+    FusedPose f = uwbOnly(*uwb_in, 1.0);
+    f.utime = t_ref_us;
+    return f;
+  }
+  FusedPose f = fuseAt(uwb_in, atTime(*refl_in, skew_s, params), params, inflation, range_in, t_ref_us);
+  f.utime = t_ref_us;
   return f;
 }
 

@@ -18,8 +18,10 @@
 // ranges too), so sigma_r is set wider than the ranging noise.
 //
 // Guards against overconfident covariances:
-//  - time: the reflection estimate (the last camera frame) is moved to the UWB message time by
-//    inflating its covariance by (max relative speed * skew)^2;
+//  - time: everything is combined at the UWB pose's time (a joint pose refers to t_N, up to
+//    0.5 s before the message time): the reflection estimate (the last camera frame) is moved
+//    there along its tracker's velocity, its covariance grown by (velocity_sigma * skew)^2
+//    (without a velocity: left in place, grown by (max relative speed * skew)^2);
 //  - observed spread: a per-neighbour running mean of J over the fused (not gated) pairs
 //    (expected 3 for consistent inputs); when larger, both input covariances are scaled by
 //    mean(J)/3 (capped), so the fused covariance covers the disagreement the two sources show;
@@ -60,6 +62,8 @@ struct ReflectionInput {
   Eigen::Vector3d p_m = Eigen::Vector3d::Zero();       // neighbour position in L_i
   Eigen::Matrix3d cov_m2 = Eigen::Matrix3d::Identity();
   int num_measurements = 0;
+  bool has_velocity = false;                           // the tracker's velocity, L_i: moves p_m to the UWB time
+  Eigen::Vector3d v_mps = Eigen::Vector3d::Zero();
 };
 
 // The UWB range to the neighbour (observer's own ranging), m.
@@ -73,7 +77,8 @@ enum FusionSources : unsigned { kFusedNone = 0u, kFusedUwb = 1u, kFusedReflectio
 std::string fusionSourcesName(unsigned sources);  // "none", "uwb", "reflection+range", "uwb+reflection+range", ...
 
 struct FusionParams {
-  double max_relative_speed_mps = 2.0;  // time alignment of the reflection to the UWB time
+  double max_relative_speed_mps = 2.0;  // time alignment of the reflection to the UWB time (no velocity)
+  double velocity_sigma_mps = 0.3;      // ... with the tracker's velocity: its error over the skew
   double max_skew_s = 0.5;              // reflection older than this: not fused
   double gate_chi2 = 16.27;             // chi-square, 3 dof, p = 0.999
   double spread_window = 50.0;          // running mean of J over about this many pairs
@@ -87,6 +92,7 @@ struct FusionParams {
 
 struct FusedPose {
   bool valid = false;
+  int64_t utime = 0;              // µs, the time the estimate refers to (the UWB pose's, else the reflection's)
   unsigned sources = kFusedNone;  // which inputs the estimate rests on (FusionSources bits)
   bool gated = false;             // both were present but disagreed: one was dropped
   Eigen::Vector3d p_m = Eigen::Vector3d::Zero();      // frame L_i

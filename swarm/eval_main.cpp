@@ -470,6 +470,28 @@ void addConsistency(const ev::RunReport& report, json& summary) {
       "both in the observer frame L_i; chi-square with 3 dof when consistent: mean 3, 95 % inside [0.216, 9.348]";
 }
 
+// The fusion against its sources on the same (observer, target) pairs: those with reflection
+// estimates (an observer without a camera has only its UWB pose to fuse, whose error the all-pairs
+// MAE then mixes in). Per source, the MAE (frame L_i) over its estimates of those pairs.
+void addCameraPairs(const ev::RunReport& report, json& summary) {
+  std::set<std::pair<int, int>> pairs;
+  for (const auto& e : report.errors)
+    if (e.source == ev::Source::kReflection) pairs.insert({e.observer, e.target});
+  if (pairs.empty()) return;
+  std::map<ev::Source, std::pair<Eigen::Vector3d, int>> acc;
+  for (const auto& e : report.errors) {
+    if (!pairs.count({e.observer, e.target})) continue;
+    auto& a = acc.try_emplace(e.source, Eigen::Vector3d::Zero(), 0).first->second;
+    a.first += e.err_local_m.cwiseAbs();
+    ++a.second;
+  }
+  json mae = json::object();
+  for (const auto& [source, a] : acc) mae[ev::sourceName(source)] = vec3(a.first / a.second);
+  json list = json::array();
+  for (const auto& [o, t] : pairs) list.push_back({o, t});
+  summary["camera_pairs"] = {{"pairs", list}, {"mae_m", mae}};
+}
+
 // Paper 000, Table III: the reflection estimate against the marker-spacing baseline, paired in
 // time per (observer, target); Wilcoxon signed-rank on |err| per axis (frame L_i).
 void addReflectionComparison(const ev::RunReport& report, const ev::TruthTrack& truth, const LogContents& log,
@@ -563,6 +585,7 @@ json summaryJson(const ev::RunReport& report, const ev::TruthTrack& truth, const
                                   {"after_convergence", opt(report.formation_err_after_m)}};
   addSources(report, summary);
   addConsistency(report, summary);
+  addCameraPairs(report, summary);
   addReflectionComparison(report, truth, log, summary);
   addLogFacts(report, log, options, summary);
   summary["frames"] = {

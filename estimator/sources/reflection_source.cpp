@@ -15,6 +15,7 @@ std::string ReflectionSource::update(int id, int64_t frame_utime, const Transmit
     t.utime = static_cast<int64_t>(std::llround(res.estimate.t_s * 1e6));
     t.p_L_m = R_LG * res.estimate.position_m;
     t.cov_L_m2 = R_LG * res.estimate.covariance_m2 * R_LG.transpose();
+    t.v_L_mps = R_LG * res.estimate.velocity_mps;
     ++t.frames;
   }
   return {};
@@ -31,6 +32,8 @@ std::optional<ReflectionInput> ReflectionSource::input(int id, int64_t now_utime
   r.p_m = t.p_L_m;
   r.cov_m2 = t.cov_L_m2;
   r.num_measurements = t.frames;
+  r.has_velocity = t.v_L_mps.allFinite();
+  r.v_mps = t.v_L_mps;
   return r;
 }
 

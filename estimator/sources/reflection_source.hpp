@@ -49,6 +49,7 @@ class ReflectionSource {
     int64_t utime = 0;
     Eigen::Vector3d p_L_m = Eigen::Vector3d::Zero();
     Eigen::Matrix3d cov_L_m2 = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d v_L_mps = Eigen::Vector3d::Zero();  // the tracker's velocity, L_i (observer's rotation ignored)
     int frames = 0;  // frames with a valid estimate
     bool last_rejected = false;
   };

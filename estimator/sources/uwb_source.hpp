@@ -11,6 +11,7 @@
 
 #include "estimator/pose_fusion.hpp"
 #include "estimator/sources/source_status.hpp"
+#include "estimator/sources/uwb_covariance.hpp"
 #include "estimator/swarm_estimator.hpp"
 
 namespace glint::estimator {
@@ -20,7 +21,7 @@ class UwbSource {
   UwbSource(int self_id, SwarmEstimatorParams params) : swarm_(self_id, std::move(params)) {}
 
   // Any agent's broadcast. Returns the reasons of anything refused.
-  std::vector<std::string> addAgentState(const AgentStateSample& state) { return swarm_.addAgentState(state); }
+  std::vector<std::string> addAgentState(const AgentStateSample& state);
   // Solves for every neighbour at message time now; the estimates stay until the next call.
   const std::vector<NeighbourPose>& update(int64_t now_utime);
   const std::vector<NeighbourPose>& estimates() const { return estimates_; }
@@ -28,6 +29,8 @@ class UwbSource {
   // The fusion input of neighbour `id` from the last update, stamped now (nullopt: gated or stale).
   std::optional<UwbInput> input(const NeighbourPose& n) const;
   static SourceStatus status(const NeighbourPose& n);
+  // The covariance published and fused for n (uwb_covariance.hpp: the solver's, made consistent).
+  Eigen::Matrix4d covariance(const NeighbourPose& n) const;
 
   const SwarmEstimator& swarm() const { return swarm_; }
   int selfId() const { return swarm_.selfId(); }
@@ -35,6 +38,8 @@ class UwbSource {
  private:
   SwarmEstimator swarm_;
   int64_t now_utime_ = 0;
+  UwbCovarianceParams cov_params_;
+  RangeRateCounter range_rate_{cov_params_.rate_window_s};
   std::vector<NeighbourPose> estimates_;
 };
 

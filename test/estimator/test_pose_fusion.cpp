@@ -145,9 +145,12 @@ TEST(PoseFusion, GatedPairWithRangeKeepsTheReflectionBearing) {
   EXPECT_GT(f.p_m.x(), 3.9);
   EXPECT_LT(f.p_m.x(), 4.2);  // pulled towards the range
   EXPECT_NEAR(f.yaw_rad, 0.5, 1e-12);
-  // The reflection disagreeing with the range as well: the UWB pose is kept.
+  // The reflection's depth disagreeing with the range as well: its depth is released to the
+  // range, its bearing kept; the UWB pose (wrong bearing) is still dropped.
   const FusedPose g = fusePair(uwb({0, 4, 0}, Pu), refl({8, 0, 0}, Pr), FusionParams{}, 1.0, RangeInput{1'000'000, 4.0});
-  EXPECT_EQ(g.sources, static_cast<unsigned>(kFusedUwb));
+  EXPECT_EQ(g.sources, kFusedReflection | kFusedRange);
+  EXPECT_NEAR(g.p_m.x(), 4.0, 0.05);
+  EXPECT_NEAR(g.p_m.y(), 0.0, 1e-6);
   // Consistent pair + range: all three, the range tightening the radial (x) variance.
   const FusedPose h = fusePair(uwb({4.1, 0, 0}, Pu), refl({3.9, 0, 0}, Pr), FusionParams{}, 1.0, RangeInput{1'000'000, 4.0});
   EXPECT_EQ(h.sources, kFusedUwb | kFusedReflection | kFusedRange);
