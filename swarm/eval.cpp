@@ -385,6 +385,7 @@ RunReport evaluateRun(const TruthTrack& truth, const std::vector<Estimate>& esti
     run.formation.last = std::move(fe);
   }
   run.formation_err_mean_m = formation_mean.mean();
+  run.formation_err_samples = formation_mean.count();
   if (run.convergence_time_s) {
     run.formation_err_after_m = meanFrom(run.formation.t_s, run.formation.mean_err_m, run.convergence_time_s);
   }

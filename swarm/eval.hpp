@@ -169,6 +169,7 @@ class FormationErrorMean {
   std::optional<FormationError> add(const std::map<int, Eigen::Vector3d>& positions_world_m, const FormationShape& shape);
   std::optional<double> mean() const;
   std::optional<double> last() const { return last_; }
+  std::size_t count() const { return count_; }  // TRUTH samples taken in
 
  private:
   double sum_m_ = 0.0;
@@ -218,6 +219,7 @@ struct RunReport {
   std::optional<double> convergence_time_s;  // of the primary source
   FormationSeries formation;
   std::optional<double> formation_err_mean_m, formation_err_after_m;
+  std::size_t formation_err_samples = 0;  // TRUTH samples in the mean
   int estimates_without_truth = 0;  // valid estimates with no truth for observer or target there
 };
 

@@ -619,7 +619,8 @@ json summaryJson(const ev::RunReport& report, const ev::TruthTrack& truth, const
   summary["relative_error_m"] = {{"mean", opt(h.rel_mean)}, {"after_convergence", opt(h.rel_after)}};
   summary["heading_error_deg"] = {{"mean", opt(h.heading_mean)}, {"after_convergence", opt(h.heading_after)}};
   summary["formation_error_m"] = {{"mean", opt(report.formation_err_mean_m)},
-                                  {"after_convergence", opt(report.formation_err_after_m)}};
+                                  {"after_convergence", opt(report.formation_err_after_m)},
+                                  {"samples", report.formation_err_samples}};
   addSources(report, summary);
   const double half_s = 0.5 * static_cast<double>(truth.lastUtime() - truth.firstUtime()) / 1e6;
   const bool planar = ev::planarRun(log.dataset);

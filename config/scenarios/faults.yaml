@@ -59,8 +59,12 @@ faults:
     # Aircraft 4 is cut off for 6 s: its radio hears nobody and nobody hears it.
     - {processes: [estimator], aircraft: [4], partition_s: [[58, 64]]}
     - {processes: [agent], aircraft: [4], mute_s: [[58, 64]]}
-# kills: (supervision) the scheduled kill -9 of an estimator and an agent go here, in their own
-# list, parsed by the supervision code; the `kills` phase below is kept free of other faults.
+# The scheduled kill -9 of an estimator, an agent and a controller (s after the first TRUTH; glint-launch
+# restarts each, summary.json "restarts"); the `kills` phase below is kept free of other faults.
+kills:
+  - {at_s: 77, process: glint-estimator-2, signal: KILL}
+  - {at_s: 81, process: glint-agent-3, signal: KILL}
+  - {at_s: 85, process: glint-controller-1, signal: KILL}
 
 # Figures per phase (glint-eval --phases RUN/faults.json; s of message time).
 phases:

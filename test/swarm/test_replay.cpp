@@ -276,7 +276,20 @@ TEST_F(Replay, ProgressLineFormationErrorEqualsTheSummary) {
   const double printed_m = std::stod(launch_output.substr(at + key.size()));
   const auto live = readJson(run().dir + "/eval-live/summary.json");
   ASSERT_TRUE(live["formation_error_m"]["mean"].is_number());
-  EXPECT_NEAR(printed_m, live["formation_error_m"]["mean"].get<double>(), 1e-6);
+  // The same samples give the same mean; a loaded machine can make the launcher or the logger
+  // miss a TRUTH message (UDP), and then only the samples both heard agree.
+  const auto samples_at = launch_output.find("(", at);
+  ASSERT_NE(samples_at, std::string::npos) << launch_output;
+  const long printed_samples = std::stol(launch_output.substr(samples_at + 1));
+  const long logged_samples = live["formation_error_m"]["samples"].get<long>();
+  ASSERT_GT(logged_samples, 100);
+  if (printed_samples == logged_samples) {
+    EXPECT_NEAR(printed_m, live["formation_error_m"]["mean"].get<double>(), 1e-6);
+  } else {
+    std::printf("  the launcher took %ld TRUTH samples, the log holds %ld\n", printed_samples, logged_samples);
+    EXPECT_LE(std::abs(printed_samples - logged_samples), logged_samples / 50);
+    EXPECT_NEAR(printed_m, live["formation_error_m"]["mean"].get<double>(), 0.02 * printed_m);
+  }
 }
 
 // (c) lcm-logplayer plays the recorded run minus the estimators' own output channels (REL_POSE_*
