@@ -4,6 +4,7 @@
 add_library(glint_sim STATIC
   scenario.cpp
   world.cpp
+  ranging_schedule.cpp
   camera_renderer.cpp)
 glint_room(glint_sim sim)
 target_compile_definitions(glint_sim PUBLIC GLINT_DEFAULT_CONFIG_DIR="${CMAKE_SOURCE_DIR}/config")

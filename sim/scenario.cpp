@@ -124,6 +124,20 @@ double pathClearance(const Eigen::Vector2d& s1, const Eigen::Vector2d& t1, const
   return best;
 }
 
+template <typename Fail>
+void validateRanging(const RangingParams& g, const Fail& fail) {
+  if (g.policy != "auto" && g.policy != "round-robin" && g.policy != "priority")
+    fail("ranging.policy", "one of auto, round-robin, priority");
+  if (!(g.round_robin_min_pair_hz >= 0.0 && g.round_robin_min_pair_hz <= 1e5)) fail("ranging.round_robin_min_pair_hz", "must be in [0, 1e5]");
+  if (g.neighbours < 0 || g.neighbours > kMaxAgents) fail("ranging.neighbours", "must be in 0..64");
+  if (!(g.background_pair_hz >= 0.0 && g.background_pair_hz <= 1e5)) fail("ranging.background_pair_hz", "must be in [0, 1e5]");
+  if (!(g.background_share >= 0.0 && g.background_share <= 1.0)) fail("ranging.background_share", "must be in [0, 1]");
+  if (!(g.reserved_fraction >= 0.0 && g.reserved_fraction <= 0.5)) fail("ranging.reserved_fraction", "must be in [0, 0.5]");
+  if (g.new_pair_ranges < 0 || g.new_pair_ranges > 1000) fail("ranging.new_pair_ranges", "must be in 0..1000");
+  if (!(g.lost_after_s >= 0.0 && g.lost_after_s <= 3600.0)) fail("ranging.lost_after_s", "must be in [0, 3600]");
+  if (!(g.lost_periods >= 0.0 && g.lost_periods <= 1000.0)) fail("ranging.lost_periods", "must be in [0, 1000]");
+}
+
 }  // namespace
 
 NoiseParams NoiseParams::none() {
@@ -193,6 +207,7 @@ void validateScenario(const Scenario& s, const std::string& src) {
   if (!(s.rates.ranging_hz > 0.0 && s.rates.ranging_hz <= 100000.0)) fail("rates.ranging_hz", "must be in (0, 1e5]");
   if (!(s.rates.odometry_hz > 0.0 && s.rates.odometry_hz <= 10000.0)) fail("rates.odometry_hz", "must be in (0, 1e4]");
   if (!(s.rates.truth_hz > 0.0 && s.rates.truth_hz <= 10000.0)) fail("rates.truth_hz", "must be in (0, 1e4]");
+  validateRanging(s.ranging, fail);
   const auto& z = s.noise;
   for (auto [name, v] : {std::pair<const char*, double>{"range_sigma_m", z.range_sigma_m},
                          {"range_pair_bias_sigma_m", z.range_pair_bias_sigma_m},
@@ -459,6 +474,23 @@ void readNoise(const Reader& r, const YAML::Node& n, NoiseParams& z) {
   r.optNumber(n, "gust_z_scale", p, &z.gust_z_scale);
 }
 
+// ranging: how the budget rates.ranging_hz is shared (sim/ranging_schedule.hpp).
+void readRanging(const Reader& r, const YAML::Node& n, RangingParams& g) {
+  r.checkKeys(n, "ranging", {"policy", "round_robin_min_pair_hz", "neighbours", "background_pair_hz",
+                             "background_share", "reserved_fraction", "new_pair_ranges", "lost_after_s",
+                             "lost_periods"});
+  if (n["policy"]) g.policy = n["policy"].IsScalar() ? n["policy"].Scalar() : "";
+  const std::string p = "ranging.";
+  r.optNumber(n, "round_robin_min_pair_hz", p, &g.round_robin_min_pair_hz);
+  if (n["neighbours"]) g.neighbours = static_cast<int>(r.integer(n["neighbours"], "ranging.neighbours"));
+  r.optNumber(n, "background_pair_hz", p, &g.background_pair_hz);
+  r.optNumber(n, "background_share", p, &g.background_share);
+  r.optNumber(n, "reserved_fraction", p, &g.reserved_fraction);
+  if (n["new_pair_ranges"]) g.new_pair_ranges = static_cast<int>(r.integer(n["new_pair_ranges"], "ranging.new_pair_ranges"));
+  r.optNumber(n, "lost_after_s", p, &g.lost_after_s);
+  r.optNumber(n, "lost_periods", p, &g.lost_periods);
+}
+
 void readDynamics(const Reader& r, const YAML::Node& n, DynamicsParams& d) {
   r.checkKeys(n, "dynamics", {"tau_s", "max_speed_xy_mps", "max_speed_z_mps", "max_accel_mps2",
                               "command_timeout_s", "takeoff_gain_1ps"});
@@ -510,7 +542,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
   if (!root || root.IsNull()) r.fail("(file)", "empty scenario");
   r.checkKeys(root, "", {"name", "description", "seed", "duration_s", "leader_id", "num_agents",
                          "formation", "agents", "takeoff", "rates", "noise", "dynamics", "layout",
-                         "camera"});
+                         "camera", "ranging"});
   Scenario s;
   readHeader(r, root, s);
   if (const YAML::Node n = root["layout"]) readLayout(r, n, s.layout);
@@ -518,6 +550,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
   readFormationAndTiming(r, root, s);
   if (const YAML::Node n = root["noise"]) readNoise(r, n, s.noise);
   if (const YAML::Node n = root["dynamics"]) readDynamics(r, n, s.dynamics);
+  if (const YAML::Node n = root["ranging"]) readRanging(r, n, s.ranging);
   if (const YAML::Node n = root["camera"]) readCamera(r, n, s.camera);
   validateScenario(s, source_name);
   return s;

@@ -62,6 +62,19 @@ struct Rates {
   double truth_hz = 50.0;
 };
 
+// How the ranging budget (rates.ranging_hz) is shared among the pairs: sim/ranging_schedule.hpp.
+struct RangingParams {
+  std::string policy = "auto";           // auto | round-robin | priority
+  double round_robin_min_pair_hz = 10.0; // auto: round robin while every pair gets at least this
+  int neighbours = 4;                    // formation neighbours: each aircraft's k nearest
+  double background_pair_hz = 0.3;       // every other pair, at most background_share of the plan
+  double background_share = 0.3;
+  double reserved_fraction = 0.15;       // slots for new and lost pairs
+  int new_pair_ranges = 3;               // new: fewer successful exchanges than this
+  double lost_after_s = 1.0;             // lost: last success older than this and than
+  double lost_periods = 2.5;             //   this many of its planned periods
+};
+
 // How to (re)generate agents for a count other than the file's (--agents N).
 struct Layout {
   double spacing_m = 2.0;           // lattice pitch = square side for five agents
@@ -132,6 +145,7 @@ struct Scenario {
   double takeoff_height_m = 0.0;   // > 0: climb there during the first takeoff_duration_s
   double takeoff_duration_s = 0.0;
   Rates rates;
+  RangingParams ranging;
   NoiseParams noise;
   DynamicsParams dynamics;
   Layout layout;

@@ -83,6 +83,7 @@ World::World(const Scenario& scenario, int64_t start_utime)
       pair_bias_m_.push_back(z.range_bias_m + z.range_pair_bias_sigma_m * rng_init_.gauss());
     }
   }
+  schedule_.emplace(scenario_, pairs_);
 }
 
 double World::frameYawOffset(const Agent& a) const {
@@ -186,14 +187,15 @@ void World::emitRanges(int64_t until_utime, StepEvents* out) {
     const int64_t t = next_range_utime_;
     next_range_utime_ += range_period_us_;
     if (pairs_.empty()) continue;
-    const std::size_t k = next_pair_;
-    next_pair_ = (next_pair_ + 1) % pairs_.size();
+    const std::size_t k = schedule_->next(t);
     // Draw every number in every slot so one outcome never shifts the later noise.
     const double u_drop = rng_range_.uni();
     const double n = rng_range_.gauss();
     const double u_out = rng_range_.uni();
     const double u_mag = rng_range_.uni();
-    if (u_drop < z.range_drop_prob) continue;
+    const bool dropped = u_drop < z.range_drop_prob;
+    schedule_->report(k, !dropped, t);
+    if (dropped) continue;
     const auto [ia, ib] = pairs_[k];
     const double true_m =
         (agents_[static_cast<std::size_t>(ia)].p - agents_[static_cast<std::size_t>(ib)].p).norm();

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <utility>
 #include <vector>
@@ -10,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "sim/events.hpp"
+#include "sim/ranging_schedule.hpp"
 #include "sim/scenario.hpp"
 
 namespace glint::sim {
@@ -39,8 +41,10 @@ class World {
 
   AgentTruth truth(int id) const;  // instantaneous truth of one aircraft
   TruthEvent truthNow() const;     // all aircraft, stamped now
-  // The round-robin ranging order (the paper's: 0-1, 0-2, ..., 0-(N-1), 1-2, ..., (N-2)-(N-1)).
+  // Every pair in the round-robin ranging order (the paper's: 0-1, 0-2, ..., 0-(N-1), 1-2, ...,
+  // (N-2)-(N-1)); the schedule picks one per slot (round robin unless the swarm is large).
   const std::vector<std::pair<int, int>>& rangingPairs() const { return pairs_; }
+  const RangingSchedule& rangingSchedule() const { return *schedule_; }
   // Whether the command currently applied to id is fresh (false: hovering or taking off).
   bool commandActive(int id) const;
 
@@ -73,7 +77,7 @@ class World {
   std::vector<Agent> agents_;
   std::vector<std::pair<int, int>> pairs_;
   std::vector<double> pair_bias_m_;
-  std::size_t next_pair_ = 0;
+  std::optional<RangingSchedule> schedule_;
   int64_t range_period_us_;
   int64_t odom_period_us_;
   int64_t truth_period_us_;

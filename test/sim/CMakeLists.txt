@@ -1,4 +1,4 @@
-add_executable(test_sim test_scenario.cpp test_world.cpp test_command_authority.cpp)
+add_executable(test_sim test_scenario.cpp test_world.cpp test_command_authority.cpp test_ranging_schedule.cpp)
 target_link_libraries(test_sim PRIVATE glint_sim glint_sanity_messages GTest::gtest_main)
 # The tests load the shipped scenario files from the source tree.
 target_compile_definitions(test_sim PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

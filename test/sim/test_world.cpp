@@ -97,6 +97,7 @@ TEST(SimWorld, DeterministicUnderSeed) {
 TEST(SimRanging, RateAndRoundRobin) {
   for (int n : {5, 20}) {
     Scenario s = n == 5 ? converge() : resizeScenario(converge(), n);
+    if (n == 20) s.ranging.policy = "round-robin";  // auto would plan 190 pairs by priority
     World w(s);
     const auto& pairs = w.rangingPairs();
     ASSERT_EQ(pairs.size(), static_cast<std::size_t>(n * (n - 1) / 2));
