@@ -152,17 +152,18 @@ std::vector<double> AmlPoseEstimator::costProfile(int n) const {
   return out;
 }
 
-PoseEstimate AmlPoseEstimator::estimate() {
-  PoseEstimate est;
-  est.num_ranges = num_ranges_;
-  if (num_ranges_ < 2) return est;
-  buildFourier();
+double AmlPoseEstimator::costAt(double yaw_rad) const {
+  const RangeQcqpSolution s = solveAt(yaw_rad);
+  return s.ok ? s.cost : std::numeric_limits<double>::infinity();
+}
+
+bool AmlPoseEstimator::fullSearch(double* yaw_rad, double* margin_m2) {
   const int G = std::max(params_.heading_grid, 3);
   const std::vector<double> cost = costProfile(G);
   int best = 0;
   for (int g = 1; g < G; ++g)
     if (cost[g] < cost[best]) best = g;
-  if (!std::isfinite(cost[best])) return est;
+  if (!std::isfinite(cost[best])) return false;
   // Margin: the best local minimum of the grid profile outside the best one's basin.
   double second = std::numeric_limits<double>::infinity(), fmax = cost[best];
   for (int g = 0; g < G; ++g) {
@@ -171,16 +172,13 @@ PoseEstimate AmlPoseEstimator::estimate() {
     const double l = cost[(g + G - 1) % G], r = cost[(g + 1) % G];
     if (cost[g] <= l && cost[g] <= r) second = std::min(second, cost[g]);
   }
-  est.heading_margin = (std::isfinite(second) ? second : fmax) - cost[best];
+  *margin_m2 = (std::isfinite(second) ? second : fmax) - cost[best];
 
   // Refine below the grid: golden section on the bracket of the best grid point.
   const double step = kTwoPi / G;
   double yaw = step * best;
   if (params_.refine_heading) {
-    auto f = [&](double a) {
-      const RangeQcqpSolution s = solveAt(a);
-      return s.ok ? s.cost : std::numeric_limits<double>::infinity();
-    };
+    const auto f = [&](double a) { return costAt(a); };
     const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
     double a = yaw - step, b = yaw + step;
     double x1 = b - gr * (b - a), x2 = a + gr * (b - a);
@@ -204,6 +202,77 @@ PoseEstimate AmlPoseEstimator::estimate() {
         1e-13 * (std::abs(ob.e) + std::abs(sv.dot(ob.Q * sv)) + 2.0 * std::abs(ob.c.dot(sv)));
     if (f(cand) < cost[best] - round_m2) yaw = cand;
   }
+  *yaw_rad = yaw;
+  ++full_solves_;
+  t_full_s_ = t_last_s_;
+  const double w = std::max(weight_sum_, 1.0);
+  full_cost_per_w_ = costAt(yaw) / w;
+  full_margin_per_w_ = *margin_m2 / w;
+  return true;
+}
+
+bool AmlPoseEstimator::trackHeading(double* yaw_rad) {
+  // Bracket the local minimum next to the last heading (walking downhill), then successive
+  // parabolic interpolation through the best three points.
+  const double h = params_.heading_track_step_rad;
+  double xa = track_yaw_rad_ - h, xb = track_yaw_rad_, xc = track_yaw_rad_ + h;
+  double fa = costAt(xa), fb = costAt(xb), fc = costAt(xc);
+  while (fa < fb || fc < fb) {
+    if (fa < fc) {
+      xc = xb; fc = fb; xb = xa; fb = fa; xa = xb - h; fa = costAt(xa);
+    } else {
+      xa = xb; fa = fb; xb = xc; fb = fc; xc = xb + h; fc = costAt(xc);
+    }
+    if (std::abs(xb - track_yaw_rad_) > params_.heading_track_max_rad) return false;
+  }
+  if (!std::isfinite(fb)) return false;
+  for (int it = 0; it < 3; ++it) {
+    const double d1 = (xb - xa) * (fb - fc), d2 = (xb - xc) * (fb - fa);
+    const double den = 2.0 * (d1 - d2);
+    if (!(std::abs(den) > 0)) break;
+    const double x = xb - ((xb - xa) * d1 - (xb - xc) * d2) / den;
+    if (!(x > xa && x < xc) || std::abs(x - xb) < 1e-5) break;
+    const double fx = costAt(x);
+    if (!(fx < fb)) {  // the vertex narrows the bracket from its side
+      if (x < xb) { xa = x; fa = fx; } else { xc = x; fc = fx; }
+      continue;
+    }
+    if (x < xb) { xc = xb; fc = fb; } else { xa = xb; fa = fb; }
+    xb = x;
+    fb = fx;
+  }
+  // Lost: the cost per range grew by a good part of the margin the last full search had.
+  const double w = std::max(weight_sum_, 1.0);
+  if (fb / w - full_cost_per_w_ > params_.heading_lost_margin_fraction * std::max(full_margin_per_w_, 0.0))
+    return false;
+  *yaw_rad = xb;
+  return true;
+}
+
+PoseEstimate AmlPoseEstimator::estimate() {
+  PoseEstimate est;
+  est.num_ranges = num_ranges_;
+  if (num_ranges_ < 2) return est;
+  buildFourier();
+  const bool ambiguous = full_margin_per_w_ < params_.heading_ambiguous_margin_m2;
+  const double period_s = ambiguous ? params_.heading_ambiguous_period_s : params_.heading_full_period_s;
+  double yaw = 0.0;
+  bool have = params_.heading_track && track_valid_ && t_last_s_ - t_full_s_ < period_s && trackHeading(&yaw);
+  double margin_m2 = full_margin_per_w_ * std::max(weight_sum_, 1.0);
+  if (!have) have = fullSearch(&yaw, &margin_m2);
+  if (!have) {
+    track_valid_ = false;
+    return est;
+  }
+  track_valid_ = true;
+  track_yaw_rad_ = yaw;
+  return finishEstimate(yaw, margin_m2);
+}
+
+PoseEstimate AmlPoseEstimator::finishEstimate(double yaw, double margin_m2) {
+  PoseEstimate est;
+  est.num_ranges = num_ranges_;
+  est.heading_margin = margin_m2;
   const RangeQcqpSolution sol = solveAt(yaw);
   if (!sol.ok) return est;
   const Eigen::Matrix3d T = geometry::yawRotation(yaw);
@@ -215,6 +284,23 @@ PoseEstimate AmlPoseEstimator::estimate() {
 
   // Covariance: 2σ²(∇²F)⁻¹ with F(p, ψ) = f(p, d − |p|; ψ) the cost on the constraint, at the optimum;
   // σ² the larger of the nominal range variance and the fitted residual variance.
+  // The covariance's Hessian (33 objective evaluations) is refreshed after a full search and
+  // every heading_cov_period_s of tracking; in between the last one is mapped to now.
+  const bool fresh_cov = !cov_valid_ || t_full_s_ == t_last_s_ || t_last_s_ - t_cov_s_ >= params_.heading_cov_period_s;
+  if (fresh_cov) {
+    cov_core_ = headingCovariance(sol, yaw);
+    cov_valid_ = true;
+    t_cov_s_ = t_last_s_;
+  }
+  // Map the position part to now: p_now = p + T(ψ) D_j − D_i, ∂p_now/∂ψ = T'(ψ) D_j.
+  Eigen::Matrix4d Jm = Eigen::Matrix4d::Identity();
+  Jm.block<3, 1>(0, 3) << -std::sin(yaw) * disp_j_m_.x() - std::cos(yaw) * disp_j_m_.y(),
+      std::cos(yaw) * disp_j_m_.x() - std::sin(yaw) * disp_j_m_.y(), 0.0;
+  est.cov = Jm * cov_core_ * Jm.transpose();
+  return est;
+}
+
+Eigen::Matrix4d AmlPoseEstimator::headingCovariance(const RangeQcqpSolution& sol, double yaw) const {
   auto F = [&](const Eigen::Vector4d& x) {
     const HeadingObjective o = evalFourier(x(3));
     const Eigen::Vector3d p = x.head<3>();
@@ -248,13 +334,7 @@ PoseEstimate AmlPoseEstimator::estimate() {
     const double ev = es.eigenvalues()(k);
     inv(k) = ev > 1e-12 * hmax ? 2.0 * sigma2 / ev : 1e6;  // unobservable direction: huge variance
   }
-  Eigen::Matrix4d cov = es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
-  // Map the position part to now: p_now = p + T(ψ) D_j − D_i, ∂p_now/∂ψ = T'(ψ) D_j.
-  Eigen::Matrix4d Jm = Eigen::Matrix4d::Identity();
-  Jm.block<3, 1>(0, 3) << -std::sin(yaw) * disp_j_m_.x() - std::cos(yaw) * disp_j_m_.y(),
-      std::cos(yaw) * disp_j_m_.x() - std::sin(yaw) * disp_j_m_.y(), 0.0;
-  est.cov = Jm * cov * Jm.transpose();
-  return est;
+  return es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
 }
 
 std::unique_ptr<PairwiseEstimator> makePairwiseEstimator(const std::string& kind,

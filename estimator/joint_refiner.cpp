@@ -1,5 +1,8 @@
 #include "estimator/joint_refiner.hpp"
 
+#include <Eigen/SparseCholesky>
+
+#include <algorithm>
 #include <cmath>
 
 #include "geometry/rotation.hpp"
@@ -57,6 +60,84 @@ double JointRefiner::observerPairCost(const std::vector<JointRange>& ranges,
 namespace {
 
 using PairBlock = Eigen::Matrix<double, 2 * kBlock, 2 * kBlock>;
+using SpMat = Eigen::SparseMatrix<double>;
+
+// The normal equations' block pattern (lower triangle, compressed columns): the diagonal block of
+// every neighbour and one block per pair of neighbours ranged together (the observer's ranges
+// fall on a diagonal block). A swarm whose neighbour–neighbour ranges follow a ranging schedule
+// (formation neighbours) gives a sparse system: the solve scales with the pairs used, not with
+// the square of the swarm. Each block's place in the value array is found once, so every
+// linearisation writes its values in place.
+class BlockPattern {
+ public:
+  BlockPattern(int m, const std::vector<JointRange>& ranges) : m_(m), n_(kBlock * m), offdiag_slot_((m + 1) * (m + 1), -1) {
+    std::vector<Eigen::Triplet<double>> t;
+    for (int a = 0; a < m; ++a)
+      for (int k = 0; k < kBlock; ++k)
+        for (int i = k; i < kBlock; ++i) t.emplace_back(kBlock * a + i, kBlock * a + k, 0.0);
+    for (const auto& r : ranges) {
+      if (r.a == 0 || r.b == 0 || r.a == r.b) continue;
+      const int hi = std::max(r.a, r.b), lo = std::min(r.a, r.b);
+      int& slot = offdiag_slot_[hi * (m + 1) + lo];
+      if (slot >= 0) continue;
+      slot = static_cast<int>(offdiag_.size());
+      offdiag_.emplace_back(hi, lo);
+      for (int k = 0; k < kBlock; ++k)
+        for (int i = 0; i < kBlock; ++i) t.emplace_back(kBlock * (hi - 1) + i, kBlock * (lo - 1) + k, 0.0);
+    }
+    H_.resize(n_, n_);
+    H_.setFromTriplets(t.begin(), t.end());
+    H_.makeCompressed();
+    // Where each block column starts: diagonal (a, column k) at row kBlock·a + k; off-diagonal
+    // (hi, lo, column k) at row kBlock·(hi − 1).
+    diag_at_.resize(n_);
+    offdiag_at_.resize(offdiag_.size() * kBlock);
+    for (int c = 0; c < n_; ++c) diag_at_[c] = find(c, c);
+    for (size_t s = 0; s < offdiag_.size(); ++s)
+      for (int k = 0; k < kBlock; ++k)
+        offdiag_at_[s * kBlock + k] = find(kBlock * (offdiag_[s].first - 1), kBlock * (offdiag_[s].second - 1) + k);
+  }
+
+  int size() const { return n_; }
+  SpMat& matrix() { return H_; }
+  const SpMat& matrix() const { return H_; }
+  void setZero() { std::fill(H_.valuePtr(), H_.valuePtr() + H_.nonZeros(), 0.0); }
+  double& diag(int k) { return H_.valuePtr()[diag_at_[k]]; }
+  double diagValue(int k) const { return H_.valuePtr()[diag_at_[k]]; }
+  int diagIndex(int k) const { return diag_at_[k]; }
+  // Lower triangle of a neighbour's diagonal block (index a ≥ 1).
+  template <typename B>
+  void addDiagonal(int a, const B& block) {
+    double* v = H_.valuePtr();
+    for (int k = 0; k < kBlock; ++k) {
+      const int at = diag_at_[kBlock * (a - 1) + k];
+      for (int i = k; i < kBlock; ++i) v[at + i - k] += block(i, k);
+    }
+  }
+  // The block of rows a, columns b (a ≠ b, both ≥ 1): d²/(dx_a dx_b).
+  template <typename B>
+  void addOffDiagonal(int a, int b, const B& block) {
+    const int hi = std::max(a, b), lo = std::min(a, b);
+    const int slot = offdiag_slot_[hi * (m_ + 1) + lo];
+    double* v = H_.valuePtr();
+    for (int k = 0; k < kBlock; ++k) {
+      const int at = offdiag_at_[slot * kBlock + k];
+      for (int i = 0; i < kBlock; ++i) v[at + i] += a > b ? block(i, k) : block(k, i);
+    }
+  }
+
+ private:
+  int find(int row, int col) const {
+    const int* rows = H_.innerIndexPtr();
+    const int begin = H_.outerIndexPtr()[col], end = H_.outerIndexPtr()[col + 1];
+    return static_cast<int>(std::lower_bound(rows + begin, rows + end, row) - rows);
+  }
+  int m_, n_;
+  SpMat H_;
+  std::vector<int> offdiag_slot_;
+  std::vector<std::pair<int, int>> offdiag_;
+  std::vector<int> diag_at_, offdiag_at_;
+};
 
 // Normal equations JᵀWJ, Jᵀ W e at a state (IRLS weights for the Cauchy loss) and the cost there,
 // in one pass over the data: a trial step's cost comes with its linearisation. The cost is summed
@@ -73,9 +154,18 @@ class NormalEquations {
         c2_(params.robust_k_sigma * params.robust_k_sigma),
         inv_sd_(1.0 / params.range_sigma_m),
         inv_sh_(1.0 / params.height_sigma_m),
-        pair_acc_((m + 1) * (m + 1), PairBlock::Zero()) {}
+        acc_slot_((m + 1) * (m + 1), -1) {
+    // One accumulator per pair of agents ranged together (not per possible pair).
+    for (const auto& r : ranges_) {
+      int& slot = acc_slot_[r.a * (m + 1) + r.b];
+      if (slot >= 0) continue;
+      slot = static_cast<int>(acc_.size());
+      acc_.push_back(PairBlock::Zero());
+      acc_pair_.emplace_back(r.a, r.b);
+    }
+  }
 
-  double linearise(const std::vector<JointAgentState>& s, Eigen::MatrixXd& Hs, Eigen::VectorXd& gs) {
+  double linearise(const std::vector<JointAgentState>& s, BlockPattern& Hs, Eigen::VectorXd& gs) {
     const Frames f = frames(s);
     Hs.setZero();
     gs.setZero();
@@ -88,7 +178,7 @@ class NormalEquations {
   }
 
  private:
-  // The ranges: gradient straight into gs, the Hessian per pair of agents into pair_acc_.
+  // The ranges: gradient straight into gs, the Hessian per pair of agents into acc_.
   void addRanges(const Frames& f, Eigen::VectorXd& gs, double* total) {
     const int m = m_;
     Eigen::Matrix<double, 2 * kBlock, 1> J;
@@ -134,7 +224,7 @@ class NormalEquations {
       if (r.b > 0) gs.segment<kBlock>(kBlock * (r.b - 1)) += w * e * J.tail<kBlock>();
       // Lower triangle only, per pair of agents; scattered into H once below.
       // The observer's half of J is zero: skip it.
-      PairBlock& acc = pair_acc_[r.a * (m + 1) + r.b];
+      PairBlock& acc = acc_[acc_slot_[r.a * (m + 1) + r.b]];
       const int i0 = r.a > 0 ? 0 : kBlock, i1 = r.b > 0 ? 2 * kBlock : kBlock;
       for (int k = i0; k < i1; ++k) {
         const double wj = w * J(k);
@@ -143,45 +233,40 @@ class NormalEquations {
     }
   }
 
-  // The per-pair blocks, mirrored to full, added into Hs (and cleared for the next pass).
-  void scatterPairBlocks(Eigen::MatrixXd& Hs) {
-    const int m = m_;
-    for (int a = 0; a <= m; ++a) {
-      for (int b = 0; b <= m; ++b) {
-        PairBlock& acc = pair_acc_[a * (m + 1) + b];
-        acc.triangularView<Eigen::StrictlyUpper>() = acc.transpose();
-        const int idx[2] = {a - 1, b - 1};
-        for (int i = 0; i < 2; ++i)
-          for (int k = 0; k < 2; ++k)
-            if (idx[i] >= 0 && idx[k] >= 0)
-              Hs.block<kBlock, kBlock>(kBlock * idx[i], kBlock * idx[k]) += acc.block<kBlock, kBlock>(kBlock * i, kBlock * k);
-        acc.setZero();
-      }
+  // The per-pair blocks added into Hs (and cleared for the next pass).
+  void scatterPairBlocks(BlockPattern& Hs) {
+    for (size_t slot = 0; slot < acc_.size(); ++slot) {
+      PairBlock& acc = acc_[slot];
+      const auto [a, b] = acc_pair_[slot];
+      if (a > 0) Hs.addDiagonal(a, acc.block<kBlock, kBlock>(0, 0));
+      if (b > 0) Hs.addDiagonal(b, acc.block<kBlock, kBlock>(kBlock, kBlock));
+      if (a > 0 && b > 0 && a != b) Hs.addOffDiagonal(b, a, acc.block<kBlock, kBlock>(kBlock, 0));
+      acc.setZero();
     }
   }
 
-  void addHeights(const Frames& f, Eigen::MatrixXd& Hs, Eigen::VectorXd& gs, double* total) const {
+  void addHeights(const Frames& f, BlockPattern& Hs, Eigen::VectorXd& gs, double* total) const {
     for (const auto& h : heights_) {
       const double e = (h.dz_m - (f.p[h.a].z() - h.disp_a_z_m + h.disp_0_z_m)) * inv_sh_;
       const int z = kBlock * (h.a - 1) + 2;  // d e/d z_a = −1/σ_h
       gs(z) += h.weight * e * -inv_sh_;
-      Hs(z, z) += h.weight * inv_sh_ * inv_sh_;
+      Hs.diag(z) += h.weight * inv_sh_ * inv_sh_;
       *total += h.weight * 0.5 * e * e;
     }
   }
 
-  void addBiasPrior(const std::vector<JointAgentState>& s, Eigen::MatrixXd& Hs, Eigen::VectorXd& gs,
+  void addBiasPrior(const std::vector<JointAgentState>& s, BlockPattern& Hs, Eigen::VectorXd& gs,
                     double* total) const {
     for (int a = 0; a < m_; ++a) {
       for (int k = 4; k < 6; ++k) {
         const int j = kBlock * a + k;
         if (with_bias_) {  // prior b ~ N(0, σ_b²)
           const double inv_sb2 = 1.0 / (params_.bias_sigma_mps * params_.bias_sigma_mps);
-          Hs(j, j) += inv_sb2;
+          Hs.diag(j) += inv_sb2;
           gs(j) += inv_sb2 * s[a].bias_mps(k - 4);
           *total += 0.5 * inv_sb2 * s[a].bias_mps(k - 4) * s[a].bias_mps(k - 4);
         } else {
-          Hs(j, j) = 1.0;  // fixed at zero: the step is 0
+          Hs.diag(j) = 1.0;  // fixed at zero: the step is 0
         }
       }
     }
@@ -193,8 +278,24 @@ class NormalEquations {
   const int m_;
   const bool with_bias_;
   const double c2_, inv_sd_, inv_sh_;
-  std::vector<PairBlock> pair_acc_;
+  std::vector<int> acc_slot_;  // (a, b) → accumulator, −1 none
+  std::vector<PairBlock> acc_;
+  std::vector<std::pair<int, int>> acc_pair_;
 };
+
+// Marginal covariances (4×4: x, y, z, ψ) of every neighbour from the factorised H: the matching
+// columns of H⁻¹, solved in one pass.
+std::vector<Eigen::Matrix4d> marginalCovariances(const Eigen::SimplicialLDLT<SpMat, Eigen::Lower>& ldlt, int m) {
+  const int n = kBlock * m;
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, 4 * m);
+  for (int a = 0; a < m; ++a)
+    for (int k = 0; k < 4; ++k) E(kBlock * a + k, 4 * a + k) = 1.0;
+  const Eigen::MatrixXd X = ldlt.info() == Eigen::Success ? Eigen::MatrixXd(ldlt.solve(E))
+                                                           : Eigen::MatrixXd::Constant(n, 4 * m, NAN);
+  std::vector<Eigen::Matrix4d> cov(m);
+  for (int a = 0; a < m; ++a) cov[a] = X.block<4, 4>(kBlock * a, 4 * a);
+  return cov;
+}
 
 }  // namespace
 
@@ -203,22 +304,24 @@ JointResult JointRefiner::solve(const std::vector<JointRange>& ranges, const std
   JointResult result;
   const int m = static_cast<int>(states->size());
   const int n = kBlock * m;
-  Eigen::MatrixXd H(n, n), H_trial(n, n);
+  BlockPattern H(m, ranges), H_trial(m, ranges);
+  SpMat A = H.matrix();
+  Eigen::SimplicialLDLT<SpMat, Eigen::Lower> ldlt;
+  ldlt.analyzePattern(A);  // one ordering for every factorisation of this solve
   Eigen::VectorXd g(n), g_trial(n);
   double lambda = 1e-3;
   NormalEquations equations(params_, ranges, heights, m);
-  auto linearise = [&](const std::vector<JointAgentState>& s, Eigen::MatrixXd& Hs, Eigen::VectorXd& gs) {
-    return equations.linearise(s, Hs, gs);
-  };
 
-  double current = linearise(*states, H, g);
+  double current = equations.linearise(*states, H, g);
   for (int it = 0; it < params_.max_iterations; ++it) {
     result.iterations = it + 1;
     bool accepted = false;
     for (int attempt = 0; attempt < 8 && !accepted; ++attempt) {
-      Eigen::MatrixXd A = H;
-      for (int k = 0; k < n; ++k) A(k, k) += lambda * std::max(H(k, k), 1e-6);
-      const Eigen::VectorXd step = A.ldlt().solve(-g);
+      std::copy(H.matrix().valuePtr(), H.matrix().valuePtr() + H.matrix().nonZeros(), A.valuePtr());
+      for (int k = 0; k < n; ++k) A.valuePtr()[H.diagIndex(k)] += lambda * std::max(H.diagValue(k), 1e-6);
+      ldlt.factorize(A);
+      const Eigen::VectorXd step = ldlt.info() == Eigen::Success ? Eigen::VectorXd(ldlt.solve(-g))
+                                                                  : Eigen::VectorXd::Constant(n, NAN);
       if (!step.allFinite()) {
         lambda *= 10;
         continue;
@@ -229,10 +332,10 @@ JointResult JointRefiner::solve(const std::vector<JointRange>& ranges, const std
         trial[a].yaw_rad += step(kBlock * a + 3);
         trial[a].bias_mps += step.segment<2>(kBlock * a + 4);
       }
-      const double c = linearise(trial, H_trial, g_trial);
+      const double c = equations.linearise(trial, H_trial, g_trial);
       if (c <= current) {
         *states = trial;
-        H.swap(H_trial);
+        std::swap(H, H_trial);
         g.swap(g_trial);
         const double decrease = current - c;
         current = c;
@@ -255,9 +358,10 @@ JointResult JointRefiner::solve(const std::vector<JointRange>& ranges, const std
   for (auto& s : *states) s.yaw_rad = std::remainder(s.yaw_rad, 2 * M_PI);
   result.cost = current;
   // Covariance (JᵀWJ)⁻¹ at the solution (H is its linearisation), σ-normalised residuals: m², rad².
-  const Eigen::MatrixXd cov = H.ldlt().solve(Eigen::MatrixXd::Identity(n, n));
-  result.cov.resize(m);
-  for (int a = 0; a < m; ++a) result.cov[a] = cov.block<4, 4>(kBlock * a, kBlock * a);
+  if (params_.covariance) {
+    ldlt.factorize(H.matrix());
+    result.cov = marginalCovariances(ldlt, m);
+  }
   return result;
 }
 

@@ -43,6 +43,7 @@ struct JointRefinerParams {
   int max_iterations = 5;
   double converged_step = 1e-3;   // max |Δx| (m, rad) of the last accepted step, or
   double converged_cost_decrease = 1e-6;  // its cost decrease relative to the cost
+  bool covariance = true;         // compute JointResult::cov (one sparse solve per unknown kept)
 };
 
 struct JointAgentState {
@@ -56,7 +57,8 @@ struct JointResult {
   int iterations = 0;
   double last_step = 0.0;                         // max |Δx| of the last accepted step (m, rad)
   double cost = 0.0;                              // robust cost at the solution (σ-normalised)
-  std::vector<Eigen::Matrix4d> cov;               // per neighbour (x, y, z, yaw), index a−1
+  std::vector<Eigen::Matrix4d> cov;               // per neighbour (x, y, z, yaw), index a−1; empty
+                                                  // when not asked for (params.covariance)
 };
 
 class JointRefiner {

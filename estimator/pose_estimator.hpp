@@ -39,8 +39,22 @@ struct PairwiseParams {
   double range_sigma_m = 0.10;       // range noise (covariance scale, outlier gate)
   double velocity_sigma_mps = 0.05;  // velocity noise (outlier gate, EKF process noise)
   double height_sigma_m = 0.10;      // noise of z_j − z_i; ≤ 0 ignores the heights
-  int heading_grid = 360;            // headings on the full circle searched before refinement
+  int heading_grid = 72;             // headings on the full circle searched before refinement (5°)
   bool refine_heading = true;        // refine below the grid to the continuous optimum
+  // Heading tracking (AML): once a full search has found the heading, estimate() refines it
+  // locally from the last one (successive parabolic interpolation, a few inner solves) and runs
+  // the full search again only when the track looks lost — the local minimum walked farther
+  // than heading_track_max_rad, or the cost per range grew by more than
+  // heading_lost_margin_fraction of the last full search's margin to the next basin — and at a
+  // low fixed rate of message time (faster while that margin is small: an ambiguous heading).
+  bool heading_track = true;
+  double heading_full_period_s = 5.0;
+  double heading_ambiguous_period_s = 1.0;
+  double heading_ambiguous_margin_m2 = 0.01;  // margin per range below this: ambiguous
+  double heading_track_step_rad = 0.01;       // probe step of the local search (0.6°)
+  double heading_track_max_rad = 0.25;
+  double heading_lost_margin_fraction = 0.5;
+  double heading_cov_period_s = 0.5;  // tracking: the covariance's Hessian refreshed this often
   // Outlier gate, heading-free: |d_k − d_last| ≤ Σ(|v_i| + |v_j|)Δt + gate·√2·σ_d (triangle inequality).
   double outlier_gate_sigma = 3.0;   // ≤ 0 disables
   int outlier_max_consecutive = 3;   // accept after this many gated in a row (re-anchor)
@@ -87,6 +101,7 @@ class AmlPoseEstimator final : public PairwiseEstimator {
   // Minimum cost at each of n equispaced headings (for plots and tests).
   std::vector<double> costProfile(int n) const;
   int numRanges() const { return num_ranges_; }
+  int fullSolves() const { return full_solves_; }  // full heading searches so far
   int numGated() const { return num_gated_; }
   double latestRange() const { return d_prev_m_; }
 
@@ -96,6 +111,14 @@ class AmlPoseEstimator final : public PairwiseEstimator {
   };
   void buildFourier() const;
   HeadingObjective evalFourier(double yaw_rad) const;
+  double costAt(double yaw_rad) const;  // inner minimum at one heading, inf when it fails
+  // The full search over the circle (grid, margin, golden-section refinement); false: no minimum.
+  bool fullSearch(double* yaw_rad, double* margin_m2);
+  // The local refinement from the tracked heading; false: the track is lost.
+  bool trackHeading(double* yaw_rad);
+  PoseEstimate finishEstimate(double yaw_rad, double margin_m2);
+  // Covariance of (p at the latest range, ψ): 2σ²(∇²F)⁻¹ at the optimum (see estimate()).
+  Eigen::Matrix4d headingCovariance(const RangeQcqpSolution& sol, double yaw_rad) const;
 
   PairwiseParams params_;
   HeadingObjective samples_[kSamples];  // exact recursion at ψ_m = 2πm/5
@@ -112,6 +135,15 @@ class AmlPoseEstimator final : public PairwiseEstimator {
   int num_ranges_ = 0;
   int num_gated_ = 0;
   int consecutive_gated_ = 0;
+  // Heading track: the last heading, and the last full search's time, cost and margin per range.
+  bool track_valid_ = false;
+  double track_yaw_rad_ = 0.0;
+  double t_full_s_ = 0.0;
+  double full_cost_per_w_ = 0.0, full_margin_per_w_ = 0.0;
+  int full_solves_ = 0;
+  bool cov_valid_ = false;
+  double t_cov_s_ = 0.0;
+  Eigen::Matrix4d cov_core_ = Eigen::Matrix4d::Identity();
 };
 
 }  // namespace glint::estimator

@@ -53,13 +53,11 @@ std::vector<std::string> SwarmEstimator::addAgentState(const AgentStateSample& s
       reasons.push_back("range not finite or not positive");
       continue;
     }
-    if (params_.joint) {
-      // Both ends report a range: keep one. The copies should agree; if not, the smaller wins
-      // whichever arrives first (NLOS errors are positive), so arrival order still does not matter.
-      const RangeKey key{r.utime, std::min(r.id_a, r.id_b), std::max(r.id_a, r.id_b)};
-      const auto [it, inserted] = joint_ranges_.emplace(key, JointRangeRecord{r.range_m});
-      if (!inserted && r.range_m < it->second.range_m) it->second = JointRangeRecord{r.range_m};
+    for (const int id : {r.id_a, r.id_b}) {
+      int64_t& newest = newest_range_utime_.try_emplace(id, r.utime).first->second;
+      newest = std::max(newest, r.utime);
     }
+    if (params_.joint) storeJointRange(r);
     if (state.id != self_id_) continue;  // the pairwise estimators take the observer's own ranges
     const int other = r.id_a == self_id_ ? r.id_b : r.id_a;
     Pair& p = pair(other);
@@ -72,6 +70,24 @@ std::vector<std::string> SwarmEstimator::addAgentState(const AgentStateSample& s
   }
   processQueue(&reasons);
   return reasons;
+}
+
+void SwarmEstimator::storeJointRange(const RangeSample& r) {
+  // Both ends report a range: keep one. The copies should agree; if not, the smaller wins
+  // whichever arrives first (NLOS errors are positive), so arrival order still does not matter.
+  std::deque<JointRangeRecord>& q = pair_ranges_[PairKey{std::min(r.id_a, r.id_b), std::max(r.id_a, r.id_b)}];
+  const JointRangeRecord rec{r.utime, r.range_m};
+  if (q.empty() || q.back().utime < r.utime) {
+    q.push_back(rec);
+    return;
+  }
+  const auto pos = std::lower_bound(q.begin(), q.end(), r.utime,
+                                    [](const JointRangeRecord& x, int64_t t) { return x.utime < t; });
+  if (pos != q.end() && pos->utime == r.utime) {
+    if (r.range_m < pos->range_m) *pos = rec;
+  } else {
+    q.insert(pos, rec);
+  }
 }
 
 bool SwarmEstimator::meanVelocity(const AgentTrack& track, int64_t from_utime, int64_t to_utime,
@@ -141,8 +157,11 @@ void SwarmEstimator::processQueue(std::vector<std::string>* reasons) {
   const int64_t joint_keep_us = static_cast<int64_t>((params_.joint_window_s + params_.stale_after_s + 1.0) * 1e6);
   if (params_.joint) {
     keep_from = std::min(keep_from, latest_utime_ - joint_keep_us);
-    joint_ranges_.erase(joint_ranges_.begin(),
-                        joint_ranges_.lower_bound(RangeKey{latest_utime_ - joint_keep_us, -1, -1}));
+    for (auto it = pair_ranges_.begin(); it != pair_ranges_.end();) {
+      auto& q = it->second;
+      while (!q.empty() && q.front().utime < latest_utime_ - joint_keep_us) q.pop_front();
+      it = q.empty() ? pair_ranges_.erase(it) : std::next(it);
+    }
   }
   for (const auto& [id, p] : pairs_) {
     if (p.last_range_utime >= 0) keep_from = std::min(keep_from, p.last_range_utime);
@@ -163,7 +182,11 @@ std::vector<NeighbourPose> SwarmEstimator::estimates(int64_t now_utime) {
     n.age_s = last >= 0 ? (now_utime - last) * 1e-6 : 0.0;
     const auto track = tracks_.find(id);
     const bool silent = track == tracks_.end() || now_utime - track->second.covered_utime > stale_us;
-    n.stale = last < 0 || now_utime - last > stale_us || silent;
+    // A schedule ranges far pairs seldom: the neighbour is fresh while anyone ranges it (its
+    // broadcasts carry them), not only the observer.
+    const auto any = newest_range_utime_.find(id);
+    const int64_t newest = std::max(last, any != newest_range_utime_.end() ? any->second : int64_t{-1});
+    n.stale = last < 0 || now_utime - newest > stale_us || silent;
     n.source = params_.joint ? "pairwise" : "joint off";
     out.push_back(n);
   }
@@ -224,7 +247,6 @@ void SwarmEstimator::selectJointCandidates(const std::function<void(size_t)>& en
 void SwarmEstimator::gatherJointRanges(std::vector<NeighbourPose>* out, JointProblem* jp) {
   const AgentTrack& self_track = tracks_.at(self_id_);
   const int64_t window_us = static_cast<int64_t>(params_.joint_window_s * 1e6);
-  const double tau_s = jointTau();
   std::vector<int>& ids = jp->ids;
   // The ranges of the window among the candidates; neighbours with too few drop out (which can
   // thin the others, hence the loop).
@@ -248,29 +270,37 @@ void SwarmEstimator::gatherJointRanges(std::vector<NeighbourPose>* out, JointPro
     }
     ranges.clear();
     jp->counts.assign(ids.size() + 1, 0);
-    const auto first = joint_ranges_.upper_bound(RangeKey{t_n - window_us, std::numeric_limits<int>::max(), 0});
-    for (auto it = first; it != joint_ranges_.end() && std::get<0>(it->first) <= t_n; ++it) {
-      const auto [utime, lo, hi] = it->first;
-      const auto ia = index.find(lo), ib = index.find(hi);
+    // The pairs among the candidates with ranges in (t_N − window, t_N]: observer pairs always,
+    // neighbour pairs with enough of them; then the per-pair caps within the total budget.
+    struct Use {
+      const PairKey* key;
+      std::deque<JointRangeRecord>* q;
+      size_t first, last;
+      int a, b;
+    };
+    std::vector<Use> own, others;
+    for (auto& [key, q] : pair_ranges_) {
+      const auto ia = index.find(key.first), ib = index.find(key.second);
       if (ia == index.end() || ib == index.end()) continue;
-      JointRangeRecord& rec = it->second;
-      if (!rec.have_cum) {
-        rec.have_cum = cumulativeAt(tracks_.at(lo), utime, &rec.cum_lo_m) &&
-                       cumulativeAt(tracks_.at(hi), utime, &rec.cum_hi_m);
-        if (!rec.have_cum) continue;
-      }
-      JointRange r;
-      r.a = ia->second;
-      r.b = ib->second;
-      r.range_m = rec.range_m;
-      r.dt_s = (t_n - utime) * 1e-6;
-      r.weight = std::exp(-r.dt_s / tau_s);
-      r.disp_a_m = jp->cum_now[r.a] - rec.cum_lo_m;
-      r.disp_b_m = jp->cum_now[r.b] - rec.cum_hi_m;
-      ranges.push_back(r);
-      ++jp->counts[r.a];
-      ++jp->counts[r.b];
+      const auto by_time = [](const JointRangeRecord& x, int64_t t) { return x.utime < t; };
+      const size_t first = std::lower_bound(q.begin(), q.end(), t_n - window_us + 1, by_time) - q.begin();
+      const size_t last = std::lower_bound(q.begin(), q.end(), t_n + 1, by_time) - q.begin();
+      if (last <= first) continue;
+      const int c = static_cast<int>(last - first);
+      jp->counts[ia->second] += c;
+      jp->counts[ib->second] += c;
+      const Use u{&key, &q, first, last, ia->second, ib->second};
+      if (u.a == 0 || u.b == 0) own.push_back(u);
+      else if (c >= params_.joint_min_pair_ranges) others.push_back(u);
     }
+    int own_total = 0, others_total = 0;
+    for (const auto& u : own) own_total += std::min<int>(static_cast<int>(u.last - u.first), params_.joint_max_pair_ranges_own);
+    for (const auto& u : others) others_total += std::min<int>(static_cast<int>(u.last - u.first), params_.joint_max_pair_ranges);
+    int cap_others = params_.joint_max_pair_ranges;
+    if (!others.empty() && own_total + others_total > params_.joint_max_ranges)
+      cap_others = std::max(4, (params_.joint_max_ranges - own_total) / static_cast<int>(others.size()));
+    for (const auto& u : own) appendPairRanges(*u.key, *u.q, u.first, u.last, u.a, u.b, params_.joint_max_pair_ranges_own, *jp, t_n);
+    for (const auto& u : others) appendPairRanges(*u.key, *u.q, u.first, u.last, u.a, u.b, cap_others, *jp, t_n);
     std::vector<int> kept;
     for (size_t k = 0; k < ids.size(); ++k) {
       if (jp->counts[k + 1] >= params_.joint_min_ranges) kept.push_back(ids[k]);
@@ -280,6 +310,35 @@ void SwarmEstimator::gatherJointRanges(std::vector<NeighbourPose>* out, JointPro
     ids = kept;
     if (stable) break;
     if (attempt == 3) ids.clear();
+  }
+}
+
+void SwarmEstimator::appendPairRanges(const PairKey& key, std::deque<JointRangeRecord>& q, size_t first, size_t last,
+                                      int a, int b, int cap, const JointProblem& jp, int64_t t_n) {
+  const auto count = static_cast<uint64_t>(last - first);
+  const uint64_t k = (count + static_cast<uint64_t>(std::max(cap, 1)) - 1) / static_cast<uint64_t>(std::max(cap, 1));
+  const double tau_s = jointTau();
+  for (size_t i = first; i < last; ++i) {
+    JointRangeRecord& rec = q[i];
+    if (k > 1) {  // thinning by a hash of the range itself: stable from call to call
+      const uint64_t h = geometry::splitmix64(static_cast<uint64_t>(rec.utime) ^ (static_cast<uint64_t>(key.first) << 40) ^
+                                              (static_cast<uint64_t>(key.second) << 52));
+      if (h % k != 0) continue;
+    }
+    if (!rec.have_cum) {
+      rec.have_cum = cumulativeAt(tracks_.at(key.first), rec.utime, &rec.cum_lo_m) &&
+                     cumulativeAt(tracks_.at(key.second), rec.utime, &rec.cum_hi_m);
+      if (!rec.have_cum) continue;
+    }
+    JointRange r;
+    r.a = a;
+    r.b = b;
+    r.range_m = rec.range_m;
+    r.dt_s = (t_n - rec.utime) * 1e-6;
+    r.weight = std::exp(-r.dt_s / tau_s) * static_cast<double>(k);
+    r.disp_a_m = jp.cum_now[r.a] - rec.cum_lo_m;
+    r.disp_b_m = jp.cum_now[r.b] - rec.cum_hi_m;
+    joint_scratch_.push_back(r);
   }
 }
 
@@ -293,8 +352,15 @@ void SwarmEstimator::gatherJointHeights(JointProblem* jp) const {
   const int m = static_cast<int>(jp->ids.size());
   for (int a = 1; a <= m; ++a) {
     const AgentTrack& track = tracks_.at(jp->ids[a - 1]);
+    // At most joint_max_heights per neighbour: thinned by a hash of the broadcast time (stable
+    // from call to call), the kept ones weigh the factor more.
+    uint64_t in_window = 0;
+    for (const auto& seg : track.segments) in_window += seg.end_utime > t_n - window_us && seg.end_utime <= t_n;
+    const auto cap = static_cast<uint64_t>(std::max(1, params_.joint_max_heights));
+    const uint64_t k = (in_window + cap - 1) / cap;
     for (const auto& seg : track.segments) {
       if (seg.end_utime <= t_n - window_us || seg.end_utime > t_n) continue;
+      if (k > 1 && geometry::splitmix64(static_cast<uint64_t>(seg.end_utime) ^ 0x4e1647ull) % k != 0) continue;
       const auto own = std::lower_bound(self_track.segments.begin(), self_track.segments.end(), seg.end_utime,
                                         [](const Segment& s, int64_t t) { return s.end_utime < t; });
       Eigen::Vector3d cum_0;
@@ -306,7 +372,7 @@ void SwarmEstimator::gatherJointHeights(JointProblem* jp) const {
       JointHeight h;
       h.a = a;
       h.dz_m = seg.height_m - h_0;
-      h.weight = std::exp(-(t_n - seg.end_utime) * 1e-6 / tau_s);
+      h.weight = std::exp(-(t_n - seg.end_utime) * 1e-6 / tau_s) * static_cast<double>(std::max<uint64_t>(k, 1));
       h.disp_a_z_m = (jp->cum_now[a] - cum_a).z();
       h.disp_0_z_m = (jp->cum_now[0] - cum_0).z();
       jp->heights.push_back(h);
@@ -331,6 +397,54 @@ JointAgentState SwarmEstimator::pairwiseAtTn(const JointProblem& jp, int a,
   return st;
 }
 
+JointAgentState SwarmEstimator::carried(const JointMemory& jm, const Eigen::Vector3d& cum_self_now,
+                                        const Eigen::Vector3d& cum_other_now, int64_t t_n) {
+  JointAgentState st;
+  const Eigen::Vector3d bias(jm.bias_mps.x(), jm.bias_mps.y(), 0.0);
+  const Eigen::Vector3d d = cum_other_now - jm.cum_other_m - bias * ((t_n - jm.t_utime) * 1e-6);
+  st.p_m = jm.p_m + geometry::rotZ(jm.yaw_rad, d) - (cum_self_now - jm.cum_self_m);
+  st.yaw_rad = jm.yaw_rad;
+  st.bias_mps = jm.bias_mps;
+  return st;
+}
+
+bool SwarmEstimator::carryJoint(JointProblem* jp, std::vector<NeighbourPose>* out) {
+  const int m = static_cast<int>(jp->ids.size());
+  if (m == 0 || last_solve_utime_ < 0 || jp->ids != last_joint_ids_) return false;
+  int64_t t_n = tracks_.at(self_id_).covered_utime;
+  for (int id : jp->ids) t_n = std::min(t_n, tracks_.at(id).covered_utime);
+  const double period_s = 0.1 * std::max(1.0, static_cast<double>(m) / std::max(1, params_.joint_neighbours_per_solve));
+  const int64_t check_us = std::max<int64_t>(1, static_cast<int64_t>(params_.joint_check_period_s * 1e6));
+  // 5 ms of slack: broadcasts are 100 ms apart but not exactly.
+  if (t_n - last_solve_utime_ >= static_cast<int64_t>(period_s * 1e6) - 5000 || t_n < last_solve_utime_ ||
+      t_n / check_us != last_check_utime_ / check_us)
+    return false;
+  Eigen::Vector3d cum_self;
+  if (!cumulativeAt(tracks_.at(self_id_), t_n, &cum_self)) return false;
+  std::vector<JointAgentState> states(m);
+  for (int a = 0; a < m; ++a) {
+    Eigen::Vector3d cum_other;
+    const auto mem = joint_memory_.find(jp->ids[a]);
+    if (mem == joint_memory_.end() || !cumulativeAt(tracks_.at(jp->ids[a]), t_n, &cum_other)) return false;
+    states[a] = carried(mem->second, cum_self, cum_other, t_n);
+  }
+  for (int a = 0; a < m; ++a) {
+    const JointMemory& jm = joint_memory_.at(jp->ids[a]);
+    NeighbourPose& n = (*out)[jp->out_index.at(jp->ids[a])];
+    n.joint = true;
+    n.utime = t_n;
+    n.source = "joint";
+    n.pose.valid = true;
+    n.pose.p_m = states[a].p_m;
+    n.pose.yaw_rad = std::fmod(states[a].yaw_rad + 2 * M_PI, 2 * M_PI);
+    n.pose.cov = jm.cov;
+    n.pose.cost = jm.cost;
+    n.pose.num_ranges = jm.num_ranges;
+    n.pose.heading_margin = 0.0;
+  }
+  return true;
+}
+
 std::vector<JointAgentState> SwarmEstimator::jointStart(const JointProblem& jp,
                                                         const std::function<void(size_t)>& ensure_pairwise,
                                                         std::vector<NeighbourPose>* out, bool* cold) const {
@@ -343,12 +457,7 @@ std::vector<JointAgentState> SwarmEstimator::jointStart(const JointProblem& jp,
   for (int a = 0; a < m; ++a) {
     const auto mem = joint_memory_.find(jp.ids[a]);
     if (mem != joint_memory_.end() && mem->second.t_utime <= t_n && mem->second.t_utime > t_n - window_us) {
-      const JointMemory& jm = mem->second;
-      const Eigen::Vector3d bias(jm.bias_mps.x(), jm.bias_mps.y(), 0.0);
-      const Eigen::Vector3d d = jp.cum_now[a + 1] - jm.cum_other_m - bias * ((t_n - jm.t_utime) * 1e-6);
-      solution[a].p_m = jm.p_m + geometry::rotZ(jm.yaw_rad, d) - (jp.cum_now[0] - jm.cum_self_m);
-      solution[a].yaw_rad = jm.yaw_rad;
-      solution[a].bias_mps = jm.bias_mps;
+      solution[a] = carried(mem->second, jp.cum_now[0], jp.cum_now[a + 1], t_n);
     } else {
       solution[a] = pairwiseAtTn(jp, a, ensure_pairwise, out);
       *cold = true;
@@ -398,11 +507,17 @@ void SwarmEstimator::restartJoint(const JointProblem& jp, const std::function<vo
 void SwarmEstimator::publishJoint(const JointProblem& jp, const JointRefiner& refiner, const JointResult& res,
                                   const std::vector<JointAgentState>& solution, bool compare,
                                   const std::function<void(size_t)>& ensure_pairwise, std::vector<NeighbourPose>* out) {
-  const std::vector<JointRange>& ranges = joint_scratch_;
   const int m = static_cast<int>(jp.ids.size());
+  // The observer's own ranges per neighbour (what the pairwise estimate saw).
+  std::vector<std::vector<JointRange>> own(m + 1);
+  for (const auto& r : joint_scratch_) {
+    if (r.a == 0) own[r.b].push_back(r);
+    else if (r.b == 0) own[r.a].push_back(r);
+  }
   for (int a = 0; a < m; ++a) {
     const int id = jp.ids[a];
     NeighbourPose& n = (*out)[jp.out_index.at(id)];
+    const std::vector<JointRange>& ranges = own[a + 1];
     const double cost_joint = refiner.observerPairCost(ranges, solution, a + 1);
     if (compare) {
       std::vector<JointAgentState> pw = solution;
@@ -415,8 +530,14 @@ void SwarmEstimator::publishJoint(const JointProblem& jp, const JointRefiner& re
         continue;
       }
     }
+    // The covariance is computed at checks and for new neighbours (sparse solves of H⁻¹'s
+    // columns), kept in between: the information changes slowly.
+    const auto old_mem = joint_memory_.find(id);
+    const Eigen::Matrix4d cov = !res.cov.empty() ? res.cov[a]
+                                : old_mem != joint_memory_.end() ? old_mem->second.cov
+                                                                  : Eigen::Matrix4d::Identity();
     joint_memory_[id] = JointMemory{solution[a].p_m, solution[a].yaw_rad, solution[a].bias_mps, jp.t_n,
-                                    jp.cum_now[0], jp.cum_now[a + 1]};
+                                    jp.cum_now[0], jp.cum_now[a + 1], cov, cost_joint, jp.counts[a + 1]};
     // A warm-started solve runs a few iterations per call and so tracks the optimum over calls:
     // only a large last step means it is still far from it.
     if (!res.converged && res.last_step > params_.joint_tracking_step) {
@@ -424,12 +545,13 @@ void SwarmEstimator::publishJoint(const JointProblem& jp, const JointRefiner& re
       continue;
     }
     n.joint = true;
+    last_joint_ids_.push_back(id);
     n.utime = jp.t_n;
     n.source = "joint";
     n.pose.valid = true;
     n.pose.p_m = solution[a].p_m;
     n.pose.yaw_rad = std::fmod(solution[a].yaw_rad + 2 * M_PI, 2 * M_PI);
-    n.pose.cov = res.cov[a];
+    n.pose.cov = cov;
     n.pose.cost = cost_joint;
     n.pose.num_ranges = jp.counts[a + 1];
     n.pose.heading_margin = 0.0;  // not computed by the joint solve
@@ -441,6 +563,7 @@ void SwarmEstimator::refineJointly(const std::function<void(size_t)>& ensure_pai
   if (tracks_.find(self_id_) == tracks_.end()) return;
   JointProblem jp;
   selectJointCandidates(ensure_pairwise, out, &jp);
+  if (carryJoint(&jp, out)) return;
   gatherJointRanges(out, &jp);
   if (jp.ids.empty()) return;
   gatherJointHeights(&jp);
@@ -459,10 +582,19 @@ void SwarmEstimator::refineJointly(const std::function<void(size_t)>& ensure_pai
   rp.robust_k_sigma = params_.joint_robust_k_sigma;
   rp.bias_sigma_mps = params_.joint_bias_sigma_mps;
   rp.max_iterations = cold ? params_.joint_cold_iterations : params_.joint_max_iterations;
-  if (check && !cold && params_.joint_restarts) restartJoint(jp, ensure_pairwise, out, &rp, &solution);
+  // The restarts (other basins) at a lower rate than the checks: each is a few full solves.
+  const int64_t restart_us = std::max<int64_t>(1, static_cast<int64_t>(params_.joint_restart_period_s * 1e6));
+  const bool restart = check && (jp.t_n / restart_us != last_restart_utime_ / restart_us || last_restart_utime_ < 0);
+  if (restart) last_restart_utime_ = jp.t_n;
+  if (restart && !cold && params_.joint_restarts) restartJoint(jp, ensure_pairwise, out, &rp, &solution);
+  bool need_cov = check || cold;
+  for (int id : jp.ids) need_cov = need_cov || !joint_memory_.count(id);
+  rp.covariance = need_cov;
 
   const JointRefiner refiner(rp);
   const JointResult res = refiner.solve(joint_scratch_, jp.heights, &solution);
+  last_solve_utime_ = jp.t_n;
+  last_joint_ids_.clear();
   publishJoint(jp, refiner, res, solution, check || cold, ensure_pairwise, out);
 }
 

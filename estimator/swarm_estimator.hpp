@@ -76,9 +76,24 @@ struct SwarmEstimatorParams {
   double joint_bias_sigma_mps = 0.02; // prior of each neighbour's odometry bias relative to the
                                       // observer's (x, y unknowns); ≤ 0: no bias unknowns
   int joint_max_iterations = 4;       // per estimates() call when warm-started (it tracks over calls)
+  // Solves per second bounded as the swarm grows: with more than this many neighbours in the
+  // solve, it runs every (neighbours / this) × 100 ms of message time; in between the last
+  // solution is carried to t_N by the odometries (its CPU per second stays flat in the swarm's size).
+  int joint_neighbours_per_solve = 4;
   int joint_cold_iterations = 30;     // when (re)initialised from the pairwise estimates
   double joint_tracking_step = 0.02;  // not converged (→ pairwise) if the last step exceeds this (m, rad)
   int joint_min_ranges = 40;          // ranges involving a neighbour in the window, else pairwise
+  // The working set of one solve, bounded whatever the swarm's size: every observer–neighbour
+  // pair, at most joint_max_pair_ranges_own ranges each; neighbour–neighbour pairs with at least
+  // joint_min_pair_ranges in the window (fewer carry little and would make the normal equations
+  // dense), at most joint_max_pair_ranges each, fewer if the total would pass joint_max_ranges.
+  // A pair over its cap is thinned by a fixed hash of each range (a range stays in or out from
+  // call to call) and its kept ranges weigh the thinning factor more.
+  int joint_max_pair_ranges_own = 600;
+  int joint_max_pair_ranges = 150;
+  int joint_min_pair_ranges = 8;
+  int joint_max_ranges = 3000;
+  int joint_max_heights = 200;        // height pairs per neighbour in a solve (thinned the same way)
   double joint_max_lag_s = 0.5;       // neighbour's velocity must cover t_N − this, else pairwise
   // Fallback when the joint solution fits the observer–j ranges much worse than the pairwise one:
   // cost_joint > ratio·cost_pairwise + slack (σ-normalised robust costs).
@@ -87,6 +102,7 @@ struct SwarmEstimatorParams {
   double joint_check_period_s = 1.0;  // message time between checks against pairwise / restarts
   bool joint_restarts = true;         // at each check, also solve from the pairwise estimates and
                                       // the mirror image; keep the lowest cost
+  double joint_restart_period_s = 5.0;  // message time between restarts (at a check)
   int joint_restart_thinning = 8;     // the restarts use every n-th range (time budget)
   int joint_restart_iterations = 15;
   double joint_restart_margin = 2.0;  // σ-normalised cost a restart must gain to be taken
@@ -165,28 +181,46 @@ class SwarmEstimator {
                                std::vector<NeighbourPose>* out) const;
   double jointTau() const { return params_.joint_tau_s > 0 ? params_.joint_tau_s : params_.pairwise.tau_s; }
 
-  // A range of any two agents, deduplicated by (utime, lower id, higher id).
-  using RangeKey = std::tuple<int64_t, int, int>;
+  // The ranges of any two agents, per pair (lower id, higher id), by utime, deduplicated by utime.
+  using PairKey = std::pair<int, int>;
   struct JointRangeRecord {
+    int64_t utime;
     double range_m;
     bool have_cum = false;                                        // cumulative ends known
     Eigen::Vector3d cum_lo_m = Eigen::Vector3d::Zero(), cum_hi_m = Eigen::Vector3d::Zero();
   };
+  void storeJointRange(const RangeSample& r);
+  // Appends the window's ranges of one pair (agent indices a, b) to joint_scratch_, thinned to cap.
+  void appendPairRanges(const PairKey& key, std::deque<JointRangeRecord>& q, size_t first, size_t last, int a,
+                        int b, int cap, const JointProblem& jp, int64_t t_n);
   struct JointMemory {  // last joint solution of a neighbour, for the warm start
     Eigen::Vector3d p_m;    // L_self at t_utime
     double yaw_rad;
     Eigen::Vector2d bias_mps;  // odometry bias relative to the observer's, L_other
     int64_t t_utime;
     Eigen::Vector3d cum_self_m, cum_other_m;  // cumulative displacements at t_utime
+    Eigen::Matrix4d cov;                      // (x, y, z, yaw) from the last solve that computed it
+    double cost = 0.0;                        // observer–neighbour cost at the solve
+    int num_ranges = 0;
   };
+  // The memory's state carried to t_N by both odometries (and the bias).
+  static JointAgentState carried(const JointMemory& jm, const Eigen::Vector3d& cum_self_now,
+                                 const Eigen::Vector3d& cum_other_now, int64_t t_n);
+  // Between solves: publishes the last solution carried to the current t_N; false when a solve is
+  // due (period passed, a check due, the neighbour set changed).
+  bool carryJoint(JointProblem* jp, std::vector<NeighbourPose>* out);
 
   int self_id_;
   SwarmEstimatorParams params_;
   std::map<int, AgentTrack> tracks_;
   std::map<int, Pair> pairs_;
-  std::map<RangeKey, JointRangeRecord> joint_ranges_;  // ordered: sums do not depend on arrival order
+  std::map<PairKey, std::deque<JointRangeRecord>> pair_ranges_;  // ordered: sums do not depend on arrival order
+  std::map<int, int64_t> newest_range_utime_;  // per agent: its newest range with anyone (heard)
   std::map<int, JointMemory> joint_memory_;
   int64_t last_check_utime_ = -1;  // t_N of the latest check against pairwise / other starts
+  int64_t last_restart_utime_ = -1;  // t_N of the latest restart from other starting points
+  int64_t last_solve_utime_ = -1;    // t_N of the latest joint solve
+  std::vector<int> last_joint_ids_;  // the neighbours it published as joint
   std::vector<JointRange> joint_scratch_;  // the ranges of one solve
   int64_t latest_utime_ = -1;
 };

@@ -5,6 +5,7 @@
 add_executable(glint_estimator_tests
   test_trilateration.cpp
   test_pose.cpp
+  test_heading_track.cpp
   test_peer_vectors.cpp
   test_tools.cpp
   test_pose_fusion.cpp)
@@ -32,7 +33,7 @@ gtest_discover_tests(test_reflection TEST_PREFIX "reflection." DISCOVERY_TIMEOUT
 # estimator and the joint refinement. The simulated sensors (sensor_simulator.hpp) run the sim
 # world through the agents' AgentStateBuilder, hence glint_sim and glint_agent.
 add_executable(test_localizer test_sources.cpp test_swarm_estimator.cpp test_joint_refiner.cpp
-  test_estimator_sanity.cpp)
+  test_estimator_sanity.cpp test_swarm_scale.cpp)
 target_link_libraries(test_localizer PRIVATE glint_estimator_node glint_agent glint_sim GTest::gtest_main)
 target_compile_definitions(test_localizer PRIVATE GLINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(test_localizer DISCOVERY_TIMEOUT 60)
@@ -47,4 +48,7 @@ if(GLINT_BUILD_BENCHMARKS)
   # Time per SwarmEstimator::estimates() call, pairwise vs joint.
   add_executable(bench_swarm bench_swarm.cpp)
   target_link_libraries(bench_swarm PRIVATE glint_estimator_node glint_agent glint_sim benchmark::benchmark)
+  # CPU per observer as the swarm grows (N = 5..40), estimates() per call, heading solve vs tracking.
+  add_executable(bench_scale bench_scale.cpp)
+  target_link_libraries(bench_scale PRIVATE glint_estimator_node glint_agent glint_sim benchmark::benchmark)
 endif()

@@ -118,7 +118,9 @@ TEST(PoseNoiseless, IntegerHeadingsIncluding359RecoveredExactly) {
     cfg.seed = 11 + static_cast<unsigned>(yaw_deg);
     cfg.yaw_true_rad = yaw_deg * M_PI / 180.0;
     const auto fl = simulateFlight(cfg);
-    ge::AmlPoseEstimator est;
+    ge::PairwiseParams p;
+    p.heading_grid = 360;  // integer headings on the grid: exact (the default 5° grid refines off it)
+    ge::AmlPoseEstimator est(p);
     const RunResult r = run(est, fl);
     ASSERT_TRUE(r.est.valid);
     EXPECT_LT(r.pos_err_m, 1e-6) << "yaw " << yaw_deg;
