@@ -32,9 +32,13 @@ WarmState SwarmEstimator::warmState() const {
       if (s.end_utime >= from) t.segments.push_back(WarmSegment{s.start_utime, s.end_utime, s.vel_mps, s.height_m});
     if (!t.segments.empty()) w.tracks.push_back(std::move(t));
   }
-  for (auto it = joint_ranges_.lower_bound(RangeKey{from, -1, -1, -2, -2}); it != joint_ranges_.end(); ++it)
-    w.ranges.push_back(WarmRange{std::get<0>(it->first), std::get<1>(it->first), std::get<2>(it->first),
-                                 std::get<3>(it->first), std::get<4>(it->first), it->second.range_m});
+  for (const auto& [key, q] : pair_ranges_)
+    for (const auto& rec : q)
+      if (rec.utime >= from) w.ranges.push_back(WarmRange{rec.utime, key.first, key.second, rec.tag_lo, rec.tag_hi, rec.range_m});
+  // The checkpoint's order: (utime, lo, hi, antennas), whatever the storage's.
+  std::sort(w.ranges.begin(), w.ranges.end(), [](const WarmRange& x, const WarmRange& y) {
+    return std::make_tuple(x.utime, x.id_lo, x.id_hi, x.tag_lo, x.tag_hi) < std::make_tuple(y.utime, y.id_lo, y.id_hi, y.tag_lo, y.tag_hi);
+  });
   for (const auto& [id, jm] : joint_memory_) w.neighbours.push_back(WarmNeighbour{id, jm.t_utime, jm.p_m, jm.yaw_rad, jm.bias_mps});
   return w;
 }
@@ -46,7 +50,7 @@ bool SwarmEstimator::warmStart(const WarmState& state, std::string* why) {
   };
   if (!params_.joint) return refuse("the joint refinement is off: the pairwise estimators restart cold");
   if (state.self_id != self_id_) return refuse("the state of aircraft " + std::to_string(state.self_id));
-  if (!tracks_.empty() || !joint_ranges_.empty()) return refuse("the estimator has started already");
+  if (!tracks_.empty() || !pair_ranges_.empty()) return refuse("the estimator has started already");
   for (const auto& t : state.tracks) {
     AgentTrack& track = tracks_[t.id];
     Eigen::Vector3d cum = Eigen::Vector3d::Zero();  // from the first restored segment's start
@@ -60,9 +64,15 @@ bool SwarmEstimator::warmStart(const WarmState& state, std::string* why) {
     track.bridge_gap = true;
     if (track.segments.empty()) tracks_.erase(t.id);
   }
-  for (const auto& r : state.ranges)
-    if (r.id_lo < r.id_hi && r.range_m > 0 && std::isfinite(r.range_m))
-      joint_ranges_.emplace(RangeKey{r.utime, r.id_lo, r.id_hi, r.tag_lo, r.tag_hi}, JointRangeRecord{r.range_m});
+  for (const auto& r : state.ranges) {
+    if (r.id_lo < r.id_hi && r.range_m > 0 && std::isfinite(r.range_m)) {
+      storeJointRange(RangeSample{r.utime, r.id_lo, r.id_hi, r.range_m, r.tag_lo, r.tag_hi});
+      for (const int id : {r.id_lo, r.id_hi}) {  // freshness: who was ranged when
+        int64_t& newest = newest_range_utime_.try_emplace(id, r.utime).first->second;
+        newest = std::max(newest, r.utime);
+      }
+    }
+  }
   const auto self = tracks_.find(self_id_);
   for (const auto& n : state.neighbours) {
     const auto other = tracks_.find(n.id);

@@ -84,6 +84,7 @@ World::World(const Scenario& scenario, int64_t start_utime)
     }
   }
   pair_slot_count_.assign(pairs_.size(), 0);
+  schedule_.emplace(scenario_, pairs_);
 }
 
 double World::frameYawOffset(const Agent& a) const {
@@ -187,14 +188,15 @@ void World::emitRanges(int64_t until_utime, StepEvents* out) {
     const int64_t t = next_range_utime_;
     next_range_utime_ += range_period_us_;
     if (pairs_.empty()) continue;
-    const std::size_t k = next_pair_;
-    next_pair_ = (next_pair_ + 1) % pairs_.size();
+    const std::size_t k = schedule_->next(t);
     // Draw every number in every slot so one outcome never shifts the later noise.
     const double u_drop = rng_range_.uni();
     const double n = rng_range_.gauss();
     const double u_out = rng_range_.uni();
     const double u_mag = rng_range_.uni();
-    if (u_drop < z.range_drop_prob) continue;
+    const bool dropped = u_drop < z.range_drop_prob;
+    schedule_->report(k, !dropped, t);
+    if (dropped) continue;
     const auto [ia, ib] = pairs_[k];
     // Between two antennas: the pair's next combination of tags, round robin (none: the bodies).
     const std::vector<Eigen::Vector3d>& tags = scenario_.uwb.tag_offsets_m;
