@@ -221,11 +221,11 @@ bool readLog(const std::string& path, LogContents& log, std::string& error, cons
   // for a supervised run, so that other logs are decoded exactly as before.
   if (output_times) bus->subscribe<glint::agent_state_t>(
       "AGENT_STATE_[0-9]+", [&](const glint::agent_state_t& m, const std::string& c) { log.output_utimes[c].push_back(m.utime); }, 1);
-  if (output_times) bus->subscribe<glint::velocity_cmd_t>(
-      "CMD_VEL_[0-9]+", [&](const glint::velocity_cmd_t& m, const std::string& c) { log.output_utimes[c].push_back(m.utime); }, 1);
   bus->subscribe<glint::status_t>(
       "STATUS_.*", [&](const glint::status_t& m, const std::string& channel) { log.last_status[channel] = m; }, 1);
-  bus->subscribe<glint::velocity_cmd_t>("CMD_VEL_[0-9]+", [&](const glint::velocity_cmd_t& m, const std::string&) {
+  // One subscription per channel: the commanded speeds (phases), and their times for recovery.
+  bus->subscribe<glint::velocity_cmd_t>("CMD_VEL_[0-9]+", [&](const glint::velocity_cmd_t& m, const std::string& c) {
+    if (output_times) log.output_utimes[c].push_back(m.utime);
     const double v = std::sqrt(m.vel_mps[0] * m.vel_mps[0] + m.vel_mps[1] * m.vel_mps[1] + m.vel_mps[2] * m.vel_mps[2]);
     if (std::isfinite(v)) log.commands.push_back({m.utime * 1e-6, m.sender_id, v, m.mode == glint::velocity_cmd_t::MODE_HOVER});
   }, 1);
