@@ -349,10 +349,15 @@ void SwarmEstimator::gatherJointRanges(std::vector<NeighbourPose>* out, JointPro
       if (u.a == 0 || u.b == 0) own.push_back(u);
       else if (c >= params_.joint_min_pair_ranges) others.push_back(u);
     }
-    int own_total = 0, others_total = 0;
+    // Thinned only over budget: every neighbour-pair range weakens the mistakes of the others (a
+    // restarted estimator's bridged gap washed out in 2.5 s instead of 1.1 s with the small
+    // swarm's neighbour pairs thinned to 150 of 500).
+    int own_total = 0, others_total = 0, others_all = 0;
     for (const auto& u : own) own_total += std::min<int>(static_cast<int>(u.last - u.first), params_.joint_max_pair_ranges_own);
     for (const auto& u : others) others_total += std::min<int>(static_cast<int>(u.last - u.first), params_.joint_max_pair_ranges);
-    int cap_others = params_.joint_max_pair_ranges;
+    for (const auto& u : others) others_all += static_cast<int>(u.last - u.first);
+    int cap_others = std::numeric_limits<int>::max();
+    if (own_total + others_all > params_.joint_max_ranges) cap_others = params_.joint_max_pair_ranges;
     if (!others.empty() && own_total + others_total > params_.joint_max_ranges)
       cap_others = std::max(4, (params_.joint_max_ranges - own_total) / static_cast<int>(others.size()));
     for (const auto& u : own) appendPairRanges(*u.key, *u.q, u.first, u.last, u.a, u.b, params_.joint_max_pair_ranges_own, *jp, t_n);

@@ -127,13 +127,15 @@ struct SwarmEstimatorParams {
   // The working set of one solve, bounded whatever the swarm's size: every observer–neighbour
   // pair, at most joint_max_pair_ranges_own ranges each; neighbour–neighbour pairs with at least
   // joint_min_pair_ranges in the window (fewer carry little and would make the normal equations
-  // dense), at most joint_max_pair_ranges each, fewer if the total would pass joint_max_ranges.
+  // dense), all of them while the total stays within joint_max_ranges (a 250 ranges/s radio gives
+  // about 5 000 in the window), else at most joint_max_pair_ranges each, fewer if the total would
+  // still pass it.
   // A pair over its cap is thinned by a fixed hash of each range (a range stays in or out from
   // call to call) and its kept ranges weigh the thinning factor more.
   int joint_max_pair_ranges_own = 600;
   int joint_max_pair_ranges = 150;
   int joint_min_pair_ranges = 8;
-  int joint_max_ranges = 3000;
+  int joint_max_ranges = 6000;
   int joint_max_heights = 200;        // height pairs per neighbour in a solve (thinned the same way)
   double joint_max_lag_s = 0.5;       // neighbour's velocity must cover t_N − this, else pairwise
   // Fallback when the joint solution fits the observer–j ranges much worse than the pairwise one:

@@ -80,7 +80,7 @@ bool SwarmEstimator::warmStart(const WarmState& state, std::string* why) {
     if (self == tracks_.end() || other == tracks_.end() || n.id == self_id_ ||
         !cumulativeAt(self->second, n.utime, &cum_self) || !cumulativeAt(other->second, n.utime, &cum_other))
       continue;  // its solution is not inside the restored window: that neighbour starts cold
-    joint_memory_[n.id] = JointMemory{n.p_m, n.yaw_rad, n.bias_mps, n.utime, cum_self, cum_other};
+    joint_memory_[n.id] = JointMemory{n.p_m, n.yaw_rad, n.bias_mps, n.utime, cum_self, cum_other, Eigen::Matrix4d::Identity()};
     ++warm_applied_;
   }
   latest_utime_ = std::max(latest_utime_, state.utime);
