@@ -663,7 +663,11 @@ void SwarmEstimator::refineJointly(const std::function<void(size_t)>& ensure_pai
   rp.max_iterations = cold ? params_.joint_cold_iterations : params_.joint_max_iterations;
   // The restarts (other basins) at a lower rate than the checks: each is a few full solves.
   const int64_t restart_us = std::max<int64_t>(1, static_cast<int64_t>(params_.joint_restart_period_s * 1e6));
-  const bool restart = check && (jp.t_n / restart_us != last_restart_utime_ / restart_us || last_restart_utime_ < 0);
+  if (first_solve_utime_ < 0) first_solve_utime_ = jp.t_n;
+  // Early on, a restart at every check (the first solves often start in a wrong basin).
+  const bool settling = jp.t_n - first_solve_utime_ < static_cast<int64_t>(params_.joint_restart_settle_s * 1e6);
+  const bool restart =
+      check && (settling || jp.t_n / restart_us != last_restart_utime_ / restart_us || last_restart_utime_ < 0);
   if (restart) last_restart_utime_ = jp.t_n;
   if (restart && !cold && params_.joint_restarts) restartJoint(jp, ensure_pairwise, out, &rp, &solution);
   bool need_cov = check || cold;

@@ -146,6 +146,10 @@ struct SwarmEstimatorParams {
   bool joint_restarts = true;         // at each check, also solve from the pairwise estimates and
                                       // the mirror image; keep the lowest cost
   double joint_restart_period_s = 5.0;  // message time between restarts (at a check)
+  // For the first joint_restart_settle_s of message time after the first joint solve, a restart
+  // at every check: the swarm has barely moved, the basins are close, and the first solves pick
+  // a wrong one often (at 5 s only, the five-aircraft swarm converged 1.2 s later than with 1 s).
+  double joint_restart_settle_s = 10.0;
   int joint_restart_thinning = 8;     // the restarts use every n-th range (time budget)
   int joint_restart_iterations = 15;
   double joint_restart_margin = 2.0;  // σ-normalised cost a restart must gain to be taken
@@ -297,6 +301,7 @@ class SwarmEstimator {
   std::map<int, JointMemory> joint_memory_;
   int64_t last_check_utime_ = -1;  // t_N of the latest check against pairwise / other starts
   int64_t last_restart_utime_ = -1;  // t_N of the latest restart from other starting points
+  int64_t first_solve_utime_ = -1;   // t_N of the first joint solve (restarts settle from there)
   int64_t last_solve_utime_ = -1;    // t_N of the latest joint solve
   std::vector<int> last_joint_ids_;  // the neighbours it published as joint
   std::vector<JointRange> joint_scratch_;  // the ranges of one solve

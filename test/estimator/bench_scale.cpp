@@ -128,6 +128,7 @@ ge::SwarmEstimatorParams benchParams() {
   std::map<std::string, double*> doubles{{"joint_window_s", &p.joint_window_s},
                                          {"joint_tau_s", &p.joint_tau_s},
                                          {"joint_restart_period_s", &p.joint_restart_period_s},
+                                         {"joint_restart_settle_s", &p.joint_restart_settle_s},
                                          {"joint_bias_sigma_mps", &p.joint_bias_sigma_mps},
                                          {"tau_s", &p.pairwise.tau_s}};
   size_t at = 0;
