@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 
 #include "estimator/swarm_estimator.hpp"
 #include "sensor_simulator.hpp"
@@ -151,4 +152,30 @@ TEST(JointRefinement, DISABLED_HoldAndRandomMoreSeeds) {
   const auto pair_random = flyMany(false, false, seeds, 40.0, 10.0, 6.0);
   const auto joint_random = flyMany(true, false, seeds, 40.0, 10.0, 6.0);
   EXPECT_LE(median(joint_random.pos_m), median(pair_random.pos_m));
+}
+
+// The first seconds of a random flight: the first joint solves often start in a wrong basin, and
+// the restarts at every check while settling find the right one early (with restarts every 5 s
+// from the start these seeds stay in it until the 5 s restart). Errors from 3 to 8 s; measured: mean
+// 0.685 / 0.254 / 0.493 m without the settle period, 0.269 / 0.103 / 0.156 m with it.
+TEST(JointRefinement, RestartsWhileSettlingConvergeEarly) {
+  double sum_settled_m = 0.0, sum_late_m = 0.0;
+  for (uint64_t seed : {2, 5, 6}) {
+    double mean_m[2];
+    for (int settle = 0; settle < 2; ++settle) {
+      FlyOptions o{true, false, 5.0};
+      o.restart_settle_s = settle ? 10.0 : 0.0;
+      const auto r = fly("aml", seed, 8.0, false, 6.0, nullptr, o);
+      ASSERT_GT(r.position_errors_m.size(), 30u);
+      mean_m[settle] = std::accumulate(r.position_errors_m.begin(), r.position_errors_m.end(), 0.0) /
+                       static_cast<double>(r.position_errors_m.size());
+    }
+    std::printf("seed %d: mean error 3-8 s %.3f m restarting every 5 s, %.3f m settling\n", static_cast<int>(seed),
+                mean_m[0], mean_m[1]);
+    EXPECT_LT(mean_m[1], 0.35) << "seed " << seed;
+    EXPECT_LT(mean_m[1], 0.7 * mean_m[0]) << "seed " << seed;
+    sum_late_m += mean_m[0];
+    sum_settled_m += mean_m[1];
+  }
+  EXPECT_LT(sum_settled_m, 0.5 * sum_late_m);
 }
