@@ -78,7 +78,8 @@ target_include_directories(test_lan PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../runti
 target_link_libraries(test_lan PRIVATE glint_runtime nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(test_lan PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(test_lan glint-sim glint-agent glint-sim-agent glint-estimator glint-controller glint-launch glint-eval)
-gtest_discover_tests(test_lan DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 240 LABELS multiprocess)
+# Two live swarms of 16 processes at speed 2 share the two cores: nothing else may run beside them.
+gtest_discover_tests(test_lan DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 280 LABELS multiprocess RUN_SERIAL TRUE)
 # A scenario's swarm_key: glint-launch refuses a bad key before starting anything and hands a
 # good one to every child (multi-process, in a private network namespace).
 add_executable(test_scenario_key test_scenario_key.cpp)

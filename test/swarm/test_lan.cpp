@@ -7,7 +7,7 @@
 // namespace with only lo) within 10 %: convergence time, relative error and formation error
 // after convergence. Both runs go at the same time, so that they share the machine's load
 // (live runs are not repeatable bit for bit: a run's figures vary by some 5 % from run to run;
-// when one pair is not within 10 %, the means of two pairs are compared). Host A's recording
+// when one pair is not within 10 %, the medians of three pairs are compared). Host A's recording
 // must hold every host's traffic, the LAN's veths must have carried it, and no namespace may have
 // any interface or route but the test LAN's.
 //
@@ -19,12 +19,14 @@
 #include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <vector>
 
 #include "process_harness.hpp"
 
@@ -61,6 +63,17 @@ nlohmann::json readJson(const std::string& path) {
 struct Figures {
   double convergence_s = NAN, relative_after_m = NAN, formation_after_m = NAN;
 };
+
+// Each figure's median over runs (three runs: the middle one per figure).
+Figures medianOf(const std::vector<Figures>& runs) {
+  auto median = [&](double Figures::*field) {
+    std::vector<double> v;
+    for (const Figures& f : runs) v.push_back(f.*field);
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  return Figures{median(&Figures::convergence_s), median(&Figures::relative_after_m), median(&Figures::formation_after_m)};
+}
 
 // glint-eval of a run folder's log.
 Figures evaluate(const std::string& bin_dir, const std::string& dir, std::string* error) {
@@ -196,25 +209,27 @@ TEST_F(Lan, FiveAircraftOnThreeHostsGiveTheOneHostFigures) {
   Figures ref, lan;
   runPair(base + "/1", &ref, &lan);
   if (HasFatalFailure()) return;
-  // A live run's figures vary by about 5 % from run to run (UDP timing, closed loop), so two
-  // single runs can differ by more than 10 % by chance: then a second pair is run and the means
-  // of the two pairs are compared, still within 10 %.
+  // A live run's figures vary by about 5 % from run to run (UDP timing, closed loop), and on a
+  // loaded machine one run in several is an outlier (a formation error 1.6x its neighbours'),
+  // on either side. So when the first pair is not within 10 %, two more pairs are run and the
+  // medians of the three are compared, still within 10 %: one outlier run cannot decide.
   auto within = [](const Figures& x, const Figures& r) {
     return std::abs(x.convergence_s - r.convergence_s) <= 0.1 * r.convergence_s &&
            std::abs(x.relative_after_m - r.relative_after_m) <= 0.1 * r.relative_after_m &&
            std::abs(x.formation_after_m - r.formation_after_m) <= 0.1 * r.formation_after_m;
   };
   if (!within(lan, ref)) {
-    Figures ref2, lan2;
-    runPair(base + "/2", &ref2, &lan2);
-    if (HasFatalFailure()) return;
-    auto mean = [](const Figures& x, const Figures& y) {
-      return Figures{(x.convergence_s + y.convergence_s) / 2, (x.relative_after_m + y.relative_after_m) / 2,
-                     (x.formation_after_m + y.formation_after_m) / 2};
-    };
-    ref = mean(ref, ref2);
-    lan = mean(lan, lan2);
-    std::printf("means of two pairs: one host %.2f s, %.3f m, %.3f m; LAN %.2f s, %.3f m, %.3f m\n", ref.convergence_s,
+    std::vector<Figures> refs{ref}, lans{lan};
+    for (const char* pair : {"/2", "/3"}) {
+      Figures r, l;
+      runPair(base + pair, &r, &l);
+      if (HasFatalFailure()) return;
+      refs.push_back(r);
+      lans.push_back(l);
+    }
+    ref = medianOf(refs);
+    lan = medianOf(lans);
+    std::printf("medians of three pairs: one host %.2f s, %.3f m, %.3f m; LAN %.2f s, %.3f m, %.3f m\n", ref.convergence_s,
                 ref.relative_after_m, ref.formation_after_m, lan.convergence_s, lan.relative_after_m, lan.formation_after_m);
   }
   EXPECT_NEAR(lan.convergence_s, ref.convergence_s, 0.1 * ref.convergence_s);
