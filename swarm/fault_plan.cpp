@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "sim/scenario.hpp"
+#include "swarm/process_names.hpp"
 
 namespace glint::swarm {
 
@@ -196,7 +197,7 @@ runtime::FaultSpec faultsFor(const FaultPlan& plan, const std::string& kind, int
 }
 
 runtime::FaultSpec faultsForProcess(const FaultPlan& plan, const std::string& label, const runtime::FaultSpec& base) {
-  if (label == "glint-sim") return faultsFor(plan, "sim", -1, base);
+  if (label == kSimProcessName) return faultsFor(plan, "sim", -1, base);
   for (const auto& kind : processKinds()) {
     const std::string prefix = "glint-" + kind + "-";
     if (label.rfind(prefix, 0) != 0 || label.size() == prefix.size() || label.size() > prefix.size() + 4) continue;

@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "swarm/process_names.hpp"
+
 namespace glint::swarm {
 
 namespace {
@@ -32,7 +34,7 @@ const std::map<std::string, int>& signalsByName() {
 std::set<std::string> killableNames(const std::vector<int>& aircraft_ids) {
   std::set<std::string> names;
   for (const int id : aircraft_ids)
-    for (const char* p : {"glint-agent-", "glint-estimator-", "glint-controller-"}) names.insert(p + std::to_string(id));
+    for (const char* kind : kAircraftProcessKinds) names.insert(processName(kind, id));
   return names;
 }
 

@@ -39,6 +39,7 @@
 #include "swarm/formation_message.hpp"
 #include "swarm/host_launch.hpp"
 #include "swarm/kill_schedule.hpp"
+#include "swarm/process_names.hpp"
 #include "swarm/supervised_set.hpp"
 #include "swarm/swarm_config.hpp"
 #include "swarm/swarm_key.hpp"
@@ -130,7 +131,7 @@ class Launcher {
   // ends the run, its death fails it.
   void start(const std::string& label, std::vector<std::string> argv) {
     for (auto& a : glint::runtime::faultArgs(glint::swarm::faultsForProcess(plan_, label, base_))) argv.push_back(a);
-    const bool sim = label == "glint-sim";
+    const bool sim = label == glint::swarm::kSimProcessName;
     set_.start(label, std::move(argv), /*supervised=*/!sim, /*ends_run=*/sim);
   }
 
@@ -148,16 +149,17 @@ class Launcher {
       est.insert(est.end(), {"--checkpoint-dir", (fs::path(opt_.out_dir) / "checkpoints").string()});
       std::vector<std::string> ctl{bin_dir_ + "/glint-controller"};
       for (auto& s : glint::controller::controllerArgs(a.controller)) ctl.push_back(s);
-      start("glint-agent-" + sid, withBus(agent, a.id, url_, opt_.process.swarm_key_path));
-      start("glint-estimator-" + sid, withBus(est, a.id, url_, opt_.process.swarm_key_path));
-      start("glint-controller-" + sid, withBus(ctl, a.id, url_, opt_.process.swarm_key_path));
+      using glint::swarm::processName;
+      start(processName("agent", a.id), withBus(agent, a.id, url_, opt_.process.swarm_key_path));
+      start(processName("estimator", a.id), withBus(est, a.id, url_, opt_.process.swarm_key_path));
+      start(processName("controller", a.id), withBus(ctl, a.id, url_, opt_.process.swarm_key_path));
     }
   }
 
   void startSim() {
     std::vector<std::string> sim{bin_dir_ + "/glint-sim"};
     for (auto& s : glint::swarm::simArgs(config_, opt_.speed)) sim.push_back(s);
-    start("glint-sim", withBus(sim, -1, url_, opt_.process.swarm_key_path));
+    start(glint::swarm::kSimProcessName, withBus(sim, -1, url_, opt_.process.swarm_key_path));
   }
 
   // Restarts what is due; the fatal death ("" if none); *finished when the simulator ended the
@@ -277,9 +279,9 @@ std::string configureHost(LaunchOptions& opt, int num_agents, const std::string&
 void writeFaultsJson(const glint::swarm::FaultPlan& plan, const glint::runtime::FaultSpec& base,
                      const glint::swarm::SwarmConfig& config, const std::string& out_dir) {
   nlohmann::json j;
-  std::vector<std::string> labels{"glint-sim"};
+  std::vector<std::string> labels{glint::swarm::kSimProcessName};
   for (const auto& a : config.aircraft)
-    for (const char* kind : {"agent", "estimator", "controller"}) labels.push_back(std::string("glint-") + kind + "-" + std::to_string(a.id));
+    for (const char* kind : glint::swarm::kAircraftProcessKinds) labels.push_back(glint::swarm::processName(kind, a.id));
   bool any = !plan.phases.empty();
   for (const auto& label : labels) {
     const auto spec = glint::swarm::faultsForProcess(plan, label, base);
