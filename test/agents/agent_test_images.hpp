@@ -4,12 +4,14 @@
 
 #include <glint/image_t.hpp>
 #include <glint/odometry_t.hpp>
+#include <glint/uwb_range_t.hpp>
 
 #include <opencv2/imgproc.hpp>
 
 #include <vector>
 
 #include "agents/camera_source.hpp"
+#include "runtime/bus.hpp"
 
 namespace glint::testing {
 
@@ -64,6 +66,22 @@ inline odometry_t odometry(int64_t utime, int sender_id, double height_m = 1.5, 
   o.roll_rad = roll_rad;
   o.pitch_rad = pitch_rad;
   return o;
+}
+
+// Spins a memq:// bus until nothing is left to deliver.
+inline void drain(runtime::Bus& bus) {
+  while (bus.spinOnce(0) > 0) {}
+}
+
+// A range between aircraft a and b as the simulator's radio sends it (sender -1).
+inline uwb_range_t range(int64_t utime, int a, int b, double m) {
+  uwb_range_t r{};
+  r.utime = utime;
+  r.sender_id = -1;
+  r.initiator_id = a;
+  r.responder_id = b;
+  r.range_m = m;
+  return r;
 }
 
 }  // namespace glint::testing

@@ -10,24 +10,9 @@
 #include "agent_test_images.hpp"
 #include "agents/agent_process.hpp"
 
+using glint::testing::drain;
 using glint::testing::odometry;
-
-namespace {
-
-void drain(glint::runtime::Bus& bus) {
-  while (bus.spinOnce(0) > 0) {}
-}
-
-glint::uwb_range_t range(int64_t utime, int a, int b, double m) {
-  glint::uwb_range_t r{};
-  r.utime = utime;
-  r.initiator_id = a;
-  r.responder_id = b;
-  r.range_m = m;
-  return r;
-}
-
-}  // namespace
+using glint::testing::range;
 
 TEST(AgentProcess, PublishesAgentStateAtTenHertzOfMessageTime) {
   glint::runtime::LcmBus bus("memq://");

@@ -2,17 +2,11 @@
 #include <gtest/gtest.h>
 
 #include "controller/controller_node.hpp"
+#include "formation_messages.hpp"
 
 namespace {
 
-glint::formation_t square() {
-  glint::formation_t f{};
-  f.leader_id = 0;
-  f.agent_id = {0, 1, 2};
-  f.offset_m = {{0, 0, 0}, {1, 1, 0}, {-1, 1, 0}};
-  f.num_agents = 3;
-  return f;
-}
+using glint::testing::threeAircraftFormation;
 
 glint::relative_pose_t pose(int target, int8_t source, double x, double y) {
   glint::relative_pose_t p{};
@@ -28,7 +22,7 @@ glint::relative_pose_t pose(int target, int8_t source, double x, double y) {
 
 glint::velocity_cmd_t commandFor(const std::vector<glint::relative_pose_t>& poses) {
   glint::controller::ControllerNode node(1, {});
-  EXPECT_TRUE(node.onFormation(square()).empty());
+  EXPECT_TRUE(node.onFormation(threeAircraftFormation()).empty());
   glint::relative_poses_t msg{};
   msg.utime = 1000000;
   msg.sender_id = 1;
@@ -79,7 +73,7 @@ TEST(ControllerNode, FarFutureOdometryDoesNotStopTheLeader) {
   glint::controller::ControllerNodeOptions options;
   options.leader = true;
   glint::controller::ControllerNode node(0, options);
-  ASSERT_TRUE(node.onFormation(square()).empty());
+  ASSERT_TRUE(node.onFormation(threeAircraftFormation()).empty());
   std::vector<glint::velocity_cmd_t> out;
   for (int64_t u = 0; u < 2000000; u += 20000) ASSERT_TRUE(node.onOdometry(leaderOdometry(u), &out).empty());
   const auto before = out.size();
@@ -102,13 +96,13 @@ TEST(ControllerNode, RefusesAbsurdValues) {
   auto odom = leaderOdometry(100000);
   odom.vel_mps[0] = 1e20;
   EXPECT_EQ(leader.onOdometry(odom, &out).size(), 1u);
-  auto wide = square();
+  auto wide = threeAircraftFormation();
   wide.offset_m[1][0] = 1e9;
   EXPECT_EQ(leader.onFormation(wide).size(), 1u);
   EXPECT_FALSE(leader.controller().hasShape());
 
   glint::controller::ControllerNode follower(1, {});
-  ASSERT_TRUE(follower.onFormation(square()).empty());
+  ASSERT_TRUE(follower.onFormation(threeAircraftFormation()).empty());
   glint::relative_poses_t msg{};
   msg.utime = 1000000;
   msg.sender_id = 1;

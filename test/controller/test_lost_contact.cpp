@@ -8,19 +8,13 @@
 #include <optional>
 
 #include "controller/controller_node.hpp"
+#include "formation_messages.hpp"
 
 namespace {
 
-using P = glint::relative_pose_t;
+using glint::testing::threeAircraftFormation;
 
-glint::formation_t square() {
-  glint::formation_t f{};
-  f.leader_id = 0;
-  f.agent_id = {0, 1, 2};
-  f.offset_m = {{0, 0, 0}, {1, 1, 0}, {-1, 1, 0}};
-  f.num_agents = 3;
-  return f;
-}
+using P = glint::relative_pose_t;
 
 // The estimator's pose of target at message time t_s, last measured at heard_s (as the estimator
 // reports a neighbour whose broadcasts stopped: the age grows; stale after 2 s).
@@ -48,7 +42,7 @@ struct Step {
 // when target id was last measured at t (nullopt: never, no pose published).
 std::vector<Step> fly(double end_s, const std::function<std::optional<double>(int, double)>& heard) {
   glint::controller::ControllerNode node(1, {});
-  EXPECT_TRUE(node.onFormation(square()).empty());
+  EXPECT_TRUE(node.onFormation(threeAircraftFormation()).empty());
   std::vector<Step> steps;
   for (int k = 1; k <= std::lround(end_s * 10); ++k) {
     const double t = k * 0.1;
