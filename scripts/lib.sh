@@ -17,6 +17,9 @@ GLINT_PACKAGES=(
   xvfb
 )
 
+# What scripts/deb-hosts needs besides (a bare bookworm root; the real interfaces watched).
+GLINT_DEB_HOSTS_PACKAGES=(debootstrap tcpdump)
+
 glint_log() { printf '[glint] %s\n' "$*" >&2; }
 
 # Installs the packages that are missing; quiet when everything is there.
