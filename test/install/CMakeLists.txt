@@ -4,3 +4,7 @@ add_test(NAME install.ConsumerBuildsAgainstMovedPrefix
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
                  -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/check_install.cmake)
 set_tests_properties(install.ConsumerBuildsAgainstMovedPrefix PROPERTIES TIMEOUT 300)
+
+# The root scripts/deb-hosts installed the .deb into (apt, a bare bookworm): skipped when absent.
+add_test(NAME install.DebRootRunsInstalled COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_deb_root.sh)
+set_tests_properties(install.DebRootRunsInstalled PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 LABELS deb)
