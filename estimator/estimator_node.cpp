@@ -193,6 +193,15 @@ std::vector<std::string> EstimatorNode::onAgentState(const glint::agent_state_t&
       return reasons;
     }
   }
+  if (t.rebased()) {
+    rejoin_.rebase(msg.sender_id, msg.utime);
+  } else {
+    std::string why;
+    const auto action = rejoin_.onBroadcast(msg.sender_id, msg.utime, own, &why);
+    if (action == RejoinPolicy::Action::kRestartAll) restart();
+    if (action == RejoinPolicy::Action::kForgetNeighbour) localizer_->forgetAgent(msg.sender_id);
+    if (action != RejoinPolicy::Action::kNone) reasons.push_back(why);
+  }
   AgentStateSample sample = toSample(msg);
   // A carried range out of bounds, or measured far from its broadcast, is dropped alone.
   std::size_t kept = 0;
@@ -209,6 +218,7 @@ std::vector<std::string> EstimatorNode::onAgentState(const glint::agent_state_t&
   if (msg.sender_id == selfId() && out != nullptr) {
     last_output_ = localizer_->update(msg.utime);
     glint::relative_poses_t poses = toMessage(selfId(), last_output_);
+    rejoin_.gate(msg.utime, &poses, &reasons);
     markImplausibleInvalid(&poses, &reasons);
     out->push_back(std::move(poses));
   }

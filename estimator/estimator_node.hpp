@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "estimator/localizer.hpp"
+#include "estimator/rejoin_policy.hpp"
 #include "sanity/time_gate.hpp"
 #include "vision/ocam_model.hpp"
 
@@ -76,6 +77,9 @@ class EstimatorNode {
   int64_t restarts() const { return restarts_; }
   // Neighbours forgotten because their clock jumped (each jump that re-based one).
   int64_t forgotten() const { return forgotten_; }
+  // A neighbour back from a long silence starts afresh, invalid until re-acquired (rejoin_policy.hpp).
+  void setRejoin(RejoinParams params) { rejoin_ = RejoinPolicy(params); }
+  const RejoinPolicy& rejoin() const { return rejoin_; }
 
  private:
   sanity::TimeCheck checkTime(int source, int64_t utime);
@@ -90,6 +94,7 @@ class EstimatorNode {
   std::function<int64_t()> wall_clock_us_;
   int64_t restarts_ = 0, forgotten_ = 0;
   int64_t own_utime_ = -1;  // latest own broadcast accepted (µs); -1: none yet
+  RejoinPolicy rejoin_;
 };
 
 }  // namespace glint::estimator

@@ -51,12 +51,24 @@ void addEstimatorOptions(CLI::App& app, EstimatorSettings& s) {
       ->check(InRange(0.5, 3600.0));
   app.add_option("--checkpoint-max-age", s.checkpoint_max_age_s, "oldest checkpoint to resume from, s of message time")
       ->check(Positive(60.0));
+  app.add_option("--rejoin-after", s.rejoin.silent_after_s,
+                 "a neighbour silent for longer (s of its message time) starts afresh, invalid until re-acquired; 0: off")
+      ->check(InRange(0.0, 600.0));
+  app.add_option("--reacquire-after", s.rejoin.reacquire_min_s,
+                 "least message time after such a return before its pose is valid again, s")
+      ->check(InRange(0.0, 600.0));
 }
 
 std::vector<std::string> estimatorArgs(const EstimatorSettings& s) {
   std::vector<std::string> a{"--estimator", s.swarm.kind,       "--tau",         runtime::exactArg(s.swarm.pairwise.tau_s),
                              "--joint",     s.joint_mode,       "--stale-after", runtime::exactArg(s.swarm.stale_after_s)};
   if (!s.swarm.lever_arms) a.push_back("--ignore-lever-arms");
+  // Only when not the defaults: the argv of existing runs stays as it was.
+  const RejoinParams rejoin_default;
+  if (s.rejoin.silent_after_s != rejoin_default.silent_after_s)
+    a.insert(a.end(), {"--rejoin-after", runtime::exactArg(s.rejoin.silent_after_s)});
+  if (s.rejoin.reacquire_min_s != rejoin_default.reacquire_min_s)
+    a.insert(a.end(), {"--reacquire-after", runtime::exactArg(s.rejoin.reacquire_min_s)});
   if (!s.calibration_path.empty()) {
     a.insert(a.end(), {"--calib", s.calibration_path, "--reflection", s.reflection_preset, "--marker-spacing",
                        runtime::exactArg(s.marker_spacing_m), "--camera-pitch", runtime::exactArg(s.mount_pitch_rad)});
@@ -70,6 +82,7 @@ EstimatorProcess::EstimatorProcess(runtime::Bus& bus, int self_id, const Estimat
       node_(self_id, settings.resolvedSwarmParams(), settings.time_gate),
       out_channel_(runtime::channel("REL_POSE", self_id)),
       settings_(settings) {
+  node_.setRejoin(settings.rejoin);
   if (!bus_.isLog()) node_.setWallClock(sanity::wallClockUs);  // used only when max_wall_skew_us > 0
   bus_.subscribe<glint::agent_state_t>(
       "AGENT_STATE_[0-9]+", [this](const glint::agent_state_t& m, const std::string& c) { onAgentState(m, c); }, 2000);

@@ -48,6 +48,11 @@ add_executable(test_warm_restart test_checkpoint.cpp test_warm_start.cpp)
 target_link_libraries(test_warm_restart PRIVATE glint_estimator_process glint_agent glint_sim GTest::gtest_main)
 gtest_discover_tests(test_warm_restart DISCOVERY_TIMEOUT 60)
 
+# A neighbour back from a long silence: started afresh, invalid until re-acquired (offline flight).
+add_executable(test_rejoin test_rejoin.cpp)
+target_link_libraries(test_rejoin PRIVATE glint_estimator_node glint_agent glint_sim GTest::gtest_main)
+gtest_discover_tests(test_rejoin DISCOVERY_TIMEOUT 60)
+
 if(GLINT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(glint_bench_estimator bench_estimator.cpp)
