@@ -19,7 +19,7 @@ target_link_libraries(glint-eval PRIVATE glint_eval glint_runtime nlohmann_json:
 # Where scripts/plot_run.py lives; $GLINT_SCRIPTS_DIR overrides it at run time.
 target_compile_definitions(glint-eval PRIVATE GLINT_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 
-add_executable(glint-launch launch_main.cpp)
+add_executable(glint-launch launch_main.cpp live_recovery.cpp restarts_summary.cpp)
 target_link_libraries(glint-launch PRIVATE glint_swarm glint_eval nlohmann_json::nlohmann_json)
 
 add_executable(glint-replay replay_main.cpp)

@@ -12,12 +12,14 @@
 // Exit codes: 0 the run finished or was stopped cleanly; 1 a process died beyond its restart
 // budget or did not stop cleanly; 2 a rejected command line, scenario or run folder (nothing was
 // started).
+#include <glint/agent_state_t.hpp>
 #include <glint/formation_t.hpp>
 #include <glint/odometry_t.hpp>
 #include <glint/relative_poses_t.hpp>
 #include <glint/status_t.hpp>
 #include <glint/truth_t.hpp>
 #include <glint/uwb_range_t.hpp>
+#include <glint/velocity_cmd_t.hpp>
 #include <nlohmann/json.hpp>
 #include <signal.h>
 #include <unistd.h>
@@ -39,6 +41,7 @@
 #include "swarm/formation_message.hpp"
 #include "swarm/host_launch.hpp"
 #include "swarm/kill_schedule.hpp"
+#include "swarm/live_recovery.hpp"
 #include "swarm/supervised_set.hpp"
 #include "swarm/swarm_config.hpp"
 #include "swarm/swarm_key.hpp"
@@ -53,6 +56,7 @@ struct LaunchOptions {
   double speed = 1.0;
   std::string out_dir;
   double tau_s = 0.0;  // > 0: override the swarm's forgetting time
+  double rejoin_after_s = -1.0;  // >= 0: override every estimator's rejoin silence
   bool record = true;
   // Per host (host_launch.hpp): the aircraft this host runs ("" = all), without the simulator,
   // the multicast TTL (-1: as the URL says), and the wall-clock waits.
@@ -72,11 +76,13 @@ struct Progress {
   glint::eval::FormationErrorMean formation;
   std::optional<glint::eval::FormationShape> shape;  // the latest FORMATION heard
   std::set<std::string> heard;                       // heartbeat channels
+  std::unique_ptr<glint::swarm::LiveRecovery> recovery;  // with scheduled kills: their recovery figures
 };
 
 void onTruth(const glint::truth_t& t, Progress* p) {
   p->sim_utime = t.utime;
   if (p->first_utime < 0) p->first_utime = t.utime;
+  if (p->recovery) p->recovery->onTruth(t);
   if (!p->shape || t.num_agents < 0 || static_cast<int>(t.agent_id.size()) != t.num_agents) return;
   std::map<int, Eigen::Vector3d> positions_m;
   for (int k = 0; k < t.num_agents; ++k) {
@@ -86,7 +92,20 @@ void onTruth(const glint::truth_t& t, Progress* p) {
   p->formation.add(positions_m, *p->shape);
 }
 
-void onFormation(const glint::formation_t& f, Progress* p) { p->shape = glint::eval::toFormationShape(f); }
+void onFormation(const glint::formation_t& f, Progress* p) {
+  p->shape = glint::eval::toFormationShape(f);
+  if (p->recovery) p->recovery->onFormation(f);
+}
+
+// With scheduled kills: when each process's output is back, and what recovery needs besides.
+void subscribeRecovery(glint::runtime::Bus& bus, Progress& p) {
+  bus.subscribe<glint::agent_state_t>("AGENT_STATE_[0-9]+", [&p](const glint::agent_state_t& m, const std::string& c) {
+    p.recovery->onOutput(c, m.utime);
+  }, 1000);
+  bus.subscribe<glint::velocity_cmd_t>("CMD_VEL_[0-9]+", [&p](const glint::velocity_cmd_t& m, const std::string& c) {
+    p.recovery->onOutput(c, m.utime);
+  }, 1000);
+}
 
 std::string progressLine(const Progress& p, double duration_s, double since_s) {
   auto show = [](std::optional<double> v) {
@@ -168,6 +187,7 @@ class Launcher {
       const auto& k = kills_[next_kill_++];
       const bool sent = set_.signal(k.process, k.signal);
       set_.noteKill(k.process, k.signal_name, k.at_s, sim_s, sent);
+      if (p.recovery && sent) p.recovery->noteKill(k.process, sim_s);
       spdlog::info("scheduled kill at {:.1f} s: SIG{} to {}{}", sim_s, k.signal_name, k.process, sent ? "" : " (not running)");
     }
     const double now_s = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -224,6 +244,9 @@ void parse(CLI::App& app, LaunchOptions& opt) {
       ->check(Positive(3600.0));
   app.add_option("--joint", opt.overrides.joint, "joint refinement of every estimator: auto (on for aml, off for ekf), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}));
+  app.add_option("--rejoin-after", opt.rejoin_after_s,
+                 "every estimator: a neighbour silent for longer, s, starts afresh, invalid until re-acquired (0: off)")
+      ->check(InRange(0.0, 600.0));
   app.add_flag("!--no-record", opt.record, "do not record the run with lcm-logger");
   app.add_option("--restart-budget", opt.restart.budget, "restarts allowed per process over the run (0: a death fails the run)")
       ->check(CLI::Range(0, 1000));
@@ -360,6 +383,7 @@ int main(int argc, char** argv) {
   parse(app, opt);
   if (const int code = glint::runtime::cli::parse(app, argc, argv); code >= 0) return code;
   if (opt.tau_s > 0) opt.overrides.tau_s = opt.tau_s;
+  if (opt.rejoin_after_s >= 0) opt.overrides.rejoin_after_s = opt.rejoin_after_s;
 
   glint::swarm::SwarmConfig config;
   glint::swarm::FaultPlan plan;
@@ -415,14 +439,19 @@ int main(int argc, char** argv) {
   spdlog::info("this host: aircraft {}{}; binaries {}, scenario {}", opt.aircraft.empty() ? "all" : opt.aircraft,
                opt.no_sim ? ", no simulator" : "", launcher.binDir(), launcher.scenarioPath());
   launcher.setFaults(plan, fault_base);
+  Progress p;
+  if (!kills.empty()) p.recovery = std::make_unique<glint::swarm::LiveRecovery>();
   launcher.setKills(std::move(kills));
   launcher.startAircraft();
 
-  Progress p;
   bus.subscribe<glint::truth_t>("TRUTH", [&](const glint::truth_t& t, const std::string&) { onTruth(t, &p); }, 200);
   bus.subscribe<glint::formation_t>("FORMATION", [&](const glint::formation_t& f, const std::string&) { onFormation(f, &p); }, 10);
   bus.subscribe<glint::uwb_range_t>("UWB_RANGE", [&](const glint::uwb_range_t&, const std::string&) { ++p.ranges; }, 5000);
-  bus.subscribe<glint::relative_poses_t>("REL_POSE_[0-9]+", [&](const glint::relative_poses_t&, const std::string&) { ++p.poses; }, 500);
+  bus.subscribe<glint::relative_poses_t>("REL_POSE_[0-9]+", [&](const glint::relative_poses_t& m, const std::string& c) {
+    ++p.poses;
+    if (p.recovery && c == "REL_POSE_" + std::to_string(m.sender_id)) p.recovery->onRelPoses(m.sender_id, m, c);
+  }, 500);
+  if (p.recovery) subscribeRecovery(bus, p);
   bus.subscribe<glint::status_t>("STATUS_.*", [&](const glint::status_t& s, const std::string& c) {
     if (s.process != "glint-launch") p.heard.insert(c);
   }, 1000);
@@ -435,6 +464,8 @@ int main(int argc, char** argv) {
   const std::vector<std::string> crashed = launcher.stopAll();
   if (logger) logger->stop(std::chrono::milliseconds(3000), SIGINT);
   launcher.writeProcesses(crashed);
+  if (p.recovery)
+    for (const auto& line : p.recovery->summaryLines((fs::path(opt.out_dir) / "restarts.json").string())) spdlog::info("{}", line);
 
   if (!died.empty()) {
     const bool sim_lost = remote_sim && remote_sim->poll(std::chrono::steady_clock::now()) !=

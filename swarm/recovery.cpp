@@ -36,19 +36,39 @@ std::optional<double> firstAfter(const std::vector<double>& times_s, double t_s)
   return best;
 }
 
-// The two sides of a kill's comparison.
-void split(const std::string& kind, int id, const std::vector<EstimateError>& errors, const FormationSeries& formation,
-           Side* subject, Side* others) {
+struct Comparison {
+  std::string what;
+  Side subject, others;
+};
+
+// The comparisons of a kill (recovery.hpp: "its error" by kind).
+std::vector<Comparison> split(const std::string& kind, int id, const std::vector<EstimateError>& errors,
+                              const FormationSeries& formation) {
   if (kind == "controller") {
-    for (size_t k = 0; k < formation.t_s.size() && k < formation.err_m.size(); ++k) {
-      for (const auto& [agent, e] : formation.err_m[k]) (agent == id ? subject : others)->add(formation.t_s[k], e);
-    }
-    return;
+    std::vector<Comparison> c(1);
+    c[0].what = "its formation error";
+    for (size_t k = 0; k < formation.t_s.size() && k < formation.err_m.size(); ++k)
+      for (const auto& [agent, e] : formation.err_m[k]) (agent == id ? c[0].subject : c[0].others).add(formation.t_s[k], e);
+    return c;
   }
+  if (kind == "estimator") {
+    std::vector<Comparison> c(1);
+    c[0].what = "its estimates";
+    for (const auto& e : errors) (e.observer == id ? c[0].subject : c[0].others).add(e.t_s, e.err_norm_m);
+    return c;
+  }
+  std::vector<Comparison> c(2);  // agent
+  c[0].what = "about it";
+  c[1].what = "its observer";
   for (const auto& e : errors) {
-    const bool mine = kind == "estimator" ? e.observer == id : (e.observer == id || e.target == id);
-    (mine ? subject : others)->add(e.t_s, e.err_norm_m);
+    if (e.observer != id && e.target != id) {
+      c[0].others.add(e.t_s, e.err_norm_m);
+      c[1].others.add(e.t_s, e.err_norm_m);
+    } else {
+      (e.observer == id ? c[1] : c[0]).subject.add(e.t_s, e.err_norm_m);
+    }
   }
+  return c;
 }
 
 std::optional<double> ratioOver(const Side& subject, const Side& others, long from_bin, long to_bin, long window) {
@@ -64,8 +84,10 @@ std::optional<double> ratioOver(const Side& subject, const Side& others, long fr
   return sum / n;
 }
 
-void errorRecovery(const Side& subject, const Side& others, double kill_s, double next_kill_s, const RecoveryParams& p,
-                   Recovery* r) {
+ErrorRecovery errorRecovery(const Comparison& c, double kill_s, double next_kill_s, const RecoveryParams& p) {
+  ErrorRecovery r;
+  r.what = c.what;
+  const Side &subject = c.subject, &others = c.others;
   const long window = std::max(1L, std::lround(p.window_s / kBinS));
   const long kill_bin = std::lround(kill_s / kBinS);
   long last_bin = kill_bin;
@@ -73,10 +95,10 @@ void errorRecovery(const Side& subject, const Side& others, double kill_s, doubl
     if (!s->bins.empty()) last_bin = std::max(last_bin, s->bins.rbegin()->first);
   last_bin = std::min(last_bin, std::lround(next_kill_s / kBinS) - 1);
   const long hold = std::lround(p.hold_s / kBinS), wait = std::lround(p.max_wait_s / kBinS);
-  r->ratio_before = ratioOver(subject, others, kill_bin - std::lround(p.before_s / kBinS), kill_bin - 1, window);
-  r->ratio_first_2s = ratioOver(subject, others, kill_bin + 1, std::min(last_bin, kill_bin + std::lround(2.0 / kBinS)), window);
+  r.ratio_before = ratioOver(subject, others, kill_bin - std::lround(p.before_s / kBinS), kill_bin - 1, window);
+  r.ratio_first_2s = ratioOver(subject, others, kill_bin + 1, std::min(last_bin, kill_bin + std::lround(2.0 / kBinS)), window);
   // The first bin from which every bin to the end of its hold passes.
-  const auto backFrom = [&](double scale, std::optional<double>* back, std::optional<double>* ratio) {
+  const auto backFrom = [&](double scale) -> std::optional<long> {
     const auto ok = [&](long b) {
       const auto s = subject.trailing(b, window), o = others.trailing(b, window);
       return s && o && *s <= scale * (1.0 + p.tolerance) * *o;
@@ -86,14 +108,27 @@ void errorRecovery(const Side& subject, const Side& others, double kill_s, doubl
       const long end = std::min(start + hold, last_bin);
       bool held = true;
       for (long b = start + 1; b <= end && held; ++b) held = ok(b);
-      if (!held) continue;
-      *back = start * kBinS - kill_s;
-      if (ratio) *ratio = ratioOver(subject, others, start, end, window);
-      return;
+      if (held) return start;
     }
+    return std::nullopt;
   };
-  backFrom(1.0, &r->error_back_after_s, &r->ratio_after);
-  backFrom(std::max(1.0, r->ratio_before.value_or(1.0)), &r->error_back_vs_before_after_s, nullptr);
+  if (const auto b = backFrom(1.0)) r.back_after_s = *b * kBinS - kill_s;
+  if (!r.ratio_before) return r;
+  if (const auto b = backFrom(*r.ratio_before)) {
+    r.back_vs_before_after_s = *b * kBinS - kill_s;
+    r.ratio_5s_after_back = ratioOver(subject, others, *b, std::min(last_bin, *b + std::lround(5.0 / kBinS)), window);
+  }
+  return r;
+}
+
+// The latest of the comparisons' times; nullopt when any is.
+std::optional<double> latest(const std::vector<ErrorRecovery>& errors, std::optional<double> ErrorRecovery::*field) {
+  std::optional<double> out;
+  for (const auto& e : errors) {
+    if (!(e.*field)) return std::nullopt;
+    out = std::max(out.value_or(*(e.*field)), *(e.*field));
+  }
+  return out;
 }
 
 }  // namespace
@@ -130,11 +165,16 @@ std::vector<Recovery> recoveries(const std::vector<KillRecord>& kills,
         if (e.observer == r.id && e.t_s > kill.at_s && (!first || e.t_s < *first)) first = e.t_s;
       if (first) r.valid_back_after_s = *first - kill.at_s;
     }
-    Side subject, others;
-    split(r.kind, r.id, errors, formation, &subject, &others);
     // The comparison stops at the next kill, whatever it hits.
     const double next_kill_s = k + 1 < kills.size() ? kills[k + 1].at_s : 1e8;  // bins stay far from overflow
-    errorRecovery(subject, others, kill.at_s, std::max(next_kill_s, kill.at_s), params, &r);
+    for (const Comparison& c : split(r.kind, r.id, errors, formation))
+      r.errors.push_back(errorRecovery(c, kill.at_s, std::max(next_kill_s, kill.at_s), params));
+    r.error_back_after_s = latest(r.errors, &ErrorRecovery::back_after_s);
+    r.error_back_vs_before_after_s = latest(r.errors, &ErrorRecovery::back_vs_before_after_s);
+    if (!r.errors.empty()) {
+      r.ratio_before = r.errors[0].ratio_before;
+      r.ratio_first_2s = r.errors[0].ratio_first_2s;
+    }
     out.push_back(std::move(r));
   }
   return out;

@@ -3,17 +3,24 @@
 // error was back within a tolerance of the rest of the swarm's. Plain C++ over the evaluation's
 // structs (eval.hpp); glint-eval fills it from the log and restarts.json.
 //
-// "Its error" by the kind of process killed (frames and Eq. 33/34 as in eval.hpp):
-//  - glint-estimator-i: the relative error of observer i's estimates, against the other observers';
-//  - glint-agent-i: the relative error of every estimate involving aircraft i (as observer or
-//    target: its broadcasts feed both), against the estimates not involving it;
+// "Its error" by the kind of process killed (frames and Eq. 33/34 as in eval.hpp), each against
+// the same error of the rest of the swarm:
+//  - glint-estimator-i: the relative error of observer i's estimates (its REL_POSE), against the
+//    other observers';
+//  - glint-agent-i, two figures, both must be back: "about it", the errors the other observers
+//    make about aircraft i (its broadcasts feed them), and "its observer", observer i's own
+//    estimates (its own broadcasts are its estimator's odometry); both against the estimates
+//    involving neither i;
 //  - glint-controller-i: follower i's formation error (Eq. 34), against the other followers'.
-// Both sides are trailing moving averages (window_s) of 0.1 s bins; "back" is the first time
-// after the kill from which the killed side stays within (1 + tolerance) of the others' for
-// hold_s (or to the end of the run). ratio_before is the same ratio over the before_s before the
-// kill: what "within 10 %" should be read against, as observers differ by geometry (a corner
-// aircraft's estimates are worse than the centre's); error_back_vs_before_after_s is the time
-// until the killed side is back within 10 % of where it stood relative to the others.
+// Both sides are trailing means over window_s (1 s) of 0.1 s bins, their ratio the figure.
+// Two readings of "back within 10 %":
+//  - literal (error_back_after_s): the ratio ≤ 1 + tolerance, "within 10 % of the others'";
+//  - own level (error_back_vs_before_after_s): the ratio ≤ (1 + tolerance) · ratio_before, the
+//    mean ratio over the before_s (5 s) before the kill — fair to an aircraft whose error was
+//    already above or below the others' (geometry: a corner aircraft's estimates are worse than
+//    the centre's) and as strict for one that was better.
+// "Back" is the first time after the kill from which the ratio stays within the bound for hold_s
+// (1 s: one window) or to the end of the comparison (the next kill or the end of the run).
 #pragma once
 
 #include <map>
@@ -33,9 +40,19 @@ struct KillRecord {
 struct RecoveryParams {
   double window_s = 1.0;
   double tolerance = 0.10;
-  double hold_s = 5.0;
-  double before_s = 10.0;
+  double hold_s = 1.0;
+  double before_s = 5.0;
   double max_wait_s = 30.0;
+};
+
+// One error comparison of a kill (see above).
+struct ErrorRecovery {
+  std::string what;  // "its estimates", "about it", "its observer", "its formation error"
+  std::optional<double> back_after_s;             // literal: ratio ≤ 1 + tolerance
+  std::optional<double> back_vs_before_after_s;   // own level: ratio ≤ (1 + tolerance) · ratio_before
+  std::optional<double> ratio_before;             // over before_s before the kill
+  std::optional<double> ratio_first_2s;           // over the first 2 s after the kill
+  std::optional<double> ratio_5s_after_back;      // mean ratio over the 5 s from the own-level back
 };
 
 struct Recovery {
@@ -45,11 +62,11 @@ struct Recovery {
   std::optional<double> restarted_after_s;     // the launcher started it again
   std::optional<double> output_back_after_s;   // its first message after the kill (REL_POSE_i, AGENT_STATE_i, CMD_VEL_i)
   std::optional<double> valid_back_after_s;    // estimator: its first valid estimate after the kill
-  std::optional<double> error_back_after_s;    // within (1 + tolerance) of the others' from here on
-  std::optional<double> error_back_vs_before_after_s;  // the same, against max(1, ratio_before)·(1 + tolerance)·others
-  std::optional<double> ratio_before;          // killed side / others, over before_s before the kill
-  std::optional<double> ratio_after;           // the same over hold_s from error_back
-  std::optional<double> ratio_first_2s;        // the same over the first 2 s after the kill
+  // The latest of the comparisons below (nullopt if any is never back); the ratios: the first one's.
+  std::optional<double> error_back_after_s;            // literal
+  std::optional<double> error_back_vs_before_after_s;  // own level
+  std::optional<double> ratio_before, ratio_first_2s;
+  std::vector<ErrorRecovery> errors;
 };
 
 // restart_times_s: per process, the simulated times it was restarted at; output_times_s: per

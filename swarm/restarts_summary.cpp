@@ -13,6 +13,18 @@ using nlohmann::json;
 
 json opt(const std::optional<double>& v) { return v && std::isfinite(*v) ? json(*v) : json(nullptr); }
 
+json errorsJson(const std::vector<ErrorRecovery>& errors) {
+  json list = json::array();
+  for (const auto& e : errors)
+    list.push_back({{"what", e.what},
+                    {"back_after_s", opt(e.back_after_s)},
+                    {"back_vs_before_after_s", opt(e.back_vs_before_after_s)},
+                    {"ratio_before", opt(e.ratio_before)},
+                    {"ratio_first_2s", opt(e.ratio_first_2s)},
+                    {"ratio_5s_after_back", opt(e.ratio_5s_after_back)}});
+  return list;
+}
+
 // The kills and restart times of restarts.json; entries that are not well-formed are skipped.
 void readEvents(const json& j, std::vector<KillRecord>* kills, std::map<std::string, std::vector<double>>* restarts) {
   if (j.contains("kills") && j["kills"].is_array()) {
@@ -78,16 +90,18 @@ json restartsSummary(const std::string& path, const std::map<std::string, std::v
                     {"error_back_after_s", opt(r.error_back_after_s)},
                     {"error_back_vs_before_after_s", opt(r.error_back_vs_before_after_s)},
                     {"error_ratio_before", opt(r.ratio_before)},
-                    {"error_ratio_after", opt(r.ratio_after)},
-                    {"error_ratio_first_2s", opt(r.ratio_first_2s)}});
+                    {"error_ratio_first_2s", opt(r.ratio_first_2s)},
+                    {"errors", errorsJson(r.errors)}});
   }
   out["recovery"] = list;
   out["recovery_definition"] =
       "after each kill (simulated s): restarted = the launcher started it again; output back = its first "
-      "REL_POSE_i / AGENT_STATE_i / CMD_VEL_i; error back = first time from which the trailing 1 s mean error of "
-      "what it affects (estimator: its estimates; agent: estimates involving it; controller: its formation error) "
-      "stays within 10 % of the rest's for 5 s (vs before: within 10 % of its ratio to the rest over the 10 s "
-      "before the kill, if above 1); ratios: that error / the rest's, 10 s before, over those 5 s and over the first 2 s after the kill";
+      "REL_POSE_i / AGENT_STATE_i / CMD_VEL_i; ratio = trailing 1 s mean error of what it affects / the same of the "
+      "rest (estimator: its estimates vs the other observers'; agent: the others' estimates about it, and its own "
+      "observer's, each vs the estimates involving neither; controller: its formation error vs the other "
+      "followers'); error back = first time from which the ratio stays <= 1.1 for 1 s (literal: within 10 % of "
+      "the others'); vs before = the same against 1.1 x its mean ratio over the 5 s before the kill (its own "
+      "level); an agent's times are the later of its two figures";
   return out;
 }
 

@@ -16,6 +16,7 @@ AircraftConfig defaultAircraft(int id, const SwarmOverrides& overrides, bool lea
   a.estimator.swarm.pairwise.tau_s = overrides.tau_s.value_or(kSwarmTauS);
   a.estimator.joint_mode = overrides.joint;
   a.estimator.swarm.lever_arms = overrides.lever_arms;
+  if (overrides.rejoin_after_s) a.estimator.rejoin.silent_after_s = *overrides.rejoin_after_s;
   a.controller.leader = leader;
   if (leader) a.controller.anchor_after_s = anchor_after_s;
   return a;

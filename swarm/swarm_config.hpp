@@ -26,6 +26,7 @@ struct SwarmOverrides {
   std::string joint = "auto";        // auto | on | off
   std::optional<double> tau_s;       // forgetting time of every UWB estimator
   bool lever_arms = true;            // false: every estimator ignores the antennas' offsets
+  std::optional<double> rejoin_after_s;  // every estimator: silence before a neighbour starts afresh (0: off)
 };
 
 // The swarm's forgetting time: shorter than the estimator's own default (15 s) because the

@@ -22,9 +22,10 @@ add_executable(test_swarm_config test_swarm_config.cpp)
 target_link_libraries(test_swarm_config PRIVATE glint_swarm GTest::gtest_main)
 gtest_discover_tests(test_swarm_config DISCOVERY_TIMEOUT 30)
 
-# glint-launch's supervision: the restart policy, the scheduled kills, the supervised set.
-add_executable(test_supervisor test_supervisor.cpp)
-target_link_libraries(test_supervisor PRIVATE glint_swarm GTest::gtest_main)
+# glint-launch's supervision: the restart policy, the scheduled kills, the supervised set; the
+# recovery figures of a kill on hand-made error series.
+add_executable(test_supervisor test_supervisor.cpp test_recovery.cpp)
+target_link_libraries(test_supervisor PRIVATE glint_swarm glint_eval GTest::gtest_main)
 gtest_discover_tests(test_supervisor DISCOVERY_TIMEOUT 30)
 
 # Supervision and warm restart end to end (multi-process, in a private network namespace): an
