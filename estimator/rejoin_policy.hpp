@@ -14,11 +14,12 @@
 // observer's own broadcasts falling silent (its estimator heard nobody: a partition of this
 // host) restarts the whole localizer: every history it holds has the same hole.
 //
-// "Re-acquired": at least reacquire_min_s of message time since the return, and its UWB pose
+// "Re-acquired": at least reacquire_min_s (1 s) of message time since the return, and its UWB pose
 // valid, fresh (not stale) and settled — position spread sqrt(trace of its position covariance)
 // at most reacquire_max_sd_m — at every output for the last reacquire_hold_s. A fresh solve's
 // first poses rest on a fraction of a second of ranges and may sit metres off with a spread of
-// 5–10 m; once the joint refinement has the neighbour its spread drops below 2–3 m. Until then the neighbour's UWB and fused poses are
+// 5–10 m; once the joint refinement has the neighbour its spread drops below 2–3 m (on the
+// offline flights of test_rejoin the spread, not the time, decides: 2.7 s and 4.9 s). Until then the neighbour's UWB and fused poses are
 // published valid = false with the numbers zeroed. No state outside this object changes in a run
 // where no neighbour is ever silent for longer than silent_after_s, so fault-free runs are
 // bit-identical with and without the policy.
@@ -35,7 +36,7 @@ namespace glint::estimator {
 
 struct RejoinParams {
   double silent_after_s = 2.0;   // a gap between two broadcasts longer than this: start afresh (≤ 0: off)
-  double reacquire_min_s = 3.0;  // message time after the return before its pose may be valid again
+  double reacquire_min_s = 1.0;  // message time after the return before its pose may be valid again
   double reacquire_max_sd_m = 2.5;  // its UWB pose's position spread must be at most this ...
   double reacquire_hold_s = 1.0;    // ... at every output for this long
 };

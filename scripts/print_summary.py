@@ -47,7 +47,8 @@ def main(path):
         rows.append(("restarts", ", ".join(f"{k} {v}" for k, v in (r.get("per_process") or {}).items() if v)))
         for k in r.get("recovery") or []:
             rows.append((f"  {k.get('process')} killed at {fmt(k.get('killed_at_s'), ' s')}",
-                         f"output back {fmt(k.get('output_back_after_s'), ' s')}, error back {fmt(k.get('error_back_after_s'), ' s')}"))
+                         f"output back {fmt(k.get('output_back_after_s'), ' s')}, error within 10 % of the others' "
+                         f"{fmt(k.get('error_back_after_s'), ' s')}, of its own level {fmt(k.get('error_back_vs_before_after_s'), ' s')}"))
     width = max(len(r[0]) for r in rows)
     for name, value in rows:
         print(f"  {name:<{width}}  {value}")

@@ -163,7 +163,7 @@ TEST(Rejoin, ASilentNeighbourIsReacquiredAfreshWithoutAConfidentWrongPose) {
   const Figures ff = judge(fresh, clean, {kSilent}, {0, 1, 3});
   print("bridged (policy off):", fb);
   print("afresh (policy on):", ff);
-  EXPECT_GE(ff.valid_after_s, 3.0);  // invalid while re-acquired
+  EXPECT_GE(ff.valid_after_s, 1.0);  // invalid while re-acquired
   EXPECT_LE(ff.valid_after_s, 4.0);
   EXPECT_LT(ff.worst_excess_m, 0.35);
   EXPECT_LT(ff.mean_excess_m, 0.25);
@@ -185,7 +185,7 @@ TEST(Rejoin, AnObserverThatHeardNobodyStartsOverWithoutAConfidentWrongPose) {
   const Figures ff = judge(fresh, clean, all, {});
   print("observer bridged (off):", fb);
   print("observer afresh (on):", ff);
-  EXPECT_GE(ff.valid_after_s, 3.0);
+  EXPECT_GE(ff.valid_after_s, 1.0);
   EXPECT_LE(ff.valid_after_s, 6.0);
   EXPECT_LT(ff.worst_valid_m, 0.6);
   EXPECT_LT(ff.mean_excess_m, 0.25);
