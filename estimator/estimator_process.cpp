@@ -52,7 +52,10 @@ void addEstimatorOptions(CLI::App& app, EstimatorSettings& s) {
   app.add_option("--checkpoint-max-age", s.checkpoint_max_age_s, "oldest checkpoint to resume from, s of message time")
       ->check(Positive(60.0));
   app.add_option("--rejoin-after", s.rejoin.silent_after_s,
-                 "a neighbour silent for longer (s of its message time) starts afresh, invalid until re-acquired; 0: off")
+                 "a neighbour silent for longer (s of its message time) starts afresh, invalid until re-acquired; 0 (default): off")
+      ->check(InRange(0.0, 600.0));
+  app.add_option("--restart-after-silence", s.rejoin.own_silent_after_s,
+                 "own broadcasts silent for longer (s): the localizer starts over, every neighbour invalid until re-acquired; 0: off")
       ->check(InRange(0.0, 600.0));
   app.add_option("--reacquire-after", s.rejoin.reacquire_min_s,
                  "least message time after such a return before its pose is valid again, s")
@@ -67,6 +70,8 @@ std::vector<std::string> estimatorArgs(const EstimatorSettings& s) {
   const RejoinParams rejoin_default;
   if (s.rejoin.silent_after_s != rejoin_default.silent_after_s)
     a.insert(a.end(), {"--rejoin-after", runtime::exactArg(s.rejoin.silent_after_s)});
+  if (s.rejoin.own_silent_after_s != rejoin_default.own_silent_after_s)
+    a.insert(a.end(), {"--restart-after-silence", runtime::exactArg(s.rejoin.own_silent_after_s)});
   if (s.rejoin.reacquire_min_s != rejoin_default.reacquire_min_s)
     a.insert(a.end(), {"--reacquire-after", runtime::exactArg(s.rejoin.reacquire_min_s)});
   if (!s.calibration_path.empty()) {

@@ -39,8 +39,8 @@ struct EstimatorSettings {
   std::string checkpoint_dir;
   double checkpoint_period_s = 0.5;
   double checkpoint_max_age_s = 5.0;
-  // A neighbour back from a silence longer than rejoin.silent_after_s starts afresh, invalid until
-  // re-acquired (estimator/rejoin_policy.hpp; 0: off, its first new velocity bridges the gap).
+  // After a silence (estimator/rejoin_policy.hpp): its own, the localizer starts over; a
+  // neighbour's (off by default), it starts afresh; invalid until re-acquired.
   RejoinParams rejoin;
 
   SwarmEstimatorParams resolvedSwarmParams() const;  // joint_mode applied

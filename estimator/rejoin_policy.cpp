@@ -24,7 +24,8 @@ RejoinPolicy::Action RejoinPolicy::onBroadcast(int sender, int64_t utime, bool o
   const auto it = last_utime_.find(sender);
   const int64_t gap_us = it == last_utime_.end() ? 0 : utime - it->second;
   if (it == last_utime_.end() || utime > it->second) last_utime_[sender] = utime;
-  if (!(params_.silent_after_s > 0) || gap_us <= static_cast<int64_t>(params_.silent_after_s * 1e6)) return Action::kNone;
+  const double after_s = own ? params_.own_silent_after_s : params_.silent_after_s;
+  if (!(after_s > 0) || gap_us <= static_cast<int64_t>(after_s * 1e6)) return Action::kNone;
   char text[160];
   if (own) {
     // Every neighbour's history has the same hole: all of them are re-acquired from now.

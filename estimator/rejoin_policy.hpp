@@ -9,7 +9,8 @@
 // drops its history and every range of it, so its estimate rests only on what came after the
 // return; until that is enough, a confident wrong pose is worse than none.
 //
-// Silence is judged on the neighbour's own message times (the gap between two of its accepted
+// Both are switches (RejoinParams): the observer's own silence is on by default, a neighbour's
+// off (see RejoinParams). Silence is judged on the neighbour's own message times (the gap between two of its accepted
 // broadcasts), so neither the observer's clock offset nor the receiver's load matters. The
 // observer's own broadcasts falling silent (its estimator heard nobody: a partition of this
 // host) restarts the whole localizer: every history it holds has the same hole.
@@ -21,7 +22,7 @@
 // 5–10 m; once the joint refinement has the neighbour its spread drops below 2–3 m (on the
 // offline flights of test_rejoin the spread, not the time, decides: 2.7 s and 4.9 s). Until then the neighbour's UWB and fused poses are
 // published valid = false with the numbers zeroed. No state outside this object changes in a run
-// where no neighbour is ever silent for longer than silent_after_s, so fault-free runs are
+// where no broadcast gap exceeds the thresholds, so fault-free runs are
 // bit-identical with and without the policy.
 #pragma once
 
@@ -35,7 +36,13 @@
 namespace glint::estimator {
 
 struct RejoinParams {
-  double silent_after_s = 2.0;   // a gap between two broadcasts longer than this: start afresh (≤ 0: off)
+  // A neighbour: a gap between two of its broadcasts longer than this starts it afresh (≤ 0: off,
+  // the gap is bridged by its first new velocity). Off by default: afresh, the leader's return
+  // after a silence costs its followers ~3 s more of hover (docs/faults.md), until the forgotten
+  // neighbour's heading and bias are kept as a prior of its fresh solve.
+  double silent_after_s = 0.0;
+  // The observer's own broadcasts: a gap longer than this restarts the localizer (≤ 0: off).
+  double own_silent_after_s = 2.0;
   double reacquire_min_s = 1.0;  // message time after the return before its pose may be valid again
   double reacquire_max_sd_m = 2.5;  // its UWB pose's position spread must be at most this ...
   double reacquire_hold_s = 1.0;    // ... at every output for this long

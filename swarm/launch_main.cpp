@@ -245,7 +245,7 @@ void parse(CLI::App& app, LaunchOptions& opt) {
   app.add_option("--joint", opt.overrides.joint, "joint refinement of every estimator: auto (on for aml, off for ekf), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}));
   app.add_option("--rejoin-after", opt.rejoin_after_s,
-                 "every estimator: a neighbour silent for longer, s, starts afresh, invalid until re-acquired (0: off)")
+                 "every estimator: a neighbour silent for longer, s, starts afresh, invalid until re-acquired (0, default: off)")
       ->check(InRange(0.0, 600.0));
   app.add_flag("!--no-record", opt.record, "do not record the run with lcm-logger");
   app.add_option("--restart-budget", opt.restart.budget, "restarts allowed per process over the run (0: a death fails the run)")

@@ -51,8 +51,9 @@ FlightRun fly(Silence silence, bool policy) {
   SwarmEstimatorParams params;
   params.pairwise.tau_s = 8.0;  // the swarm's
   EstimatorNode node(kObserver, params);
-  RejoinParams rejoin;
-  if (!policy) rejoin.silent_after_s = 0.0;
+  RejoinParams rejoin;  // both switches on, or both off (the old bridging)
+  rejoin.silent_after_s = policy ? 2.0 : 0.0;
+  if (!policy) rejoin.own_silent_after_s = 0.0;
   node.setRejoin(rejoin);
   std::mt19937_64 rng(7);
   std::normal_distribution<double> gauss(0.0, 0.25);
