@@ -27,8 +27,10 @@ add_library(glint_localizer STATIC
   sources/camera_frame.cpp
   sources/uwb_source.cpp
   sources/uwb_covariance.cpp
+  sources/uwb_consistency.cpp
   sources/range_source.cpp
   sources/reflection_source.cpp
+  sources/reflection_covariance.cpp
   sources/marker_baseline_source.cpp
   localizer.cpp)
 target_link_libraries(glint_localizer PUBLIC glint_estimator glint_vision)

@@ -19,6 +19,8 @@ SwarmEstimatorParams EstimatorSettings::resolvedSwarmParams() const {
 CameraEstimationParams EstimatorSettings::cameraParams(int self_id) const {
   CameraEstimationParams cam;
   cam.reflection = reflection_preset == "outdoor" ? ReflectionParams::outdoor() : ReflectionParams::indoor();
+  cam.reflection_covariance =
+      reflection_preset == "outdoor" ? ReflectionCovarianceParams::outdoor() : ReflectionCovarianceParams::indoor();
   cam.baseline.marker_spacing_m = marker_spacing_m;
   cam.mount_pitch_rad = mount_pitch_rad;
   cam.seed = static_cast<std::uint64_t>(self_id) + 1;

@@ -63,7 +63,7 @@ struct Localizer::Camera {
   Camera(const vision::OcamModel& m, const CameraEstimationParams& p)
       : model(m),
         params(p),
-        reflection(ReflectionSourceParams{p.reflection, p.filter, p.max_estimate_age_s, p.seed}),
+        reflection(ReflectionSourceParams{p.reflection, p.filter, p.max_estimate_age_s, p.seed, p.reflection_covariance}),
         baseline(MarkerBaselineSourceParams{p.baseline, p.max_estimate_age_s}) {}
   vision::OcamModel model;
   CameraEstimationParams params;
@@ -91,6 +91,7 @@ void Localizer::forgetAgent(int id) {
   if (id == selfId()) return;
   uwb_.forgetAgent(id);
   fusion_.forget(id);
+  uwb_check_.forget(id);
   last_fusion_.erase(id);
 }
 
@@ -138,14 +139,20 @@ void Localizer::addCameraEstimates(int64_t now_utime, std::map<int, NeighbourEst
 LocalizerOutput Localizer::update(int64_t now_utime) {
   LocalizerOutput out;
   out.utime = now_utime;
+  const std::map<int, RangeInput> ranges = range_.update(now_utime);
   for (const auto& n : uwb_.update(now_utime)) {
     NeighbourEstimates& e = out.neighbours[n.id];
     e.id = n.id;
     e.uwb = uwbPose(n, uwb_.covariance(n), now_utime);
+    if (e.uwb->valid) {
+      const auto g = ranges.find(n.id);
+      e.uwb->cov = uwb_check_.check(n.id, e.uwb->utime, e.uwb->p_m, e.uwb->cov,
+                                    g != ranges.end() ? std::optional<RangeInput>(g->second) : std::nullopt);
+    }
     e.uwb_status = UwbSource::status(n);
   }
   if (camera_) addCameraEstimates(now_utime, &out.neighbours);
-  fuse(now_utime, &out.neighbours);
+  fuse(now_utime, ranges, &out.neighbours);
   return out;
 }
 
@@ -165,15 +172,16 @@ void markFusionGates(const FusedPose& f, bool had_uwb, bool had_reflection, bool
 
 }  // namespace
 
-void Localizer::fuse(int64_t now_utime, std::map<int, NeighbourEstimates>* out) {
-  const std::map<int, RangeInput> ranges = range_.update(now_utime);
+void Localizer::fuse(int64_t now_utime, const std::map<int, RangeInput>& ranges,
+                     std::map<int, NeighbourEstimates>* out) {
   std::map<int, const NeighbourPose*> uwb_of;
   for (const auto& n : uwb_.estimates()) uwb_of[n.id] = &n;
   last_fusion_.clear();
   for (auto& [id, e] : *out) {
     const auto u_it = uwb_of.find(id);
     const NeighbourPose* n = u_it != uwb_of.end() ? u_it->second : nullptr;
-    const std::optional<UwbInput> u = n ? uwb_.input(*n) : std::nullopt;
+    std::optional<UwbInput> u = n ? uwb_.input(*n) : std::nullopt;
+    if (u && e.uwb && e.uwb->valid) u->cov = e.uwb->cov;  // checked (uwb_consistency.hpp)
     const std::optional<ReflectionInput> r = camera_ ? camera_->reflection.input(id, now_utime) : std::nullopt;
     const auto g_it = ranges.find(id);
     const std::optional<RangeInput> g = g_it != ranges.end() ? std::optional<RangeInput>(g_it->second) : std::nullopt;

@@ -31,6 +31,7 @@
 #include "estimator/sources/camera_frame.hpp"
 #include "estimator/sources/marker_baseline_source.hpp"
 #include "estimator/sources/range_source.hpp"
+#include "estimator/sources/uwb_consistency.hpp"
 #include "estimator/sources/reflection_source.hpp"
 #include "estimator/sources/source_status.hpp"
 #include "estimator/sources/uwb_source.hpp"
@@ -43,6 +44,7 @@ struct CameraEstimationParams {
   ReflectionParams reflection = ReflectionParams::indoor();
   ParticleFilterParams filter;
   MarkerBaselineParams baseline;
+  ReflectionCovarianceParams reflection_covariance;  // the published covariance (sources/reflection_covariance.hpp)
   double mount_pitch_rad = 0.0;     // camera pitched down from body x (> 0: down)
   double max_estimate_age_s = 0.5;  // older estimates are not published
   double max_yaw_age_s = 1.0;       // own agent state older than this: frame not converted
@@ -123,12 +125,13 @@ class Localizer {
  private:
   struct Camera;
   void addCameraEstimates(int64_t now_utime, std::map<int, NeighbourEstimates>* out);
-  void fuse(int64_t now_utime, std::map<int, NeighbourEstimates>* out);
+  void fuse(int64_t now_utime, const std::map<int, RangeInput>& ranges, std::map<int, NeighbourEstimates>* out);
 
   UwbSource uwb_;
   RangeSource range_;
   OwnHeading heading_;
   PoseFusion fusion_;
+  UwbConsistency uwb_check_;  // the UWB covariance against the own range and the pose's track
   std::unique_ptr<Camera> camera_;
   std::map<int, FusedPose> last_fusion_;
 };

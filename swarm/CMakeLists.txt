@@ -3,7 +3,7 @@
 # run's metrics against truth), with the evaluation library glint_eval.
 find_package(nlohmann_json 3 REQUIRED)
 
-add_library(glint_eval STATIC eval.cpp eval_pairs.cpp phase_eval.cpp recovery.cpp consistency.cpp)
+add_library(glint_eval STATIC eval.cpp eval_pairs.cpp phase_eval.cpp recovery.cpp consistency.cpp camera_match.cpp)
 glint_room(glint_eval swarm)
 target_link_libraries(glint_eval PUBLIC glint_controller glint_geometry Eigen3::Eigen)
 

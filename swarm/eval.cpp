@@ -125,13 +125,15 @@ std::optional<EstimateError> estimateError(const Estimate& est, const TruthTrack
   const Eigen::Vector3d d_true_world_m = tj->position_m - ti->position_m;  // frame W
   EstimateError e;
   e.t_s = static_cast<double>(est.utime - t0_utime) / 1e6;
+  e.msg_utime = est.msg_utime;
   e.observer = est.observer;
   e.target = est.target;
   e.source = est.source;
   // Eq. 33: the estimate rotated from L_i into W, minus the true relative position.
   e.err_world_m = rotZ(ti->frame_yaw_rad, est.position_m) - d_true_world_m;
   // The same residual in L_i (for the per-axis MAE).
-  e.err_local_m = est.position_m - rotZ(-ti->frame_yaw_rad, d_true_world_m);
+  e.true_local_m = rotZ(-ti->frame_yaw_rad, d_true_world_m);
+  e.err_local_m = est.position_m - e.true_local_m;
   e.err_norm_m = e.err_world_m.norm();
   // The true heading of L_j in L_i is fy_j - fy_i.
   const double yaw_true_rad = tj->frame_yaw_rad - ti->frame_yaw_rad;

@@ -81,6 +81,7 @@ const char* sourceName(Source source);  // "uwb", "reflection", "marker_baseline
 
 struct Estimate {
   int64_t utime = 0;  // µs, the time the estimate refers to
+  int64_t msg_utime = 0;  // µs, the REL_POSE message that carried it (matches one observer's sources)
   int observer = -1;
   int target = -1;
   Source source = Source::kUwb;
@@ -92,11 +93,13 @@ struct Estimate {
 
 struct EstimateError {
   double t_s = 0.0;  // estimate utime minus the run's t0, s
+  int64_t msg_utime = 0;  // µs, the carrying REL_POSE message (Estimate::msg_utime)
   int observer = -1;
   int target = -1;
   Source source = Source::kUwb;
   Eigen::Vector3d err_world_m = Eigen::Vector3d::Zero();  // Rz(fy_i) p̂_ij - (p_j - p_i), frame W
   Eigen::Vector3d err_local_m = Eigen::Vector3d::Zero();  // p̂_ij - Rz(-fy_i)(p_j - p_i), frame L_i
+  Eigen::Vector3d true_local_m = Eigen::Vector3d::Zero();  // Rz(-fy_i)(p_j - p_i): the line of sight, frame L_i
   double err_norm_m = 0.0;       // Eq. 33: |err_world_m| (= |err_local_m|)
   double heading_err_deg = 0.0;  // |wrap(ψ̂_ij - (fy_j - fy_i))|, degrees, in [0, 180]
   bool has_cov = false;          // the estimate's position covariance, frame L_i (for the NEES, consistency.hpp)

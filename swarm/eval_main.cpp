@@ -49,6 +49,7 @@
 #include "runtime/data_dir.hpp"
 #include "runtime/log_bus.hpp"
 #include "runtime/signing.hpp"
+#include "swarm/camera_match.hpp"
 #include "swarm/consistency.hpp"
 #include "swarm/eval.hpp"
 #include "swarm/eval_dataset.hpp"
@@ -178,6 +179,7 @@ void handleRelPoses(int observer, const glint::relative_poses_t& msg, LogContent
     if (pose.source == glint::relative_pose_t::SOURCE_FUSED) ++log.fused_sources[sourceBitsName(pose.sources)];
     ev::Estimate est;
     est.utime = pose.utime > 0 ? pose.utime : msg.utime;  // the time the estimate refers to
+    est.msg_utime = msg.utime;
     est.observer = observer;
     est.target = pose.target_id;
     est.source = ev::sourceFromCode(pose.source);
@@ -378,6 +380,24 @@ void writeRelativeErrorCsv(const ev::RunReport& report, const fs::path& out_dir)
   csv.close();
 }
 
+// --- consistency.csv: every estimate with a covariance, its error and standard deviations in the
+// line-of-sight frame (depth, lateral, up; swarm/camera_match.hpp) and its NEES.
+void writeConsistencyCsv(const ev::RunReport& report, const fs::path& out_dir) {
+  CsvFile csv(out_dir / "consistency.csv",
+              "t_s,observer,target,source,range_m,e_depth,e_lat,e_up,sd_depth,sd_lat,sd_up,nees");
+  for (const auto& e : report.errors) {
+    if (!e.has_cov) continue;
+    const auto eps = ev::positionNees(e.err_local_m, e.cov_m2);
+    const Eigen::Matrix3d F = ev::lineOfSightFrame(e.true_local_m);
+    const Eigen::Vector3d el = F.transpose() * e.err_local_m;
+    const Eigen::Vector3d sd = (F.transpose() * e.cov_m2 * F).diagonal().cwiseMax(0.0).cwiseSqrt();
+    csv.out() << num(e.t_s, 3) << ',' << e.observer << ',' << e.target << ',' << ev::sourceName(e.source) << ','
+              << num(e.true_local_m.norm()) << ',' << num(el.x()) << ',' << num(el.y()) << ',' << num(el.z()) << ','
+              << num(sd.x()) << ',' << num(sd.y()) << ',' << num(sd.z()) << ',' << (eps ? num(*eps) : "") << '\n';
+  }
+  csv.close();
+}
+
 // --- errors_over_time.csv: the primary source's per-time means on the 0.1 s grid, with the
 // formation error of the TRUTH samples in each bin.
 void writeErrorsOverTimeCsv(const ev::RunReport& report, const ev::EvalParams& params, const fs::path& out_dir) {
@@ -486,9 +506,11 @@ json neesJson(const ev::NeesStats& s) {
 // the run and from the source's own convergence time on.
 void addConsistency(const ev::RunReport& report, json& summary) {
   std::map<ev::Source, ev::NeesAccumulator> all, after;
+  std::map<ev::Source, ev::AxisConsistency> axes;
   for (const auto& e : report.errors) {
     if (!e.has_cov) continue;
     all[e.source].add(e.err_local_m, e.cov_m2);
+    axes[e.source].add(e);
     const auto src = report.sources.find(e.source);
     if (src != report.sources.end() && src->second.convergence_time_s && e.t_s >= *src->second.convergence_time_s)
       after[e.source].add(e.err_local_m, e.cov_m2);
@@ -497,7 +519,9 @@ void addConsistency(const ev::RunReport& report, json& summary) {
   for (const auto& [source, acc] : all) {
     const auto a = after.find(source);
     nees[ev::sourceName(source)] = {{"run", neesJson(acc.stats())},
-                                    {"after_convergence", a != after.end() ? neesJson(a->second.stats()) : json(nullptr)}};
+                                    {"after_convergence", a != after.end() ? neesJson(a->second.stats()) : json(nullptr)},
+                                    {"axis_nees_local", vec3(axes[source].local())},
+                                    {"axis_nees_line_of_sight", vec3(axes[source].lineOfSight())}};
   }
   summary["nees"] = nees;
   summary["nees_definition"] =
@@ -525,6 +549,16 @@ void addCameraPairs(const ev::RunReport& report, json& summary) {
   json list = json::array();
   for (const auto& [o, t] : pairs) list.push_back({o, t});
   summary["camera_pairs"] = {{"pairs", list}, {"mae_m", mae}};
+  // The same instants for every source (swarm/camera_match.hpp).
+  const ev::MatchedComparison m = ev::compareMatched(report.errors);
+  json matched = json::object();
+  for (const auto& [source, s] : m.sources)
+    matched[ev::sourceName(source)] = {{"mae_m", vec3(s.mae_m)},
+                                       {"mae_norm_m", s.mae_norm_m},
+                                       {"nees", neesJson(s.nees)},
+                                       {"axis_nees_local", vec3(s.axes.local())},
+                                       {"axis_nees_line_of_sight", vec3(s.axes.lineOfSight())}};
+  summary["camera_pairs"]["matched"] = {{"samples", m.samples}, {"sources", matched}};
 }
 
 // Paper 000, Table III: the reflection estimate against the marker-spacing baseline, paired in
@@ -755,6 +789,7 @@ int run(const Options& options) {
   std::vector<ev::PhaseFigures> phases;
   try {
     writeRelativeErrorCsv(report, out_dir);
+    writeConsistencyCsv(report, out_dir);
     writeErrorsOverTimeCsv(report, params, out_dir);
     writeFormationAndTrajectoryCsv(report, truth, t0_utime, out_dir);
     summary = summaryJson(report, truth, log, params, options);

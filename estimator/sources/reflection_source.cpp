@@ -10,11 +10,15 @@ std::string ReflectionSource::update(int id, int64_t frame_utime, const Transmit
   const FrameResult res = tracker_.update(id, frame_utime * 1e-6, view.measurement);
   t.last_rejected = res.status == FrameStatus::kRejected;
   if (t.last_rejected) return res.reason;
+  if (res.status == FrameStatus::kUpdated) t.last_reflection_utime = frame_utime;
   if (res.estimate.valid) {
     t.has_estimate = true;
     t.utime = static_cast<int64_t>(std::llround(res.estimate.t_s * 1e6));
     t.p_L_m = R_LG * res.estimate.position_m;
-    t.cov_L_m2 = R_LG * res.estimate.covariance_m2 * R_LG.transpose();
+    const double t_no_reflection_s = t.last_reflection_utime >= 0 ? (frame_utime - t.last_reflection_utime) * 1e-6 : 0.0;
+    const Eigen::Matrix3d cov_G = consistentReflectionCovariance(
+        res.estimate.position_m, res.estimate.covariance_m2, view.measurement.z_o_m, t_no_reflection_s, params_.covariance);
+    t.cov_L_m2 = R_LG * cov_G * R_LG.transpose();
     t.v_L_mps = R_LG * res.estimate.velocity_mps;
     ++t.frames;
   }

@@ -14,6 +14,7 @@
 #include "estimator/pose_fusion.hpp"
 #include "estimator/reflection.hpp"
 #include "estimator/sources/camera_frame.hpp"
+#include "estimator/sources/reflection_covariance.hpp"
 #include "estimator/sources/source_status.hpp"
 
 namespace glint::estimator {
@@ -23,6 +24,7 @@ struct ReflectionSourceParams {
   ParticleFilterParams filter;
   double max_age_s = 0.5;
   std::uint64_t seed = 1;
+  ReflectionCovarianceParams covariance;  // the published covariance from the cloud's
 };
 
 class ReflectionSource {
@@ -51,6 +53,7 @@ class ReflectionSource {
     Eigen::Matrix3d cov_L_m2 = Eigen::Matrix3d::Zero();
     Eigen::Vector3d v_L_mps = Eigen::Vector3d::Zero();  // the tracker's velocity, L_i (observer's rotation ignored)
     int frames = 0;  // frames with a valid estimate
+    int64_t last_reflection_utime = -1;  // the last frame whose reflection updated the filter
     bool last_rejected = false;
   };
   ReflectionSourceParams params_;
