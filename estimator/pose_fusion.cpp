@@ -164,6 +164,12 @@ FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r
     const Eigen::Matrix3d Iu = P.topLeftCorner<3, 3>().inverse();
     I_sum += Iu;
     b += Iu * uwb_in->p_m;
+  } else if (have_u && params.keep_gated_uwb_height && P(2, 2) > 0.0) {
+    // A gated UWB pose failed in bearing (the gate's case); its height rests on the range
+    // finders, not on the bearing: kept as a measurement of z alone.
+    const double var_z_m2 = P(2, 2) / inflation;
+    I_sum(2, 2) += 1.0 / var_z_m2;
+    b(2) += uwb_in->p_m.z() / var_z_m2;
   }
   Eigen::Vector3d p = I_sum.ldlt().solve(b);  // the linear fusion
   Eigen::Matrix3d H = I_sum;

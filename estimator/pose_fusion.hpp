@@ -78,7 +78,7 @@ std::string fusionSourcesName(unsigned sources);  // "none", "uwb", "reflection+
 
 struct FusionParams {
   double max_relative_speed_mps = 2.0;  // time alignment of the reflection to the UWB time (no velocity)
-  double velocity_sigma_mps = 0.3;      // ... with the tracker's velocity: its error over the skew
+  double velocity_sigma_mps = 0.1;      // ... with the tracker's velocity: its error over the skew
   double max_skew_s = 0.5;              // reflection older than this: not fused
   double gate_chi2 = 16.27;             // chi-square, 3 dof, p = 0.999
   double spread_window = 50.0;          // running mean of J over about this many pairs
@@ -88,6 +88,7 @@ struct FusionParams {
   double range_gate_sigma = 4.0;        // reflection distance vs range, in combined sigmas
   double max_range_age_s = 0.5;         // older range: not used
   int gauss_newton_iterations = 5;
+  bool keep_gated_uwb_height = true;    // a gated UWB pose still gives the height (its z variance)
 };
 
 struct FusedPose {

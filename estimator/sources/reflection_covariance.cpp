@@ -39,8 +39,9 @@ Eigen::Matrix3d consistentReflectionCovariance(const Eigen::Vector3d& p_G, const
   const double sd_bearing = range_m * params.bearing_sigma_rad;
   double sd_depth = range_m * range_m / (2.0 * h_m) * params.gap_sigma_rad;
   const double grow = params.depth_growth_mps * std::max(0.0, std::isfinite(t_no_reflection_s) ? t_no_reflection_s : 0.0);
+  const double sd_up = std::max(sd_bearing, range_m * params.elevation_sigma_rad);
   const Eigen::Vector3d floor_sd(std::max(sd_depth, params.min_sigma_m), std::max(sd_bearing, params.min_sigma_m),
-                                 std::max(sd_bearing, params.min_sigma_m));
+                                 std::max(sd_up, params.min_sigma_m));
   // Floors added on the diagonal (what is missing up to each), positive semi-definite as c is.
   Eigen::Vector3d add = Eigen::Vector3d::Zero();
   for (int a = 0; a < 3; ++a) add(a) = std::max(0.0, floor_sd(a) * floor_sd(a) - c(a, a));
@@ -66,12 +67,14 @@ ReflectionCovarianceParams ReflectionCovarianceParams::indoor() {
 }
 
 // Over calm water (reflection-water): the long axis about 15 times too narrow (in standard
-// deviation), the short ones about 1.5 times.
+// deviation), the short ones about 1.5 times; the elevation off by about 1 deg (the slope tilts
+// the reflected ray, and the cones' intersection moves across the direct cone).
 ReflectionCovarianceParams ReflectionCovarianceParams::outdoor() {
   ReflectionCovarianceParams p;
   p.major_scale = 200.0;
   p.minor_scale = 2.0;
   p.bearing_sigma_rad = 0.05 * M_PI / 180.0;
+  p.elevation_sigma_rad = 3.0 * M_PI / 180.0;
   p.min_sigma_m = 0.01;
   p.depth_growth_mps = 1.0;
   return p;

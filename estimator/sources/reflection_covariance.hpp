@@ -30,6 +30,7 @@ struct ReflectionCovarianceParams {
   // Floors: the bearing's angular error (lateral and up: R * sigma) and the gap's (depth:
   // R^2 / (2 h) * sigma), rad; plus an absolute floor, m.
   double bearing_sigma_rad = 0.0;
+  double elevation_sigma_rad = 0.0;  // the up axis' (when larger: over water the slope moves it)
   double gap_sigma_rad = 0.0;
   double min_sigma_m = 0.0;
   // Frames since the last reflection (direct-only updates): the depth is not measured; its

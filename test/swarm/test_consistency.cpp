@@ -9,6 +9,7 @@
 #include <random>
 
 #include "estimator/pose_fusion.hpp"
+#include "swarm/camera_match.hpp"
 #include "swarm/consistency.hpp"
 
 namespace ev = glint::eval;
@@ -102,4 +103,36 @@ TEST(Consistency, FusionOfConsistentSourcesIsConsistentAndBeatsBothPerAxis) {
   for (int a = 0; a < 3; ++a) {
     EXPECT_LE(mae_f[a], std::min(mae_u[a], mae_r[a])) << "axis " << a;
   }
+}
+
+TEST(Consistency, MatchedComparisonUsesOnlyInstantsWithEverySource) {
+  // Two messages of pair (0, 1): the first carries UWB, reflection and fused estimates, the
+  // second only UWB and fused (the target out of view). Only the first is compared.
+  auto err = [](int64_t msg, ev::Source s, const Vector3d& e) {
+    ev::EstimateError x;
+    x.msg_utime = msg;
+    x.observer = 0;
+    x.target = 1;
+    x.source = s;
+    x.err_local_m = e;
+    x.true_local_m = Vector3d(10, 0, 0);
+    x.has_cov = true;
+    x.cov_m2 = Vector3d(4.0, 1.0, 0.25).asDiagonal();
+    return x;
+  };
+  const std::vector<ev::EstimateError> errors = {
+      err(100, ev::Source::kUwb, {1, 2, 0}), err(100, ev::Source::kReflection, {-2, 0.1, 0.5}),
+      err(100, ev::Source::kFused, {0.5, 0.1, 0.1}), err(200, ev::Source::kUwb, {9, 9, 9}),
+      err(200, ev::Source::kFused, {9, 9, 9})};
+  const ev::MatchedComparison m = ev::compareMatched(errors);
+  EXPECT_EQ(m.samples, 1);
+  ASSERT_EQ(m.sources.size(), 3u);
+  EXPECT_TRUE(m.sources.at(ev::Source::kUwb).mae_m.isApprox(Vector3d(1, 2, 0)));
+  EXPECT_TRUE(m.sources.at(ev::Source::kReflection).mae_m.isApprox(Vector3d(2, 0.1, 0.5)));
+  EXPECT_NEAR(m.sources.at(ev::Source::kFused).mae_norm_m, Vector3d(0.5, 0.1, 0.1).norm(), 1e-12);
+  // Per axis e^2 / P_aa; the line of sight along x: depth = x, lateral = y, up = z.
+  const ev::AxisConsistency& a = m.sources.at(ev::Source::kReflection).axes;
+  EXPECT_TRUE(a.local().isApprox(Vector3d(4.0 / 4.0, 0.01 / 1.0, 0.25 / 0.25)));
+  EXPECT_TRUE(a.lineOfSight().isApprox(a.local()));
+  EXPECT_EQ(m.sources.at(ev::Source::kFused).nees.n, 1);
 }
