@@ -88,7 +88,7 @@ struct FusionParams {
   double range_gate_sigma = 4.0;        // reflection distance vs range, in combined sigmas
   double max_range_age_s = 0.5;         // older range: not used
   int gauss_newton_iterations = 5;
-  bool keep_gated_uwb_height = true;    // a gated UWB pose still gives the height (its z variance)
+  bool keep_gated_uwb_height = false;   // a gated UWB pose still gives the height (its z variance)
 };
 
 struct FusedPose {

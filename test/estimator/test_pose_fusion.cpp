@@ -192,7 +192,9 @@ TEST(PoseFusion, GatedUwbPoseStillGivesTheHeight) {
   // two heights, not the reflection's alone.
   const Eigen::Matrix3d Pu = Eigen::Vector3d(0.01, 0.01, 0.02 * 0.02).asDiagonal();
   const Eigen::Matrix3d Pr = Eigen::Vector3d(0.04, 0.04, 0.25).asDiagonal();
-  const FusedPose f = fusePair(uwb({0, 4, 1.0}, Pu), refl({4.0, 0, 1.5}, Pr), FusionParams{}, 1.0,
+  FusionParams on;
+  on.keep_gated_uwb_height = true;
+  const FusedPose f = fusePair(uwb({0, 4, 1.0}, Pu), refl({4.0, 0, 1.5}, Pr), on, 1.0,
                                RangeInput{1'000'000, std::hypot(4.0, 1.0)});
   ASSERT_TRUE(f.valid);
   EXPECT_TRUE(f.gated);
@@ -200,9 +202,8 @@ TEST(PoseFusion, GatedUwbPoseStillGivesTheHeight) {
   const double w = (1.0 / 0.0004) / (1.0 / 0.0004 + 1.0 / 0.25);
   EXPECT_NEAR(f.p_m.z(), w * 1.0 + (1 - w) * 1.5, 0.01);
   EXPECT_NEAR(f.p_m.y(), 0.0, 1e-6);  // the bearing still the reflection's
-  // Switched off: the reflection's height.
-  FusionParams off;
-  off.keep_gated_uwb_height = false;
+  // Off (the default): the reflection's height.
+  const FusionParams off;
   const FusedPose g = fusePair(uwb({0, 4, 1.0}, Pu), refl({4.0, 0, 1.5}, Pr), off, 1.0,
                                RangeInput{1'000'000, std::hypot(4.0, 1.0)});
   EXPECT_GT(g.p_m.z(), 1.3);
