@@ -42,7 +42,7 @@ const ErrorRecovery* find(const Recovery& r, const std::string& what) {
 // them 3x for 1.5 s, then 1.3x again. Literal: never back (1.3 > 1.1); own level: back once the
 // 1 s window has left the disturbance (1.5 s + 1 s). Its own observer is unaffected: back at once.
 TEST(Recovery, AnAgentIsJudgedAgainstItsOwnLevelAndBothFiguresMustBeBack) {
-  const auto errors = series(40.0, [](int o, int t, double t_s) {
+  const auto errors = series(40.0, [](int /*observer*/, int t, double t_s) {
     if (t != 3) return 1.0;
     return (t_s > 20.0 && t_s < 21.5) ? 3.0 : 1.3;
   });
