@@ -165,7 +165,10 @@ TEST(Rejoin, ASilentNeighbourIsReacquiredAfreshWithoutAConfidentWrongPose) {
   print("bridged (policy off):", fb);
   print("afresh (policy on):", ff);
   EXPECT_GE(ff.valid_after_s, 1.0);  // invalid while re-acquired
-  EXPECT_LE(ff.valid_after_s, 4.0);
+  // The spread decides (4.8 s): the UWB covariance grows while the fresh poses contradict the
+  // observer's own ranges or jump (uwb_consistency), so a settled spread comes later than it did
+  // with the bare solver covariance (2.7 s).
+  EXPECT_LE(ff.valid_after_s, 5.5);
   EXPECT_LT(ff.worst_excess_m, 0.35);
   EXPECT_LT(ff.mean_excess_m, 0.25);
   EXPECT_LE(ff.others_excess_m, 0.08);
@@ -187,7 +190,7 @@ TEST(Rejoin, AnObserverThatHeardNobodyStartsOverWithoutAConfidentWrongPose) {
   print("observer bridged (off):", fb);
   print("observer afresh (on):", ff);
   EXPECT_GE(ff.valid_after_s, 1.0);
-  EXPECT_LE(ff.valid_after_s, 6.0);
+  EXPECT_LE(ff.valid_after_s, 12.0);  // 10.7 s: a cold start's time, its covariances honest (see above)
   EXPECT_LT(ff.worst_valid_m, 0.6);
   EXPECT_LT(ff.mean_excess_m, 0.25);
   EXPECT_GT(fb.worst_valid_m, 2.0);  // what the policy prevents
