@@ -27,14 +27,16 @@ add_library(glint_localizer STATIC
   sources/camera_frame.cpp
   sources/uwb_source.cpp
   sources/uwb_covariance.cpp
+  sources/uwb_consistency.cpp
   sources/range_source.cpp
   sources/reflection_source.cpp
+  sources/reflection_covariance.cpp
   sources/marker_baseline_source.cpp
   localizer.cpp)
 target_link_libraries(glint_localizer PUBLIC glint_estimator glint_vision)
 
 # The node: glint messages to the localizer's plain structs and its estimates to relative_poses_t.
-add_library(glint_estimator_node STATIC estimator_node.cpp)
+add_library(glint_estimator_node STATIC estimator_node.cpp rejoin_policy.cpp)
 target_link_libraries(glint_estimator_node PUBLIC glint_localizer glint_lcmtypes glint_sanity_messages)
 
 # The process object: the node on a bus (live or log), with its settings and options.

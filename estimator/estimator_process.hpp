@@ -39,6 +39,9 @@ struct EstimatorSettings {
   std::string checkpoint_dir;
   double checkpoint_period_s = 0.5;
   double checkpoint_max_age_s = 5.0;
+  // After a silence (estimator/rejoin_policy.hpp): its own, the localizer starts over; a
+  // neighbour's (off by default), it starts afresh; invalid until re-acquired.
+  RejoinParams rejoin;
 
   SwarmEstimatorParams resolvedSwarmParams() const;  // joint_mode applied
   CameraEstimationParams cameraParams(int self_id) const;

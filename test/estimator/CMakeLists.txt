@@ -8,8 +8,8 @@ add_executable(glint_estimator_tests
   test_heading_track.cpp
   test_peer_vectors.cpp
   test_tools.cpp
-  test_pose_fusion.cpp)
-target_link_libraries(glint_estimator_tests PRIVATE glint_estimator glint_test_support GTest::gtest_main)
+  test_pose_fusion.cpp test_covariance_checks.cpp)
+target_link_libraries(glint_estimator_tests PRIVATE glint_estimator glint_localizer glint_test_support GTest::gtest_main)
 target_compile_definitions(glint_estimator_tests PRIVATE
   GLINT_TRILATERATE_EXE="$<TARGET_FILE:glint-trilaterate>"
   GLINT_POSE_EXE="$<TARGET_FILE:glint-pose>")
@@ -48,6 +48,11 @@ gtest_discover_tests(test_lever_arm_nlos DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT
 add_executable(test_warm_restart test_checkpoint.cpp test_warm_start.cpp)
 target_link_libraries(test_warm_restart PRIVATE glint_estimator_process glint_agent glint_sim GTest::gtest_main)
 gtest_discover_tests(test_warm_restart DISCOVERY_TIMEOUT 60)
+
+# A neighbour back from a long silence: started afresh, invalid until re-acquired (offline flight).
+add_executable(test_rejoin test_rejoin.cpp)
+target_link_libraries(test_rejoin PRIVATE glint_estimator_node glint_agent glint_sim GTest::gtest_main)
+gtest_discover_tests(test_rejoin DISCOVERY_TIMEOUT 60)
 
 if(GLINT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
