@@ -84,8 +84,15 @@ void SwarmEstimator::forgetAgent(int id) {
   pairs_.erase(id);
   joint_memory_.erase(id);
   newest_range_utime_.erase(id);
-  for (auto it = pair_ranges_.begin(); it != pair_ranges_.end();)
-    it = (it->first.first == id || it->first.second == id) ? pair_ranges_.erase(it) : std::next(it);
+  height_stride_.erase(id);
+  for (auto it = pair_ranges_.begin(); it != pair_ranges_.end();) {
+    if (it->first.first != id && it->first.second != id) {
+      ++it;
+      continue;
+    }
+    range_stride_.erase(it->first);
+    it = pair_ranges_.erase(it);
+  }
 }
 
 void SwarmEstimator::storeJointRange(const RangeSample& r) {
@@ -195,6 +202,7 @@ void SwarmEstimator::processQueue(std::vector<std::string>* reasons) {
     for (auto it = pair_ranges_.begin(); it != pair_ranges_.end();) {
       auto& q = it->second;
       while (!q.empty() && q.front().utime < latest_utime_ - joint_keep_us) q.pop_front();
+      if (q.empty()) range_stride_.erase(it->first);
       it = q.empty() ? pair_ranges_.erase(it) : std::next(it);
     }
   }
@@ -374,17 +382,27 @@ void SwarmEstimator::gatherJointRanges(std::vector<NeighbourPose>* out, JointPro
   }
 }
 
+int SwarmEstimator::thinningStride(int count, int cap, int* stride) {
+  cap = std::max(cap, 1);
+  const auto within = [&](int k) { return k >= 1 && count <= 1.25 * cap * k && (k == 1 || count >= cap * k / 2.5); };
+  if (!within(*stride)) {
+    int k = 1;
+    while (count > static_cast<int64_t>(cap) * k && k < (1 << 20)) k *= 2;
+    *stride = k;
+  }
+  return *stride;
+}
+
 void SwarmEstimator::appendPairRanges(const PairKey& key, std::deque<JointRangeRecord>& q, size_t first, size_t last,
                                       int a, int b, int cap, const JointProblem& jp, int64_t t_n) {
-  const auto count = static_cast<uint64_t>(last - first);
-  const uint64_t k = (count + static_cast<uint64_t>(std::max(cap, 1)) - 1) / static_cast<uint64_t>(std::max(cap, 1));
+  const auto k = static_cast<uint64_t>(thinningStride(static_cast<int>(last - first), cap, &range_stride_[key]));
   const double tau_s = jointTau();
   for (size_t i = first; i < last; ++i) {
     JointRangeRecord& rec = q[i];
-    if (k > 1) {  // thinning by a hash of the range itself: stable from call to call
+    if (k > 1) {  // thinning by a hash of the range itself: stable from call to call, nested in k
       const uint64_t h = geometry::splitmix64(static_cast<uint64_t>(rec.utime) ^ (static_cast<uint64_t>(key.first) << 40) ^
                                               (static_cast<uint64_t>(key.second) << 52));
-      if (h % k != 0) continue;
+      if ((h & (k - 1)) != 0) continue;
     }
     if (!rec.have_cum) {
       rec.have_cum = cumulativeAt(tracks_.at(key.first), rec.utime, &rec.cum_lo_m) &&
@@ -407,7 +425,7 @@ void SwarmEstimator::appendPairRanges(const PairKey& key, std::deque<JointRangeR
   }
 }
 
-void SwarmEstimator::gatherJointHeights(JointProblem* jp) const {
+void SwarmEstimator::gatherJointHeights(JointProblem* jp) {
   // Heights at each neighbour broadcast of the window, the observer's interpolated to that time.
   if (!(params_.joint_height_sigma_m > 0)) return;
   const AgentTrack& self_track = tracks_.at(self_id_);
@@ -419,13 +437,12 @@ void SwarmEstimator::gatherJointHeights(JointProblem* jp) const {
     const AgentTrack& track = tracks_.at(jp->ids[a - 1]);
     // At most joint_max_heights per neighbour: thinned by a hash of the broadcast time (stable
     // from call to call), the kept ones weigh the factor more.
-    uint64_t in_window = 0;
+    int in_window = 0;
     for (const auto& seg : track.segments) in_window += seg.end_utime > t_n - window_us && seg.end_utime <= t_n;
-    const auto cap = static_cast<uint64_t>(std::max(1, params_.joint_max_heights));
-    const uint64_t k = (in_window + cap - 1) / cap;
+    const auto k = static_cast<uint64_t>(thinningStride(in_window, params_.joint_max_heights, &height_stride_[jp->ids[a - 1]]));
     for (const auto& seg : track.segments) {
       if (seg.end_utime <= t_n - window_us || seg.end_utime > t_n) continue;
-      if (k > 1 && geometry::splitmix64(static_cast<uint64_t>(seg.end_utime) ^ 0x4e1647ull) % k != 0) continue;
+      if (k > 1 && (geometry::splitmix64(static_cast<uint64_t>(seg.end_utime) ^ 0x4e1647ull) & (k - 1)) != 0) continue;
       const auto own = std::lower_bound(self_track.segments.begin(), self_track.segments.end(), seg.end_utime,
                                         [](const Segment& s, int64_t t) { return s.end_utime < t; });
       Eigen::Vector3d cum_0;

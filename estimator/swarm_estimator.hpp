@@ -127,15 +127,20 @@ struct SwarmEstimatorParams {
   // The working set of one solve, bounded whatever the swarm's size: every observer–neighbour
   // pair, at most joint_max_pair_ranges_own ranges each; neighbour–neighbour pairs with at least
   // joint_min_pair_ranges in the window (fewer carry little and would make the normal equations
-  // dense), all of them while the total stays within joint_max_ranges (a 250 ranges/s radio gives
-  // about 5 000 in the window), else at most joint_max_pair_ranges each, fewer if the total would
-  // still pass it.
-  // A pair over its cap is thinned by a fixed hash of each range (a range stays in or out from
-  // call to call) and its kept ranges weigh the thinning factor more.
+  // dense), all of them while the total stays within joint_max_ranges, else at most
+  // joint_max_pair_ranges each, fewer if the total would still pass it. A 250 ranges/s radio
+  // gives about 5 000 in the window, but both ends report each exchange, and with clocks apart
+  // (the faults scenario's 25-50 ms offsets) the two reports do not deduplicate: about 9 000 for
+  // five aircraft. Thinning those cost the formation 10 s after a leader's silence.
+  // A pair over its cap is thinned to every k-th range by a fixed hash of each range, k a power
+  // of two that changes only when the pair's count leaves [cap / 2.5, 1.25 cap] (thinningStride):
+  // a range stays in or out from call to call, and when k changes the kept sets are nested. The
+  // kept ranges weigh k more. (A stride recomputed from the sliding count at every call swapped
+  // the kept set several times a second: the warm-started solve chased a moving optimum.)
   int joint_max_pair_ranges_own = 600;
   int joint_max_pair_ranges = 150;
   int joint_min_pair_ranges = 8;
-  int joint_max_ranges = 6000;
+  int joint_max_ranges = 12000;
   int joint_max_heights = 200;        // height pairs per neighbour in a solve (thinned the same way)
   double joint_max_lag_s = 0.5;       // neighbour's velocity must cover t_N − this, else pairwise
   // Fallback when the joint solution fits the observer–j ranges much worse than the pairwise one:
@@ -247,7 +252,7 @@ class SwarmEstimator {
   void selectJointCandidates(const std::function<void(size_t)>& ensure_pairwise, std::vector<NeighbourPose>* out,
                              JointProblem* jp);
   void gatherJointRanges(std::vector<NeighbourPose>* out, JointProblem* jp);
-  void gatherJointHeights(JointProblem* jp) const;
+  void gatherJointHeights(JointProblem* jp);
   std::vector<JointAgentState> jointStart(const JointProblem& jp, const std::function<void(size_t)>& ensure_pairwise,
                                           std::vector<NeighbourPose>* out, bool* cold) const;
   void restartJoint(const JointProblem& jp, const std::function<void(size_t)>& ensure_pairwise,
@@ -272,6 +277,10 @@ class SwarmEstimator {
     bool counted = false, downweighted = false;  // in robust_counts_ already
   };
   void storeJointRange(const RangeSample& r);
+  // The thinning stride (a power of two) of a set of `count` samples held to about `cap`; the
+  // stride last used for that set (in *stride, 0 when none) is kept while count / stride stays
+  // within [cap / 2.5, 1.25 cap].
+  static int thinningStride(int count, int cap, int* stride);
   // Appends the window's ranges of one pair (agent indices a, b) to joint_scratch_, thinned to cap.
   void appendPairRanges(const PairKey& key, std::deque<JointRangeRecord>& q, size_t first, size_t last, int a,
                         int b, int cap, const JointProblem& jp, int64_t t_n);
@@ -298,6 +307,8 @@ class SwarmEstimator {
   std::map<int, Pair> pairs_;
   std::map<PairKey, std::deque<JointRangeRecord>> pair_ranges_;  // ordered: sums do not depend on arrival order
   std::map<int, int64_t> newest_range_utime_;  // per agent: its newest range with anyone (heard)
+  std::map<PairKey, int> range_stride_;  // thinning stride last used per pair (thinningStride)
+  std::map<int, int> height_stride_;     // the same for each neighbour's heights
   std::map<int, JointMemory> joint_memory_;
   int64_t last_check_utime_ = -1;  // t_N of the latest check against pairwise / other starts
   int64_t last_restart_utime_ = -1;  // t_N of the latest restart from other starting points
