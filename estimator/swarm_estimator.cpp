@@ -601,14 +601,17 @@ void SwarmEstimator::publishJoint(const JointProblem& jp, const JointRefiner& re
     NeighbourPose& n = (*out)[jp.out_index.at(id)];
     const std::vector<JointRange>& ranges = own[a + 1];
     const double cost_joint = refiner.observerPairCost(ranges, solution, a + 1);
-    if (compare) {
+    if (compare && static_cast<int>(ranges.size()) >= params_.joint_fallback_min_own_ranges) {
       std::vector<JointAgentState> pw = solution;
       pw[a] = pairwiseAtTn(jp, a, ensure_pairwise, out);
       const double cost_pairwise = n.pose.valid ? refiner.observerPairCost(ranges, pw, a + 1)
                                                 : std::numeric_limits<double>::infinity();
       if (cost_joint > params_.joint_fallback_cost_ratio * cost_pairwise + params_.joint_fallback_cost_slack) {
         n.source = "joint cost worse than pairwise";
-        joint_memory_.erase(id);  // restart from the pairwise estimate next time
+        // The next solve starts this neighbour from its pairwise estimate and the others from
+        // their solution (dropping its memory made the next solve cold for the whole swarm).
+        joint_memory_[id] = JointMemory{pw[a].p_m, pw[a].yaw_rad, Eigen::Vector2d::Zero(), jp.t_n, jp.cum_now[0],
+                                        jp.cum_now[a + 1], n.pose.cov, cost_pairwise, jp.counts[a + 1]};
         continue;
       }
     }

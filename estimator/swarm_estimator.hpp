@@ -118,9 +118,12 @@ struct SwarmEstimatorParams {
                                       // observer's (x, y unknowns); ≤ 0: no bias unknowns
   int joint_max_iterations = 4;       // per estimates() call when warm-started (it tracks over calls)
   // Solves per second bounded as the swarm grows: with more than this many neighbours in the
-  // solve, it runs every (neighbours / this) × 100 ms of message time; in between the last
-  // solution is carried to t_N by the odometries (its CPU per second stays flat in the swarm's size).
-  int joint_neighbours_per_solve = 4;
+  // solve, it runs every (neighbours / this) × 100 ms of message time (and at every check); in
+  // between the last solution is carried to t_N by the odometries (its CPU per second stays flat
+  // in the swarm's size). 2: five aircraft solve every 200 ms, twenty at the checks. Against 4 on
+  // a recorded five-aircraft formation-converge log: CPU 4.2 s against 6.0 s, convergence 4.3 s
+  // against 4.7 s, relative error after it 0.318 m against 0.313 m, heading 12.2° against 12.0°.
+  int joint_neighbours_per_solve = 2;
   int joint_cold_iterations = 30;     // when (re)initialised from the pairwise estimates
   double joint_tracking_step = 0.02;  // not converged (→ pairwise) if the last step exceeds this (m, rad)
   int joint_min_ranges = 40;          // ranges involving a neighbour in the window, else pairwise
@@ -147,6 +150,9 @@ struct SwarmEstimatorParams {
   // cost_joint > ratio·cost_pairwise + slack (σ-normalised robust costs).
   double joint_fallback_cost_ratio = 1.5;
   double joint_fallback_cost_slack = 10.0;
+  // The fallback is judged only for a neighbour the observer ranged this often in the window: a
+  // pairwise estimate from a handful of ranges fits them better than any joint solution does.
+  int joint_fallback_min_own_ranges = 30;
   double joint_check_period_s = 1.0;  // message time between checks against pairwise / restarts
   bool joint_restarts = true;         // at each check, also solve from the pairwise estimates and
                                       // the mirror image; keep the lowest cost
