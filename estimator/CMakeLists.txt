@@ -28,6 +28,7 @@ add_library(glint_localizer STATIC
   sources/uwb_source.cpp
   sources/uwb_covariance.cpp
   sources/uwb_consistency.cpp
+  sources/uwb_height.cpp
   sources/range_source.cpp
   sources/reflection_source.cpp
   sources/reflection_covariance.cpp

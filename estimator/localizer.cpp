@@ -73,7 +73,10 @@ struct Localizer::Camera {
 };
 
 Localizer::Localizer(int self_id, LocalizerParams params)
-    : uwb_(self_id, std::move(params.swarm)), range_(self_id, params.range), fusion_(params.fusion) {}
+    : uwb_(self_id, std::move(params.swarm)),
+      range_(self_id, params.range),
+      fusion_(params.fusion),
+      uwb_check_(UwbConsistencyParams{}, self_id) {}
 Localizer::~Localizer() = default;
 
 void Localizer::enableCamera(const vision::OcamModel& model, CameraEstimationParams params) {
@@ -82,6 +85,7 @@ void Localizer::enableCamera(const vision::OcamModel& model, CameraEstimationPar
 
 std::vector<std::string> Localizer::addAgentState(const AgentStateSample& state) {
   auto reasons = uwb_.addAgentState(state);
+  uwb_check_.addHeight(state.id, state.utime, state.height_m, state.vel_mps.z());  // the UWB height variance
   // The own heading places camera frames in L_i; the own ranges feed the range source.
   if (state.id == selfId() && heading_.update(state)) range_.addOwnState(state);
   return reasons;

@@ -9,7 +9,8 @@ Eigen::Matrix4d UwbConsistency::check(int id, int64_t utime, const Eigen::Vector
                                       const std::optional<RangeInput>& range) {
   Eigen::Matrix4d cov = 0.5 * (cov_in + cov_in.transpose());
   if (!params_.enabled || !p_m.allFinite() || !cov.allFinite()) return cov;
-  cov(2, 2) = std::max(cov(2, 2), params_.min_height_var_m2);
+  if (self_id_ >= 0) cov = heights_.check(self_id_, id, utime, p_m.z(), cov);
+  else cov(2, 2) = std::max(cov(2, 2), params_.min_height_var_m2);
 
   // Track: the jump from the previous pose beyond what the relative motion allows.
   auto [it, fresh] = tracks_.try_emplace(id);

@@ -12,8 +12,10 @@
 //  - track: consecutive poses that jump farther than the relative motion allows (max relative
 //    speed times the time between them) mean the solution is unstable (alternating optima); the
 //    squared excess, held with a decay over hold_s, grows the horizontal covariance.
-// The height (z) is floored apart: it rests on the range finders, whose error the scaling of the
-// solver's z variance does not capture alone.
+// The height (z) apart: it rests on the range finders, whose error the scaling of the solver's z
+// variance does not capture alone. With the observer's id given (and the agents' heights fed
+// through addHeight) its variance comes from the residuals against the direct height differences
+// (uwb_height.hpp); without, it is floored at min_height_var_m2.
 #pragma once
 
 #include <Eigen/Core>
@@ -23,6 +25,7 @@
 #include <optional>
 
 #include "estimator/pose_fusion.hpp"
+#include "estimator/sources/uwb_height.hpp"
 
 namespace glint::estimator {
 
@@ -39,11 +42,18 @@ struct UwbConsistencyParams {
 
 class UwbConsistency {
  public:
-  explicit UwbConsistency(UwbConsistencyParams params = {}) : params_(params) {}
+  explicit UwbConsistency(UwbConsistencyParams params = {}, int self_id = -1, UwbHeightParams height = {})
+      : params_(params), self_id_(self_id), heights_(height) {}
+  // Any agent's broadcast height (the observer's own or a neighbour's), up, m; vz_mps up.
+  void addHeight(int id, int64_t utime, double height_m, double vz_mps) { heights_.addHeight(id, utime, height_m, vz_mps); }
+  const UwbHeightCheck& heights() const { return heights_; }
   // The checked covariance (x, y, z, yaw; frame L_i) of neighbour id's pose p_m at utime.
   Eigen::Matrix4d check(int id, int64_t utime, const Eigen::Vector3d& p_m, const Eigen::Matrix4d& cov,
                         const std::optional<RangeInput>& range);
-  void forget(int id) { tracks_.erase(id); }
+  void forget(int id) {
+    tracks_.erase(id);
+    heights_.forget(id);
+  }
 
  private:
   struct Track {
@@ -52,6 +62,8 @@ class UwbConsistency {
     double jump_var_m2 = 0.0;
   };
   UwbConsistencyParams params_;
+  int self_id_ = -1;  // < 0: the height variance floored, not measured
+  UwbHeightCheck heights_;
   std::map<int, Track> tracks_;
 };
 
