@@ -62,7 +62,10 @@ MarkerEstimate estimateFromMarkers(const std::vector<Eigen::Vector3d>& bearings,
   e.range_m = p.marker_spacing_m / (2.0 * std::tan(0.5 * phi));
   e.position_m = e.range_m * e.bearing;
   const double frac = u.size() >= 3 ? p.range_sigma_frac_three : p.range_sigma_frac_two;
-  const double sr = frac * e.range_m, sb = p.bearing_sigma_rad * e.range_m;
+  e.angle_rad = phi;
+  e.angle_sigma_rad = std::sqrt(2.0) * p.bearing_sigma_rad;
+  // The model's fraction and the angle's error (d ~ s / phi: relative error sigma_phi / phi).
+  const double sr = e.range_m * std::hypot(frac, e.angle_sigma_rad / phi), sb = p.bearing_sigma_rad * e.range_m;
   const Eigen::Matrix3d along = e.bearing * e.bearing.transpose();
   e.covariance_m2 = sr * sr * along + sb * sb * (Eigen::Matrix3d::Identity() - along);
   return e;

@@ -5,8 +5,12 @@
 // angle phi apart are at d = s / (2 tan(phi / 2)) (the pair taken broadside to the line of sight;
 // foreshortening is not modelled, as the baseline knows nothing of the transmitter's yaw). The
 // bearing is the normalised mean of the markers' unit bearings. One marker gives a bearing only.
-// Uncertainty as in UVDAR's simulator model: range std 20 % with two markers, 10 % with three or
-// more; a bearing std across the line of sight.
+// Uncertainty: UVDAR's simulator model (range std 20 % with two markers, 10 % with three or more:
+// the unknown foreshortening and which pair is the farthest apart) and, beside it, what the
+// geometry gives: the angle phi between the two markers is measured with the error of two
+// bearings, sigma_phi = sqrt(2) * bearing_sigma, and d ~ s / phi, so the range's relative error
+// from it is sigma_phi / phi, about 1.6 % per metre of range (8 % at 5 m, 48 % at 30 m: 1 px of
+// 0.35 m spacing is a large part of the range there). The range variance is the sum of both; a bearing std across the line of sight.
 //
 // Frame: whatever frame the bearings are in (the tools use the observer's gravity-aligned frame).
 #pragma once
@@ -34,6 +38,8 @@ struct MarkerEstimate {
   double range_m = 0.0;
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   Eigen::Matrix3d covariance_m2 = Eigen::Matrix3d::Zero();  // range along the bearing, bearing across
+  double angle_rad = 0.0;        // phi, the angle between the pair farthest apart
+  double angle_sigma_rad = 0.0;  // its std (two bearings' error)
   std::string reason;
 };
 

@@ -132,11 +132,19 @@ FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r
     const Eigen::Vector3d d_m = r.p_m - u.p_m;  // disagreement, L_i
     const Eigen::Matrix3d S = P.topLeftCorner<3, 3>() + R_m2;
     j = d_m.dot(S.ldlt().solve(d_m));
+    // The heights alone, on the inputs' own variances: the UWB's rests on the range finders
+    // (uwb_height.hpp), which fail apart from its bearing; a reflection whose height they
+    // contradict (a wrong reflection, a cone pair gone astray in elevation) is refused even when
+    // its distance matches the range.
+    const double dz_m = r.p_m.z() - u.p_m.z(), var_dz_m2 = u.cov(2, 2) + r.cov_m2(2, 2);
+    const bool height_disagrees = params.height_gate_chi2 > 0 && var_dz_m2 > 0 &&
+                                  dz_m * dz_m > params.height_gate_chi2 * var_dz_m2;
     // The gate on the inputs' own covariances (J * inflation): the spread scaling must not open it.
-    if (!std::isfinite(j) || j * inflation > params.gate_chi2) {
+    if (!std::isfinite(j) || j * inflation > params.gate_chi2 || height_disagrees) {
       gated = true;
       bool keep_uwb;
-      if (have_range) keep_uwb = false;  // the reflection's bearing and the range agree: the UWB pose is off
+      if (height_disagrees) keep_uwb = true;
+      else if (have_range) keep_uwb = false;  // the reflection's bearing and the range agree: the UWB pose is off
       else keep_uwb = u.cov.topLeftCorner<3, 3>().trace() <= r.cov_m2.trace();
       if (keep_uwb) {
         FusedPose f = uwbOnly(u, inflation);

@@ -31,7 +31,12 @@
 //    fitted to the ranges, so its failure — a wrong bearing/heading before convergence or after a
 //    flip — is invisible in the range, whereas the reflection's bearing is a direct per-frame
 //    measurement) unless the reflection's own distance disagrees with the range (> range_gate_sigma);
-//    without a range, the source whose covariance has the smaller trace is kept, unchanged.
+//    without a range, the source whose covariance has the smaller trace is kept, unchanged;
+//  - height gate: the two heights alone beyond chi-square(1) (height_gate_chi2) on their own
+//    variances: the reflection is dropped, range or not. The UWB height rests on the range
+//    finders (its variance from their residuals, sources/uwb_height.hpp), which do not fail with
+//    the UWB's bearing; a reflection off in height with the right distance (a wrong reflection,
+//    the cones astray in elevation) is what the range cannot see.
 // One source missing (no reflection in view / too old, UWB invalid or stale): the other passes
 // through unchanged; the result says which sources it used (FusionSources). Deterministic.
 #pragma once
@@ -81,6 +86,7 @@ struct FusionParams {
   double velocity_sigma_mps = 0.1;      // ... with the tracker's velocity: its error over the skew
   double max_skew_s = 0.5;              // reflection older than this: not fused
   double gate_chi2 = 16.27;             // chi-square, 3 dof, p = 0.999
+  double height_gate_chi2 = 10.83;      // the heights alone: chi-square, 1 dof, p = 0.999 (<= 0: off)
   double spread_window = 50.0;          // running mean of J over about this many pairs
   double max_inflation = 25.0;          // cap of the spread scaling of the covariances
   double min_variance_m2 = 1e-4;        // floor on each input's position variances (1 cm)

@@ -13,6 +13,7 @@ void MarkerBaselineSource::update(int id, int64_t frame_utime, const std::vector
   const MarkerEstimate b = estimateFromMarkers(direct_G, params_.baseline);
   t.last_invalid = !b.valid;
   if (!(b.valid && b.has_position && b.position_m.allFinite())) return;
+  if (b.angle_rad < params_.min_angle_sigmas * b.angle_sigma_rad) return;  // spacing not measured: gated
   t.last_gated = false;
   t.p_L_m.emplace_back(frame_utime, R_LG * b.position_m);
   t.cov_L_m2 = R_LG * b.covariance_m2 * R_LG.transpose();
@@ -37,7 +38,7 @@ std::optional<MarkerBaselineEstimate> MarkerBaselineSource::takePeriod(int id, i
   MarkerBaselineEstimate e;
   e.utime = static_cast<int64_t>(std::llround(t_sum / n));
   e.p_m = sum / n;
-  e.cov_m2 = t.cov_L_m2 / n;
+  e.cov_m2 = t.cov_L_m2;
   e.frames = static_cast<int>(n);
   e.age_s = (now_utime - newest) * 1e-6;
   return e;

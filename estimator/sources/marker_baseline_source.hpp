@@ -1,9 +1,13 @@
 // The marker-baseline source (the UVDAR-like baseline of paper 000's Table III): per frame, the
 // distance from the spacing of a transmitter's direct markers (estimateFromMarkers, in G) rotated
 // into L_i; per publication period, the mean of the period's per-frame estimates, stamped at their
-// mean time, with the last frame's covariance divided by their number. Gate: a frame needs two
-// markers or more and a finite position (one marker, or markers merged into one, give a bearing
-// only). Timeout: a period whose newest estimate is older than max_age_s is dropped.
+// mean time, with the last frame's covariance (not divided by their number: what dominates it, the
+// unknown foreshortening and the markers' spacing of a pixel or two, is the same in every frame of
+// a period). Gate: a frame needs two markers or more, a finite position, and the markers' angle
+// at least min_angle_sigmas of its own error apart (below, the spacing is not measured: blobs
+// closing in on each other bias the range long by more than any covariance from the geometry
+// says; one marker, or markers merged into one, give a bearing only). Timeout: a period whose
+// newest estimate is older than max_age_s is dropped.
 #pragma once
 
 #include <Eigen/Core>
@@ -22,6 +26,7 @@ namespace glint::estimator {
 struct MarkerBaselineSourceParams {
   MarkerBaselineParams baseline;
   double max_age_s = 0.5;
+  double min_angle_sigmas = 4.0;  // phi / sigma_phi below this: a bearing only (range error above 25 %)
 };
 
 // The period's mean estimate of one transmitter, L_i.

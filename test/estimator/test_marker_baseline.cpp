@@ -21,8 +21,18 @@ TEST(MarkerBaseline, RangeFromKnownSpacing) {
     // Exact for the isosceles pair: s / (2 tan(phi/2)) is the distance to the pair's midpoint.
     EXPECT_NEAR(e.range_m, d, 1e-9 * d);
     EXPECT_NEAR((e.position_m - c).norm(), 0.0, 1e-6 * d);
-    // Covariance: 20 % range std along the bearing with two markers.
-    EXPECT_NEAR(std::sqrt(e.bearing.dot(e.covariance_m2 * e.bearing)), 0.2 * d, 1e-9 * d);
+    // Covariance: 20 % range std along the bearing with two markers, and the angle's error:
+    // phi = 2 atan(0.175 / d), sigma_phi = sqrt(2) * 0.004 rad; relative sigma_phi / phi.
+    const double phi = 2.0 * std::atan(0.175 / d), rel_angle = std::sqrt(2.0) * 0.004 / phi;
+    EXPECT_NEAR(e.angle_rad, phi, 1e-9);
+    EXPECT_NEAR(std::sqrt(e.bearing.dot(e.covariance_m2 * e.bearing)), d * std::hypot(0.2, rel_angle), 1e-9 * d);
+    // About 1.6 % of the range per metre: 3 % at 2 m, 48 % at 30 m (the angle's error takes over).
+    if (d == 2.0) {
+      EXPECT_LT(rel_angle, 0.035);
+    }
+    if (d == 30.0) {
+      EXPECT_GT(rel_angle, 0.45);
+    }
     const Vector3d across = e.bearing.cross(Vector3d::UnitZ()).normalized();
     EXPECT_NEAR(std::sqrt(across.dot(e.covariance_m2 * across)), 0.004 * d, 1e-9 * d);
   }
@@ -33,7 +43,9 @@ TEST(MarkerBaseline, ThreeMarkersTighterAndOneMarkerBearingOnly) {
   const auto three = ge::estimateFromMarkers(
       {c + Vector3d(0, 0.175, 0), c - Vector3d(0, 0.175, 0), c + Vector3d(0, 0, 0.1)});
   ASSERT_TRUE(three.has_position);
-  EXPECT_NEAR(std::sqrt(three.bearing.dot(three.covariance_m2 * three.bearing)), 0.1 * three.range_m, 1e-9);
+  const double rel_angle = std::sqrt(2.0) * 0.004 / three.angle_rad;
+  EXPECT_NEAR(std::sqrt(three.bearing.dot(three.covariance_m2 * three.bearing)),
+              std::hypot(0.1, rel_angle) * three.range_m, 1e-9);
   const auto one = ge::estimateFromMarkers({Vector3d(3, 4, 0)});
   EXPECT_TRUE(one.valid);
   EXPECT_FALSE(one.has_position);

@@ -236,7 +236,8 @@ TEST(MarkerBaselineSource, PeriodMeanGateAndTimeout) {
   EXPECT_EQ(e->utime, 1033333);  // the frames' mean time
   EXPECT_NEAR((e->p_m - R_LG * Eigen::Vector3d(6.0, 0, 0)).norm(), 0.0, 1e-9);
   const MarkerEstimate last = estimateFromMarkers(pair(7.0));
-  EXPECT_NEAR((e->cov_m2 - R_LG * last.covariance_m2 * R_LG.transpose() / 3.0).norm(), 0.0, 1e-12);
+  // The last frame's covariance, not divided by the frames (their errors are the same geometry's).
+  EXPECT_NEAR((e->cov_m2 - R_LG * last.covariance_m2 * R_LG.transpose()).norm(), 0.0, 1e-12);
   EXPECT_NEAR(e->age_s, 0.033333, 1e-9);
   EXPECT_FALSE(src.takePeriod(2, 1100000).has_value());  // a new period: empty
   // One marker: a bearing only (the gate), no estimate.
@@ -245,6 +246,16 @@ TEST(MarkerBaselineSource, PeriodMeanGateAndTimeout) {
   EXPECT_FALSE(s.valid);
   EXPECT_TRUE(s.gated);
   EXPECT_EQ(s.reason, SourceReason::kBearingOnly);
+  // Markers 4 sigmas of their angle apart or less (phi 0.0226 rad is 4 * sqrt(2) * 0.004 at
+  // 15.5 m; at 20 m phi is 3.1 sigma): the spacing is not measured, a bearing only.
+  src.update(2, 1140000, pair(20.0), R_LG);
+  s = src.status(2, 1150000);
+  EXPECT_FALSE(s.valid);
+  EXPECT_TRUE(s.gated);
+  EXPECT_EQ(s.reason, SourceReason::kBearingOnly);
+  src.update(2, 1145000, pair(15.0), R_LG);
+  EXPECT_TRUE(src.status(2, 1150000).valid);
+  ASSERT_TRUE(src.takePeriod(2, 1150000).has_value());
   // A period whose newest frame is older than max_age_s: dropped.
   src.update(2, 1166667, pair(5.0), R_LG);
   s = src.status(2, 1800000);
