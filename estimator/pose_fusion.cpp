@@ -92,6 +92,18 @@ ReflectionInput atTime(const ReflectionInput& r_in, double skew_s, const FusionP
   return r;
 }
 
+// The UWB pose dt_s later, along the reflection tracker's relative velocity (the same target's);
+// its position covariance grown by what the motion over dt_s may add, its heading kept.
+UwbInput uwbAtTime(const UwbInput& u_in, const ReflectionInput& r, double dt_s, const FusionParams& params) {
+  UwbInput u = u_in;
+  const bool v_ok = r.has_velocity && r.v_mps.allFinite();
+  const double grow_m = (v_ok ? params.velocity_sigma_mps : params.max_relative_speed_mps) * std::abs(dt_s);
+  if (v_ok) u.p_m += r.v_mps * dt_s;
+  u.cov.topLeftCorner<3, 3>() += grow_m * grow_m * Eigen::Matrix3d::Identity();
+  u.utime = r.utime;
+  return u;
+}
+
 FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r, const FusionParams& params,
                  double inflation, const std::optional<RangeInput>& range_in, int64_t t_ref_us) {
   const bool have_u = uwb_in && usable(*uwb_in);
@@ -235,6 +247,13 @@ FusedPose fusePair(const std::optional<UwbInput>& uwb_in, const std::optional<Re
   if (!have_r) {
     FusedPose f = uwbOnly(*uwb_in, 1.0);
     f.utime = t_ref_us;
+    return f;
+  }
+  if (have_u && params.fuse_at_camera_time) {
+    // At the camera frame's time: the UWB pose moved there, the reflection left as it is.
+    const UwbInput u = uwbAtTime(*uwb_in, *refl_in, -skew_s, params);
+    FusedPose f = fuseAt(u, atTime(*refl_in, 0.0, params), params, inflation, range_in, refl_in->utime);
+    f.utime = refl_in->utime;
     return f;
   }
   FusedPose f = fuseAt(uwb_in, atTime(*refl_in, skew_s, params), params, inflation, range_in, t_ref_us);

@@ -18,10 +18,13 @@
 // ranges too), so sigma_r is set wider than the ranging noise.
 //
 // Guards against overconfident covariances:
-//  - time: everything is combined at the UWB pose's time (a joint pose refers to t_N, up to
-//    0.5 s before the message time): the reflection estimate (the last camera frame) is moved
-//    there along its tracker's velocity, its covariance grown by (velocity_sigma * skew)^2
-//    (without a velocity: left in place, grown by (max relative speed * skew)^2);
+//  - time: everything is combined at the camera frame's time (fuse_at_camera_time): the UWB pose
+//    (a joint pose refers to t_N, up to 0.5 s before the message time) is moved there along the
+//    reflection tracker's velocity, its position covariance grown by (velocity_sigma * skew)^2
+//    (without a velocity: left in place, grown by (max relative speed * skew)^2). The motion's
+//    uncertainty goes to the coarser source: moved the other way (the reflection to the UWB
+//    time, as before), 3 cm of it over 0.3 s swamped the reflection's 5 mm height indoors and
+//    gave the UWB's height a weight it does not have;
 //  - observed spread: a per-neighbour running mean of J over the fused (not gated) pairs
 //    (expected 3 for consistent inputs); when larger, both input covariances are scaled by
 //    mean(J)/3 (capped), so the fused covariance covers the disagreement the two sources show;
@@ -95,11 +98,12 @@ struct FusionParams {
   double max_range_age_s = 0.5;         // older range: not used
   int gauss_newton_iterations = 5;
   bool keep_gated_uwb_height = false;   // a gated UWB pose still gives the height (its z variance)
+  bool fuse_at_camera_time = true;      // combine at the camera frame's time (else at the UWB pose's)
 };
 
 struct FusedPose {
   bool valid = false;
-  int64_t utime = 0;              // µs, the time the estimate refers to (the UWB pose's, else the reflection's)
+  int64_t utime = 0;              // µs, the time the estimate refers to (the camera frame's when fused, else the source's)
   unsigned sources = kFusedNone;  // which inputs the estimate rests on (FusionSources bits)
   bool gated = false;             // both were present but disagreed: one was dropped
   Eigen::Vector3d p_m = Eigen::Vector3d::Zero();      // frame L_i

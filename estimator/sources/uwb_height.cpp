@@ -9,6 +9,17 @@ void UwbHeightCheck::addHeight(int id, int64_t utime, double height_m, double vz
   if (!std::isfinite(height_m) || !std::isfinite(vz_mps)) return;
   auto& q = heights_[id];
   if (!q.empty() && utime <= q.back().utime) return;  // by message time: out of order is skipped
+  if (!q.empty() && utime - q.back().utime <= static_cast<int64_t>(params_.max_height_age_s * 1e6)) {
+    // The range finder's own noise: consecutive heights less the motion between them (vz is the
+    // mean vertical velocity over the period since the last broadcast), 2 sigma_h^2 in mean square.
+    const double step_m = height_m - q.back().h_m - vz_mps * (utime - q.back().utime) * 1e-6;
+    if (std::abs(step_m) <= params_.max_residual_m) {
+      Noise& n = noise_[id];
+      const double w = n.n < params_.min_samples ? 1.0 / (n.n + 1) : 1.0 / std::min(n.n + 1, params_.noise_window);
+      n.mean_step2_m2 += w * (step_m * step_m - n.mean_step2_m2);
+      ++n.n;
+    }
+  }
   q.push_back(Height{utime, height_m, vz_mps});
   const int64_t keep_us = static_cast<int64_t>(std::max(2.0, 4.0 * params_.max_height_age_s) * 1e6);
   while (q.size() > 1 && utime - q.front().utime > keep_us) q.pop_front();
@@ -47,7 +58,7 @@ Eigen::Matrix4d UwbHeightCheck::check(int self, int id, int64_t utime, double z_
     }
   }
   // The solver's own z variance stays when it is the larger (before convergence).
-  const double var_m2 = std::max(zVariance(id), cov(2, 2));
+  const double var_m2 = std::max(zVariance(self, id), cov(2, 2));
   if (cov(2, 2) > 0.0) {
     // Scale the z row and column: the correlations kept, positive semi-definite kept.
     const double s = std::sqrt(var_m2 / cov(2, 2));
@@ -59,15 +70,24 @@ Eigen::Matrix4d UwbHeightCheck::check(int self, int id, int64_t utime, double z_
   return cov;
 }
 
-double UwbHeightCheck::zVariance(int id) const {
+double UwbHeightCheck::noiseVariance(int id) const {
+  const auto it = noise_.find(id);
+  if (it == noise_.end() || it->second.n < params_.min_samples) return 0.0;
+  return 0.5 * it->second.mean_step2_m2;
+}
+
+double UwbHeightCheck::zVariance(int self, int id) const {
   const auto it = residuals_.find(id);
   if (it == residuals_.end() || it->second.n < params_.min_samples) return params_.fallback_var_m2;
-  return std::max(it->second.mean_r2_m2, params_.min_var_m2);
+  // E[r^2] less the direct difference's own noise (both range finders'): the pose's z error.
+  const double noise_m2 = params_.subtract_height_noise ? noiseVariance(self) + noiseVariance(id) : 0.0;
+  return std::max(it->second.mean_r2_m2 - noise_m2, params_.min_var_m2);
 }
 
 void UwbHeightCheck::forget(int id) {
   heights_.erase(id);
   residuals_.erase(id);
+  noise_.erase(id);
 }
 
 }  // namespace glint::estimator

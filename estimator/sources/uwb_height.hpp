@@ -6,8 +6,11 @@
 // time, d(t) = h_j(t) - h_i(t) (each agent's latest broadcast height at or before t, moved to t
 // along its vertical velocity). The mean of the squared residual r = z - d over the recent poses
 // (an exponential window of time constant window_s) estimates E[e_z^2] + var(d) when the two
-// errors are independent: an upper estimate of the pose's z error, never below the range finders'
-// own noise. That mean (or the solver's z variance, when larger) replaces the fixed floor once min_samples residuals are in; until then, or
+// errors are independent. var(d) is the two range finders' noise, each measured from its own
+// series: consecutive heights less the motion between them (the broadcast vertical velocity)
+// have a mean square of 2 sigma_h^2. Their difference, E[r^2] - sigma_hi^2 - sigma_hj^2, is the
+// pose's z variance (floored at min_var_m2); it (or the solver's z variance, when larger)
+// replaces the fixed floor once min_samples residuals are in; until then, or
 // without heights of both agents, the floor stays. The variance only scales the z row and column
 // of the covariance (the correlations stay, the matrix stays positive semi-definite); the pose
 // itself is unchanged.
@@ -30,6 +33,8 @@ struct UwbHeightParams {
   int min_samples = 10;                // residuals before the estimate replaces the floor
   double fallback_var_m2 = 0.1 * 0.1;  // the floor until then
   double min_var_m2 = 0.01 * 0.01;     // the smallest z variance given (1 cm)
+  int noise_window = 100;              // consecutive-height steps in the range finder's noise mean
+  bool subtract_height_noise = true;   // false: E[r^2] itself (an upper estimate)
 };
 
 class UwbHeightCheck {
@@ -41,14 +46,20 @@ class UwbHeightCheck {
   // The covariance (x, y, z, yaw; frame L_i) of observer self's pose of neighbour id, relative
   // height z_m at utime, with its z variance from the residuals (see above).
   Eigen::Matrix4d check(int self, int id, int64_t utime, double z_m, const Eigen::Matrix4d& cov);
-  // The current z variance of neighbour id (the floor until enough residuals).
-  double zVariance(int id) const;
+  // The current z variance of observer self's pose of neighbour id (the floor until enough residuals).
+  double zVariance(int self, int id) const;
+  // Agent id's range-finder noise variance, from its consecutive heights (0 until enough).
+  double noiseVariance(int id) const;
   void forget(int id);
 
  private:
   struct Height {
     int64_t utime;
     double h_m, vz_mps;
+  };
+  struct Noise {
+    double mean_step2_m2 = 0.0;
+    int n = 0;
   };
   struct Residuals {
     int64_t utime = 0;
@@ -59,6 +70,7 @@ class UwbHeightCheck {
   UwbHeightParams params_;
   std::map<int, std::deque<Height>> heights_;
   std::map<int, Residuals> residuals_;
+  std::map<int, Noise> noise_;
 };
 
 }  // namespace glint::estimator
