@@ -104,6 +104,18 @@ UwbInput uwbAtTime(const UwbInput& u_in, const ReflectionInput& r, double dt_s, 
   return u;
 }
 
+// The height alone from the two heights' variances, the horizontal left as the 3-D fusion made
+// it; the height's correlations dropped (the fused covariance block-diagonal: horizontal, z).
+void heightPerAxis(const UwbInput& u, const Eigen::Matrix4d& P, const Eigen::Matrix3d& R_m2, const ReflectionInput& r,
+                   Eigen::Vector3d* p, Eigen::Matrix3d* P_f) {
+  const double iu = 1.0 / P(2, 2), ir = 1.0 / R_m2(2, 2);
+  if (!(std::isfinite(iu) && std::isfinite(ir) && iu + ir > 0)) return;
+  p->z() = (iu * u.p_m.z() + ir * r.p_m.z()) / (iu + ir);
+  P_f->row(2).setZero();
+  P_f->col(2).setZero();
+  (*P_f)(2, 2) = 1.0 / (iu + ir);
+}
+
 FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r, const FusionParams& params,
                  double inflation, const std::optional<RangeInput>& range_in, int64_t t_ref_us) {
   const bool have_u = uwb_in && usable(*uwb_in);
@@ -202,7 +214,8 @@ FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r
       p = H.ldlt().solve(b + g * range_in->range_m / var_range_m2);
     }
   }
-  const Eigen::Matrix3d P_f = H.inverse();
+  Eigen::Matrix3d P_f = H.inverse();
+  if (use_uwb && params.height_per_axis) heightPerAxis(*uwb_in, P, R_m2, r, &p, &P_f);
 
   FusedPose f;
   f.sources = kFusedReflection | (use_uwb ? kFusedUwb : 0u) | (use_range ? kFusedRange : 0u);

@@ -40,6 +40,12 @@
 //    finders (its variance from their residuals, sources/uwb_height.hpp), which do not fail with
 //    the UWB's bearing; a reflection off in height with the right distance (a wrong reflection,
 //    the cones astray in elevation) is what the range cannot see.
+// Height per axis (height_per_axis): the fused z is the information-weighted mean of the two z
+// alone (their variances), not of the 3-D fusion. Over water the reflection's covariance is its
+// particle cloud stretched 200 times along the long axis (reflection_covariance.hpp): the
+// height-depth correlation that stretching makes is not reliable enough to move the height by
+// (the UWB's, from the range finders, is within 4-6 cm); the 3-D fusion moved the fused height
+// 6 % past the UWB's, the per-axis one keeps it within 2 % (reflection-water seeds 11-13).
 // One source missing (no reflection in view / too old, UWB invalid or stale): the other passes
 // through unchanged; the result says which sources it used (FusionSources). Deterministic.
 #pragma once
@@ -99,6 +105,7 @@ struct FusionParams {
   int gauss_newton_iterations = 5;
   bool keep_gated_uwb_height = false;   // a gated UWB pose still gives the height (its z variance)
   bool fuse_at_camera_time = true;      // combine at the camera frame's time (else at the UWB pose's)
+  bool height_per_axis = true;          // the fused height from the two heights alone (see above)
 };
 
 struct FusedPose {
