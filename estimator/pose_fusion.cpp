@@ -143,6 +143,21 @@ FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r
     refl_agrees_with_range = true;
   }
 
+  // The heights alone, on their own variances: the UWB's rests on the range finders
+  // (uwb_height.hpp), which do not fail with its bearing. A reflection height they contradict
+  // (a wrong reflection, the cones astray in elevation) is released: its covariance grown by the
+  // squared disagreement along z and along the line of sight (its distance went with its
+  // height), its azimuth kept.
+  bool height_released = false;
+  if (have_u && params.height_gate_chi2 > 0) {
+    const double dz_m = r.p_m.z() - uwb_in->p_m.z(), var_dz_m2 = uwb_in->cov(2, 2) + R_m2(2, 2);
+    if (var_dz_m2 > 0 && dz_m * dz_m > params.height_gate_chi2 * var_dz_m2) {
+      const Eigen::Vector3d g = r.p_m.norm() > 1e-6 ? Eigen::Vector3d(r.p_m.normalized()) : Eigen::Vector3d::UnitZ();
+      R_m2 += dz_m * dz_m * (Eigen::Vector3d::UnitZ() * Eigen::Vector3d::UnitZ().transpose() + g * g.transpose());
+      height_released = true;
+    }
+  }
+
   Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
   double j = 0.0;
   bool use_uwb = have_u, gated = false;
@@ -156,19 +171,11 @@ FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r
     const Eigen::Vector3d d_m = r.p_m - u.p_m;  // disagreement, L_i
     const Eigen::Matrix3d S = P.topLeftCorner<3, 3>() + R_m2;
     j = d_m.dot(S.ldlt().solve(d_m));
-    // The heights alone, on the inputs' own variances: the UWB's rests on the range finders
-    // (uwb_height.hpp), which fail apart from its bearing; a reflection whose height they
-    // contradict (a wrong reflection, a cone pair gone astray in elevation) is refused even when
-    // its distance matches the range.
-    const double dz_m = r.p_m.z() - u.p_m.z(), var_dz_m2 = u.cov(2, 2) + r.cov_m2(2, 2);
-    const bool height_disagrees = params.height_gate_chi2 > 0 && var_dz_m2 > 0 &&
-                                  dz_m * dz_m > params.height_gate_chi2 * var_dz_m2;
     // The gate on the inputs' own covariances (J * inflation): the spread scaling must not open it.
-    if (!std::isfinite(j) || j * inflation > params.gate_chi2 || height_disagrees) {
+    if (!std::isfinite(j) || j * inflation > params.gate_chi2) {
       gated = true;
       bool keep_uwb;
-      if (height_disagrees) keep_uwb = true;
-      else if (have_range) keep_uwb = false;  // the reflection's bearing and the range agree: the UWB pose is off
+      if (have_range) keep_uwb = false;  // the reflection's bearing and the range agree: the UWB pose is off
       else keep_uwb = u.cov.topLeftCorner<3, 3>().trace() <= r.cov_m2.trace();
       if (keep_uwb) {
         FusedPose f = uwbOnly(u, inflation);
@@ -196,7 +203,7 @@ FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r
     const Eigen::Matrix3d Iu = P.topLeftCorner<3, 3>().inverse();
     I_sum += Iu;
     b += Iu * uwb_in->p_m;
-  } else if (have_u && params.keep_gated_uwb_height && P(2, 2) > 0.0) {
+  } else if (have_u && (params.keep_gated_uwb_height || height_released) && P(2, 2) > 0.0) {
     // A gated UWB pose failed in bearing (the gate's case); its height rests on the range
     // finders, not on the bearing: kept as a measurement of z alone.
     const double var_z_m2 = P(2, 2) / inflation;
@@ -207,6 +214,9 @@ FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r
   Eigen::Matrix3d H = I_sum;
   if (use_range) {
     // Gauss-Newton on the range term: |p| ~ g^T p (g = p0/|p0|), so g^T p = r enters linearly.
+    // A linear fusion behind the reflection's line of sight (its depth released, the UWB's
+    // undetermined) would converge to the mirror image: started on the reflection's bearing then.
+    if (p.dot(r.p_m) <= 0.0 && r.p_m.norm() > 1e-6) p = r.p_m;
     for (int it = 0; it < params.gauss_newton_iterations; ++it) {
       if (p.norm() < 1e-6) break;
       const Eigen::Vector3d g = p.normalized();

@@ -35,11 +35,15 @@
 //    flip — is invisible in the range, whereas the reflection's bearing is a direct per-frame
 //    measurement) unless the reflection's own distance disagrees with the range (> range_gate_sigma);
 //    without a range, the source whose covariance has the smaller trace is kept, unchanged;
-//  - height gate: the two heights alone beyond chi-square(1) (height_gate_chi2) on their own
-//    variances: the reflection is dropped, range or not. The UWB height rests on the range
-//    finders (its variance from their residuals, sources/uwb_height.hpp), which do not fail with
-//    the UWB's bearing; a reflection off in height with the right distance (a wrong reflection,
-//    the cones astray in elevation) is what the range cannot see.
+//  - height check (before the gate): the two heights alone beyond chi-square(1)
+//    (height_gate_chi2) on their own variances release the reflection's height: its covariance
+//    grown by the squared disagreement along z and along its line of sight, its azimuth kept
+//    (and the UWB height kept as a z measurement should the UWB pose be gated after all). The
+//    UWB height rests on the range finders (its variance from their residuals,
+//    sources/uwb_height.hpp), which do not fail with the UWB's bearing; a reflection off in
+//    height at the right distance (a wrong reflection, the cones astray in elevation; metres of
+//    height error at 4 m in scenario fusion) is what the range cannot see. Dropping such a
+//    reflection whole lost its bearing to the UWB's, metres off over water.
 // Height per axis (height_per_axis): the fused z is the information-weighted mean of the two z
 // alone (their variances), not of the 3-D fusion. Over water the reflection's covariance is its
 // particle cloud stretched 200 times along the long axis (reflection_covariance.hpp): the
@@ -95,7 +99,7 @@ struct FusionParams {
   double velocity_sigma_mps = 0.1;      // ... with the tracker's velocity: its error over the skew
   double max_skew_s = 0.5;              // reflection older than this: not fused
   double gate_chi2 = 16.27;             // chi-square, 3 dof, p = 0.999
-  double height_gate_chi2 = 10.83;      // the heights alone: chi-square, 1 dof, p = 0.999 (<= 0: off)
+  double height_gate_chi2 = 10.83;      // the heights alone: chi-square, 1 dof, p = 0.999 (<= 0: no check)
   double spread_window = 50.0;          // running mean of J over about this many pairs
   double max_inflation = 25.0;          // cap of the spread scaling of the covariances
   double min_variance_m2 = 1e-4;        // floor on each input's position variances (1 cm)

@@ -1,8 +1,37 @@
 #include "estimator/sources/marker_baseline_source.hpp"
 
+#include <Eigen/Geometry>
+
+#include <algorithm>
 #include <cmath>
 
 namespace glint::estimator {
+
+namespace {
+
+// The pair of bearings farthest apart (G: z up) separated more in elevation than the arms allow
+// (the arms lie in the body plane: the vertical part of their spacing is tan(tilt) of the
+// horizontal one at most). Over water a reflection taken for a direct marker sits below the
+// transmitter by about 2 h / d rad: its "spacing" is the height, not the arms'.
+bool apartVertically(const std::vector<Eigen::Vector3d>& bearings, double max_ratio) {
+  double best = -1.0;
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < bearings.size(); ++i)
+    for (std::size_t j = i + 1; j < bearings.size(); ++j) {
+      if (!(bearings[i].norm() > 1e-12 && bearings[j].norm() > 1e-12)) continue;
+      const Eigen::Vector3d u = bearings[i].normalized(), v = bearings[j].normalized();
+      const double ang = std::atan2(u.cross(v).norm(), u.dot(v));
+      if (ang > best) best = ang, a = u, b = v;
+    }
+  if (!(best > 0.0) || !a.allFinite() || !b.allFinite()) return false;
+  const double d_el = std::abs(std::asin(std::clamp(a.z(), -1.0, 1.0)) - std::asin(std::clamp(b.z(), -1.0, 1.0)));
+  const Eigen::Vector2d ha = a.head<2>(), hb = b.head<2>();
+  const double cos_el = std::sqrt(std::max(0.0, 1.0 - 0.25 * (a.z() + b.z()) * (a.z() + b.z())));
+  const double d_az = std::abs(std::atan2(ha.x() * hb.y() - ha.y() * hb.x(), ha.dot(hb))) * cos_el;
+  return d_el > max_ratio * d_az;
+}
+
+}  // namespace
 
 void MarkerBaselineSource::update(int id, int64_t frame_utime, const std::vector<Eigen::Vector3d>& direct_G,
                                   const Eigen::Matrix3d& R_LG) {
@@ -10,6 +39,7 @@ void MarkerBaselineSource::update(int id, int64_t frame_utime, const std::vector
   t.last_gated = true;
   t.last_invalid = false;
   if (direct_G.size() < 2) return;  // one marker: a bearing only
+  if (apartVertically(direct_G, params_.max_vertical_ratio)) return;  // not the arms' spacing: gated
   const MarkerEstimate b = estimateFromMarkers(direct_G, params_.baseline);
   t.last_invalid = !b.valid;
   if (!(b.valid && b.has_position && b.position_m.allFinite())) return;

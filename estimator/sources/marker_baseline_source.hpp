@@ -6,7 +6,10 @@
 // a period). Gate: a frame needs two markers or more, a finite position, and the markers' angle
 // at least min_angle_sigmas of its own error apart (below, the spacing is not measured: blobs
 // closing in on each other bias the range long by more than any covariance from the geometry
-// says; one marker, or markers merged into one, give a bearing only). Timeout: a period whose
+// says; one marker, or markers merged into one, give a bearing only), and the pair farthest apart
+// not more apart in elevation than tan(30 deg) of their azimuth difference (the arms lie in the
+// body plane; over water a reflection taken for a direct marker, 2 h / d below it, gave 1.5 m
+// for 20 m with a covariance of 0.3 m: NEES 1.6e5). Timeout: a period whose
 // newest estimate is older than max_age_s is dropped.
 #pragma once
 
@@ -27,6 +30,7 @@ struct MarkerBaselineSourceParams {
   MarkerBaselineParams baseline;
   double max_age_s = 0.5;
   double min_angle_sigmas = 4.0;  // phi / sigma_phi below this: a bearing only (range error above 25 %)
+  double max_vertical_ratio = 0.58;  // the pair apart in elevation by more than tan(30 deg) of azimuth: gated
 };
 
 // The period's mean estimate of one transmitter, L_i.

@@ -43,7 +43,9 @@ TEST(PoseFusion, TwoGaussiansGiveTheInformationWeightedMeanAndCovariance) {
   Eigen::Matrix3d Pr;
   Pr << 0.16, -0.02, 0.01, -0.02, 0.02, 0.0, 0.01, 0.0, 0.04;
   const Eigen::Vector3d pu(3.0, 1.0, 0.2), pr(3.2, 0.9, 0.1);
-  const FusedPose f = fusePair(uwb(pu, Pu), refl(pr, Pr), FusionParams{});
+  FusionParams full_3d;  // the height with the rest (height_per_axis: PoseFusion.HeightPerAxis...)
+  full_3d.height_per_axis = false;
+  const FusedPose f = fusePair(uwb(pu, Pu), refl(pr, Pr), full_3d);
   ASSERT_TRUE(f.valid);
   EXPECT_EQ(f.sources, kFusedUwb | kFusedReflection);
   EXPECT_FALSE(f.gated);
@@ -207,4 +209,86 @@ TEST(PoseFusion, GatedUwbPoseStillGivesTheHeight) {
   const FusedPose g = fusePair(uwb({0, 4, 1.0}, Pu), refl({4.0, 0, 1.5}, Pr), off, 1.0,
                                RangeInput{1'000'000, std::hypot(4.0, 1.0)});
   EXPECT_GT(g.p_m.z(), 1.3);
+}
+
+TEST(PoseFusion, HeightPerAxisFromTheTwoHeightsAlone) {
+  // The reflection's long axis tilted 45 deg down (x-z correlated, as over water); the UWB's
+  // height 0.3 m. Per axis: z is the variance-weighted mean of the two z alone, x and y as the
+  // 3-D fusion made them, the fused covariance block-diagonal.
+  Eigen::Matrix3d Pu = Eigen::Vector3d(1.0, 1.0, 0.3 * 0.3).asDiagonal();
+  const Eigen::Vector3d axis = Eigen::Vector3d(1, 0, -1).normalized();
+  const Eigen::Matrix3d Pr = 4.0 * axis * axis.transpose() + 1e-4 * Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d pu(10.0, 0.5, 1.0), pr(10.5, 0.0, 0.6);
+  const FusedPose f = fusePair(uwb(pu, Pu), refl(pr, Pr), FusionParams{});
+  FusionParams full_3d;
+  full_3d.height_per_axis = false;
+  const FusedPose g = fusePair(uwb(pu, Pu), refl(pr, Pr), full_3d);
+  ASSERT_TRUE(f.valid && g.valid);
+  const double iu = 1.0 / Pu(2, 2), ir = 1.0 / Pr(2, 2);
+  EXPECT_NEAR(f.p_m.z(), (iu * 1.0 + ir * 0.6) / (iu + ir), 1e-9);
+  EXPECT_NEAR(f.cov(2, 2), 1.0 / (iu + ir), 1e-12);
+  EXPECT_NEAR(f.cov(0, 2), 0.0, 1e-15);
+  EXPECT_NEAR(f.p_m.x(), g.p_m.x(), 1e-12);
+  EXPECT_NEAR(f.p_m.y(), g.p_m.y(), 1e-12);
+  EXPECT_NEAR(f.cov(0, 0), g.cov(0, 0), 1e-12);
+  // The 3-D fusion's height is another (it rests on the x-z correlation): the switch is live.
+  EXPECT_GT(std::abs(g.p_m.z() - f.p_m.z()), 0.005);
+}
+
+TEST(PoseFusion, ReflectionHeightTheRangeFindersContradictIsReleased) {
+  // The reflection at the right distance (the range agrees) but 2.8 m too low (a wrong
+  // reflection, as in scenario fusion); the UWB's height right within 5 cm, its bearing coarse.
+  const Eigen::Matrix3d Pu = Eigen::Vector3d(1.0, 1.0, 0.05 * 0.05).asDiagonal();
+  const Eigen::Matrix3d Pr = Eigen::Vector3d(0.01, 0.0004, 0.01).asDiagonal();
+  const Eigen::Vector3d truth(4.0, 0.3, 0.5);
+  const Eigen::Vector3d pr = Eigen::Vector3d(4.0, 0.3, -2.3).normalized() * truth.norm();
+  const RangeInput range{1'000'000, truth.norm()};
+  const FusedPose f = fusePair(uwb({4.5, -0.5, 0.52}, Pu), refl(pr, Pr), FusionParams{}, 1.0, range);
+  ASSERT_TRUE(f.valid);
+  EXPECT_NEAR(f.p_m.z(), 0.52, 0.01);         // the UWB's height
+  EXPECT_NEAR(std::atan2(f.p_m.y(), f.p_m.x()), std::atan2(0.3, 4.0), 0.01);  // the reflection's azimuth
+  EXPECT_NEAR(f.p_m.norm(), truth.norm(), 0.05);  // the range
+  EXPECT_LT((f.p_m - truth).norm(), 0.1);
+  // Its covariance covers the error (NEES below the chi2(3) 99.9 % point).
+  const Eigen::Vector3d e = f.p_m - truth;
+  EXPECT_LT(e.dot(f.cov.topLeftCorner<3, 3>().ldlt().solve(e)), 16.27);
+  // Without the check (height_gate_chi2 0) the fused pose took the reflection's height.
+  FusionParams off;
+  off.height_gate_chi2 = 0.0;
+  const FusedPose g = fusePair(uwb({4.5, -0.5, 0.52}, Pu), refl(pr, Pr), off, 1.0, range);
+  EXPECT_LT(g.p_m.z(), -1.0);
+}
+
+TEST(PoseFusion, RangeTermNeverConvergesToTheMirrorImage) {
+  // The reflection's height 10 m off: its depth and height released (100 m^2 along its line of
+  // sight), the UWB pose behind the observer along x (1 m^2), passing the gate on the released
+  // covariance: the linear fusion lands at x ~ -19.7; the range term, started there, would end
+  // at the mirror image (x -20); started on the reflection's bearing it ends in front.
+  const Eigen::Matrix3d Pu = Eigen::Vector3d(1.0, 1e4, 0.05 * 0.05).asDiagonal();
+  const Eigen::Matrix3d Pr = Eigen::Vector3d(0.01, 0.001, 0.01).asDiagonal();
+  const RangeInput range{1'000'000, 20.0};
+  const FusedPose f = fusePair(uwb({-20.0, 20.0, 0.9}, Pu), refl({12.0, 0.0, -9.1}, Pr), FusionParams{}, 1.0, range);
+  EXPECT_FALSE(f.gated);
+  EXPECT_EQ(f.sources, kFusedUwb | kFusedReflection | kFusedRange);
+  ASSERT_TRUE(f.valid);
+  EXPECT_GT(f.p_m.x(), 15.0);  // in front (the UWB's x, 1 m^2 at -20 m, holds it short of the range)
+  EXPECT_NEAR(f.p_m.norm(), 20.0, 2.0);
+}
+
+TEST(PoseFusion, CombinedAtTheCameraFrameTime) {
+  // The UWB pose 0.3 s older than the frame: moved along the reflection's velocity to the frame's
+  // time, its covariance grown by (0.1 m/s * 0.3 s)^2; the reflection's own left as it is.
+  const Eigen::Matrix3d Pu = 0.04 * Eigen::Matrix3d::Identity(), Pr = 1e-4 * Eigen::Matrix3d::Identity();
+  UwbInput u = uwb({5.0, 0.0, 1.0}, Pu);
+  u.utime = 700'000;
+  ReflectionInput r = refl({5.3, 0.0, 1.0}, Pr);
+  r.has_velocity = true;
+  r.v_mps = Eigen::Vector3d(1.0, 0.0, 0.0);
+  const FusedPose f = fusePair(u, r, FusionParams{});
+  ASSERT_TRUE(f.valid);
+  EXPECT_EQ(f.utime, 1'000'000);
+  const double vu = 0.04 + 0.03 * 0.03, vr = 1e-4;
+  // Moved, the UWB pose is at x 5.3 too: the fused x is 5.3 whatever the weights.
+  EXPECT_NEAR(f.p_m.x(), 5.3, 1e-9);
+  EXPECT_NEAR(f.cov(0, 0), 1.0 / (1.0 / vu + 1.0 / vr), 1e-12);
 }

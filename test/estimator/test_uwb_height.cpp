@@ -32,20 +32,26 @@ double settledVariance(double sigma_z_m, Eigen::Matrix4d* last, int poses = 600)
     const double z_true = (5.0 + 0.5 * (t_s + 0.05)) - (2.0 + 0.3 * (t_s + 0.05));
     *last = check.check(0, 1, t_us + 50'000, z_true + sigma_z_m * n01(rng), cov);
   }
-  return check.zVariance(1);
+  return check.zVariance(0, 1);
 }
 
 }  // namespace
 
 TEST(UwbHeight, VarianceFollowsThePoseHeightError) {
-  // r = e_z - (n_1 - n_0): E[r^2] = sigma_z^2 + 2 (0.02)^2 (0.04 m/s of vertical velocity error
-  // would add nothing here: the motion is known exactly).
+  // r = e_z - (n_1 - n_0): E[r^2] = sigma_z^2 + 2 (0.02)^2, less both range finders' noise
+  // measured from their consecutive heights (2 (0.02)^2 too): sigma_z^2.
   for (const double sigma_z : {0.01, 0.05, 0.2}) {
     Eigen::Matrix4d last;
     const double var = settledVariance(sigma_z, &last);
-    const double expected = sigma_z * sigma_z + 2 * 0.02 * 0.02;
+    if (sigma_z == 0.01) {
+      // 1e-4 beside the 8e-4 of noise subtracted: only bounded (the 1 cm floor, at most 3e-4).
+      EXPECT_GE(var, 1e-4);
+      EXPECT_LE(var, 3e-4);
+      continue;
+    }
+    const double expected = sigma_z * sigma_z;
     EXPECT_NEAR(var, expected, 0.35 * expected) << "sigma_z " << sigma_z;
-    // The solver's z variance (0.04) is larger than the 1 and 5 cm cases: kept; below the 20 cm one: replaced.
+    // The solver's z variance (0.04) is larger than the 5 cm case: kept; below the 20 cm one: replaced.
     EXPECT_NEAR(last(2, 2), std::max(0.04, var), 1e-12);
     // The correlation coefficient and the other axes stay.
     EXPECT_NEAR(last(0, 2) / std::sqrt(last(0, 0) * last(2, 2)), 0.01 / 0.04, 1e-12);
@@ -76,7 +82,7 @@ TEST(UwbHeight, FloorUntilHeightsOfBothAgentsAndEnoughResiduals) {
   check.addHeight(1, 3'000'000, 5.0, 0.0);
   EXPECT_NEAR(check.check(0, 1, 3'000'000, 3.0, cov)(2, 2), 1e-4, 1e-12);
   check.forget(1);
-  EXPECT_NEAR(check.zVariance(1), 0.01, 1e-12);
+  EXPECT_NEAR(check.zVariance(0, 1), 0.01, 1e-12);
 }
 
 TEST(UwbHeight, HostileHeightsAreSkipped) {
@@ -93,12 +99,12 @@ TEST(UwbHeight, HostileHeightsAreSkipped) {
     check.check(0, 1, t + 10'000, 3.0 + (k % 2 ? 0.03 : -0.03), cov);
   }
   // Residuals of +-3 cm: variance 9e-4, no trace of the bad samples.
-  EXPECT_NEAR(check.zVariance(1), 9e-4, 1e-9);
+  EXPECT_NEAR(check.zVariance(0, 1), 9e-4, 1e-9);
   // A residual beyond 20 m (a wrong pose or height) is not counted either.
   check.addHeight(0, 4'000'000, 2.0, 0.0);
   check.addHeight(1, 4'000'000, 5.0, 0.0);
   check.check(0, 1, 4'000'000, 300.0, cov);
-  EXPECT_NEAR(check.zVariance(1), 9e-4, 1e-9);
+  EXPECT_NEAR(check.zVariance(0, 1), 9e-4, 1e-9);
   // A non-finite pose height leaves the covariance as it is.
   EXPECT_NEAR(check.check(0, 1, 4'100'000, std::nan(""), cov)(2, 2), 1e-4, 1e-12);
 }
