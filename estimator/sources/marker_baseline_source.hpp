@@ -29,7 +29,7 @@ namespace glint::estimator {
 struct MarkerBaselineSourceParams {
   MarkerBaselineParams baseline;
   double max_age_s = 0.5;
-  double min_angle_sigmas = 4.0;  // phi / sigma_phi below this: a bearing only (range error above 25 %)
+  double min_angle_sigmas = 2.0;  // phi / sigma_phi below this: a bearing only (range error above 50 %)
   double max_vertical_ratio = 0.58;  // the pair apart in elevation by more than tan(30 deg) of azimuth: gated
 };
 

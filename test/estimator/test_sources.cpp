@@ -246,16 +246,23 @@ TEST(MarkerBaselineSource, PeriodMeanGateAndTimeout) {
   EXPECT_FALSE(s.valid);
   EXPECT_TRUE(s.gated);
   EXPECT_EQ(s.reason, SourceReason::kBearingOnly);
-  // Markers 4 sigmas of their angle apart or less (phi 0.0226 rad is 4 * sqrt(2) * 0.004 at
-  // 15.5 m; at 20 m phi is 3.1 sigma): the spacing is not measured, a bearing only.
-  src.update(2, 1140000, pair(20.0), R_LG);
+  // Markers 2 sigmas of their angle apart or less (phi 0.0113 rad is 2 * sqrt(2) * 0.004 at
+  // 30.9 m; at 35 m phi is 1.8 sigma): the spacing is not measured, a bearing only.
+  src.update(2, 1140000, pair(35.0), R_LG);
   s = src.status(2, 1150000);
   EXPECT_FALSE(s.valid);
   EXPECT_TRUE(s.gated);
   EXPECT_EQ(s.reason, SourceReason::kBearingOnly);
-  src.update(2, 1145000, pair(15.0), R_LG);
+  src.update(2, 1145000, pair(28.0), R_LG);
   EXPECT_TRUE(src.status(2, 1150000).valid);
   ASSERT_TRUE(src.takePeriod(2, 1150000).has_value());
+  // The pair farthest apart 0.2 rad apart in elevation, 0.01 rad in azimuth (a reflection taken
+  // for a direct marker, 2 h / d below it): not the arms' spacing, gated.
+  src.update(2, 1146000, {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(std::cos(0.2), 0.01, -std::sin(0.2))}, R_LG);
+  s = src.status(2, 1150000);
+  EXPECT_FALSE(s.valid);
+  EXPECT_EQ(s.reason, SourceReason::kBearingOnly);
+  EXPECT_FALSE(src.takePeriod(2, 1150000).has_value());
   // A period whose newest frame is older than max_age_s: dropped.
   src.update(2, 1166667, pair(5.0), R_LG);
   s = src.status(2, 1800000);
