@@ -116,6 +116,36 @@ void heightPerAxis(const UwbInput& u, const Eigen::Matrix4d& P, const Eigen::Mat
   (*P_f)(2, 2) = 1.0 / (iu + ir);
 }
 
+// Does the reflection's own distance agree with the range? (Decides a gated pair.) The
+// reflection's depth is its weak direction (the cones' range band grows with the range); its
+// bearing is a direct per-frame measurement. A depth the range contradicts is released to the
+// range: the covariance along the line of sight grown by the squared disagreement, the bearing
+// kept. True when the reflection may go with the range (it agreed, or its depth was released).
+bool releaseDepthToRange(const ReflectionInput& r, const RangeInput& range, double var_range_m2,
+                         const FusionParams& params, Eigen::Matrix3d* R_m2) {
+  if (!(r.p_m.norm() > 1e-6)) return false;
+  const Eigen::Vector3d g = r.p_m.normalized();
+  const double var = g.dot(*R_m2 * g) + var_range_m2;
+  if (std::abs(r.p_m.norm() - range.range_m) <= params.range_gate_sigma * std::sqrt(var)) return true;
+  const double miss_m = r.p_m.norm() - range.range_m;
+  *R_m2 += (miss_m * miss_m) * g * g.transpose();
+  return true;
+}
+
+// The heights alone, on their own variances: the UWB's rests on the range finders
+// (uwb_height.hpp), which do not fail with its bearing. A reflection height they contradict (a
+// wrong reflection, the cones astray in elevation) is released: its covariance grown by the
+// squared disagreement along z and along the line of sight (its distance went with its height),
+// its azimuth kept. True when released.
+bool releaseHeight(const UwbInput& u, const ReflectionInput& r, const FusionParams& params, Eigen::Matrix3d* R_m2) {
+  if (!(params.height_gate_chi2 > 0)) return false;
+  const double dz_m = r.p_m.z() - u.p_m.z(), var_dz_m2 = u.cov(2, 2) + (*R_m2)(2, 2);
+  if (!(var_dz_m2 > 0 && dz_m * dz_m > params.height_gate_chi2 * var_dz_m2)) return false;
+  const Eigen::Vector3d g = r.p_m.norm() > 1e-6 ? Eigen::Vector3d(r.p_m.normalized()) : Eigen::Vector3d::UnitZ();
+  *R_m2 += dz_m * dz_m * (Eigen::Vector3d::UnitZ() * Eigen::Vector3d::UnitZ().transpose() + g * g.transpose());
+  return true;
+}
+
 FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r, const FusionParams& params,
                  double inflation, const std::optional<RangeInput>& range_in, int64_t t_ref_us) {
   const bool have_u = uwb_in && usable(*uwb_in);
@@ -124,39 +154,8 @@ FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r
   Eigen::Matrix3d R_m2 = r.cov_m2;  // at the UWB time already (atTime)
   const double var_range_m2 = params.range_sigma_m * params.range_sigma_m;
 
-  // Does the reflection's own distance agree with the range? (Decides a gated pair.)
-  bool refl_agrees_with_range = false;
-  if (have_range && r.p_m.norm() > 1e-6) {
-    const Eigen::Vector3d g = r.p_m.normalized();
-    const double var = g.dot(R_m2 * g) + var_range_m2;
-    refl_agrees_with_range = std::abs(r.p_m.norm() - range_in->range_m) <= params.range_gate_sigma * std::sqrt(var);
-  }
-
-  // The reflection's depth is its weak direction (the cones' range band grows with the range);
-  // its bearing is a direct per-frame measurement. A depth the range contradicts is released to
-  // the range: the covariance along the line of sight grown by the squared disagreement, the
-  // bearing kept.
-  if (have_range && !refl_agrees_with_range && r.p_m.norm() > 1e-6) {
-    const Eigen::Vector3d g = r.p_m.normalized();
-    const double miss_m = r.p_m.norm() - range_in->range_m;
-    R_m2 += (miss_m * miss_m) * g * g.transpose();
-    refl_agrees_with_range = true;
-  }
-
-  // The heights alone, on their own variances: the UWB's rests on the range finders
-  // (uwb_height.hpp), which do not fail with its bearing. A reflection height they contradict
-  // (a wrong reflection, the cones astray in elevation) is released: its covariance grown by the
-  // squared disagreement along z and along the line of sight (its distance went with its
-  // height), its azimuth kept.
-  bool height_released = false;
-  if (have_u && params.height_gate_chi2 > 0) {
-    const double dz_m = r.p_m.z() - uwb_in->p_m.z(), var_dz_m2 = uwb_in->cov(2, 2) + R_m2(2, 2);
-    if (var_dz_m2 > 0 && dz_m * dz_m > params.height_gate_chi2 * var_dz_m2) {
-      const Eigen::Vector3d g = r.p_m.norm() > 1e-6 ? Eigen::Vector3d(r.p_m.normalized()) : Eigen::Vector3d::UnitZ();
-      R_m2 += dz_m * dz_m * (Eigen::Vector3d::UnitZ() * Eigen::Vector3d::UnitZ().transpose() + g * g.transpose());
-      height_released = true;
-    }
-  }
+  const bool refl_agrees_with_range = have_range && releaseDepthToRange(r, *range_in, var_range_m2, params, &R_m2);
+  const bool height_released = have_u && releaseHeight(*uwb_in, r, params, &R_m2);
 
   Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
   double j = 0.0;
