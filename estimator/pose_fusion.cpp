@@ -92,6 +92,60 @@ ReflectionInput atTime(const ReflectionInput& r_in, double skew_s, const FusionP
   return r;
 }
 
+// The UWB pose dt_s later, along the reflection tracker's relative velocity (the same target's);
+// its position covariance grown by what the motion over dt_s may add, its heading kept.
+UwbInput uwbAtTime(const UwbInput& u_in, const ReflectionInput& r, double dt_s, const FusionParams& params) {
+  UwbInput u = u_in;
+  const bool v_ok = r.has_velocity && r.v_mps.allFinite();
+  const double grow_m = (v_ok ? params.velocity_sigma_mps : params.max_relative_speed_mps) * std::abs(dt_s);
+  if (v_ok) u.p_m += r.v_mps * dt_s;
+  u.cov.topLeftCorner<3, 3>() += grow_m * grow_m * Eigen::Matrix3d::Identity();
+  u.utime = r.utime;
+  return u;
+}
+
+// The height alone from the two heights' variances, the horizontal left as the 3-D fusion made
+// it; the height's correlations dropped (the fused covariance block-diagonal: horizontal, z).
+void heightPerAxis(const UwbInput& u, const Eigen::Matrix4d& P, const Eigen::Matrix3d& R_m2, const ReflectionInput& r,
+                   Eigen::Vector3d* p, Eigen::Matrix3d* P_f) {
+  const double iu = 1.0 / P(2, 2), ir = 1.0 / R_m2(2, 2);
+  if (!(std::isfinite(iu) && std::isfinite(ir) && iu + ir > 0)) return;
+  p->z() = (iu * u.p_m.z() + ir * r.p_m.z()) / (iu + ir);
+  P_f->row(2).setZero();
+  P_f->col(2).setZero();
+  (*P_f)(2, 2) = 1.0 / (iu + ir);
+}
+
+// Does the reflection's own distance agree with the range? (Decides a gated pair.) The
+// reflection's depth is its weak direction (the cones' range band grows with the range); its
+// bearing is a direct per-frame measurement. A depth the range contradicts is released to the
+// range: the covariance along the line of sight grown by the squared disagreement, the bearing
+// kept. True when the reflection may go with the range (it agreed, or its depth was released).
+bool releaseDepthToRange(const ReflectionInput& r, const RangeInput& range, double var_range_m2,
+                         const FusionParams& params, Eigen::Matrix3d* R_m2) {
+  if (!(r.p_m.norm() > 1e-6)) return false;
+  const Eigen::Vector3d g = r.p_m.normalized();
+  const double var = g.dot(*R_m2 * g) + var_range_m2;
+  if (std::abs(r.p_m.norm() - range.range_m) <= params.range_gate_sigma * std::sqrt(var)) return true;
+  const double miss_m = r.p_m.norm() - range.range_m;
+  *R_m2 += (miss_m * miss_m) * g * g.transpose();
+  return true;
+}
+
+// The heights alone, on their own variances: the UWB's rests on the range finders
+// (uwb_height.hpp), which do not fail with its bearing. A reflection height they contradict (a
+// wrong reflection, the cones astray in elevation) is released: its covariance grown by the
+// squared disagreement along z and along the line of sight (its distance went with its height),
+// its azimuth kept. True when released.
+bool releaseHeight(const UwbInput& u, const ReflectionInput& r, const FusionParams& params, Eigen::Matrix3d* R_m2) {
+  if (!(params.height_gate_chi2 > 0)) return false;
+  const double dz_m = r.p_m.z() - u.p_m.z(), var_dz_m2 = u.cov(2, 2) + (*R_m2)(2, 2);
+  if (!(var_dz_m2 > 0 && dz_m * dz_m > params.height_gate_chi2 * var_dz_m2)) return false;
+  const Eigen::Vector3d g = r.p_m.norm() > 1e-6 ? Eigen::Vector3d(r.p_m.normalized()) : Eigen::Vector3d::UnitZ();
+  *R_m2 += dz_m * dz_m * (Eigen::Vector3d::UnitZ() * Eigen::Vector3d::UnitZ().transpose() + g * g.transpose());
+  return true;
+}
+
 FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r, const FusionParams& params,
                  double inflation, const std::optional<RangeInput>& range_in, int64_t t_ref_us) {
   const bool have_u = uwb_in && usable(*uwb_in);
@@ -100,24 +154,8 @@ FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r
   Eigen::Matrix3d R_m2 = r.cov_m2;  // at the UWB time already (atTime)
   const double var_range_m2 = params.range_sigma_m * params.range_sigma_m;
 
-  // Does the reflection's own distance agree with the range? (Decides a gated pair.)
-  bool refl_agrees_with_range = false;
-  if (have_range && r.p_m.norm() > 1e-6) {
-    const Eigen::Vector3d g = r.p_m.normalized();
-    const double var = g.dot(R_m2 * g) + var_range_m2;
-    refl_agrees_with_range = std::abs(r.p_m.norm() - range_in->range_m) <= params.range_gate_sigma * std::sqrt(var);
-  }
-
-  // The reflection's depth is its weak direction (the cones' range band grows with the range);
-  // its bearing is a direct per-frame measurement. A depth the range contradicts is released to
-  // the range: the covariance along the line of sight grown by the squared disagreement, the
-  // bearing kept.
-  if (have_range && !refl_agrees_with_range && r.p_m.norm() > 1e-6) {
-    const Eigen::Vector3d g = r.p_m.normalized();
-    const double miss_m = r.p_m.norm() - range_in->range_m;
-    R_m2 += (miss_m * miss_m) * g * g.transpose();
-    refl_agrees_with_range = true;
-  }
+  const bool refl_agrees_with_range = have_range && releaseDepthToRange(r, *range_in, var_range_m2, params, &R_m2);
+  const bool height_released = have_u && releaseHeight(*uwb_in, r, params, &R_m2);
 
   Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
   double j = 0.0;
@@ -164,7 +202,7 @@ FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r
     const Eigen::Matrix3d Iu = P.topLeftCorner<3, 3>().inverse();
     I_sum += Iu;
     b += Iu * uwb_in->p_m;
-  } else if (have_u && params.keep_gated_uwb_height && P(2, 2) > 0.0) {
+  } else if (have_u && (params.keep_gated_uwb_height || height_released) && P(2, 2) > 0.0) {
     // A gated UWB pose failed in bearing (the gate's case); its height rests on the range
     // finders, not on the bearing: kept as a measurement of z alone.
     const double var_z_m2 = P(2, 2) / inflation;
@@ -175,6 +213,9 @@ FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r
   Eigen::Matrix3d H = I_sum;
   if (use_range) {
     // Gauss-Newton on the range term: |p| ~ g^T p (g = p0/|p0|), so g^T p = r enters linearly.
+    // A linear fusion behind the reflection's line of sight (its depth released, the UWB's
+    // undetermined) would converge to the mirror image: started on the reflection's bearing then.
+    if (p.dot(r.p_m) <= 0.0 && r.p_m.norm() > 1e-6) p = r.p_m;
     for (int it = 0; it < params.gauss_newton_iterations; ++it) {
       if (p.norm() < 1e-6) break;
       const Eigen::Vector3d g = p.normalized();
@@ -182,7 +223,8 @@ FusedPose fuseAt(const std::optional<UwbInput>& uwb_in, const ReflectionInput& r
       p = H.ldlt().solve(b + g * range_in->range_m / var_range_m2);
     }
   }
-  const Eigen::Matrix3d P_f = H.inverse();
+  Eigen::Matrix3d P_f = H.inverse();
+  if (use_uwb && params.height_per_axis) heightPerAxis(*uwb_in, P, R_m2, r, &p, &P_f);
 
   FusedPose f;
   f.sources = kFusedReflection | (use_uwb ? kFusedUwb : 0u) | (use_range ? kFusedRange : 0u);
@@ -227,6 +269,13 @@ FusedPose fusePair(const std::optional<UwbInput>& uwb_in, const std::optional<Re
   if (!have_r) {
     FusedPose f = uwbOnly(*uwb_in, 1.0);
     f.utime = t_ref_us;
+    return f;
+  }
+  if (have_u && params.fuse_at_camera_time) {
+    // At the camera frame's time: the UWB pose moved there, the reflection left as it is.
+    const UwbInput u = uwbAtTime(*uwb_in, *refl_in, -skew_s, params);
+    FusedPose f = fuseAt(u, atTime(*refl_in, 0.0, params), params, inflation, range_in, refl_in->utime);
+    f.utime = refl_in->utime;
     return f;
   }
   FusedPose f = fuseAt(uwb_in, atTime(*refl_in, skew_s, params), params, inflation, range_in, t_ref_us);

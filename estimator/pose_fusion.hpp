@@ -18,10 +18,13 @@
 // ranges too), so sigma_r is set wider than the ranging noise.
 //
 // Guards against overconfident covariances:
-//  - time: everything is combined at the UWB pose's time (a joint pose refers to t_N, up to
-//    0.5 s before the message time): the reflection estimate (the last camera frame) is moved
-//    there along its tracker's velocity, its covariance grown by (velocity_sigma * skew)^2
-//    (without a velocity: left in place, grown by (max relative speed * skew)^2);
+//  - time: everything is combined at the camera frame's time (fuse_at_camera_time): the UWB pose
+//    (a joint pose refers to t_N, up to 0.5 s before the message time) is moved there along the
+//    reflection tracker's velocity, its position covariance grown by (velocity_sigma * skew)^2
+//    (without a velocity: left in place, grown by (max relative speed * skew)^2). The motion's
+//    uncertainty goes to the coarser source: moved the other way (the reflection to the UWB
+//    time, as before), 3 cm of it over 0.3 s swamped the reflection's 5 mm height indoors and
+//    gave the UWB's height a weight it does not have;
 //  - observed spread: a per-neighbour running mean of J over the fused (not gated) pairs
 //    (expected 3 for consistent inputs); when larger, both input covariances are scaled by
 //    mean(J)/3 (capped), so the fused covariance covers the disagreement the two sources show;
@@ -31,7 +34,22 @@
 //    fitted to the ranges, so its failure — a wrong bearing/heading before convergence or after a
 //    flip — is invisible in the range, whereas the reflection's bearing is a direct per-frame
 //    measurement) unless the reflection's own distance disagrees with the range (> range_gate_sigma);
-//    without a range, the source whose covariance has the smaller trace is kept, unchanged.
+//    without a range, the source whose covariance has the smaller trace is kept, unchanged;
+//  - height check (before the gate): the two heights alone beyond chi-square(1)
+//    (height_gate_chi2) on their own variances release the reflection's height: its covariance
+//    grown by the squared disagreement along z and along its line of sight, its azimuth kept
+//    (and the UWB height kept as a z measurement should the UWB pose be gated after all). The
+//    UWB height rests on the range finders (its variance from their residuals,
+//    sources/uwb_height.hpp), which do not fail with the UWB's bearing; a reflection off in
+//    height at the right distance (a wrong reflection, the cones astray in elevation; metres of
+//    height error at 4 m in scenario fusion) is what the range cannot see. Dropping such a
+//    reflection whole lost its bearing to the UWB's, metres off over water.
+// Height per axis (height_per_axis): the fused z is the information-weighted mean of the two z
+// alone (their variances), not of the 3-D fusion. Over water the reflection's covariance is its
+// particle cloud stretched 200 times along the long axis (reflection_covariance.hpp): the
+// height-depth correlation that stretching makes is not reliable enough to move the height by
+// (the UWB's, from the range finders, is within 4-6 cm); the 3-D fusion moved the fused height
+// 6 % past the UWB's, the per-axis one keeps it within 2 % (reflection-water seeds 11-13).
 // One source missing (no reflection in view / too old, UWB invalid or stale): the other passes
 // through unchanged; the result says which sources it used (FusionSources). Deterministic.
 #pragma once
@@ -81,6 +99,7 @@ struct FusionParams {
   double velocity_sigma_mps = 0.1;      // ... with the tracker's velocity: its error over the skew
   double max_skew_s = 0.5;              // reflection older than this: not fused
   double gate_chi2 = 16.27;             // chi-square, 3 dof, p = 0.999
+  double height_gate_chi2 = 10.83;      // the heights alone: chi-square, 1 dof, p = 0.999 (<= 0: no check)
   double spread_window = 50.0;          // running mean of J over about this many pairs
   double max_inflation = 25.0;          // cap of the spread scaling of the covariances
   double min_variance_m2 = 1e-4;        // floor on each input's position variances (1 cm)
@@ -89,11 +108,13 @@ struct FusionParams {
   double max_range_age_s = 0.5;         // older range: not used
   int gauss_newton_iterations = 5;
   bool keep_gated_uwb_height = false;   // a gated UWB pose still gives the height (its z variance)
+  bool fuse_at_camera_time = true;      // combine at the camera frame's time (else at the UWB pose's)
+  bool height_per_axis = true;          // the fused height from the two heights alone (see above)
 };
 
 struct FusedPose {
   bool valid = false;
-  int64_t utime = 0;              // µs, the time the estimate refers to (the UWB pose's, else the reflection's)
+  int64_t utime = 0;              // µs, the time the estimate refers to (the camera frame's when fused, else the source's)
   unsigned sources = kFusedNone;  // which inputs the estimate rests on (FusionSources bits)
   bool gated = false;             // both were present but disagreed: one was dropped
   Eigen::Vector3d p_m = Eigen::Vector3d::Zero();      // frame L_i
