@@ -12,7 +12,7 @@ add_library(glint_estimator STATIC
   swarm_estimator.cpp
   swarm_estimator_warm.cpp
   joint_refiner.cpp
-  reflection.cpp
+  reflection.cpp reflection_depth.cpp
   marker_baseline.cpp
   pose_fusion.cpp)
 glint_room(glint_estimator estimator)

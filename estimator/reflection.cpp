@@ -209,7 +209,7 @@ int sampleInliers(const ReflectionCones& c, int n, std::mt19937_64& rng,
 
 ReflectionEstimator::ReflectionEstimator(const ReflectionParams& params,
                                          const ParticleFilterParams& pf, std::uint64_t seed)
-    : params_(params), pf_(pf), seed_(seed), rng_(seed) {
+    : params_(params), pf_(pf), seed_(seed), rng_(seed), depth_(pf.depth) {
   pf_.particles = std::max(1, pf_.particles);
 }
 
@@ -221,6 +221,8 @@ void ReflectionEstimator::reset() {
   vel_.clear();
   w_.clear();
   inliers_.clear();
+  depth_.reset();
+  last_ = PositionEstimate{};
 }
 
 void ReflectionEstimator::initFrom(const std::vector<Eigen::Vector3d>& pts) {
@@ -387,6 +389,28 @@ void ReflectionEstimator::normalizeAndResample() {
 }
 
 PositionEstimate ReflectionEstimator::estimate() const {
+  if (!initialized_) {
+    PositionEstimate e;
+    e.t_s = t_last_s_;
+    return e;
+  }
+  return last_;
+}
+
+void ReflectionEstimator::smoothDepth(FrameStatus status, double z_o_m, PositionEstimate* e) {
+  const double range_m = e->position_m.norm();
+  if (!e->valid || !(range_m > 1e-6)) return;
+  const Eigen::Vector3d b = e->position_m / range_m;
+  double filtered_m = range_m;
+  if (status == FrameStatus::kUpdated) {
+    filtered_m = depth_.update(e->t_s, range_m, e->velocity_mps.dot(b), z_o_m);
+  } else if (depth_.initialized()) {
+    filtered_m = depth_.predict(e->t_s);  // no depth measured this frame: the filter's prediction
+  }
+  e->position_m = b * filtered_m;
+}
+
+PositionEstimate ReflectionEstimator::cloudEstimate() const {
   PositionEstimate e;
   e.t_s = t_last_s_;
   if (!initialized_) return e;
@@ -445,6 +469,7 @@ FrameResult ReflectionEstimator::update(double t_s, const ReflectionMeasurement&
   if (n_in > 0) {
     if (!initialized_) {
       initFrom(inliers_);
+      depth_.reset();
     } else {
       predict(dt);
       updateInliers(inliers_);
@@ -461,7 +486,9 @@ FrameResult ReflectionEstimator::update(double t_s, const ReflectionMeasurement&
   } else {
     res.status = FrameStatus::kNotInitialized;
   }
-  res.estimate = estimate();
+  res.estimate = cloudEstimate();
+  if (initialized_) smoothDepth(res.status, m.z_o_m, &res.estimate);
+  last_ = res.estimate;
   return res;
 }
 

@@ -20,6 +20,7 @@
 //    be z_m - z_o (z_m = the transmitter's maximum height above the surface), not z_m.
 #pragma once
 
+#include "estimator/reflection_depth.hpp"
 #include "geometry/fresnel.hpp"
 
 #include <Eigen/Core>
@@ -165,6 +166,9 @@ struct ParticleFilterParams {
   // too (the angular kernel drives the resampling), the range kernel then weights every particle
   // alike and the cloud drifts on its velocity: tens of percent of the range beyond 30 m.
   double reset_fraction = 0.02;
+  // Time filtering of the estimate's depth beyond what the cloud averages (reflection_depth.hpp):
+  // the resetting above makes the cloud's range follow each frame's intersection.
+  DepthSmootherParams depth;
 };
 
 enum class FrameStatus {
@@ -197,6 +201,7 @@ class ReflectionEstimator {
                                const ParticleFilterParams& pf = {}, std::uint64_t seed = 1);
 
   FrameResult update(double t_s, const ReflectionMeasurement& m);
+  // The last frame's estimate: the cloud's mean and scatter, its range time-filtered (depth).
   PositionEstimate estimate() const;
   bool initialized() const { return initialized_; }
   void reset();
@@ -213,6 +218,8 @@ class ReflectionEstimator {
   void resetFromInliers(const std::vector<Eigen::Vector3d>& pts);
   void updateDirect(const Eigen::Vector3d& b_d);
   void normalizeAndResample();
+  PositionEstimate cloudEstimate() const;
+  void smoothDepth(FrameStatus status, double z_o_m, PositionEstimate* e);
 
   ReflectionParams params_;
   ParticleFilterParams pf_;
@@ -224,6 +231,8 @@ class ReflectionEstimator {
   std::vector<Eigen::Vector3d> pos_, vel_, scratch_pos_, scratch_vel_;
   std::vector<double> w_;
   std::vector<Eigen::Vector3d> inliers_;
+  DepthSmoother depth_;
+  PositionEstimate last_;  // estimate() between frames
 };
 
 // One filter per transmitter id, each seeded from (seed, id).

@@ -246,9 +246,11 @@ Comparison compare(const Geometry& g, std::uint64_t seed) {
 
 }  // namespace
 
-// Calm water, 30-36 m: x error <= 8 % of the range; laterally (y) better than the baseline at its
-// best. Along x the baseline at its best time constant still wins (about 2.8 % against 3.9 % of
-// the range here, seed 2: 1.31 m against 0.76 m): the filter is held to twice its x MAE, not to parity.
+// Calm water, 30-36 m: x error <= 8 % of the range, and no worse than the baseline at its best
+// time constant along x (parity) while better laterally (y). The baseline wins nothing along x
+// from the triangulation itself (4.9 % of the range frame by frame, the cones' intersection 4.2 %)
+// but from its 1 s low-pass, paid for with 0.36 m of lateral lag; the filter's depth smoothing
+// (estimator/reflection_depth.hpp) gets there without the lag: 2.2-2.7 % against 2.3-2.8 %.
 TEST(ReflectionAtRange, WaterBeyond30mThroughGlintReflect) {
   const Geometry g = water();
   for (std::uint64_t seed : {1u, 2u, 3u}) {
@@ -256,7 +258,7 @@ TEST(ReflectionAtRange, WaterBeyond30mThroughGlintReflect) {
     ASSERT_GT(c.reflect.frames, 900);
     EXPECT_LE(c.reflect.x_rel, 0.08) << "seed " << seed;
     EXPECT_LE(c.reflect.mae_m.y(), c.best_baseline.mae_m.y()) << "seed " << seed;
-    EXPECT_LE(c.reflect.x_mae_m, 2.0 * c.best_baseline.x_mae_m) << "seed " << seed;
+    EXPECT_LE(c.reflect.x_mae_m, c.best_baseline.x_mae_m) << "seed " << seed;
   }
 }
 
