@@ -24,7 +24,7 @@ target_link_libraries(glint_estimator PUBLIC glint_geometry glint_sanity Eigen3:
 # model, hence glint_vision.
 add_library(glint_localizer STATIC
   sources/source_status.cpp
-  sources/camera_frame.cpp
+  sources/camera_frame.cpp sources/stray_reflections.cpp
   sources/uwb_source.cpp
   sources/uwb_covariance.cpp
   sources/uwb_consistency.cpp

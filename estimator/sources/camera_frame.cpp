@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "estimator/sources/stray_reflections.hpp"
 #include "vision/camera_frames.hpp"
 
 namespace glint::estimator {
@@ -51,14 +52,22 @@ std::map<int, TransmitterView> groupByTransmitter(const BlobFrame& frame, int se
   auto toG = [&](double row, double col) {
     return pixelToG(model, row, col, frame.roll_rad, frame.pitch_rad, mount_pitch_rad);
   };
+  // A reflection the detector left labelled direct (stray_reflections.hpp) counts as a reflection.
+  std::vector<Eigen::Vector3d> bearings;
+  bearings.reserve(frame.blobs.size());
+  for (const auto& b : frame.blobs)
+    bearings.push_back(std::isfinite(b.row_px) && std::isfinite(b.col_px) ? toG(b.row_px, b.col_px)
+                                                                        : Eigen::Vector3d::Constant(NAN));
+  const std::vector<BlobKind> kinds = correctedKinds(frame, bearings);
   std::map<int, Seen> seen;
-  for (const auto& b : frame.blobs) {
+  for (std::size_t k = 0; k < frame.blobs.size(); ++k) {
+    const BlobSample& b = frame.blobs[k];
     if (b.transmitter_id < 0 || b.transmitter_id == self_id) continue;
     if (!std::isfinite(b.row_px) || !std::isfinite(b.col_px)) continue;
-    if (b.kind == BlobKind::kDirect) {
-      seen[b.transmitter_id].direct.push_back(toG(b.row_px, b.col_px));
+    if (kinds[k] == BlobKind::kDirect) {
+      seen[b.transmitter_id].direct.push_back(bearings[k]);
       seen[b.transmitter_id].direct_area.push_back(std::max(1, b.area_px));
-    } else if (b.kind == BlobKind::kReflection) {
+    } else if (kinds[k] == BlobKind::kReflection) {
       seen[b.transmitter_id].reflections.push_back(&b);
     }
   }

@@ -32,7 +32,7 @@ gtest_discover_tests(test_reflection TEST_PREFIX "reflection." DISCOVERY_TIMEOUT
 # The localizer: each source's status, the range window, the fused pose's sources; the swarm
 # estimator and the joint refinement. The simulated sensors (sensor_simulator.hpp) run the sim
 # world through the agents' AgentStateBuilder, hence glint_sim and glint_agent.
-add_executable(test_localizer test_sources.cpp test_swarm_estimator.cpp test_joint_refiner.cpp
+add_executable(test_localizer test_sources.cpp test_swarm_estimator.cpp test_joint_refiner.cpp test_stray_reflections.cpp
   test_estimator_sanity.cpp)
 target_link_libraries(test_localizer PRIVATE glint_estimator_node glint_agent glint_sim GTest::gtest_main)
 target_compile_definitions(test_localizer PRIVATE GLINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

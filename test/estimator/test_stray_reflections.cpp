@@ -1,0 +1,92 @@
+// A transmitter's second glint labelled "direct" by the detector (estimator/sources/stray_reflections.hpp):
+// counted as a reflection, so the direct bearing stays on the transmitter. Geometry: the observer's
+// BlueFOX UV fisheye level at 1.5 m over the surface (frame G: x forward, y left, z up), the
+// transmitter 20 m out, 2.5 m above the surface, its two LEDs 0.35 m apart across the view.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "estimator/sources/camera_frame.hpp"
+#include "estimator/sources/stray_reflections.hpp"
+#include "vision/camera_frames.hpp"
+
+namespace ge = glint::estimator;
+using Eigen::Vector3d;
+
+namespace {
+
+const glint::vision::OcamModel& model() {
+  static const auto m =
+      glint::vision::OcamModel::fromFile(std::string(GLINT_SOURCE_DIR) + "/config/cameras/calib_results_bf_uv_fe.txt");
+  return m;
+}
+
+constexpr double kZoM = 1.5;
+
+ge::BlobSample blobAt(const Vector3d& p_G, ge::BlobKind kind, int area, bool mirrored) {
+  const Vector3d q = mirrored ? Vector3d(p_G.x(), p_G.y(), -2.0 * kZoM - p_G.z()) : p_G;
+  const Eigen::Vector2d px = glint::vision::gravityToPixel(model(), q, 0.0, 0.0);
+  ge::BlobSample b;
+  b.transmitter_id = 1;
+  b.kind = kind;
+  b.row_px = px.x();
+  b.col_px = px.y();
+  b.area_px = area;
+  return b;
+}
+
+double elevationDeg(const Vector3d& b) { return std::atan2(b.z(), std::hypot(b.x(), b.y())) * 180.0 / M_PI; }
+
+}  // namespace
+
+// The LEDs merged into one direct blob, their glints apart: one glint paired, the other left
+// labelled direct. Without the correction the direct bearing falls halfway to the water.
+TEST(StrayReflections, SecondGlintLabelledDirectIsAReflection) {
+  const Vector3d centre(20.0, 0.0, 1.0), led_a(20.0, 0.175, 1.0), led_b(20.0, -0.175, 1.0);
+  ge::BlobFrame f;
+  f.height_m = kZoM;
+  f.blobs = {blobAt(centre, ge::BlobKind::kDirect, 28, false), blobAt(led_a, ge::BlobKind::kReflection, 15, true),
+             blobAt(led_b, ge::BlobKind::kDirect, 15, true)};
+  const ge::TransmitterView v = ge::groupByTransmitter(f, 0, model(), 0.0).at(1);
+  ASSERT_EQ(v.direct.size(), 1u);
+  EXPECT_NEAR(elevationDeg(v.measurement.direct), elevationDeg(centre), 0.1);
+  ASSERT_TRUE(v.measurement.has_reflection);
+  // The merged reflection is between the two glints: at the mirror image's elevation.
+  EXPECT_NEAR(elevationDeg(v.measurement.reflection), elevationDeg(Vector3d(20.0, 0.0, -2.0 * kZoM - 1.0)), 0.1);
+}
+
+// Real markers stay direct: two LEDs 0.35 m apart vertically at 8 m (close in elevation), and a
+// transmitter below the camera's height (its direct blob below the horizon) with its reflection.
+TEST(StrayReflections, RealMarkersStayDirect) {
+  {
+    ge::BlobFrame f;
+    f.height_m = kZoM;
+    f.blobs = {blobAt(Vector3d(8.0, 0.0, -0.2), ge::BlobKind::kDirect, 15, false),
+               blobAt(Vector3d(8.0, 0.0, -0.55), ge::BlobKind::kDirect, 15, false),
+               blobAt(Vector3d(8.0, 0.0, -0.2), ge::BlobKind::kReflection, 15, true)};
+    std::vector<Vector3d> bearings;
+    for (const auto& b : f.blobs) bearings.push_back(ge::pixelToG(model(), b.row_px, b.col_px, 0, 0, 0));
+    const auto kinds = ge::correctedKinds(f, bearings);
+    EXPECT_EQ(kinds[0], ge::BlobKind::kDirect);
+    EXPECT_EQ(kinds[1], ge::BlobKind::kDirect);
+    EXPECT_EQ(kinds[2], ge::BlobKind::kReflection);
+  }
+  {
+    // Another transmitter's glint under this one's second marker: only the same id's reflections count.
+    ge::BlobFrame f;
+    f.height_m = kZoM;
+    f.blobs = {blobAt(Vector3d(20.0, 0.0, 1.0), ge::BlobKind::kDirect, 15, false),
+               blobAt(Vector3d(20.0, 0.0, -1.4), ge::BlobKind::kDirect, 15, false),
+               blobAt(Vector3d(20.0, 0.0, 1.0), ge::BlobKind::kReflection, 15, true)};
+    f.blobs[2].transmitter_id = 2;
+    std::vector<Vector3d> bearings;
+    for (const auto& b : f.blobs) bearings.push_back(ge::pixelToG(model(), b.row_px, b.col_px, 0, 0, 0));
+    const auto kinds = ge::correctedKinds(f, bearings);
+    EXPECT_EQ(kinds[1], ge::BlobKind::kDirect);
+  }
+  // Bearings that do not match the blobs: nothing changes.
+  ge::BlobFrame f;
+  f.blobs.resize(2);
+  EXPECT_EQ(ge::correctedKinds(f, {}).size(), 2u);
+}
