@@ -12,6 +12,11 @@
 // transmitter's reflections, and nearer to it in elevation than to the transmitter's highest
 // direct blob, is a reflection. A transmitter's real markers are a few centimetres to decimetres
 // apart, its reflection 2 (z_o + h) / R below it, so at every range the rule tells them apart.
+// The other way round, a glint identified by its blink code while its direct blob is not yet
+// (fusion, 4 m out: the "direct" bearing 30 deg low, 2.7 m under the transmitter): a transmitter
+// without a reflection whose only direct blob lies below the horizon with an unidentified blob
+// straight above it at a mirror-consistent elevation is taken as seen in reflection only, i.e.
+// not used this frame (nothing to build a direct cone on; the filters predict).
 #pragma once
 
 #include <Eigen/Core>

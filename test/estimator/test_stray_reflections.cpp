@@ -90,3 +90,28 @@ TEST(StrayReflections, RealMarkersStayDirect) {
   f.blobs.resize(2);
   EXPECT_EQ(ge::correctedKinds(f, {}).size(), 2u);
 }
+
+// The glint identified, its direct blob not yet: the glint is not taken as the direct light (the
+// transmitter is left out of the frame); with a reflection of its own it stays direct.
+TEST(StrayReflections, GlintUnderAnUnidentifiedBlobIsNotDirect) {
+  const Vector3d p(4.0, 0.5, 0.0);
+  ge::BlobFrame f;
+  f.height_m = kZoM;
+  f.blobs = {blobAt(p, ge::BlobKind::kOther, 40, false), blobAt(p, ge::BlobKind::kDirect, 30, true)};
+  f.blobs[0].transmitter_id = -1;
+  EXPECT_EQ(ge::groupByTransmitter(f, 0, model(), 0.0).count(1), 0u);
+  // A real direct blob below the horizon (a transmitter lower than the camera) with its paired
+  // reflection and an unidentified blob above: direct.
+  const Vector3d low(4.0, 0.5, -0.8);
+  f.blobs = {blobAt(Vector3d(4.0, 0.5, 1.0), ge::BlobKind::kOther, 40, false), blobAt(low, ge::BlobKind::kDirect, 30, false),
+             blobAt(low, ge::BlobKind::kReflection, 30, true)};
+  f.blobs[0].transmitter_id = -1;
+  const auto views = ge::groupByTransmitter(f, 0, model(), 0.0);
+  ASSERT_EQ(views.count(1), 1u);
+  EXPECT_NEAR(elevationDeg(views.at(1).measurement.direct), elevationDeg(low), 0.1);
+  // An unidentified blob just above the "direct" one, both below the horizon: as a mirror pair
+  // they would put the transmitter 3.4 m under the surface (R 39 m); the direct blob stays.
+  f.blobs = {blobAt(Vector3d(4.0, 0.5, -0.5), ge::BlobKind::kOther, 40, false), blobAt(low, ge::BlobKind::kDirect, 30, false)};
+  f.blobs[0].transmitter_id = -1;
+  EXPECT_EQ(ge::groupByTransmitter(f, 0, model(), 0.0).count(1), 1u);
+}
