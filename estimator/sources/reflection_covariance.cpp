@@ -34,6 +34,9 @@ Eigen::Matrix3d consistentReflectionCovariance(const Eigen::Vector3d& p_G, const
   const Eigen::Matrix3d scaled = eig.eigenvectors() * lambda.cwiseProduct(k).asDiagonal() * eig.eigenvectors().transpose();
   const Eigen::Matrix3d F = lineOfSightBasis(p_G);
   Eigen::Matrix3d c = F.transpose() * scaled * F;  // line-of-sight frame
+  const double su = std::sqrt(std::max(0.0, params.up_scale));
+  c.row(2) *= su;
+  c.col(2) *= su;
   // Height of the transmitter above the surface: the gap between the rays is about 2 h / R.
   const double h_m = std::max(0.1, (std::isfinite(z_o_m) ? z_o_m : 0.0) + p_G.z());
   const double sd_bearing = range_m * params.bearing_sigma_rad;
@@ -60,6 +63,7 @@ ReflectionCovarianceParams ReflectionCovarianceParams::indoor() {
   ReflectionCovarianceParams p;
   p.major_scale = 0.5;
   p.minor_scale = 0.2;
+  p.up_scale = 0.2;
   p.bearing_sigma_rad = 0.05 * M_PI / 180.0;
   p.min_sigma_m = 0.005;
   p.depth_growth_mps = 0.3;
@@ -71,10 +75,11 @@ ReflectionCovarianceParams ReflectionCovarianceParams::indoor() {
 // the reflected ray, and the cones' intersection moves across the direct cone).
 ReflectionCovarianceParams ReflectionCovarianceParams::outdoor() {
   ReflectionCovarianceParams p;
-  p.major_scale = 200.0;
-  p.minor_scale = 2.0;
+  p.major_scale = 7.0;
+  p.minor_scale = 1.8;
+  p.up_scale = 0.1;
   p.bearing_sigma_rad = 0.05 * M_PI / 180.0;
-  p.elevation_sigma_rad = 3.0 * M_PI / 180.0;
+  p.elevation_sigma_rad = 0.0;
   p.min_sigma_m = 0.01;
   p.depth_growth_mps = 1.0;
   return p;

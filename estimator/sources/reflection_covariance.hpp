@@ -27,6 +27,9 @@ struct ReflectionCovarianceParams {
   // Scales of the cloud's variance along its long principal axis and its two short ones.
   double major_scale = 1.0;
   double minor_scale = 1.0;
+  // Then the variance along the line-of-sight frame's up axis scaled by this (the short axes mix
+  // lateral and up; indoors the cloud is far wider in height than the error).
+  double up_scale = 1.0;
   // Floors: the bearing's angular error (lateral and up: R * sigma) and the gap's (depth:
   // R^2 / (2 h) * sigma), rad; plus an absolute floor, m.
   double bearing_sigma_rad = 0.0;

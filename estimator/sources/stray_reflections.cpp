@@ -39,6 +39,33 @@ void markMirroredUnderUnidentified(const BlobFrame& frame, const std::vector<Eig
   }
 }
 
+// Rule 3: a "direct" blob below the horizon that, with one of its transmitter's reflections,
+// makes a mirror pair only beyond max_pair_range_m (R = 2 z_o / (tan el_d - tan el_r)): two glints
+// side by side, the upper taken as direct.
+void markFlatPairs(const BlobFrame& frame, const std::vector<Eigen::Vector3d>& bearings_G,
+                   const StrayReflectionParams& params, std::vector<BlobKind>* kinds) {
+  const double z_o_m = frame.height_m;
+  if (!(z_o_m > 0.0) || !std::isfinite(z_o_m)) return;
+  for (std::size_t k = 0; k < frame.blobs.size(); ++k) {
+    const auto& d = frame.blobs[k];
+    if ((*kinds)[k] != BlobKind::kDirect || d.transmitter_id < 0 || !bearings_G[k].allFinite()) continue;
+    const double el_d = elevationOf(bearings_G[k]);
+    if (!(el_d < 0.0)) continue;
+    const double az_d = azimuthOf(bearings_G[k]);
+    for (std::size_t j = 0; j < frame.blobs.size(); ++j) {
+      const auto& r = frame.blobs[j];
+      if ((*kinds)[j] != BlobKind::kReflection || r.transmitter_id != d.transmitter_id || !bearings_G[j].allFinite())
+        continue;
+      const double daz = std::abs(std::remainder(az_d - azimuthOf(bearings_G[j]), 2.0 * M_PI));
+      const double gap = std::tan(el_d) - std::tan(elevationOf(bearings_G[j]));
+      if (daz <= params.azimuth_tol_rad && gap * params.max_pair_range_m < 2.0 * z_o_m) {
+        (*kinds)[k] = BlobKind::kReflection;
+        break;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<BlobKind> correctedKinds(const BlobFrame& frame, const std::vector<Eigen::Vector3d>& bearings_G,
@@ -73,6 +100,7 @@ std::vector<BlobKind> correctedKinds(const BlobFrame& frame, const std::vector<E
       }
     }
   }
+  markFlatPairs(frame, bearings_G, params, &kinds);
   markMirroredUnderUnidentified(frame, bearings_G, params, &kinds);
   return kinds;
 }

@@ -16,7 +16,10 @@
 // (fusion, 4 m out: the "direct" bearing 30 deg low, 2.7 m under the transmitter): a transmitter
 // without a reflection whose only direct blob lies below the horizon with an unidentified blob
 // straight above it at a mirror-consistent elevation is taken as seen in reflection only, i.e.
-// not used this frame (nothing to build a direct cone on; the filters predict).
+// not used this frame (nothing to build a direct cone on; the filters predict). And when that
+// glint is even paired with the other glint as its "reflection" (the direct blob unidentified for a
+// few frames: the pair less than a pixel apart in elevation), a pair that could only mirror a
+// transmitter beyond max_pair_range_m is two glints: the upper is a reflection too.
 #pragma once
 
 #include <Eigen/Core>
@@ -29,6 +32,9 @@ namespace glint::estimator {
 
 struct StrayReflectionParams {
   double azimuth_tol_rad = 0.035;  // 2 deg: the glints of LEDs ~0.35 m apart, 10 m out and beyond
+  // A direct/reflection pair so flat that it would mirror a transmitter beyond this range is two
+  // glints (1.5 m over the surface: less than 0.9 deg apart in elevation, 4 px of the fisheye).
+  double max_pair_range_m = 200.0;
 };
 
 // The blobs' kinds with such strays turned into kReflection (same order as frame.blobs);

@@ -115,3 +115,21 @@ TEST(StrayReflections, GlintUnderAnUnidentifiedBlobIsNotDirect) {
   f.blobs[0].transmitter_id = -1;
   EXPECT_EQ(ge::groupByTransmitter(f, 0, model(), 0.0).count(1), 1u);
 }
+
+// The direct blob unidentified for a few frames and the two glints paired with each other (the
+// upper one taken as direct, 0.2 px above the other): a pair that would mirror a transmitter
+// beyond 200 m is two glints; the transmitter is left out of the frame. A real pair 20 m out stays.
+TEST(StrayReflections, TwoGlintsPairedWithEachOtherAreNotDirect) {
+  const Vector3d a(20.0, 0.175, 1.0), b(20.0, -0.175, 1.0);
+  ge::BlobFrame f;
+  f.height_m = kZoM;
+  f.blobs = {blobAt(Vector3d(20.0, 0.0, 1.0), ge::BlobKind::kOther, 28, false), blobAt(a, ge::BlobKind::kDirect, 15, true),
+             blobAt(b, ge::BlobKind::kReflection, 15, true)};
+  f.blobs[0].transmitter_id = -1;
+  f.blobs[1].row_px -= 0.2;  // the "direct" glint just above the other
+  EXPECT_EQ(ge::groupByTransmitter(f, 0, model(), 0.0).count(1), 0u);
+  f.blobs = {blobAt(a, ge::BlobKind::kDirect, 15, false), blobAt(a, ge::BlobKind::kReflection, 15, true)};
+  const auto views = ge::groupByTransmitter(f, 0, model(), 0.0);
+  ASSERT_EQ(views.count(1), 1u);
+  EXPECT_TRUE(views.at(1).measurement.has_reflection);
+}
