@@ -14,7 +14,10 @@
 // The particle filter already averages depth noise on the scale of its own cloud, so only the
 // excess over pass_sigma_m is filtered: R_meas = max(0, sd^2 - pass_sigma^2). Below it (indoors,
 // a few metres out: sd a few cm to decimetres) the filter passes the range through unchanged, and
-// the gain falls continuously as the range grows (no switch, no jump).
+// the gain falls continuously as the range grows (no switch, no jump). The variance is taken at
+// the measured range: on white noise that weighs short measurements more (-0.4 m at 33 m with
+// 1.5 m of noise); at the predicted range, or with the state in 1/R, the filter was unbiased there
+// but lost 0.04-0.15 m of x MAE on the slope-driven tracks of test_reflection_range.
 #pragma once
 
 #include <Eigen/Core>

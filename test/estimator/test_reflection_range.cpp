@@ -31,6 +31,7 @@
 
 #include "calib_path.hpp"
 #include "estimator/csv_io.hpp"
+#include "estimator/reflection_depth.hpp"
 #include "synth.hpp"
 
 namespace ge = glint::estimator;
@@ -271,4 +272,42 @@ TEST(ReflectionAtRange, Indoor6To10mThroughGlintReflect) {
     EXPECT_LE(c.reflect.x_mae_m, 0.3) << "seed " << seed;
     EXPECT_LE(c.reflect.x_mae_m, c.best_baseline.x_mae_m) << "seed " << seed;
   }
+}
+
+// The depth filter alone (estimator/reflection_depth.hpp), camera 1.5 m over the surface, 60 Hz:
+// 8 m out (depth noise R^2 / (2 z_o) * 0.007 rad = 0.15 m, below the 0.6 m the cloud averages) the
+// range passes through bit for bit; 33 m out (2.5 m) white noise of 1.5 m on a target closing at
+// 0.6 m/s is cut at least three times; the mean error stays within 0.5 m (the noise variance is
+// taken at the measured range, so short measurements weigh more: about -0.4 m here, 1.2 % of
+// the range; a variance at the predicted range or a filter on 1/R was unbiased on this white
+// noise but lost 0.04-0.15 m of x MAE on the range test's slope-driven tracks); bad input is
+// passed back, and the filter starts over on it.
+TEST(ReflectionDepth, PassesThroughNearSmoothsFarRefusesBadInput) {
+  ge::DepthSmoother near;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (int k = 0; k < 600; ++k) {
+    const double r = 8.0 + 0.1 * n01(rng);
+    ASSERT_EQ(near.update(k / kFps, r, 0.0, 1.5), r) << "frame " << k;
+  }
+  ge::DepthSmoother far;
+  double raw = 0, out = 0, bias = 0;
+  int n = 0;
+  for (int k = 0; k < 1200; ++k) {
+    const double t = k / kFps, truth = 36.0 - 0.6 * t;
+    const double z = truth + 1.5 * n01(rng);
+    const double f = far.update(t, z, -0.6, 1.5);
+    if (t < 5.0) continue;
+    raw += std::abs(z - truth);
+    out += std::abs(f - truth);
+    bias += f - truth;
+    ++n;
+  }
+  EXPECT_LT(out / n, raw / n / 3.0);
+  EXPECT_LT(std::abs(bias / n), 0.5);
+  EXPECT_TRUE(far.initialized());
+  EXPECT_TRUE(std::isnan(far.update(21.0, NAN, 0.0, 1.5)));
+  EXPECT_FALSE(far.initialized());
+  EXPECT_EQ(far.update(21.1, 30.0, 0.0, -1.0), 30.0);  // no camera height: passed through
+  EXPECT_EQ(far.update(21.2, 30.0, 0.0, 1.5), 30.0);   // starts over from the measurement
 }
