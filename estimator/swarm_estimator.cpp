@@ -196,7 +196,7 @@ void SwarmEstimator::processQueue(std::vector<std::string>* reasons) {
   }
   // Forget velocity no pending or future range can need (keep 5 s of margin).
   int64_t keep_from = latest_utime_ - 5000000;
-  const int64_t joint_keep_us = static_cast<int64_t>((params_.joint_window_s + params_.stale_after_s + 1.0) * 1e6);
+  const int64_t joint_keep_us = static_cast<int64_t>((jointWindowS() + params_.stale_after_s + 1.0) * 1e6);
   if (params_.joint) {
     keep_from = std::min(keep_from, latest_utime_ - joint_keep_us);
     for (auto it = pair_ranges_.begin(); it != pair_ranges_.end();) {
@@ -309,7 +309,7 @@ void SwarmEstimator::selectJointCandidates(const std::function<void(size_t)>& en
 
 void SwarmEstimator::gatherJointRanges(std::vector<NeighbourPose>* out, JointProblem* jp) {
   const AgentTrack& self_track = tracks_.at(self_id_);
-  const int64_t window_us = static_cast<int64_t>(params_.joint_window_s * 1e6);
+  const int64_t window_us = static_cast<int64_t>(jointWindowS() * 1e6);
   std::vector<int>& ids = jp->ids;
   // The ranges of the window among the candidates; neighbours with too few drop out (which can
   // thin the others, hence the loop).
@@ -429,7 +429,7 @@ void SwarmEstimator::gatherJointHeights(JointProblem* jp) {
   // Heights at each neighbour broadcast of the window, the observer's interpolated to that time.
   if (!(params_.joint_height_sigma_m > 0)) return;
   const AgentTrack& self_track = tracks_.at(self_id_);
-  const int64_t window_us = static_cast<int64_t>(params_.joint_window_s * 1e6);
+  const int64_t window_us = static_cast<int64_t>(jointWindowS() * 1e6);
   const double tau_s = jointTau();
   const int64_t t_n = jp->t_n;
   const int m = static_cast<int>(jp->ids.size());
@@ -531,7 +531,7 @@ std::vector<JointAgentState> SwarmEstimator::jointStart(const JointProblem& jp,
                                                         const std::function<void(size_t)>& ensure_pairwise,
                                                         std::vector<NeighbourPose>* out, bool* cold) const {
   // Starting point: the last joint solution carried to t_N (with its bias), else pairwise.
-  const int64_t window_us = static_cast<int64_t>(params_.joint_window_s * 1e6);
+  const int64_t window_us = static_cast<int64_t>(jointWindowS() * 1e6);
   const int64_t t_n = jp.t_n;
   const int m = static_cast<int>(jp.ids.size());
   std::vector<JointAgentState> solution(m);

@@ -110,6 +110,12 @@ struct SwarmEstimatorParams {
   // Joint refinement over the whole swarm's ranges (see the file comment).
   bool joint = true;
   double joint_window_s = 20.0;       // ranges and heights older than this (before t_N) are dropped
+  // ... times (neighbours heard / this) when more: a large swarm ranges each pair seldom (the
+  // radio's budget is shared by ~N²/2 pairs), and once its take-off and gathering left a 20 s
+  // window a twenty-aircraft swarm lost its observability (a recorded run: relative error 0.3 m
+  // at 16-28 s, 1.0 m at 36 s; with 40 s, 0.3-0.4 m throughout). Five aircraft do better with 20 s
+  // (odometry drift over a longer window: 0.355 m against 0.318 m after convergence). ≤ 0: fixed.
+  double joint_window_neighbours = 10.0;
   double joint_tau_s = 30.0;          // forgetting weight exp(−(t_N − t)/τ); ≤ 0: pairwise.tau_s
                                       // (the bias unknowns let it be longer than the pairwise τ)
   double joint_robust_k_sigma = 3.0;  // Cauchy scale in range σ (pairwise.range_sigma_m)
@@ -270,6 +276,12 @@ class SwarmEstimator {
   // The pairwise estimate of neighbour index a carried to t_N.
   JointAgentState pairwiseAtTn(const JointProblem& jp, int a, const std::function<void(size_t)>& ensure_pairwise,
                                std::vector<NeighbourPose>* out) const;
+  // The joint window (s): joint_window_s, longer for a large swarm (joint_window_neighbours).
+  double jointWindowS() const {
+    const double neighbours = static_cast<double>(tracks_.size() > 0 ? tracks_.size() - 1 : 0);
+    const double per = params_.joint_window_neighbours;
+    return params_.joint_window_s * (per > 0 ? std::max(1.0, neighbours / per) : 1.0);
+  }
   double jointTau() const { return params_.joint_tau_s > 0 ? params_.joint_tau_s : params_.pairwise.tau_s; }
 
   // The ranges of any two agents, per pair (lower id, higher id), by utime, deduplicated by utime.

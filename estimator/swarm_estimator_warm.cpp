@@ -2,7 +2,7 @@
 //
 // Kept: the joint refinement's window and its solution. The solution per neighbour (position,
 // heading, relative odometry bias) is what takes the swarm many seconds of motion to find; the
-// window — every agent's velocity history and the swarm's ranges over the last joint_window_s —
+// window — every agent's velocity history and the swarm's ranges over the last jointWindowS() —
 // is what makes the next solve as good as the last one: resumed with the solution alone, a
 // restarted estimator solved on half a second of ranges and its error was about twice the
 // others' for many seconds (a short window pins the headings poorly). Both are small: for five
@@ -25,7 +25,7 @@ WarmState SwarmEstimator::warmState() const {
   w.utime = latest_utime_;
   if (!params_.joint) return w;
   // What the next solve can use: the window before the latest time, and the stale margin.
-  const int64_t from = latest_utime_ - static_cast<int64_t>((params_.joint_window_s + params_.stale_after_s + 1.0) * 1e6);
+  const int64_t from = latest_utime_ - static_cast<int64_t>((jointWindowS() + params_.stale_after_s + 1.0) * 1e6);
   for (const auto& [id, track] : tracks_) {
     WarmTrack t{id, {}};
     for (const auto& s : track.segments)
