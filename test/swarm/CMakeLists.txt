@@ -72,7 +72,7 @@ gtest_discover_tests(test_host_launch DISCOVERY_TIMEOUT 30)
 # A swarm across three hosts: three network namespaces on a bridge in the test's own namespace,
 # udpm ttl=1, per-host glint-launch; the one-host run's figures within 10 % (multi-process).
 # Two live swarms of 16 processes at speed 2 share the two cores: nothing else may run beside them.
-glint_process_test(test_lan TIMEOUT 280 SERIAL TOOLS glint-eval)
+glint_process_test(test_lan TIMEOUT 420 SERIAL TOOLS glint-eval)
 # A scenario's swarm_key: glint-launch refuses a bad key before starting anything and hands a
 # good one to every child (multi-process, in a private network namespace).
 glint_process_test(test_scenario_key TIMEOUT 120 TOOLS glint-eval)

@@ -7,9 +7,9 @@
 // namespace with only lo) within 10 %: convergence time, relative error and formation error
 // after convergence. Both runs go at the same time, so that they share the machine's load
 // (live runs are not repeatable bit for bit: a run's figures vary by some 5 % from run to run;
-// when one pair is not within 10 %, the medians of three pairs are compared, or the LAN's median
-// must lie within 10 % of the one-host runs' own spread). Host A's recording
-// must hold every host's traffic, the LAN's veths must have carried it, and no namespace may have
+// when one pair is not within 10 %, the medians of three pairs are compared, then of five if
+// needed, or the LAN's median must lie within 10 % of the one-host runs' own spread). Host A's
+// recording must hold every host's traffic, the LAN's veths must have carried it, and no namespace may have
 // any interface or route but the test LAN's.
 //
 // GLINT_LAN_BIN_DIRS=dirA:dirB:dirC runs each host's glint-launch (and everything it starts)
@@ -214,38 +214,49 @@ TEST_F(Lan, FiveAircraftOnThreeHostsGiveTheOneHostFigures) {
   // loaded machine one run in several is an outlier (a formation error 1.6x its neighbours'),
   // on either side. So when the first pair is not within 10 %, two more pairs are run and each
   // LAN figure's median must be within 10 % of the one-host runs' median, or within 10 % of the
-  // range the three one-host runs spanned themselves (the convergence time alone moves by 0.5 s,
-  // over 10 %, between one-host runs): one outlier run cannot decide either way.
-  auto within = [](const Figures& x, const Figures& r) {
-    return std::abs(x.convergence_s - r.convergence_s) <= 0.1 * r.convergence_s &&
-           std::abs(x.relative_after_m - r.relative_after_m) <= 0.1 * r.relative_after_m &&
-           std::abs(x.formation_after_m - r.formation_after_m) <= 0.1 * r.formation_after_m;
-  };
+  // range the one-host runs spanned themselves (the convergence time alone moves by 0.5 s, over
+  // 10 %, between one-host runs): one outlier run cannot decide either way. Three pairs still
+  // left it to chance (one-host formation errors of 0.157-0.178 m in four runs of one session, a
+  // LAN median of 0.186 m failing against three of 0.157-0.163 m), so a miss after three pairs
+  // runs two more and judges the medians and the spread of five.
   std::vector<Figures> refs{ref}, lans{lan};
-  if (!within(lan, ref)) {
-    for (const char* pair : {"/2", "/3"}) {
+  const std::vector<std::pair<const char*, double Figures::*>> fields{
+      {"convergence time", &Figures::convergence_s},
+      {"relative error after convergence", &Figures::relative_after_m},
+      {"formation error after convergence", &Figures::formation_after_m}};
+  // Empty when every figure passes, else what failed.
+  auto misses = [&]() {
+    ref = medianOf(refs);
+    lan = medianOf(lans);
+    std::string why;
+    for (const auto& [name, field] : fields) {
+      double lo = ref.*field, hi = ref.*field;
+      for (const Figures& r : refs) lo = std::min(lo, r.*field), hi = std::max(hi, r.*field);
+      const bool near = std::abs(lan.*field - ref.*field) <= 0.1 * ref.*field;
+      const bool near_one_host_spread = refs.size() > 1 && lan.*field >= 0.9 * lo && lan.*field <= 1.1 * hi;
+      if (!(near || near_one_host_spread))
+        why += std::string(name) + ": LAN " + std::to_string(lan.*field) + " against one host " +
+               std::to_string(ref.*field) + " (one-host runs " + std::to_string(lo) + " to " + std::to_string(hi) +
+               ")\n";
+    }
+    return why;
+  };
+  for (const size_t pairs : {3u, 5u}) {
+    if (misses().empty()) break;
+    while (refs.size() < pairs) {
       Figures r, l;
-      runPair(base + pair, &r, &l);
+      runPair(base + "/" + std::to_string(refs.size() + 1), &r, &l);
       if (HasFatalFailure()) return;
       refs.push_back(r);
       lans.push_back(l);
     }
-    ref = medianOf(refs);
-    lan = medianOf(lans);
-    std::printf("medians of three pairs: one host %.2f s, %.3f m, %.3f m; LAN %.2f s, %.3f m, %.3f m\n", ref.convergence_s,
-                ref.relative_after_m, ref.formation_after_m, lan.convergence_s, lan.relative_after_m, lan.formation_after_m);
+    misses();  // the medians, for the line below
+    std::printf("medians of %zu pairs: one host %.2f s, %.3f m, %.3f m; LAN %.2f s, %.3f m, %.3f m\n", refs.size(),
+                ref.convergence_s, ref.relative_after_m, ref.formation_after_m, lan.convergence_s, lan.relative_after_m,
+                lan.formation_after_m);
   }
-  for (auto [name, field] : {std::pair{"convergence time", &Figures::convergence_s},
-                             std::pair{"relative error after convergence", &Figures::relative_after_m},
-                             std::pair{"formation error after convergence", &Figures::formation_after_m}}) {
-    double lo = ref.*field, hi = ref.*field;
-    for (const Figures& r : refs) lo = std::min(lo, r.*field), hi = std::max(hi, r.*field);
-    const bool near = std::abs(lan.*field - ref.*field) <= 0.1 * ref.*field;
-    const bool near_one_host_spread = refs.size() > 1 && lan.*field >= 0.9 * lo && lan.*field <= 1.1 * hi;
-    EXPECT_TRUE(near || near_one_host_spread)
-        << name << ": LAN " << lan.*field << " against one host " << ref.*field << " (one-host runs " << lo << " to "
-        << hi << ")";
-  }
+  const std::string why = misses();
+  EXPECT_TRUE(why.empty()) << why;
 
   // Host A's recorder heard every host: every aircraft's poses and every process's heartbeat.
   const auto channels = channelsIn(base + "/1/host-a/swarm.lcmlog");
