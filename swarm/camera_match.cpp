@@ -5,24 +5,13 @@
 #include <cmath>
 #include <tuple>
 
-namespace glint::eval {
+#include "geometry/line_of_sight.hpp"
 
-Eigen::Matrix3d lineOfSightFrame(const Eigen::Vector3d& los_m) {
-  Eigen::Matrix3d f = Eigen::Matrix3d::Identity();
-  if (!(los_m.norm() > 1e-9)) return f;
-  const Eigen::Vector3d d = los_m.normalized();
-  Eigen::Vector3d lat = Eigen::Vector3d::UnitZ().cross(d);  // horizontal, left of the line of sight
-  if (lat.norm() < 1e-9) lat = Eigen::Vector3d::UnitY();
-  lat.normalize();
-  f.col(0) = d;
-  f.col(1) = lat;
-  f.col(2) = d.cross(lat);
-  return f;
-}
+namespace glint::eval {
 
 void AxisConsistency::add(const EstimateError& e) {
   if (!e.has_cov || !e.cov_m2.allFinite() || !e.err_local_m.allFinite()) return;
-  const Eigen::Matrix3d F = lineOfSightFrame(e.true_local_m);
+  const Eigen::Matrix3d F = geometry::lineOfSightBasis(e.true_local_m);
   const Eigen::Vector3d e_los = F.transpose() * e.err_local_m;
   const Eigen::Matrix3d P_los = F.transpose() * e.cov_m2 * F;
   for (int a = 0; a < 3; ++a)

@@ -21,9 +21,6 @@
 
 namespace glint::eval {
 
-// The line-of-sight frame of a relative position (frame L_i): columns depth, lateral, up-ish.
-Eigen::Matrix3d lineOfSightFrame(const Eigen::Vector3d& los_m);
-
 // Per-axis normalized errors, mean of e_a^2 / P_aa, in L_i and in the line-of-sight frame.
 class AxisConsistency {
  public:

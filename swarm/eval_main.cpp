@@ -46,6 +46,7 @@
 #include <glint/status_t.hpp>
 #include <glint/truth_t.hpp>
 
+#include "geometry/line_of_sight.hpp"
 #include "runtime/data_dir.hpp"
 #include "runtime/log_bus.hpp"
 #include "runtime/signing.hpp"
@@ -388,7 +389,7 @@ void writeConsistencyCsv(const ev::RunReport& report, const fs::path& out_dir) {
   for (const auto& e : report.errors) {
     if (!e.has_cov) continue;
     const auto eps = ev::positionNees(e.err_local_m, e.cov_m2);
-    const Eigen::Matrix3d F = ev::lineOfSightFrame(e.true_local_m);
+    const Eigen::Matrix3d F = glint::geometry::lineOfSightBasis(e.true_local_m);
     const Eigen::Vector3d el = F.transpose() * e.err_local_m;
     const Eigen::Vector3d sd = (F.transpose() * e.cov_m2 * F).diagonal().cwiseMax(0.0).cwiseSqrt();
     csv.out() << num(e.t_s, 3) << ',' << e.observer << ',' << e.target << ',' << ev::sourceName(e.source) << ','

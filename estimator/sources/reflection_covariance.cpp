@@ -8,19 +8,6 @@
 
 namespace glint::estimator {
 
-Eigen::Matrix3d lineOfSightBasis(const Eigen::Vector3d& p_m) {
-  Eigen::Matrix3d f = Eigen::Matrix3d::Identity();
-  if (!(p_m.norm() > 1e-9)) return f;
-  const Eigen::Vector3d d = p_m.normalized();
-  Eigen::Vector3d lat = Eigen::Vector3d::UnitZ().cross(d);  // horizontal, left of the line of sight
-  if (lat.norm() < 1e-9) lat = Eigen::Vector3d::UnitY();
-  lat.normalize();
-  f.col(0) = d;
-  f.col(1) = lat;
-  f.col(2) = d.cross(lat);
-  return f;
-}
-
 Eigen::Matrix3d consistentReflectionCovariance(const Eigen::Vector3d& p_G, const Eigen::Matrix3d& cloud_G, double z_o_m,
                                                double t_no_reflection_s, const ReflectionCovarianceParams& params) {
   const Eigen::Matrix3d sym = 0.5 * (cloud_G + cloud_G.transpose());

@@ -20,6 +20,8 @@
 
 #include <Eigen/Core>
 
+#include "geometry/line_of_sight.hpp"
+
 namespace glint::estimator {
 
 struct ReflectionCovarianceParams {
@@ -47,7 +49,7 @@ struct ReflectionCovarianceParams {
 };
 
 // The line-of-sight frame of p (frame G or L_i; z up): columns depth, lateral (horizontal), up-ish.
-Eigen::Matrix3d lineOfSightBasis(const Eigen::Vector3d& p_m);
+using geometry::lineOfSightBasis;
 
 // The consistent covariance (frame G) of the estimate p_G (camera frame G, z up) with the cloud's
 // covariance cloud_G, z_o_m the camera's height above the surface, t_no_reflection_s the time
