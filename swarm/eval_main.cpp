@@ -56,6 +56,7 @@
 #include "swarm/eval_dataset.hpp"
 #include "swarm/phase_report.hpp"
 #include "swarm/formation_message.hpp"
+#include "swarm/truth_message.hpp"
 #include "swarm/restarts_summary.hpp"
 
 #ifndef GLINT_SCRIPTS_DIR
@@ -119,16 +120,7 @@ bool finiteAll(const double* v, int n) {
 }
 
 void handleTruth(const glint::truth_t& msg, LogContents& log) {
-  ev::TruthSample sample;
-  sample.utime = msg.utime;
-  for (int k = 0; k < msg.num_agents; ++k) {
-    ev::AgentTruth a;
-    a.position_m = Eigen::Vector3d(msg.position_m[k][0], msg.position_m[k][1], msg.position_m[k][2]);
-    a.yaw_rad = msg.yaw_rad[k];
-    a.frame_yaw_rad = msg.frame_yaw_rad[k];
-    sample.agents[msg.agent_id[k]] = a;  // non-finite entries are dropped by TruthTrack
-  }
-  log.truth.push_back(std::move(sample));
+  log.truth.push_back(ev::toTruthSample(msg));
 }
 
 void handleFormation(const glint::formation_t& msg, LogContents& log) {

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "swarm/formation_message.hpp"
+#include "swarm/truth_message.hpp"
 #include "swarm/restarts_summary.hpp"
 
 namespace glint::swarm {
@@ -15,16 +16,7 @@ namespace ev = glint::eval;
 void LiveRecovery::onTruth(const glint::truth_t& msg) {
   if (msg.num_agents < 0 || static_cast<size_t>(msg.num_agents) > msg.agent_id.size()) return;
   if (t0_utime_ < 0) t0_utime_ = msg.utime;
-  ev::TruthSample sample;
-  sample.utime = msg.utime;
-  for (int k = 0; k < msg.num_agents; ++k) {
-    ev::AgentTruth a;
-    a.position_m = Eigen::Vector3d(msg.position_m[k][0], msg.position_m[k][1], msg.position_m[k][2]);
-    a.yaw_rad = msg.yaw_rad[k];
-    a.frame_yaw_rad = msg.frame_yaw_rad[k];
-    sample.agents[msg.agent_id[k]] = a;  // non-finite entries are dropped by TruthTrack
-  }
-  truth_.push_back(std::move(sample));
+  truth_.push_back(ev::toTruthSample(msg));
 }
 
 void LiveRecovery::onFormation(const glint::formation_t& msg) {
