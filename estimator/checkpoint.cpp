@@ -22,6 +22,7 @@ constexpr int64_t kMaxUtime = 4102444800LL * 1000000LL;  // 2100-01-01, as sanit
 constexpr int kMaxId = 1023;
 constexpr int64_t kMaxRangeLeadUs = 10'000'000;
 constexpr double kMaxDistanceM = 1000.0, kMaxBiasMps = 1.0, kMaxSpeedMps = 50.0, kMaxHeightM = 1000.0;
+constexpr double kMaxHeadingInfo = 1e8;  // rad⁻²: a heading known to 0.006°
 
 uint64_t fnv1a64(const std::string& s) {
   uint64_t h = 1469598103934665603ULL;
@@ -114,6 +115,15 @@ WarmState parsePayload(const json& j, int expected_self_id) {
     n.p_m = vector<3>(member(ns[k], "p_m", f), f + "p_m", kMaxDistanceM);
     n.yaw_rad = number(member(ns[k], "yaw_rad", f), f + "yaw_rad", 8 * M_PI);
     n.bias_mps = vector<2>(member(ns[k], "bias_mps", f), f + "bias_mps", kMaxBiasMps);
+    if (ns[k].contains("heading_prior")) {  // optional: absent in checkpoints of estimators without it
+      const json& hp = ns[k]["heading_prior"];
+      const std::string g = f + "heading_prior.";
+      n.heading_prior_yaw_rad = number(member(hp, "yaw_rad", g), g + "yaw_rad", 8 * M_PI);
+      n.heading_prior_info_per_rad2 = number(member(hp, "info_per_rad2", g), g + "info_per_rad2", kMaxHeadingInfo);
+      if (n.heading_prior_info_per_rad2 < 0) throw Fail(g + "info_per_rad2: negative");
+      n.heading_prior_utime = utime(member(hp, "utime", g), g + "utime");
+      if (n.heading_prior_utime > w.utime) throw Fail(g + "utime: later than the checkpoint's");
+    }
     if (n.utime > w.utime) throw Fail(f + "utime: later than the checkpoint's");
     w.neighbours.push_back(n);
   }
@@ -172,9 +182,14 @@ std::string encodeCheckpoint(const WarmState& w) {
   j["self_id"] = w.self_id;
   j["utime"] = w.utime;
   j["neighbours"] = json::array();
-  for (const auto& n : w.neighbours)
-    j["neighbours"].push_back(
-        {{"id", n.id}, {"utime", n.utime}, {"p_m", vec(n.p_m)}, {"yaw_rad", n.yaw_rad}, {"bias_mps", vec(n.bias_mps)}});
+  for (const auto& n : w.neighbours) {
+    json nj = {{"id", n.id}, {"utime", n.utime}, {"p_m", vec(n.p_m)}, {"yaw_rad", n.yaw_rad}, {"bias_mps", vec(n.bias_mps)}};
+    if (n.heading_prior_info_per_rad2 > 0)
+      nj["heading_prior"] = {{"yaw_rad", n.heading_prior_yaw_rad},
+                             {"info_per_rad2", n.heading_prior_info_per_rad2},
+                             {"utime", n.heading_prior_utime}};
+    j["neighbours"].push_back(nj);
+  }
   j["tracks"] = json::array();
   for (const auto& t : w.tracks) {
     json segs = json::array();

@@ -146,10 +146,11 @@ class BlockPattern {
 class NormalEquations {
  public:
   NormalEquations(const JointRefinerParams& params, const std::vector<JointRange>& ranges,
-                  const std::vector<JointHeight>& heights, int m)
+                  const std::vector<JointHeight>& heights, const std::vector<JointHeadingPrior>& priors, int m)
       : params_(params),
         ranges_(ranges),
         heights_(heights),
+        priors_(priors),
         m_(m),
         with_bias_(params.bias_sigma_mps > 0),
         c2_(params.robust_k_sigma * params.robust_k_sigma),
@@ -175,6 +176,7 @@ class NormalEquations {
     scatterPairBlocks(Hs);
     addHeights(f, Hs, gs, &total);
     addBiasPrior(s, Hs, gs, &total);
+    addHeadingPriors(s, Hs, gs, &total);
     return total;
   }
 
@@ -273,9 +275,23 @@ class NormalEquations {
     }
   }
 
+  void addHeadingPriors(const std::vector<JointAgentState>& s, BlockPattern& Hs, Eigen::VectorXd& gs,
+                        double* total) const {
+    for (size_t a = 0; a < priors_.size() && a < s.size(); ++a) {
+      const double info = priors_[a].info_per_rad2;
+      if (!(info > 0)) continue;
+      const double e = std::remainder(s[a].yaw_rad - priors_[a].yaw_rad, 2 * M_PI);
+      const int j = kBlock * static_cast<int>(a) + 3;
+      Hs.diag(j) += info;
+      gs(j) += info * e;
+      *total += 0.5 * info * e * e;
+    }
+  }
+
   const JointRefinerParams& params_;
   const std::vector<JointRange>& ranges_;
   const std::vector<JointHeight>& heights_;
+  const std::vector<JointHeadingPrior>& priors_;
   const int m_;
   const bool with_bias_;
   const double c2_, inv_sd_, inv_sh_;
@@ -337,7 +353,8 @@ std::vector<Eigen::Matrix4d> marginalCovariances(const Factorisation& factors, i
 }  // namespace
 
 JointResult JointRefiner::solve(const std::vector<JointRange>& ranges, const std::vector<JointHeight>& heights,
-                                std::vector<JointAgentState>* states) const {
+                                std::vector<JointAgentState>* states,
+                                const std::vector<JointHeadingPrior>& priors) const {
   JointResult result;
   const int m = static_cast<int>(states->size());
   const int n = kBlock * m;
@@ -345,8 +362,8 @@ JointResult JointRefiner::solve(const std::vector<JointRange>& ranges, const std
   SpMat A = H.matrix();
   Factorisation factors(A);
   Eigen::VectorXd g(n), g_trial(n);
-  double lambda = 1e-3;
-  NormalEquations equations(params_, ranges, heights, m);
+  double lambda = params_.initial_damping;
+  NormalEquations equations(params_, ranges, heights, priors, m);
 
   double current = equations.linearise(*states, H, g);
   for (int it = 0; it < params_.max_iterations; ++it) {

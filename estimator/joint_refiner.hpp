@@ -10,6 +10,7 @@
 // the gauge (a common velocity of all agents changes no range), with a zero-mean prior σ_b.
 //   range residual     ‖p_a(t_k) − p_b(t_k)‖ − d_k                         (σ_d, Cauchy)
 //   height residual    (h_a − h_0)(t) − (p_a(t) − p_0(t))_z                  (σ_h, quadratic)
+//   heading prior      ψ_a − ψ̄_a                                            (optional, per neighbour)
 // Each residual carries a forgetting weight exp(−(t_N − t)/τ).
 #pragma once
 
@@ -41,6 +42,12 @@ struct JointRefinerParams {
   double robust_k_sigma = 3.0;    // Cauchy scale c = k·σ_d (NLOS outliers are +0.5..3 m)
   double bias_sigma_mps = 0.02;   // prior of each neighbour's relative odometry bias; ≤ 0: no bias unknowns
   int max_iterations = 5;
+  // Levenberg–Marquardt damping at the first iteration (× the diagonal). A hovering swarm's
+  // headings and odometry biases lie along a long narrow valley of the cost: at 1e-3 the few
+  // warm-started iterations per call crawled along it without reaching the optimum (a recorded
+  // five-aircraft formation-converge run: relative error after convergence 0.318 m, heading
+  // 12.2°, against 0.296 m and 11.5° at 1e-5).
+  double initial_damping = 1e-5;
   double converged_step = 1e-3;   // max |Δx| (m, rad) of the last accepted step, or
   double converged_cost_decrease = 1e-6;  // its cost decrease relative to the cost
   bool covariance = true;         // compute JointResult::cov (one sparse solve per unknown kept)
@@ -50,6 +57,12 @@ struct JointAgentState {
   Eigen::Vector3d p_m = Eigen::Vector3d::Zero();  // L_0, at t_N
   double yaw_rad = 0.0;                           // L_a in L_0
   Eigen::Vector2d bias_mps = Eigen::Vector2d::Zero();  // odometry bias relative to the observer's, L_a
+};
+
+// What earlier windows said of a neighbour's heading (ψ_a ~ N(yaw_rad, 1/info_per_rad2)); info 0: none.
+struct JointHeadingPrior {
+  double yaw_rad = 0.0;
+  double info_per_rad2 = 0.0;
 };
 
 struct JointResult {
@@ -66,8 +79,10 @@ class JointRefiner {
   explicit JointRefiner(JointRefinerParams params) : params_(params) {}
 
   // Refines states[0..M−1] (neighbours 1..M) in place from the given initial values.
+  // priors: none, or one per neighbour (index a − 1).
   JointResult solve(const std::vector<JointRange>& ranges, const std::vector<JointHeight>& heights,
-                    std::vector<JointAgentState>* states) const;
+                    std::vector<JointAgentState>* states,
+                    const std::vector<JointHeadingPrior>& priors = {}) const;
 
   // Robust cost (σ-normalised) of the ranges between the observer and neighbour `with` only, at
   // states: compares a joint solution with the pairwise one on the data the pairwise one saw.

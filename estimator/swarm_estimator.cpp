@@ -83,6 +83,7 @@ void SwarmEstimator::forgetAgent(int id) {
   tracks_.erase(id);
   pairs_.erase(id);
   joint_memory_.erase(id);
+  heading_memory_.erase(id);
   newest_range_utime_.erase(id);
   height_stride_.erase(id);
   for (auto it = pair_ranges_.begin(); it != pair_ranges_.end();) {
@@ -285,7 +286,10 @@ void SwarmEstimator::selectJointCandidates(const std::function<void(size_t)>& en
     if (n.stale) {
       n.source = "stale";
       // A restarted estimator's resumed solution waits for the pair's first range after the restart.
-      if (!(resume_trust_us_ > 0 && pairs_.at(n.id).last_range_utime < 0)) joint_memory_.erase(n.id);
+      if (!(resume_trust_us_ > 0 && pairs_.at(n.id).last_range_utime < 0)) {
+        joint_memory_.erase(n.id);
+        heading_memory_.erase(n.id);
+      }
       continue;
     }
     if (tracks_.at(n.id).covered_utime < self_track.covered_utime - max_lag_us) {
@@ -548,7 +552,11 @@ std::vector<JointAgentState> SwarmEstimator::jointStart(const JointProblem& jp,
   return solution;
 }
 
-void SwarmEstimator::restartJoint(const JointProblem& jp, const std::function<void(size_t)>& ensure_pairwise,
+// A restart that turns a heading by more than this has found another basin (the mirror image, a
+// neighbour turned round): its heading prior goes. Smaller moves are the same basin's optimum.
+constexpr double kHeadingBasinRad = 0.2;
+
+bool SwarmEstimator::restartJoint(const JointProblem& jp, const std::function<void(size_t)>& ensure_pairwise,
                                   std::vector<NeighbourPose>* out, JointRefinerParams* rp,
                                   std::vector<JointAgentState>* solution) const {
   // Basin check: with little motion the cost has other minima (a mirrored swarm, a neighbour
@@ -576,13 +584,65 @@ void SwarmEstimator::restartJoint(const JointProblem& jp, const std::function<vo
   std::vector<JointAgentState> current = *solution;
   const double current_cost = thin_refiner.solve(thin, jp.heights, &current).cost;
   double best_cost = current_cost - params_.joint_restart_margin;
+  bool moved = false;
   for (auto& start : starts) {
     const double c = thin_refiner.solve(thin, jp.heights, &start).cost;
     if (c < best_cost) {
       best_cost = c;
       *solution = start;
       rp->max_iterations = params_.joint_cold_iterations;
+      moved = true;
     }
+  }
+  return moved;
+}
+
+std::vector<JointHeadingPrior> SwarmEstimator::headingPriors(const JointProblem& jp) const {
+  std::vector<JointHeadingPrior> priors(jp.ids.size());
+  if (!params_.joint_heading_prior) return priors;
+  for (size_t a = 0; a < jp.ids.size(); ++a) {
+    const auto it = heading_memory_.find(jp.ids[a]);
+    if (it != heading_memory_.end()) priors[a] = it->second.prior;
+  }
+  return priors;
+}
+
+void SwarmEstimator::updateHeadingPriors(const JointProblem& jp, const JointResult& res,
+                                         const std::vector<JointAgentState>& solution,
+                                         const std::vector<NeighbourPose>& out) {
+  if (!params_.joint_heading_prior || res.cov.empty()) return;
+  const double tau_s = jointTau(), window_s = jointWindowS();
+  // The share of the window's information that leaves it per second: the weight at its edge over
+  // the sum of the weights.
+  const double edge_weight = std::exp(-window_s / tau_s);
+  const double leave_per_s = edge_weight / (tau_s * (1.0 - edge_weight));
+  const double q = params_.joint_heading_drift_rad_per_sqrt_s * params_.joint_heading_drift_rad_per_sqrt_s;
+  for (size_t a = 0; a < jp.ids.size(); ++a) {
+    const int id = jp.ids[a];
+    const NeighbourPose& n = out[jp.out_index.at(id)];
+    if (!n.joint) {
+      heading_memory_.erase(id);
+      continue;
+    }
+    HeadingMemory& hm = heading_memory_[id];
+    if (hm.utime < 0 || jp.t_n <= hm.utime) {
+      if (hm.utime < 0) hm = HeadingMemory{JointHeadingPrior{solution[a].yaw_rad, 0.0}, jp.t_n};
+      continue;
+    }
+    const double dt_s = (jp.t_n - hm.utime) * 1e-6;
+    hm.utime = jp.t_n;
+    const double var = res.cov[a](3, 3);
+    if (!(var > 0) || !std::isfinite(var)) continue;
+    const double post_info = 1.0 / var, data_info = std::max(0.0, post_info - hm.prior.info_per_rad2);
+    double info = hm.prior.info_per_rad2 * std::exp(-dt_s / tau_s);
+    if (info > 0) info = 1.0 / (1.0 / info + q * dt_s);
+    const double share = std::min(1.0, dt_s * leave_per_s);
+    const double total = info + share * data_info;
+    // Taken in at the solution. (At the data's own optimum, (I_p + J)·ψ_post − I_p·ψ̄ over J, it
+    // did no better on three recorded runs and worse with a 20 s window: 9.9° against 8.3°.)
+    const double pull = std::remainder(solution[a].yaw_rad - hm.prior.yaw_rad, 2 * M_PI);
+    if (total > 0) hm.prior.yaw_rad += share * data_info * pull / total;
+    hm.prior.info_per_rad2 = total;
   }
 }
 
@@ -689,17 +749,27 @@ void SwarmEstimator::refineJointly(const std::function<void(size_t)>& ensure_pai
   const bool restart =
       check && (settling || jp.t_n / restart_us != last_restart_utime_ / restart_us || last_restart_utime_ < 0);
   if (restart) last_restart_utime_ = jp.t_n;
-  if (restart && !cold && params_.joint_restarts) restartJoint(jp, ensure_pairwise, out, &rp, &solution);
+  if (restart && !cold && params_.joint_restarts) {
+    const std::vector<JointAgentState> before = solution;
+    // Another basin: what the old one said of a heading it moved no longer holds.
+    if (restartJoint(jp, ensure_pairwise, out, &rp, &solution))
+      for (size_t a = 0; a < solution.size(); ++a)
+        if (std::abs(std::remainder(solution[a].yaw_rad - before[a].yaw_rad, 2 * M_PI)) > kHeadingBasinRad)
+          heading_memory_.erase(jp.ids[a]);
+  }
+  for (size_t a = 0; a < jp.ids.size(); ++a)
+    if (!joint_memory_.count(jp.ids[a])) heading_memory_.erase(jp.ids[a]);
   bool need_cov = check || cold;
   for (int id : jp.ids) need_cov = need_cov || !joint_memory_.count(id);
   rp.covariance = need_cov;
 
   const JointRefiner refiner(rp);
-  const JointResult res = refiner.solve(joint_scratch_, jp.heights, &solution);
+  const JointResult res = refiner.solve(joint_scratch_, jp.heights, &solution, headingPriors(jp));
   countDownweighted(solution, rp.robust_k_sigma * rp.range_sigma_m);
   last_solve_utime_ = jp.t_n;
   last_joint_ids_.clear();
   publishJoint(jp, refiner, res, solution, check || cold, ensure_pairwise, out);
+  updateHeadingPriors(jp, res, solution, *out);
 }
 
 }  // namespace glint::estimator

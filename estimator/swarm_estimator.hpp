@@ -74,6 +74,10 @@ struct WarmNeighbour {
   Eigen::Vector3d p_m = Eigen::Vector3d::Zero();       // L_self
   double yaw_rad = 0.0;                                // heading of L_other in L_self
   Eigen::Vector2d bias_mps = Eigen::Vector2d::Zero();  // odometry bias relative to the observer's, L_other
+  // Its heading prior (SwarmEstimatorParams::joint_heading_prior): heading of L_other in L_self,
+  // information (rad⁻², 0: none) and the time of its last update (µs).
+  double heading_prior_yaw_rad = 0.0, heading_prior_info_per_rad2 = 0.0;
+  int64_t heading_prior_utime = 0;
 };
 struct WarmSegment {
   int64_t start_utime = 0, end_utime = 0;              // µs, the period (start, end] the velocity covers
@@ -109,17 +113,39 @@ struct SwarmEstimatorParams {
   bool lever_arms = true;
   // Joint refinement over the whole swarm's ranges (see the file comment).
   bool joint = true;
-  double joint_window_s = 20.0;       // ranges and heights older than this (before t_N) are dropped
+  // Ranges and heights older than this (before t_N) are dropped. What the window says of each
+  // heading is kept when its data leave it (joint_heading_prior), so the window only has to be
+  // as long as one constant odometry bias per neighbour fits: the bias wanders (a Gauss–Markov
+  // process of 30 s in the simulator), and a longer window traded that misfit for heading. Three
+  // recorded five-aircraft formation-converge runs (seeds 7, 3, 11), heading after convergence
+  // with the prior: 20 s: 8.3/4.3/4.3°, 18 s: 10.0/3.7/4.9°, 15 s: 7.1/3.3/3.9°, 12 s: 5.5/3.2/3.9°,
+  // 10 s: 8.2/5.2/3.8° (±1.5° between neighbouring values: one weakly observed leader heading).
+  // Not shorter: a restarted estimator bridges the broadcasts it missed by a guess of the
+  // odometry, which weighs more in a short window (test_warm_start at 12 s: back 5.4 s after
+  // the kill, 1.2 s at 15 s).
+  double joint_window_s = 15.0;
   // ... times (neighbours heard / this) when more: a large swarm ranges each pair seldom (the
   // radio's budget is shared by ~N²/2 pairs), and once its take-off and gathering left a 20 s
   // window a twenty-aircraft swarm lost its observability (a recorded run: relative error 0.3 m
   // at 16-28 s, 1.0 m at 36 s; with 40 s, 0.3-0.4 m throughout). Five aircraft do better with 20 s
-  // (odometry drift over a longer window: 0.355 m against 0.318 m after convergence). ≤ 0: fixed.
+  // (odometry drift over a longer window: 0.355 m against 0.318 m after convergence). With the
+  // heading prior and a 15 s base (28.5 s for twenty), see docs/scale.md. ≤ 0: fixed.
   double joint_window_neighbours = 10.0;
   double joint_tau_s = 30.0;          // forgetting weight exp(−(t_N − t)/τ); ≤ 0: pairwise.tau_s
                                       // (the bias unknowns let it be longer than the pairwise τ)
   double joint_robust_k_sigma = 3.0;  // Cauchy scale in range σ (pairwise.range_sigma_m)
   double joint_height_sigma_m = 0.05; // noise of h_j − h_i; ≤ 0 ignores the heights
+  // Heading memory beyond the window: a hovering swarm's headings are observed mostly while it
+  // moves (take-off, gathering), and that information left a sliding window for good; the
+  // estimates then wandered by 20-30° (the odometry biases absorb most of a hover's motion).
+  // At every check each neighbour's prior ψ̄ ~ N(ψ̄, 1/I) takes in the share of the window's
+  // heading information that leaves it (weight at the window's edge over the sum of the
+  // weights, times the elapsed time), at the current solution; it fades like the ranges
+  // (exp(−Δt/τ)) and by a random walk for the odometry's heading drift; the solve adds
+  // ½·I·(ψ − ψ̄)². Reset when a restart moves the solution to another basin, on a fallback to
+  // pairwise and when the neighbour is forgotten or stale.
+  bool joint_heading_prior = true;
+  double joint_heading_drift_rad_per_sqrt_s = 0.003;  // √(rad²/s): 1° in 30 s
   double joint_bias_sigma_mps = 0.02; // prior of each neighbour's odometry bias relative to the
                                       // observer's (x, y unknowns); ≤ 0: no bias unknowns
   int joint_max_iterations = 4;       // per estimates() call when warm-started (it tracks over calls)
@@ -267,9 +293,13 @@ class SwarmEstimator {
   void gatherJointHeights(JointProblem* jp);
   std::vector<JointAgentState> jointStart(const JointProblem& jp, const std::function<void(size_t)>& ensure_pairwise,
                                           std::vector<NeighbourPose>* out, bool* cold) const;
-  void restartJoint(const JointProblem& jp, const std::function<void(size_t)>& ensure_pairwise,
+  bool restartJoint(const JointProblem& jp, const std::function<void(size_t)>& ensure_pairwise,
                     std::vector<NeighbourPose>* out, JointRefinerParams* rp,
                     std::vector<JointAgentState>* solution) const;
+  // The heading prior of each neighbour of the solve (joint_heading_prior), and its update.
+  std::vector<JointHeadingPrior> headingPriors(const JointProblem& jp) const;
+  void updateHeadingPriors(const JointProblem& jp, const JointResult& res, const std::vector<JointAgentState>& solution,
+                           const std::vector<NeighbourPose>& out);
   void publishJoint(const JointProblem& jp, const JointRefiner& refiner, const JointResult& res,
                     const std::vector<JointAgentState>& solution, bool compare,
                     const std::function<void(size_t)>& ensure_pairwise, std::vector<NeighbourPose>* out);
@@ -328,6 +358,11 @@ class SwarmEstimator {
   std::map<PairKey, int> range_stride_;  // thinning stride last used per pair (thinningStride)
   std::map<int, int> height_stride_;     // the same for each neighbour's heights
   std::map<int, JointMemory> joint_memory_;
+  struct HeadingMemory {  // the heading information that left the joint window (L_id in L_self)
+    JointHeadingPrior prior;
+    int64_t utime = -1;   // t_N of its last update
+  };
+  std::map<int, HeadingMemory> heading_memory_;
   int64_t last_check_utime_ = -1;  // t_N of the latest check against pairwise / other starts
   int64_t last_restart_utime_ = -1;  // t_N of the latest restart from other starting points
   int64_t first_solve_utime_ = -1;   // t_N of the first joint solve (restarts settle from there)

@@ -39,7 +39,16 @@ WarmState SwarmEstimator::warmState() const {
   std::sort(w.ranges.begin(), w.ranges.end(), [](const WarmRange& x, const WarmRange& y) {
     return std::make_tuple(x.utime, x.id_lo, x.id_hi, x.tag_lo, x.tag_hi) < std::make_tuple(y.utime, y.id_lo, y.id_hi, y.tag_lo, y.tag_hi);
   });
-  for (const auto& [id, jm] : joint_memory_) w.neighbours.push_back(WarmNeighbour{id, jm.t_utime, jm.p_m, jm.yaw_rad, jm.bias_mps});
+  for (const auto& [id, jm] : joint_memory_) {
+    WarmNeighbour n{id, jm.t_utime, jm.p_m, jm.yaw_rad, jm.bias_mps};
+    const auto hm = heading_memory_.find(id);
+    if (hm != heading_memory_.end() && hm->second.utime >= 0) {
+      n.heading_prior_yaw_rad = hm->second.prior.yaw_rad;
+      n.heading_prior_info_per_rad2 = hm->second.prior.info_per_rad2;
+      n.heading_prior_utime = hm->second.utime;
+    }
+    w.neighbours.push_back(n);
+  }
   return w;
 }
 
@@ -81,6 +90,9 @@ bool SwarmEstimator::warmStart(const WarmState& state, std::string* why) {
         !cumulativeAt(self->second, n.utime, &cum_self) || !cumulativeAt(other->second, n.utime, &cum_other))
       continue;  // its solution is not inside the restored window: that neighbour starts cold
     joint_memory_[n.id] = JointMemory{n.p_m, n.yaw_rad, n.bias_mps, n.utime, cum_self, cum_other, Eigen::Matrix4d::Identity()};
+    if (n.heading_prior_info_per_rad2 > 0)
+      heading_memory_[n.id] = HeadingMemory{JointHeadingPrior{n.heading_prior_yaw_rad, n.heading_prior_info_per_rad2},
+                                            n.heading_prior_utime};
     ++warm_applied_;
   }
   latest_utime_ = std::max(latest_utime_, state.utime);

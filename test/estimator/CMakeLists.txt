@@ -45,7 +45,7 @@ target_link_libraries(test_lever_arm_nlos PRIVATE glint_estimator_node glint_age
 gtest_discover_tests(test_lever_arm_nlos DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 # Warm restart: the checkpoint (round trip, hostile and old checkpoints, atomic replacement) and
 # the swarm estimator resumed from it on a simulated flight.
-add_executable(test_warm_restart test_checkpoint.cpp test_warm_start.cpp)
+add_executable(test_warm_restart test_checkpoint.cpp test_warm_start.cpp test_heading_prior.cpp)
 target_link_libraries(test_warm_restart PRIVATE glint_estimator_process glint_agent glint_sim GTest::gtest_main)
 gtest_discover_tests(test_warm_restart DISCOVERY_TIMEOUT 60)
 

@@ -28,6 +28,11 @@ WarmState sample(int self_id = 2, int64_t utime = 30'000'000) {
     if (id == self_id) continue;
     w.neighbours.push_back(WarmNeighbour{id, utime - 100'000, Eigen::Vector3d(1.0 / 3 + id, -2.0 / 7, 0.1 * id),
                                          0.1 + id * 1.234567890123, Eigen::Vector2d(0.01 * id, -0.003)});
+    if (id == 3) {  // one neighbour with a heading prior, the others without
+      w.neighbours.back().heading_prior_yaw_rad = 1.0 / 7;
+      w.neighbours.back().heading_prior_info_per_rad2 = 250.0 / 3;
+      w.neighbours.back().heading_prior_utime = utime - 600'000;
+    }
   }
   for (int id : {0, 1, 2, 3, 4}) {
     WarmTrack t{id, {}};
@@ -93,6 +98,9 @@ TEST(Checkpoint, RoundTripIsExact) {
     EXPECT_EQ(back->neighbours[k].p_m, w.neighbours[k].p_m);  // bit for bit
     EXPECT_EQ(back->neighbours[k].yaw_rad, w.neighbours[k].yaw_rad);
     EXPECT_EQ(back->neighbours[k].bias_mps, w.neighbours[k].bias_mps);
+    EXPECT_EQ(back->neighbours[k].heading_prior_yaw_rad, w.neighbours[k].heading_prior_yaw_rad);
+    EXPECT_EQ(back->neighbours[k].heading_prior_info_per_rad2, w.neighbours[k].heading_prior_info_per_rad2);
+    EXPECT_EQ(back->neighbours[k].heading_prior_utime, w.neighbours[k].heading_prior_utime);
   }
   ASSERT_EQ(back->tracks.size(), 5u);
   ASSERT_EQ(back->tracks[4].segments.size(), 3u);
@@ -123,6 +131,13 @@ TEST(Checkpoint, CorruptTruncatedAndForeignAreRefusedWithAReason) {
 
 TEST(Checkpoint, ValuesAreCheckedAsHostileInput) {
   const std::string payload = payloadOf(encodeCheckpoint(sample()));
+  EXPECT_NE(refusal(withHeader(replaced(payload, "\"info_per_rad2\":83.33", "\"info_per_rad2\":-83.33")))
+                .find("heading_prior.info_per_rad2: negative"),
+            std::string::npos);
+  EXPECT_NE(refusal(withHeader(replaced(payload, "\"info_per_rad2\":83", "\"info_per_rad2\":8300000000"))).find("beyond"),
+            std::string::npos);
+  EXPECT_NE(refusal(withHeader(replaced(payload, "\"utime\":29400000", "\"utime\":39400000"))).find("later than"),
+            std::string::npos);
   // A checksum over garbage is easy to forge: the fields are checked too.
   EXPECT_NE(refusal(withHeader("{\"self_id\": 2")).find("parse"), std::string::npos);
   EXPECT_NE(refusal(withHeader(replaced(payload, "\"yaw_rad\":1.334567890123", "\"yaw_rad\":1e999"))).size(), 0u);

@@ -85,6 +85,7 @@ TEST(JointRefinement, NoiseFreeSwarmIsRecovered) {
   KinematicSwarm swarm;
   glint::estimator::SwarmEstimatorParams params;
   params.joint_bias_sigma_mps = 0.0;  // no odometry bias here: keep the model exact
+  params.joint_window_s = 20.0;       // all 15 s of the flight in the window
   glint::estimator::SwarmEstimator est(0, params);
   std::vector<glint::estimator::NeighbourPose> poses;
   for (int k = 0; k < 150; ++k) {  // 15 s at 10 Hz
