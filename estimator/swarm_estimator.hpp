@@ -306,9 +306,16 @@ class SwarmEstimator {
   // The pairwise estimate of neighbour index a carried to t_N.
   JointAgentState pairwiseAtTn(const JointProblem& jp, int a, const std::function<void(size_t)>& ensure_pairwise,
                                std::vector<NeighbourPose>* out) const;
-  // The joint window (s): joint_window_s, longer for a large swarm (joint_window_neighbours).
+  // The joint window (s): joint_window_s, longer for a large swarm (joint_window_neighbours). It
+  // counts the neighbours heard within the stale timeout: a dead one's track stays until it is
+  // forgotten, and would keep a shrunk swarm's window (and CPU) long.
   double jointWindowS() const {
-    const double neighbours = static_cast<double>(tracks_.size() > 0 ? tracks_.size() - 1 : 0);
+    const auto self = tracks_.find(self_id_);
+    const int64_t fresh_from = (self != tracks_.end() ? self->second.covered_utime : latest_utime_) -
+                               static_cast<int64_t>(params_.stale_after_s * 1e6);
+    int fresh = 0;
+    for (const auto& [id, track] : tracks_) fresh += id != self_id_ && track.covered_utime >= fresh_from;
+    const double neighbours = static_cast<double>(fresh);
     const double per = params_.joint_window_neighbours;
     return params_.joint_window_s * (per > 0 ? std::max(1.0, neighbours / per) : 1.0);
   }
