@@ -60,7 +60,6 @@ double JointRefiner::observerPairCost(const std::vector<JointRange>& ranges,
 
 namespace {
 
-using PairBlock = Eigen::Matrix<double, 2 * kBlock, 2 * kBlock>;
 using SpMat = Eigen::SparseMatrix<double>;
 
 // The normal equations' block pattern (lower triangle, compressed columns): the diagonal block of
@@ -161,7 +160,7 @@ class NormalEquations {
       int& slot = acc_slot_[r.a * (m + 1) + r.b];
       if (slot >= 0) continue;
       slot = static_cast<int>(acc_.size());
-      acc_.push_back(PairBlock::Zero());
+      acc_.push_back(PairAcc{});
       acc_pair_.emplace_back(r.a, r.b);
     }
   }
@@ -171,27 +170,29 @@ class NormalEquations {
     Hs.setZero();
     gs.setZero();
     double total = 0.0;
-    addRanges(f, gs, &total);
-    scatterPairBlocks(Hs);
+    addRanges(f, &total);
+    scatterPairBlocks(Hs, gs);
     addHeights(f, Hs, gs, &total);
     addBiasPrior(s, Hs, gs, &total);
     return total;
   }
 
  private:
-  // The ranges: gradient straight into gs, the Hessian per pair of agents into acc_.
-  void addRanges(const Frames& f, Eigen::VectorXd& gs, double* total) {
+  // The ranges, per pair of agents: a range's Jacobian has 9 distinct entries (b's position part is
+  // the negative of a's), so a pair accumulates the 45 products of those 9 (the 6 of the
+  // neighbour for an observer pair), not the 78 of a 12×12 block; scattered into H once below.
+  void addRanges(const Frames& f, double* total) {
     const int m = m_;
-    Eigen::Matrix<double, 2 * kBlock, 1> J;
-    J.setZero();
     // Planar rotations written out: R_z(ψ)·v and dR_z/dψ·v = (−(Rv)_y, (Rv)_x, 0) share one product.
-    std::vector<double> cos_yaw(m + 1, 1.0), sin_yaw(m + 1, 0.0);
+    cos_yaw_.assign(m + 1, 1.0);
+    sin_yaw_.assign(m + 1, 0.0);
     for (int a = 1; a <= m; ++a) {
-      cos_yaw[a] = f.R[a](0, 0);
-      sin_yaw[a] = f.R[a](1, 0);
+      cos_yaw_[a] = f.R[a](0, 0);
+      sin_yaw_[a] = f.R[a](1, 0);
     }
+    double v[9];
     for (const auto& r : ranges_) {
-      const double ca = cos_yaw[r.a], sa = sin_yaw[r.a], cb = cos_yaw[r.b], sb = sin_yaw[r.b];
+      const double ca = cos_yaw_[r.a], sa = sin_yaw_[r.a], cb = cos_yaw_[r.b], sb = sin_yaw_[r.b];
       const double dax = r.disp_a_m.x() - f.b[r.a].x() * r.dt_s, day = r.disp_a_m.y() - f.b[r.a].y() * r.dt_s;
       const double dbx = r.disp_b_m.x() - f.b[r.b].x() * r.dt_s, dby = r.disp_b_m.y() - f.b[r.b].y() * r.dt_s;
       const double qax = ca * dax - sa * day, qay = sa * dax + ca * day;  // R_a·D_a, L_0
@@ -206,44 +207,78 @@ class NormalEquations {
       const double k = inv_sd_ / norm;
       const double ux = dx * k, uy = dy * k, uz = dz * k;  // unit direction / σ
       const double w = r.weight * cauchyWeight(e * e, c2_);
-      // d e/d p_a = uᵀ/σ, d e/d ψ_a = −uᵀ R'_a D_a/σ, d e/d b_a = uᵀ R_a Δt/σ; b's end with the opposite sign.
-      J(0) = ux;
-      J(1) = uy;
-      J(2) = uz;
-      J(3) = ux * qay - uy * qax;
-      J(kBlock + 0) = -ux;
-      J(kBlock + 1) = -uy;
-      J(kBlock + 2) = -uz;
-      J(kBlock + 3) = uy * qbx - ux * qby;
-      if (with_bias_) {
-        J(4) = (ca * ux + sa * uy) * r.dt_s;
-        J(5) = (ca * uy - sa * ux) * r.dt_s;
-        J(kBlock + 4) = -(cb * ux + sb * uy) * r.dt_s;
-        J(kBlock + 5) = -(cb * uy - sb * ux) * r.dt_s;
-      }
-      if (r.a > 0) gs.segment<kBlock>(kBlock * (r.a - 1)) += w * e * J.head<kBlock>();
-      if (r.b > 0) gs.segment<kBlock>(kBlock * (r.b - 1)) += w * e * J.tail<kBlock>();
-      // Lower triangle only, per pair of agents; scattered into H once below.
-      // The observer's half of J is zero: skip it.
-      PairBlock& acc = acc_[acc_slot_[r.a * (m + 1) + r.b]];
-      const int i0 = r.a > 0 ? 0 : kBlock, i1 = r.b > 0 ? 2 * kBlock : kBlock;
-      for (int k = i0; k < i1; ++k) {
-        const double wj = w * J(k);
-        for (int i = k; i < i1; ++i) acc(i, k) += wj * J(i);
+      // d e/d p_a = uᵀ/σ, d e/d ψ_a = −uᵀ R'_a D_a/σ, d e/d b_a = uᵀ R_a Δt/σ; b's end with the
+      // opposite sign: J_a = v[0..5], J_b = (−v[0..2], v[6..8]).
+      v[0] = ux;
+      v[1] = uy;
+      v[2] = uz;
+      v[3] = ux * qay - uy * qax;
+      v[4] = with_bias_ ? (ca * ux + sa * uy) * r.dt_s : 0.0;
+      v[5] = with_bias_ ? (ca * uy - sa * ux) * r.dt_s : 0.0;
+      v[6] = uy * qbx - ux * qby;
+      v[7] = with_bias_ ? -(cb * ux + sb * uy) * r.dt_s : 0.0;
+      v[8] = with_bias_ ? -(cb * uy - sb * ux) * r.dt_s : 0.0;
+      PairAcc& acc = acc_[acc_slot_[r.a * (m + 1) + r.b]];
+      const double we = w * e;
+      if (r.a > 0 && r.b > 0) {
+        for (int i = 0; i < 9; ++i) acc.g[i] += we * v[i];
+        double* h = acc.h;
+        for (int c = 0; c < 9; ++c) {
+          const double wc = w * v[c];
+          for (int i = c; i < 9; ++i) *h++ += wc * v[i];
+        }
+      } else {  // observer pair: the neighbour's 6 entries only
+        const double j[6] = {r.a > 0 ? v[0] : -v[0], r.a > 0 ? v[1] : -v[1], r.a > 0 ? v[2] : -v[2],
+                             r.a > 0 ? v[3] : v[6],  r.a > 0 ? v[4] : v[7],  r.a > 0 ? v[5] : v[8]};
+        for (int i = 0; i < 6; ++i) acc.g[i] += we * j[i];
+        double* h = acc.h;
+        for (int c = 0; c < 6; ++c) {
+          const double wc = w * j[c];
+          for (int i = c; i < 6; ++i) *h++ += wc * j[i];
+        }
       }
     }
   }
 
-  // The per-pair blocks added into Hs (and cleared for the next pass).
-  void scatterPairBlocks(BlockPattern& Hs) {
+  // The per-pair sums expanded into Hs and gs (and cleared for the next pass).
+  void scatterPairBlocks(BlockPattern& Hs, Eigen::VectorXd& gs) {
     for (size_t slot = 0; slot < acc_.size(); ++slot) {
-      PairBlock& acc = acc_[slot];
+      PairAcc& acc = acc_[slot];
       const auto [a, b] = acc_pair_[slot];
-      if (a > 0) Hs.addDiagonal(a, acc.block<kBlock, kBlock>(0, 0));
-      if (b > 0) Hs.addDiagonal(b, acc.block<kBlock, kBlock>(kBlock, kBlock));
-      if (a > 0 && b > 0 && a != b) Hs.addOffDiagonal(b, a, acc.block<kBlock, kBlock>(kBlock, 0));
-      acc.setZero();
+      if (a > 0 && b > 0) {
+        const Eigen::Matrix<double, 9, 9> S = unpack<9>(acc.h);
+        // J_a = v[0..5]; J_b = sign · v[idx_b].
+        static constexpr int idx_b[kBlock] = {0, 1, 2, 6, 7, 8};
+        static constexpr double sign_b[kBlock] = {-1, -1, -1, 1, 1, 1};
+        Eigen::Matrix<double, kBlock, kBlock> Haa = S.topLeftCorner<kBlock, kBlock>(), Hbb, Hba;
+        for (int k = 0; k < kBlock; ++k)
+          for (int i = 0; i < kBlock; ++i) {
+            Hbb(i, k) = sign_b[i] * sign_b[k] * S(idx_b[i], idx_b[k]);
+            Hba(i, k) = sign_b[i] * S(idx_b[i], k);
+          }
+        Hs.addDiagonal(a, Haa);
+        Hs.addDiagonal(b, Hbb);
+        if (a != b) Hs.addOffDiagonal(b, a, Hba);
+        for (int i = 0; i < kBlock; ++i) {
+          gs(kBlock * (a - 1) + i) += acc.g[i];
+          gs(kBlock * (b - 1) + i) += sign_b[i] * acc.g[idx_b[i]];
+        }
+      } else {
+        const int n = a > 0 ? a : b;
+        Hs.addDiagonal(n, unpack<kBlock>(acc.h));
+        for (int i = 0; i < kBlock; ++i) gs(kBlock * (n - 1) + i) += acc.g[i];
+      }
+      acc = PairAcc{};
     }
+  }
+
+  // A symmetric matrix from its packed lower triangle (column by column).
+  template <int N>
+  static Eigen::Matrix<double, N, N> unpack(const double* h) {
+    Eigen::Matrix<double, N, N> M;
+    for (int c = 0; c < N; ++c)
+      for (int i = c; i < N; ++i) M(i, c) = M(c, i) = *h++;
+    return M;
   }
 
   void addHeights(const Frames& f, BlockPattern& Hs, Eigen::VectorXd& gs, double* total) const {
@@ -279,8 +314,15 @@ class NormalEquations {
   const int m_;
   const bool with_bias_;
   const double c2_, inv_sd_, inv_sh_;
+  // Per pair of agents: the packed lower triangle of Σ w·v·vᵀ (9×9, or 6×6 for an observer
+  // pair) and Σ w·e·v.
+  struct PairAcc {
+    double h[45] = {};
+    double g[9] = {};
+  };
   std::vector<int> acc_slot_;  // (a, b) → accumulator, −1 none
-  std::vector<PairBlock> acc_;
+  std::vector<PairAcc> acc_;
+  std::vector<double> cos_yaw_, sin_yaw_;
   std::vector<std::pair<int, int>> acc_pair_;
 };
 
@@ -294,45 +336,66 @@ constexpr int kDenseMaxUnknowns = 160;
 class Factorisation {
  public:
   explicit Factorisation(const SpMat& pattern) : dense_(pattern.rows() <= kDenseMaxUnknowns) {
-    if (!dense_) sparse_.analyzePattern(pattern);  // one ordering for every factorisation of a solve
+    if (dense_) dense_l_.resize(pattern.rows(), pattern.rows());
+    else sparse_.analyzePattern(pattern);  // one ordering for every factorisation of a solve
   }
   // False when the matrix could not be factorised (then solve() gives NaN).
   bool factorize(const SpMat& A) {
     if (dense_) {
-      dense_matrix_ = Eigen::MatrixXd(A);  // the lower triangle: all the LDLT reads
-      dense_llt_.compute(dense_matrix_);
-      ok_ = dense_llt_.info() == Eigen::Success;
+      // The lower triangle (all the factorisation reads) into the kept buffer. Eigen's unblocked
+      // Cholesky: at ~100 unknowns its blocked one spends more on packing panels than it saves
+      // (41 against 64 µs at 114 unknowns).
+      dense_l_.setZero();
+      for (int c = 0; c < A.outerSize(); ++c)
+        for (SpMat::InnerIterator it(A, c); it; ++it) dense_l_(it.row(), c) = it.value();
+      ok_ = Eigen::internal::llt_inplace<double, Eigen::Lower>::unblocked(dense_l_) == -1;
     } else {
       sparse_.factorize(A);
       ok_ = sparse_.info() == Eigen::Success;
     }
     return ok_;
   }
-  template <typename Rhs>
-  Eigen::MatrixXd solve(const Rhs& b) const {
-    if (!ok_) return Eigen::MatrixXd::Constant(b.rows(), b.cols(), NAN);
-    return dense_ ? Eigen::MatrixXd(dense_llt_.solve(b)) : Eigen::MatrixXd(sparse_.solve(b));
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const {
+    if (!ok_) return Eigen::VectorXd::Constant(b.rows(), NAN);
+    if (!dense_) return sparse_.solve(b);
+    Eigen::VectorXd x = b;
+    dense_l_.triangularView<Eigen::Lower>().solveInPlace(x);
+    dense_l_.transpose().triangularView<Eigen::Upper>().solveInPlace(x);
+    return x;
+  }
+
+  // Marginal covariances (4×4: x, y, z, ψ) of every neighbour: blocks of H⁻¹ = L⁻ᵀ D⁻¹ L⁻¹ (D = I
+  // for the dense Cholesky), so (H⁻¹)_ij = (L⁻¹e_i)ᵀ D⁻¹ (L⁻¹e_j): one forward solve per unknown
+  // kept (for the dense factor only from that unknown's row on), no backward one.
+  std::vector<Eigen::Matrix4d> marginals(int m) const {
+    std::vector<Eigen::Matrix4d> cov(m, Eigen::Matrix4d::Constant(NAN));
+    if (!ok_) return cov;
+    const int n = kBlock * m;
+    if (dense_) {
+      for (int a = 0; a < m; ++a) {
+        const int r0 = kBlock * a, rows = n - r0;
+        Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(rows, 4);
+        Y.topRows<4>().setIdentity();
+        dense_l_.bottomRightCorner(rows, rows).triangularView<Eigen::Lower>().solveInPlace(Y);
+        cov[a] = Y.transpose() * Y;
+      }
+      return cov;
+    }
+    Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, 4 * m);
+    for (int a = 0; a < m; ++a)
+      for (int k = 0; k < 4; ++k) E(kBlock * a + k, 4 * a + k) = 1.0;
+    Eigen::MatrixXd Y = sparse_.permutationP() * E;
+    sparse_.matrixL().solveInPlace(Y);  // skips the zeros above each column's first entry
+    const Eigen::MatrixXd DY = sparse_.vectorD().cwiseInverse().asDiagonal() * Y;
+    for (int a = 0; a < m; ++a) cov[a] = Y.middleCols<4>(4 * a).transpose() * DY.middleCols<4>(4 * a);
+    return cov;
   }
 
  private:
   bool dense_, ok_ = false;
   Eigen::SimplicialLDLT<SpMat, Eigen::Lower> sparse_;
-  Eigen::MatrixXd dense_matrix_;
-  Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> dense_llt_;  // blocked (the dense LDLT is not)
+  Eigen::MatrixXd dense_l_;  // the dense Cholesky factor (lower triangle)
 };
-
-// Marginal covariances (4×4: x, y, z, ψ) of every neighbour from the factorised H: the matching
-// columns of H⁻¹, solved in one pass.
-std::vector<Eigen::Matrix4d> marginalCovariances(const Factorisation& factors, int m) {
-  const int n = kBlock * m;
-  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, 4 * m);
-  for (int a = 0; a < m; ++a)
-    for (int k = 0; k < 4; ++k) E(kBlock * a + k, 4 * a + k) = 1.0;
-  const Eigen::MatrixXd X = factors.solve(E);
-  std::vector<Eigen::Matrix4d> cov(m);
-  for (int a = 0; a < m; ++a) cov[a] = X.block<4, 4>(kBlock * a, 4 * a);
-  return cov;
-}
 
 }  // namespace
 
@@ -395,7 +458,7 @@ JointResult JointRefiner::solve(const std::vector<JointRange>& ranges, const std
   // Covariance (JᵀWJ)⁻¹ at the solution (H is its linearisation), σ-normalised residuals: m², rad².
   if (params_.covariance) {
     factors.factorize(H.matrix());
-    result.cov = marginalCovariances(factors, m);
+    result.cov = factors.marginals(m);
   }
   return result;
 }
