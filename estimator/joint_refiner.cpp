@@ -404,7 +404,8 @@ JointResult JointRefiner::solve(const std::vector<JointRange>& ranges, const std
   JointResult result;
   const int m = static_cast<int>(states->size());
   const int n = kBlock * m;
-  BlockPattern H(m, ranges), H_trial(m, ranges);
+  BlockPattern H(m, ranges);
+  BlockPattern H_trial = H;  // the same pattern: built once
   SpMat A = H.matrix();
   Factorisation factors(A);
   Eigen::VectorXd g(n), g_trial(n);

@@ -121,12 +121,20 @@ void SwarmEstimator::storeJointRange(const RangeSample& r) {
 bool SwarmEstimator::meanVelocity(const AgentTrack& track, int64_t from_utime, int64_t to_utime,
                                   Eigen::Vector3d* vel_mps, double* height_m) const {
   if (track.segments.empty() || to_utime > track.covered_utime) return false;
+  // The segments are contiguous and in time order: binary searches, then only those overlapping
+  // (from, to] (the window holds hundreds of them for a large swarm).
+  const auto by_end = [](const Segment& s, int64_t t) { return s.end_utime < t; };
+  // The broadcast covering to_utime (start < to ≤ end), if any: its height, and its velocity for
+  // an empty interval.
+  const auto cover = std::lower_bound(track.segments.begin(), track.segments.end(), to_utime, by_end);
+  const bool covered = cover != track.segments.end() && cover->start_utime < to_utime;
   Eigen::Vector3d displacement_m = Eigen::Vector3d::Zero();
-  double height = track.segments.front().height_m;
-  for (const auto& s : track.segments) {
-    if (s.start_utime < to_utime) height = s.height_m;  // the broadcast covering to_utime
-    const int64_t a = std::max(from_utime, s.start_utime), b = std::min(to_utime, s.end_utime);
-    if (b > a) displacement_m += s.vel_mps * ((b - a) * 1e-6);
+  // First segment ending after from_utime: the ones before it end before the interval.
+  for (auto s = std::upper_bound(track.segments.begin(), track.segments.end(), from_utime,
+                                 [](int64_t t, const Segment& x) { return t < x.end_utime; });
+       s != track.segments.end() && s->start_utime < to_utime; ++s) {
+    const int64_t a = std::max(from_utime, s->start_utime), b = std::min(to_utime, s->end_utime);
+    if (b > a) displacement_m += s->vel_mps * ((b - a) * 1e-6);
   }
   // Before the first broadcast: hold its velocity.
   if (from_utime < track.segments.front().start_utime) {
@@ -135,11 +143,8 @@ bool SwarmEstimator::meanVelocity(const AgentTrack& track, int64_t from_utime, i
   }
   const double dt_s = (to_utime - from_utime) * 1e-6;
   *vel_mps = dt_s > 0 ? Eigen::Vector3d(displacement_m / dt_s) : track.segments.back().vel_mps;
-  if (dt_s <= 0) {
-    for (const auto& s : track.segments)
-      if (s.start_utime < to_utime && to_utime <= s.end_utime) *vel_mps = s.vel_mps;
-  }
-  *height_m = height;
+  if (dt_s <= 0 && covered) *vel_mps = cover->vel_mps;
+  *height_m = covered ? cover->height_m : track.segments.front().height_m;
   return true;
 }
 
@@ -197,8 +202,12 @@ void SwarmEstimator::processQueue(std::vector<std::string>* reasons) {
   // Forget velocity no pending or future range can need (keep 5 s of margin).
   int64_t keep_from = latest_utime_ - 5000000;
   const int64_t joint_keep_us = static_cast<int64_t>((jointWindowS() + params_.stale_after_s + 1.0) * 1e6);
-  if (params_.joint) {
-    keep_from = std::min(keep_from, latest_utime_ - joint_keep_us);
+  if (params_.joint) keep_from = std::min(keep_from, latest_utime_ - joint_keep_us);
+  // The joint window's ranges are dropped once per 100 ms of message time, not at every
+  // broadcast (a walk over every pair of the swarm: N² per broadcast). They are kept
+  // stale_after_s + 1 s longer than the window, so the later drop changes no solve.
+  if (params_.joint && latest_utime_ >= next_joint_prune_utime_) {
+    next_joint_prune_utime_ = latest_utime_ + 100000;
     for (auto it = pair_ranges_.begin(); it != pair_ranges_.end();) {
       auto& q = it->second;
       while (!q.empty() && q.front().utime < latest_utime_ - joint_keep_us) q.pop_front();
@@ -433,28 +442,30 @@ void SwarmEstimator::gatherJointHeights(JointProblem* jp) {
   const double tau_s = jointTau();
   const int64_t t_n = jp->t_n;
   const int m = static_cast<int>(jp->ids.size());
+  const auto by_end = [](const Segment& s, int64_t t) { return s.end_utime < t; };
   for (int a = 1; a <= m; ++a) {
     const AgentTrack& track = tracks_.at(jp->ids[a - 1]);
+    // The broadcasts ending in (t_N − window, t_N], found by binary search.
+    const auto first = std::lower_bound(track.segments.begin(), track.segments.end(), t_n - window_us + 1, by_end);
+    const auto last = std::lower_bound(first, track.segments.end(), t_n + 1, by_end);
     // At most joint_max_heights per neighbour: thinned by a hash of the broadcast time (stable
     // from call to call), the kept ones weigh the factor more.
-    int in_window = 0;
-    for (const auto& seg : track.segments) in_window += seg.end_utime > t_n - window_us && seg.end_utime <= t_n;
+    const int in_window = static_cast<int>(last - first);
     const auto k = static_cast<uint64_t>(thinningStride(in_window, params_.joint_max_heights, &height_stride_[jp->ids[a - 1]]));
-    for (const auto& seg : track.segments) {
-      if (seg.end_utime <= t_n - window_us || seg.end_utime > t_n) continue;
-      if (k > 1 && (geometry::splitmix64(static_cast<uint64_t>(seg.end_utime) ^ 0x4e1647ull) & (k - 1)) != 0) continue;
-      const auto own = std::lower_bound(self_track.segments.begin(), self_track.segments.end(), seg.end_utime,
-                                        [](const Segment& s, int64_t t) { return s.end_utime < t; });
-      Eigen::Vector3d cum_0;
-      if (own == self_track.segments.end() || seg.end_utime <= own->start_utime ||
-          !cumulativeAt(self_track, seg.end_utime, &cum_0))
-        continue;
-      const double h_0 = own->height_m - own->vel_mps.z() * ((own->end_utime - seg.end_utime) * 1e-6);
-      const Eigen::Vector3d cum_a = seg.cum_start_m + seg.vel_mps * ((seg.end_utime - seg.start_utime) * 1e-6);
+    // The observer's broadcast covering each time: moves forward with it.
+    auto own = self_track.segments.begin();
+    for (auto seg = first; seg != last; ++seg) {
+      if (k > 1 && (geometry::splitmix64(static_cast<uint64_t>(seg->end_utime) ^ 0x4e1647ull) & (k - 1)) != 0) continue;
+      own = std::lower_bound(own, self_track.segments.end(), seg->end_utime, by_end);
+      if (own == self_track.segments.end() || seg->end_utime <= own->start_utime) continue;
+      // cumulativeAt(self_track, seg->end_utime) of the covering broadcast.
+      const Eigen::Vector3d cum_0 = own->cum_start_m + own->vel_mps * ((seg->end_utime - own->start_utime) * 1e-6);
+      const double h_0 = own->height_m - own->vel_mps.z() * ((own->end_utime - seg->end_utime) * 1e-6);
+      const Eigen::Vector3d cum_a = seg->cum_start_m + seg->vel_mps * ((seg->end_utime - seg->start_utime) * 1e-6);
       JointHeight h;
       h.a = a;
-      h.dz_m = seg.height_m - h_0;
-      h.weight = std::exp(-(t_n - seg.end_utime) * 1e-6 / tau_s) * static_cast<double>(std::max<uint64_t>(k, 1));
+      h.dz_m = seg->height_m - h_0;
+      h.weight = std::exp(-(t_n - seg->end_utime) * 1e-6 / tau_s) * static_cast<double>(std::max<uint64_t>(k, 1));
       h.disp_a_z_m = (jp->cum_now[a] - cum_a).z();
       h.disp_0_z_m = (jp->cum_now[0] - cum_0).z();
       jp->heights.push_back(h);

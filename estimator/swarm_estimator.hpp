@@ -22,6 +22,7 @@
 
 #include <deque>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -338,6 +339,7 @@ class SwarmEstimator {
   RobustRangeCounts robust_counts_;
   void countDownweighted(const std::vector<JointAgentState>& solution, double scale_m);
   int64_t latest_utime_ = -1;
+  int64_t next_joint_prune_utime_ = std::numeric_limits<int64_t>::min();  // processQueue
   void gateWhileResuming(std::vector<NeighbourPose>* out);
   // The broadcasts missed while a restarted estimator was down: the velocity ramps linearly from
   // the last restored one to the first new one (a held velocity would shift every range before
