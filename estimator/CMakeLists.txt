@@ -11,7 +11,7 @@ add_library(glint_estimator STATIC
   csv_io.cpp
   swarm_estimator.cpp
   swarm_estimator_warm.cpp
-  joint_refiner.cpp
+  joint_refiner.cpp block_cholesky.cpp
   reflection.cpp reflection_depth.cpp
   marker_baseline.cpp
   pose_fusion.cpp)

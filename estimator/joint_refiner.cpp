@@ -1,11 +1,12 @@
 #include "estimator/joint_refiner.hpp"
 
 #include <Eigen/Dense>
-#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
 
 #include <algorithm>
 #include <cmath>
 
+#include "estimator/block_cholesky.hpp"
 #include "geometry/rotation.hpp"
 
 namespace glint::estimator {
@@ -99,6 +100,13 @@ class BlockPattern {
   }
 
   int size() const { return n_; }
+  int blocks() const { return m_; }
+  // The off-diagonal blocks present, as neighbour pairs (0-based).
+  std::vector<std::pair<int, int>> offdiagonalBlocks() const {
+    std::vector<std::pair<int, int>> out;
+    for (const auto& [hi, lo] : offdiag_) out.emplace_back(hi - 1, lo - 1);
+    return out;
+  }
   SpMat& matrix() { return H_; }
   const SpMat& matrix() const { return H_; }
   void setZero() { std::fill(H_.valuePtr(), H_.valuePtr() + H_.nonZeros(), 0.0); }
@@ -327,74 +335,20 @@ class NormalEquations {
 };
 
 // The factorisation of the damped normal equations (positive definite: the damping and the bias
-// prior see to it). Up to kDenseMaxUnknowns unknowns a dense blocked Cholesky: twenty aircraft's
-// normal equations (114 unknowns) are nearly full once the background pairs are ranged, and the
-// sparse LDLT's bookkeeping cost more than the dense arithmetic (bench_scale at N = 20: 10.6 ms
-// per observer-second sparse, 8.7 dense). Above that, the sparse LDLT, one ordering per solve.
-constexpr int kDenseMaxUnknowns = 160;
-
+// prior see to it) by 6×6 blocks (estimator/block_cholesky.hpp), one ordering per solve. It
+// replaced a dense Cholesky up to 160 unknowns and Eigen's SimplicialLDLT above: bench_scale
+// (ms per observer-second, same session) 5.4 → 5.1 at N = 20, 12.0 → 8.7 at N = 40.
 class Factorisation {
  public:
-  explicit Factorisation(const SpMat& pattern) : dense_(pattern.rows() <= kDenseMaxUnknowns) {
-    if (dense_) dense_l_.resize(pattern.rows(), pattern.rows());
-    else sparse_.analyzePattern(pattern);  // one ordering for every factorisation of a solve
-  }
+  explicit Factorisation(const BlockPattern& pattern) : blocks_(pattern.blocks(), pattern.offdiagonalBlocks()) {}
   // False when the matrix could not be factorised (then solve() gives NaN).
-  bool factorize(const SpMat& A) {
-    if (dense_) {
-      // The lower triangle (all the factorisation reads) into the kept buffer. Eigen's unblocked
-      // Cholesky: at ~100 unknowns its blocked one spends more on packing panels than it saves
-      // (41 against 64 µs at 114 unknowns).
-      dense_l_.setZero();
-      for (int c = 0; c < A.outerSize(); ++c)
-        for (SpMat::InnerIterator it(A, c); it; ++it) dense_l_(it.row(), c) = it.value();
-      ok_ = Eigen::internal::llt_inplace<double, Eigen::Lower>::unblocked(dense_l_) == -1;
-    } else {
-      sparse_.factorize(A);
-      ok_ = sparse_.info() == Eigen::Success;
-    }
-    return ok_;
-  }
-  Eigen::VectorXd solve(const Eigen::VectorXd& b) const {
-    if (!ok_) return Eigen::VectorXd::Constant(b.rows(), NAN);
-    if (!dense_) return sparse_.solve(b);
-    Eigen::VectorXd x = b;
-    dense_l_.triangularView<Eigen::Lower>().solveInPlace(x);
-    dense_l_.transpose().triangularView<Eigen::Upper>().solveInPlace(x);
-    return x;
-  }
-
-  // Marginal covariances (4×4: x, y, z, ψ) of every neighbour: blocks of H⁻¹ = L⁻ᵀ D⁻¹ L⁻¹ (D = I
-  // for the dense Cholesky), so (H⁻¹)_ij = (L⁻¹e_i)ᵀ D⁻¹ (L⁻¹e_j): one forward solve per unknown
-  // kept (for the dense factor only from that unknown's row on), no backward one.
-  std::vector<Eigen::Matrix4d> marginals(int m) const {
-    std::vector<Eigen::Matrix4d> cov(m, Eigen::Matrix4d::Constant(NAN));
-    if (!ok_) return cov;
-    const int n = kBlock * m;
-    if (dense_) {
-      for (int a = 0; a < m; ++a) {
-        const int r0 = kBlock * a, rows = n - r0;
-        Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(rows, 4);
-        Y.topRows<4>().setIdentity();
-        dense_l_.bottomRightCorner(rows, rows).triangularView<Eigen::Lower>().solveInPlace(Y);
-        cov[a] = Y.transpose() * Y;
-      }
-      return cov;
-    }
-    Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, 4 * m);
-    for (int a = 0; a < m; ++a)
-      for (int k = 0; k < 4; ++k) E(kBlock * a + k, 4 * a + k) = 1.0;
-    Eigen::MatrixXd Y = sparse_.permutationP() * E;
-    sparse_.matrixL().solveInPlace(Y);  // skips the zeros above each column's first entry
-    const Eigen::MatrixXd DY = sparse_.vectorD().cwiseInverse().asDiagonal() * Y;
-    for (int a = 0; a < m; ++a) cov[a] = Y.middleCols<4>(4 * a).transpose() * DY.middleCols<4>(4 * a);
-    return cov;
-  }
+  bool factorize(const SpMat& A) { return blocks_.factorize(A); }
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const { return blocks_.solve(b); }
+  // Marginal covariances (4×4: x, y, z, ψ) of every neighbour: the diagonal blocks of H⁻¹.
+  std::vector<Eigen::Matrix4d> marginals(int) const { return blocks_.marginals(); }
 
  private:
-  bool dense_, ok_ = false;
-  Eigen::SimplicialLDLT<SpMat, Eigen::Lower> sparse_;
-  Eigen::MatrixXd dense_l_;  // the dense Cholesky factor (lower triangle)
+  BlockCholesky blocks_;
 };
 
 }  // namespace
@@ -407,7 +361,7 @@ JointResult JointRefiner::solve(const std::vector<JointRange>& ranges, const std
   BlockPattern H(m, ranges);
   BlockPattern H_trial = H;  // the same pattern: built once
   SpMat A = H.matrix();
-  Factorisation factors(A);
+  Factorisation factors(H);
   Eigen::VectorXd g(n), g_trial(n);
   double lambda = 1e-3;
   NormalEquations equations(params_, ranges, heights, m);

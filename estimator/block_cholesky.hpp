@@ -1,0 +1,46 @@
+// Cholesky factorisation of the joint refinement's normal equations by 6×6 blocks (one block row
+// per neighbour: x, y, z, ψ, b_x, b_y), for JointRefiner. The matrix is block sparse: a diagonal
+// block per neighbour and one per pair of neighbours ranged together. Its block structure is
+// ordered once per solve (approximate minimum degree on the m×m block graph), its fill found
+// once, and every factorisation of the solve (one per Levenberg–Marquardt attempt) works on
+// fixed-size 6×6 blocks: with twenty aircraft nearly every block is filled, with forty about half.
+// Neither Eigen's scalar SimplicialLDLT (index bookkeeping per entry) nor its dense Cholesky
+// (arithmetic on the empty blocks) knows the blocks; the supernodal factorisations that would
+// (CHOLMOD's) are GPL.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+#include <utility>
+#include <vector>
+
+namespace glint::estimator {
+
+class BlockCholesky {
+ public:
+  static constexpr int kBlock = 6;
+  using Block = Eigen::Matrix<double, kBlock, kBlock>;
+
+  // m block rows; the off-diagonal blocks present (pairs of block indices, either order).
+  BlockCholesky(int m, const std::vector<std::pair<int, int>>& offdiag);
+
+  // Factorises A (kBlock·m square; its lower triangle is read, entries outside the block pattern
+  // must be absent). False when A is not positive definite (then solve() and marginals() give NaN).
+  bool factorize(const Eigen::SparseMatrix<double>& A);
+  // A⁻¹ b.
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
+  // The top-left 4×4 of each diagonal block of A⁻¹ (block index order).
+  std::vector<Eigen::Matrix4d> marginals() const;
+
+ private:
+  int m_;
+  std::vector<int> perm_;                // block index → position in the elimination order
+  std::vector<std::vector<int>> below_;  // per position j: positions i > j with a block (i, j), ascending
+  std::vector<int> slot_;                // (i·m + j) → index into blocks_, −1 none (i > j, positions)
+  std::vector<Block> blocks_;            // L below the diagonal (A's blocks before factorize ends)
+  std::vector<Block> diag_;              // L's diagonal blocks (lower triangular)
+  bool ok_ = false;
+};
+
+}  // namespace glint::estimator
