@@ -9,7 +9,7 @@
 namespace glint::estimator {
 
 BlockCholesky::BlockCholesky(int m, const std::vector<std::pair<int, int>>& offdiag)
-    : m_(m), perm_(m), below_(m), slot_(static_cast<size_t>(m) * m, -1), diag_(m) {
+    : m_(m), perm_(m), below_(m), slot_(static_cast<size_t>(m) * m, -1) {
   // The block graph (both triangles and the diagonal), ordered by approximate minimum degree.
   std::vector<Eigen::Triplet<double>> t;
   for (int a = 0; a < m; ++a) t.emplace_back(a, a, 1.0);
@@ -35,54 +35,75 @@ BlockCholesky::BlockCholesky(int m, const std::vector<std::pair<int, int>>& offd
     for (size_t x = 0; x < below_[j].size(); ++x)
       for (size_t y = 0; y < x; ++y) present[static_cast<size_t>(below_[j][x]) * m + below_[j][y]] = 1;
   }
+  int blocks_below = 0;
   for (int j = 0; j < m; ++j)
     for (const int i : below_[j]) {
-      slot_[static_cast<size_t>(i) * m + j] = static_cast<int>(blocks_.size());
-      blocks_.emplace_back(Block::Zero());
+      slot_[static_cast<size_t>(i) * m + j] = blocks_below++;
     }
+  store_.assign(static_cast<size_t>(m + blocks_below), Block::Zero());
 }
 
-bool BlockCholesky::factorize(const Eigen::SparseMatrix<double>& A) {
+void BlockCholesky::mapEntries(const Eigen::SparseMatrix<double>& A) {
+  // Where each stored entry of A's lower triangle goes, in elimination order (a block above the
+  // diagonal there is stored transposed below it); −1: not read (upper triangle, off pattern).
   const int m = m_;
-  for (auto& b : blocks_) b.setZero();
-  for (auto& d : diag_) d.setZero();
-  // A's lower triangle into the blocks, in elimination order (a block above the diagonal there
-  // is stored transposed below it).
+  dest_.assign(static_cast<size_t>(A.nonZeros()), -1);
   for (int c = 0; c < A.outerSize(); ++c) {
     const int jb = c / kBlock, kc = c % kBlock;
     for (Eigen::SparseMatrix<double>::InnerIterator it(A, c); it; ++it) {
       const int r = static_cast<int>(it.row());
       if (r < c) continue;
       const int ib = r / kBlock, kr = r % kBlock;
-      if (ib == jb) {
-        diag_[perm_[jb]](kr, kc) = it.value();
-        diag_[perm_[jb]](kc, kr) = it.value();
+      const auto at = static_cast<size_t>(&it.value() - A.valuePtr());
+      if (ib == jb) {  // the lower triangle of a diagonal block: all its Cholesky reads
+        dest_[at] = static_cast<int>(kBlock * kBlock * perm_[jb] + kBlock * kc + kr);
         continue;
       }
       const int pi = perm_[ib], pj = perm_[jb];
       const int s = slot_[static_cast<size_t>(std::max(pi, pj)) * m + std::min(pi, pj)];
-      if (s < 0) continue;  // outside the pattern: not expected
-      if (pi > pj) blocks_[s](kr, kc) = it.value();
-      else blocks_[s](kc, kr) = it.value();
+      if (s < 0) continue;
+      const int offset = pi > pj ? kBlock * kc + kr : kBlock * kr + kc;
+      dest_[at] = static_cast<int>(kBlock * kBlock * (m + s) + offset);
     }
   }
+  mapped_outer_.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1);
+  mapped_inner_.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
+}
+
+bool BlockCholesky::factorize(const Eigen::SparseMatrix<double>& A) {
+  if (!A.isCompressed()) {
+    Eigen::SparseMatrix<double> compressed = A;
+    compressed.makeCompressed();
+    return factorize(compressed);
+  }
+  const int m = m_;
+  const bool same = static_cast<Eigen::Index>(mapped_inner_.size()) == A.nonZeros() &&
+                    static_cast<Eigen::Index>(mapped_outer_.size()) == A.outerSize() + 1 &&
+                    std::equal(mapped_outer_.begin(), mapped_outer_.end(), A.outerIndexPtr()) &&
+                    std::equal(mapped_inner_.begin(), mapped_inner_.end(), A.innerIndexPtr());
+  if (!same) mapEntries(A);
+  for (auto& b : store_) b.setZero();
+  double* to = store_.empty() ? nullptr : store_[0].data();
+  const double* from = A.valuePtr();
+  for (size_t k = 0; k < dest_.size(); ++k)
+    if (dest_[k] >= 0) to[dest_[k]] = from[k];
   // Right-looking: factor the diagonal block, scale the blocks below it, update the rest.
   ok_ = false;
   for (int j = 0; j < m; ++j) {
-    Eigen::LLT<Block> llt(diag_[j]);
+    Eigen::LLT<Block> llt(diag(j));
     if (llt.info() != Eigen::Success || !llt.matrixLLT().allFinite()) return false;
-    diag_[j] = llt.matrixL();
+    diag(j) = llt.matrixL();
     const auto& col = below_[j];
     for (const int i : col) {
-      Block& L_ij = blocks_[slot_[static_cast<size_t>(i) * m + j]];
-      diag_[j].transpose().triangularView<Eigen::Upper>().solveInPlace<Eigen::OnTheRight>(L_ij);  // B L_jj⁻ᵀ
+      Block& L_ij = block(slot_[static_cast<size_t>(i) * m + j]);
+      diag(j).transpose().triangularView<Eigen::Upper>().solveInPlace<Eigen::OnTheRight>(L_ij);  // B L_jj⁻ᵀ
     }
     for (size_t x = 0; x < col.size(); ++x) {
-      const Block& L_xj = blocks_[slot_[static_cast<size_t>(col[x]) * m + j]];
-      diag_[col[x]].noalias() -= L_xj * L_xj.transpose();
+      const Block& L_xj = block(slot_[static_cast<size_t>(col[x]) * m + j]);
+      diag(col[x]).noalias() -= L_xj * L_xj.transpose();
       for (size_t y = 0; y < x; ++y)
-        blocks_[slot_[static_cast<size_t>(col[x]) * m + col[y]]].noalias() -=
-            L_xj * blocks_[slot_[static_cast<size_t>(col[y]) * m + j]].transpose();
+        block(slot_[static_cast<size_t>(col[x]) * m + col[y]]).noalias() -=
+            L_xj * block(slot_[static_cast<size_t>(col[y]) * m + j]).transpose();
     }
   }
   ok_ = true;
@@ -96,12 +117,12 @@ Eigen::VectorXd BlockCholesky::solve(const Eigen::VectorXd& b) const {
   std::vector<Vec> y(m);
   for (int a = 0; a < m; ++a) y[perm_[a]] = b.segment<kBlock>(kBlock * a);
   for (int j = 0; j < m; ++j) {  // L y = P b
-    diag_[j].triangularView<Eigen::Lower>().solveInPlace(y[j]);
-    for (const int i : below_[j]) y[i].noalias() -= blocks_[slot_[static_cast<size_t>(i) * m + j]] * y[j];
+    diag(j).triangularView<Eigen::Lower>().solveInPlace(y[j]);
+    for (const int i : below_[j]) y[i].noalias() -= block(slot_[static_cast<size_t>(i) * m + j]) * y[j];
   }
   for (int j = m - 1; j >= 0; --j) {  // Lᵀ x = y
-    for (const int i : below_[j]) y[j].noalias() -= blocks_[slot_[static_cast<size_t>(i) * m + j]].transpose() * y[i];
-    diag_[j].transpose().triangularView<Eigen::Upper>().solveInPlace(y[j]);
+    for (const int i : below_[j]) y[j].noalias() -= block(slot_[static_cast<size_t>(i) * m + j]).transpose() * y[i];
+    diag(j).transpose().triangularView<Eigen::Upper>().solveInPlace(y[j]);
   }
   Eigen::VectorXd x(b.rows());
   for (int a = 0; a < m; ++a) x.segment<kBlock>(kBlock * a) = y[perm_[a]];
@@ -126,12 +147,12 @@ std::vector<Eigen::Matrix4d> BlockCholesky::marginals() const {
     Eigen::Matrix4d c = Eigen::Matrix4d::Zero();
     for (int j = p; j < m; ++j) {
       if (!touched[j]) continue;
-      diag_[j].triangularView<Eigen::Lower>().solveInPlace(r[j]);
+      diag(j).triangularView<Eigen::Lower>().solveInPlace(r[j]);
       c.noalias() += r[j].transpose() * r[j];
       for (const int i : below_[j]) {
         if (!touched[i]) r[i].setZero();
         touched[i] = 1;
-        r[i].noalias() -= blocks_[slot_[static_cast<size_t>(i) * m + j]] * r[j];
+        r[i].noalias() -= block(slot_[static_cast<size_t>(i) * m + j]) * r[j];
       }
     }
     cov[a] = c;

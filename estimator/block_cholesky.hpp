@@ -25,8 +25,10 @@ class BlockCholesky {
   // m block rows; the off-diagonal blocks present (pairs of block indices, either order).
   BlockCholesky(int m, const std::vector<std::pair<int, int>>& offdiag);
 
-  // Factorises A (kBlock·m square; its lower triangle is read, entries outside the block pattern
-  // must be absent). False when A is not positive definite (then solve() and marginals() give NaN).
+  // Factorises A (kBlock·m square, compressed; its lower triangle is read, entries outside the
+  // block pattern are ignored). False when A is not positive definite (then solve() and
+  // marginals() give NaN). Where A's entries go is worked out again only when its sparsity
+  // pattern differs from the last one's (one solve factorises the same pattern many times).
   bool factorize(const Eigen::SparseMatrix<double>& A);
   // A⁻¹ b.
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
@@ -38,9 +40,17 @@ class BlockCholesky {
   std::vector<int> perm_;                // block index → position in the elimination order
   std::vector<std::vector<int>> below_;  // per position j: positions i > j with a block (i, j), ascending
   std::vector<int> slot_;                // (i·m + j) → index into blocks_, −1 none (i > j, positions)
-  std::vector<Block> blocks_;            // L below the diagonal (A's blocks before factorize ends)
-  std::vector<Block> diag_;              // L's diagonal blocks (lower triangular)
+  // L's diagonal blocks (lower triangular; A's before factorize ends) by position, then the ones
+  // below the diagonal by slot.
+  std::vector<Block> store_;
+  std::vector<int> dest_;                // A's stored entry k → index into store_'s values, −1 not read
+  std::vector<int> mapped_outer_, mapped_inner_;  // the sparsity pattern dest_ was made for
   bool ok_ = false;
+  Block& diag(int j) { return store_[j]; }
+  const Block& diag(int j) const { return store_[j]; }
+  Block& block(int s) { return store_[m_ + s]; }
+  const Block& block(int s) const { return store_[m_ + s]; }
+  void mapEntries(const Eigen::SparseMatrix<double>& A);
 };
 
 }  // namespace glint::estimator
