@@ -5,6 +5,8 @@
 //  - BM_ReplayPerObserver/N: CPU (this thread) of a whole flight per observer: every broadcast
 //    of the swarm into SwarmEstimator, estimates() at 10 Hz, as glint-estimator does; counters:
 //    ms of CPU per observer per second of flight, and the accuracy reached (after 20 s).
+//  - BM_ReplayLateBroadcasts/N: the same with each agent's broadcasts now and then held back for up
+//    to 1 s and then delivered together (a machine that cannot keep up).
 //  - BM_Estimates/N: one estimates() call of a follower (the broadcasts in between not timed).
 //  - BM_HeadingFullSolve / BM_HeadingTrack: one pairwise AML estimate() with the full 360°
 //    heading search, and one warm-started tracking update, per neighbour.
@@ -156,10 +158,31 @@ std::vector<int> observers(int n) {
   return out;
 }
 
-void BM_ReplayPerObserver(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  const Flight& f = flight(n);
-  const std::vector<int> obs = observers(n);
+// The broadcasts as a machine that cannot keep up delivers them (the live 40-aircraft run): each
+// agent's broadcasts are held back now and then (probability hold_p per 100 ms, for up to
+// hold_max_s) and then arrive together, in order. Deterministic.
+std::vector<Batch> lateBatches(const Flight& f, double hold_p, double hold_max_s) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Batch> out(f.batches.size());
+  std::vector<size_t> hold_until(f.n, 0);
+  std::vector<Batch> held(f.n);
+  for (size_t k = 0; k < f.batches.size(); ++k) {
+    for (int id = 0; id < f.n; ++id) {
+      if (k >= hold_until[id] && !held[id].empty()) {
+        out[k].insert(out[k].end(), held[id].begin(), held[id].end());
+        held[id].clear();
+      }
+      if (k >= hold_until[id] && u(rng) < hold_p) hold_until[id] = k + 1 + static_cast<size_t>(u(rng) * hold_max_s * 10.0);
+    }
+    for (const auto& s : f.batches[k]) (k < hold_until[s.id] ? held[s.id] : out[k]).push_back(s);
+  }
+  return out;
+}
+
+// Every observer's estimator fed the batches, estimates() at each batch's end; counters as below.
+void replay(benchmark::State& state, const Flight& f, const std::vector<Batch>& batches) {
+  const std::vector<int> obs = observers(f.n);
   double cpu_s = 0.0, pos_sum = 0.0, yaw_sum = 0.0;
   int count = 0;
   for (auto _ : state) {
@@ -170,8 +193,8 @@ void BM_ReplayPerObserver(benchmark::State& state) {
       const double c0 = threadCpuS();
       ge::SwarmEstimator est(self, benchParams());
       std::vector<ge::NeighbourPose> poses;
-      for (size_t k = 0; k < f.batches.size(); ++k) {
-        for (const auto& s : f.batches[k]) est.addAgentState(s);
+      for (size_t k = 0; k < batches.size(); ++k) {
+        for (const auto& s : batches[k]) est.addAgentState(s);
         poses = est.estimates(f.end_utime[k]);
         if (f.end_utime[k] >= 20000000) {
           state.PauseTiming();
@@ -188,6 +211,17 @@ void BM_ReplayPerObserver(benchmark::State& state) {
   state.counters["pos_err_m"] = count > 0 ? pos_sum / count : NAN;
   state.counters["yaw_err_deg"] = count > 0 ? yaw_sum / count * 180.0 / M_PI : NAN;
   state.counters["observers"] = static_cast<double>(obs.size());
+}
+
+void BM_ReplayPerObserver(benchmark::State& state) {
+  const Flight& f = flight(static_cast<int>(state.range(0)));
+  replay(state, f, f.batches);
+}
+
+// The same with late broadcasts (5 % chance per agent and 100 ms of a hold of up to 1 s).
+void BM_ReplayLateBroadcasts(benchmark::State& state) {
+  const Flight& f = flight(static_cast<int>(state.range(0)));
+  replay(state, f, lateBatches(f, 0.05, 1.0));
 }
 
 void BM_Estimates(benchmark::State& state) {
@@ -292,6 +326,7 @@ void BM_HeadingTrack(benchmark::State& state) { headingBench(state, true); }
 }  // namespace
 
 BENCHMARK(BM_ReplayPerObserver)->ArgName("N")->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ReplayLateBroadcasts)->ArgName("N")->Arg(5)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Estimates)->ArgName("N")->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_HeadingFullSolve)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_HeadingTrack)->Unit(benchmark::kMicrosecond);
