@@ -250,43 +250,36 @@ class NormalEquations {
 
   // The per-pair sums expanded into Hs and gs (and cleared for the next pass).
   void scatterPairBlocks(BlockPattern& Hs, Eigen::VectorXd& gs) {
+    // J_a = v[0..5]; J_b = sign · v[idx_b].
+    static constexpr int idx_b[kBlock] = {0, 1, 2, 6, 7, 8};
+    static constexpr double sign_b[kBlock] = {-1, -1, -1, 1, 1, 1};
     for (size_t slot = 0; slot < acc_.size(); ++slot) {
       PairAcc& acc = acc_[slot];
       const auto [a, b] = acc_pair_[slot];
+      const double* h = acc.h;
       if (a > 0 && b > 0) {
-        const Eigen::Matrix<double, 9, 9> S = unpack<9>(acc.h);
-        // J_a = v[0..5]; J_b = sign · v[idx_b].
-        static constexpr int idx_b[kBlock] = {0, 1, 2, 6, 7, 8};
-        static constexpr double sign_b[kBlock] = {-1, -1, -1, 1, 1, 1};
-        Eigen::Matrix<double, kBlock, kBlock> Haa = S.topLeftCorner<kBlock, kBlock>(), Hbb, Hba;
-        for (int k = 0; k < kBlock; ++k)
-          for (int i = 0; i < kBlock; ++i) {
-            Hbb(i, k) = sign_b[i] * sign_b[k] * S(idx_b[i], idx_b[k]);
-            Hba(i, k) = sign_b[i] * S(idx_b[i], k);
-          }
-        Hs.addDiagonal(a, Haa);
-        Hs.addDiagonal(b, Hbb);
-        if (a != b) Hs.addOffDiagonal(b, a, Hba);
+        const auto S = [h](int i, int k) { return h[packed<9>(i, k)]; };
+        Hs.addDiagonal(a, [&](int i, int k) { return S(i, k); });
+        Hs.addDiagonal(b, [&](int i, int k) { return sign_b[i] * sign_b[k] * S(idx_b[i], idx_b[k]); });
+        if (a != b) Hs.addOffDiagonal(b, a, [&](int i, int k) { return sign_b[i] * S(idx_b[i], k); });
         for (int i = 0; i < kBlock; ++i) {
           gs(kBlock * (a - 1) + i) += acc.g[i];
           gs(kBlock * (b - 1) + i) += sign_b[i] * acc.g[idx_b[i]];
         }
       } else {
         const int n = a > 0 ? a : b;
-        Hs.addDiagonal(n, unpack<kBlock>(acc.h));
+        Hs.addDiagonal(n, [h](int i, int k) { return h[packed<kBlock>(i, k)]; });
         for (int i = 0; i < kBlock; ++i) gs(kBlock * (n - 1) + i) += acc.g[i];
       }
       acc = PairAcc{};
     }
   }
 
-  // A symmetric matrix from its packed lower triangle (column by column).
+  // Index of entry (i, k) of a symmetric N×N matrix in its packed lower triangle (column by column).
   template <int N>
-  static Eigen::Matrix<double, N, N> unpack(const double* h) {
-    Eigen::Matrix<double, N, N> M;
-    for (int c = 0; c < N; ++c)
-      for (int i = c; i < N; ++i) M(i, c) = M(c, i) = *h++;
-    return M;
+  static constexpr int packed(int i, int k) {
+    const int hi = i > k ? i : k, lo = i > k ? k : i;
+    return lo * N - lo * (lo - 1) / 2 + (hi - lo);
   }
 
   void addHeights(const Frames& f, BlockPattern& Hs, Eigen::VectorXd& gs, double* total) const {

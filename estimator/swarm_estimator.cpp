@@ -655,13 +655,30 @@ void SwarmEstimator::publishJoint(const JointProblem& jp, const JointRefiner& re
 }
 
 void SwarmEstimator::countDownweighted(const std::vector<JointAgentState>& solution, double scale_m) {
+  // jointRangeResidual with each agent's cos/sin computed once, not twice per range.
+  std::vector<double> c(solution.size()), s(solution.size());
+  for (size_t a = 0; a < solution.size(); ++a) {
+    c[a] = std::cos(solution[a].yaw_rad);
+    s[a] = std::sin(solution[a].yaw_rad);
+  }
+  const auto residual = [&](const JointRange& r) {
+    const auto at = [&](int a, const Eigen::Vector3d& disp) -> Eigen::Vector3d {
+      if (a == 0) return -disp;
+      const JointAgentState& st = solution[static_cast<size_t>(a - 1)];
+      const Eigen::Vector3d b(st.bias_mps.x(), st.bias_mps.y(), 0.0);
+      const Eigen::Vector3d v = disp - b * r.dt_s;
+      const double ca = c[static_cast<size_t>(a - 1)], sa = s[static_cast<size_t>(a - 1)];
+      return st.p_m - Eigen::Vector3d(ca * v.x() - sa * v.y(), sa * v.x() + ca * v.y(), v.z());
+    };
+    return (at(r.a, r.disp_a_m) - at(r.b, r.disp_b_m)).norm() - r.range_m;
+  };
   for (size_t k = 0; k < joint_scratch_.size() && k < joint_scratch_records_.size(); ++k) {
     JointRangeRecord& rec = *joint_scratch_records_[k];
     if (!rec.counted) {
       rec.counted = true;
       ++robust_counts_.joint_ranges;
     }
-    if (!rec.downweighted && std::abs(jointRangeResidual(joint_scratch_[k], solution)) > scale_m) {
+    if (!rec.downweighted && std::abs(residual(joint_scratch_[k])) > scale_m) {
       rec.downweighted = true;
       ++robust_counts_.joint_downweighted;
     }
