@@ -503,7 +503,11 @@ JointAgentState SwarmEstimator::carried(const JointMemory& jm, const Eigen::Vect
 
 bool SwarmEstimator::carryJoint(JointProblem* jp, std::vector<NeighbourPose>* out) {
   const int m = static_cast<int>(jp->ids.size());
-  if (m == 0 || last_solve_utime_ < 0 || jp->ids != last_joint_ids_) return false;
+  // Not when a neighbour left the solve's set for a while (its velocity late): the others are
+  // carried (with broadcasts late, the set changed at nearly every call and so forced a solve).
+  if (m == 0 || last_solve_utime_ < 0 ||
+      !std::includes(last_joint_ids_.begin(), last_joint_ids_.end(), jp->ids.begin(), jp->ids.end()))
+    return false;
   int64_t t_n = tracks_.at(self_id_).covered_utime;
   for (int id : jp->ids) t_n = std::min(t_n, tracks_.at(id).covered_utime);
   const double period_s = 0.1 * std::max(1.0, static_cast<double>(m) / std::max(1, params_.joint_neighbours_per_solve));
