@@ -165,6 +165,12 @@ void SwarmEstimator::processQueue(std::vector<std::string>* reasons) {
         continue;
       }
       p.queue.pop_front();
+      if (p.last_range_utime >= 0 && r.utime - p.last_range_utime > pairwiseHistoryUs()) {
+        // Not ranged for longer than the velocity history is kept for it: the pair starts afresh
+        // (what it knew weighs exp(−60 s / τ) by now anyway).
+        p.estimator = makePairwiseEstimator(params_.kind, params_.pairwise);
+        p.last_range_utime = -1;
+      }
       const int64_t from = p.last_range_utime >= 0 ? p.last_range_utime : r.utime;
       RangeStep step;
       step.t_s = r.utime * 1e-6;
@@ -215,8 +221,13 @@ void SwarmEstimator::processQueue(std::vector<std::string>* reasons) {
       it = q.empty() ? pair_ranges_.erase(it) : std::next(it);
     }
   }
+  // A pair's next range integrates both velocities from its last one, unless that is older than
+  // pairwiseHistoryUs() (the pair restarts then): a neighbour never ranged again, or gone for
+  // good, made every track's history grow without bound. Queued ranges are at most stale_after_s
+  // behind, hence the margin.
+  const int64_t pair_keep_from = latest_utime_ - pairwiseHistoryUs() - stale_us - 1000000;
   for (const auto& [id, p] : pairs_) {
-    if (p.last_range_utime >= 0) keep_from = std::min(keep_from, p.last_range_utime);
+    if (p.last_range_utime >= pair_keep_from) keep_from = std::min(keep_from, p.last_range_utime);
     if (!p.queue.empty()) keep_from = std::min(keep_from, p.queue.front().utime);
   }
   for (auto& [id, track] : tracks_)

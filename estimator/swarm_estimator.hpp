@@ -190,6 +190,13 @@ class SwarmEstimator {
   // How many ranges were refused or down-weighted as outliers (NLOS), since the start.
   const RobustRangeCounts& robustCounts() const { return robust_counts_; }
   int64_t latestUtime() const { return latest_utime_; }
+  // Velocity segments held over all tracks (their history is bounded: 60 s or the joint window's, see
+  // pairwiseHistoryUs()).
+  size_t velocitySegmentsHeld() const {
+    size_t n = 0;
+    for (const auto& [id, t] : tracks_) n += t.segments.size();
+    return n;
+  }
   // Forgets neighbour id (its clock jumped: what was kept of it is on the old time): its
   // broadcasts, its pairwise estimator and queued ranges, its joint memory and every range of
   // it in the joint window. Nothing of any other neighbour changes; the next broadcast of id
@@ -282,6 +289,13 @@ class SwarmEstimator {
     const double neighbours = static_cast<double>(tracks_.size() > 0 ? tracks_.size() - 1 : 0);
     const double per = params_.joint_window_neighbours;
     return params_.joint_window_s * (per > 0 ? std::max(1.0, neighbours / per) : 1.0);
+  }
+  // The longest gap between two ranges of a pair over which its pairwise estimator integrates
+  // the odometry (µs): 60 s, or the joint window's history when longer; after a longer gap the
+  // pair restarts.
+  int64_t pairwiseHistoryUs() const {
+    const double joint_keep_s = params_.joint ? jointWindowS() + params_.stale_after_s + 1.0 : 0.0;
+    return static_cast<int64_t>(std::max(60.0, joint_keep_s) * 1e6);
   }
   double jointTau() const { return params_.joint_tau_s > 0 ? params_.joint_tau_s : params_.pairwise.tau_s; }
 

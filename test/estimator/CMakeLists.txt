@@ -9,7 +9,7 @@ add_executable(glint_estimator_tests
   test_peer_vectors.cpp
   test_tools.cpp
   test_pose_fusion.cpp test_covariance_checks.cpp test_uwb_height.cpp
-  test_block_cholesky.cpp)
+  test_block_cholesky.cpp test_swarm_history.cpp)
 target_link_libraries(glint_estimator_tests PRIVATE glint_estimator glint_localizer glint_test_support GTest::gtest_main)
 target_compile_definitions(glint_estimator_tests PRIVATE
   GLINT_TRILATERATE_EXE="$<TARGET_FILE:glint-trilaterate>"
