@@ -10,6 +10,7 @@ namespace glint::estimator {
 
 BlockCholesky::BlockCholesky(int m, const std::vector<std::pair<int, int>>& offdiag)
     : m_(m), perm_(m), below_(m), slot_(static_cast<size_t>(m) * m, -1) {
+  if (m == 0) return;
   // The block graph (both triangles and the diagonal), ordered by approximate minimum degree.
   std::vector<Eigen::Triplet<double>> t;
   for (int a = 0; a < m; ++a) t.emplace_back(a, a, 1.0);

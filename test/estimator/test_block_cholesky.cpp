@@ -85,4 +85,11 @@ TEST(BlockCholesky, RefusesAMatrixThatIsNotPositiveDefinite) {
   EXPECT_TRUE(chol.solve(Eigen::VectorXd::Ones(kB * 6)).allFinite());
 }
 
+TEST(BlockCholesky, EmptySystem) {
+  BlockCholesky chol(0, {});
+  EXPECT_TRUE(chol.factorize(Eigen::SparseMatrix<double>(0, 0)));
+  EXPECT_EQ(chol.solve(Eigen::VectorXd()).size(), 0);
+  EXPECT_TRUE(chol.marginals().empty());
+}
+
 }  // namespace
