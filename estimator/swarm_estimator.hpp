@@ -22,6 +22,7 @@
 
 #include <deque>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -215,6 +216,13 @@ class SwarmEstimator {
   // How many ranges were refused or down-weighted as outliers (NLOS), since the start.
   const RobustRangeCounts& robustCounts() const { return robust_counts_; }
   int64_t latestUtime() const { return latest_utime_; }
+  // Velocity segments held over all tracks (their history is bounded: 60 s or the joint window's, see
+  // pairwiseHistoryUs()).
+  size_t velocitySegmentsHeld() const {
+    size_t n = 0;
+    for (const auto& [id, t] : tracks_) n += t.segments.size();
+    return n;
+  }
   // Forgets neighbour id (its clock jumped: what was kept of it is on the old time): its
   // broadcasts, its pairwise estimator and queued ranges, its joint memory and every range of
   // it in the joint window. Nothing of any other neighbour changes; the next broadcast of id
@@ -319,6 +327,13 @@ class SwarmEstimator {
     const double per = params_.joint_window_neighbours;
     return params_.joint_window_s * (per > 0 ? std::max(1.0, neighbours / per) : 1.0);
   }
+  // The longest gap between two ranges of a pair over which its pairwise estimator integrates
+  // the odometry (µs): 60 s, or the joint window's history when longer; after a longer gap the
+  // pair restarts.
+  int64_t pairwiseHistoryUs() const {
+    const double joint_keep_s = params_.joint ? jointWindowS() + params_.stale_after_s + 1.0 : 0.0;
+    return static_cast<int64_t>(std::max(60.0, joint_keep_s) * 1e6);
+  }
   double jointTau() const { return params_.joint_tau_s > 0 ? params_.joint_tau_s : params_.pairwise.tau_s; }
 
   // The ranges of any two agents, per pair (lower id, higher id), by utime, deduplicated by utime.
@@ -380,6 +395,7 @@ class SwarmEstimator {
   RobustRangeCounts robust_counts_;
   void countDownweighted(const std::vector<JointAgentState>& solution, double scale_m);
   int64_t latest_utime_ = -1;
+  int64_t next_joint_prune_utime_ = std::numeric_limits<int64_t>::min();  // processQueue
   void gateWhileResuming(std::vector<NeighbourPose>* out);
   // The broadcasts missed while a restarted estimator was down: the velocity ramps linearly from
   // the last restored one to the first new one (a held velocity would shift every range before
