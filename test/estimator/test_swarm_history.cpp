@@ -47,16 +47,18 @@ void fly(ge::SwarmEstimator& est, World& w, int k_from, int k_to, Ranged2 ranged
 }
 
 TEST(SwarmEstimator, VelocityHistoryStaysBoundedWhenAPairIsNoLongerRanged) {
-  ge::SwarmEstimator est(0, {});
+  const ge::SwarmEstimatorParams params;
+  ge::SwarmEstimator est(0, params);
   World w;
   // 3 s with both pairs ranged, then 300 s in which 2 only broadcasts.
   fly(est, w, 0, 30, [](double) { return true; });
   fly(est, w, 30, 3030, [](double) { return false; });
-  // History: the joint window's (20 s + stale 2 s + 1 s) per track once 2's last range is more
-  // than 60 s old, not the 300 s since then.
+  // History: the joint window's (window + stale timeout + 1 s) per track once 2's last range is
+  // more than 60 s old, not the 300 s since then.
+  const double keep_s = params.joint_window_s + params.stale_after_s + 1.0;  // 18 s: 180 broadcasts
   const size_t held = est.velocitySegmentsHeld();
-  EXPECT_LT(held, 3u * 250u);
-  EXPECT_GT(held, 3u * 220u);
+  EXPECT_LT(held, static_cast<size_t>(3 * (10 * keep_s + 20)));
+  EXPECT_GT(held, static_cast<size_t>(3 * (10 * keep_s - 10)));
   // 2 is ranged again: the pair starts afresh (no 300 s gap integrated) and is estimated again.
   fly(est, w, 3030, 3130, [](double) { return true; });
   const auto poses = est.estimates(3130 * 100000);
