@@ -646,8 +646,13 @@ void SwarmEstimator::updateHeadingPriors(const JointProblem& jp, const JointResu
   for (size_t a = 0; a < jp.ids.size(); ++a) {
     const int id = jp.ids[a];
     const NeighbourPose& n = out[jp.out_index.at(id)];
+    // A fallback to pairwise replaced the neighbour's solution: what the old one said of its
+    // heading goes. A solve that has not converged yet (a large last step) keeps the prior as it
+    // was: dropping it there let a twenty-aircraft observer, whose window's ranges had turned
+    // inconsistent for a few seconds, lose every heading at once and jump to another basin
+    // (relative error 0.6 -> 5.4 m).
     if (!n.joint) {
-      heading_memory_.erase(id);
+      if (n.source != "joint not converged") heading_memory_.erase(id);
       continue;
     }
     HeadingMemory& hm = heading_memory_[id];
