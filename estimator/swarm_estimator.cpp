@@ -454,14 +454,16 @@ void SwarmEstimator::gatherJointHeights(JointProblem* jp) {
   if (!(params_.joint_height_sigma_m > 0)) return;
   const AgentTrack& self_track = tracks_.at(self_id_);
   const int64_t window_us = static_cast<int64_t>(jointWindowS() * 1e6);
-  const double tau_s = jointTau();
+  const double height_tau_s = params_.joint_height_tau_s > 0 ? params_.joint_height_tau_s : jointTau();
+  // Heights older than five of their time constants weigh under 1 %: left out.
+  const int64_t span_us = std::min(window_us, static_cast<int64_t>(5.0 * height_tau_s * 1e6));
   const int64_t t_n = jp->t_n;
   const int m = static_cast<int>(jp->ids.size());
   const auto by_end = [](const Segment& s, int64_t t) { return s.end_utime < t; };
   for (int a = 1; a <= m; ++a) {
     const AgentTrack& track = tracks_.at(jp->ids[a - 1]);
-    // The broadcasts ending in (t_N − window, t_N], found by binary search.
-    const auto first = std::lower_bound(track.segments.begin(), track.segments.end(), t_n - window_us + 1, by_end);
+    // The broadcasts ending in (t_N − span, t_N], found by binary search.
+    const auto first = std::lower_bound(track.segments.begin(), track.segments.end(), t_n - span_us + 1, by_end);
     const auto last = std::lower_bound(first, track.segments.end(), t_n + 1, by_end);
     // At most joint_max_heights per neighbour: thinned by a hash of the broadcast time (stable
     // from call to call), the kept ones weigh the factor more.
@@ -480,7 +482,7 @@ void SwarmEstimator::gatherJointHeights(JointProblem* jp) {
       JointHeight h;
       h.a = a;
       h.dz_m = seg->height_m - h_0;
-      h.weight = std::exp(-(t_n - seg->end_utime) * 1e-6 / tau_s) * static_cast<double>(std::max<uint64_t>(k, 1));
+      h.weight = std::exp(-(t_n - seg->end_utime) * 1e-6 / height_tau_s) * static_cast<double>(std::max<uint64_t>(k, 1));
       h.disp_a_z_m = (jp->cum_now[a] - cum_a).z();
       h.disp_0_z_m = (jp->cum_now[0] - cum_0).z();
       jp->heights.push_back(h);

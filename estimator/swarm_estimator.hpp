@@ -136,6 +136,12 @@ struct SwarmEstimatorParams {
                                       // (the bias unknowns let it be longer than the pairwise τ)
   double joint_robust_k_sigma = 3.0;  // Cauchy scale in range σ (pairwise.range_sigma_m)
   double joint_height_sigma_m = 0.05; // noise of h_j − h_i; ≤ 0 ignores the heights
+  // Forgetting of the heights (s; ≤ 0: the ranges' joint_tau_s). A height is measured, not
+  // integrated: the vertical odometry has a bias the model has no unknown for, and weighted over
+  // the whole window the heights fitted a drifting relative height (a recorded reflection-indoor
+  // run: the UWB z error grew to 0.25 m over 60 s with the latest heights 2 cm off). At 2 s the
+  // UWB z MAE went 0.134 → 0.061 m there, 0.062 → 0.021 m in formation-converge.
+  double joint_height_tau_s = 2.0;
   // Heading memory beyond the window: a hovering swarm's headings are observed mostly while it
   // moves (take-off, gathering), and that information left a sliding window for good; the
   // estimates then wandered by 20-30° (the odometry biases absorb most of a hover's motion).

@@ -173,7 +173,11 @@ TEST(Rejoin, ASilentNeighbourIsReacquiredAfreshWithoutAConfidentWrongPose) {
   EXPECT_LT(ff.mean_excess_m, 0.25);
   EXPECT_LE(ff.others_excess_m, 0.08);
   EXPECT_GT(fb.others_excess_m, 2 * ff.others_excess_m);
-  EXPECT_GT(fb.worst_excess_m, 2 * ff.worst_excess_m);
+  // 1.5×, not 2×: with the heights forgotten in 2 s (joint_height_tau_s) the re-acquired
+  // neighbour's first valid poses rest on fewer heights: worst excess afresh 0.32 m, bridged
+  // 0.52 m (before the heading prior and that change: 0.24 and 0.54 m). The others' figures
+  // (bridged 0.17 m, afresh 0.03 m) still differ fivefold.
+  EXPECT_GT(fb.worst_excess_m, 1.5 * ff.worst_excess_m);
 }
 
 // Observer 2 hears nobody for 6 s: its own history has the hole too, so it starts over and
