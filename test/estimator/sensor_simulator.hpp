@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,6 +20,7 @@
 #include "estimator/swarm_estimator.hpp"
 #include "sim/messages.hpp"
 #include "sim/scenario.hpp"
+#include "sim/scenario_path.hpp"
 #include "sim/world.hpp"
 
 namespace glint::estimator::testing {
@@ -116,6 +118,31 @@ class WorldSensorSimulator {
  private:
   sim::World world_;
   std::vector<agents::AgentStateBuilder> builders_;
+};
+
+// formation-converge's scenario with another seed and duration: the flights these tests fly.
+inline sim::Scenario formationConvergeScenario(uint64_t seed, double duration_s) {
+  auto scenario = sim::loadScenario(sim::resolveScenarioPath("formation-converge"));
+  scenario.seed = seed;
+  scenario.duration_s = duration_s;
+  return scenario;
+}
+
+// Random velocity commands for every agent, new every 2 s of simulated time (σ 0.25 m/s
+// horizontally, 0.05 m/s vertically): call apply() before each step of the world.
+class RandomCommands {
+ public:
+  RandomCommands(int agents, uint64_t seed) : cmd_(agents, Eigen::Vector3d::Zero()), rng_(seed), gauss_(0.0, 0.25) {}
+  void apply(sim::World& world) {
+    if (world.utime() % 2000000 == 0)
+      for (auto& c : cmd_) c = Eigen::Vector3d(gauss_(rng_), gauss_(rng_), 0.2 * gauss_(rng_));
+    for (int id = 0; id < static_cast<int>(cmd_.size()); ++id) world.setVelocityCommand(id, cmd_[id], world.utime());
+  }
+
+ private:
+  std::vector<Eigen::Vector3d> cmd_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> gauss_;
 };
 
 }  // namespace glint::estimator::testing

@@ -26,10 +26,7 @@ struct HoverErrors {
 // Mean absolute heading and position errors of observer `self` over [from_s, end] of a flight
 // whose followers fly 0.25 m/s for `move_s` (each its own direction), then hover.
 HoverErrors fly(bool heading_prior, uint64_t seed, double move_s, double from_s, int self) {
-  auto scenario = glint::sim::loadScenario(glint::sim::resolveScenarioPath("formation-converge"));
-  scenario.seed = seed;
-  scenario.duration_s = 60.0;
-  WorldSensorSimulator sensors(scenario);
+  WorldSensorSimulator sensors(glint::estimator::testing::formationConvergeScenario(seed, 60.0));
   glint::sim::World& world = sensors.world();
   const int n = sensors.numAgents();
   SwarmEstimatorParams params;
@@ -85,7 +82,7 @@ TEST(HeadingPrior, HoldsTheHeadingsOnceTheGatheringLeftTheWindow) {
     with_m += with.position_m / 2;
     without_m += without.position_m / 2;
   }
-  // Measured: 3.6 and 2.8° with the prior, 16.3 and 8.8° without; 0.19 / 0.15 m against 0.67 / 0.26 m.
+  // Measured: 3.6 and 3.4° with the prior, 16.1 and 8.9° without; 0.18 / 0.15 m against 0.65 / 0.24 m.
   EXPECT_GT(with_deg, 0.0);
   EXPECT_LT(with_deg, 6.0);
   EXPECT_LT(with_deg, 0.5 * without_deg);

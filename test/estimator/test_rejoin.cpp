@@ -42,10 +42,7 @@ struct FlightRun {
 };
 
 FlightRun fly(Silence silence, bool policy) {
-  auto scenario = glint::sim::loadScenario(glint::sim::resolveScenarioPath("formation-converge"));
-  scenario.seed = 7;
-  scenario.duration_s = kEndS;
-  WorldSensorSimulator sensors(scenario);
+  WorldSensorSimulator sensors(glint::estimator::testing::formationConvergeScenario(7, kEndS));
   glint::sim::World& world = sensors.world();
   const int n = sensors.numAgents();
   SwarmEstimatorParams params;
@@ -55,14 +52,10 @@ FlightRun fly(Silence silence, bool policy) {
   rejoin.silent_after_s = policy ? 2.0 : 0.0;
   if (!policy) rejoin.own_silent_after_s = 0.0;
   node.setRejoin(rejoin);
-  std::mt19937_64 rng(7);
-  std::normal_distribution<double> gauss(0.0, 0.25);
-  std::vector<Eigen::Vector3d> cmd(n, Eigen::Vector3d::Zero());
+  glint::estimator::testing::RandomCommands commands(n, 7);
   FlightRun run;
   while (!sensors.done()) {
-    if (world.utime() % 2000000 == 0)
-      for (auto& c : cmd) c = Eigen::Vector3d(gauss(rng), gauss(rng), 0.2 * gauss(rng));
-    for (int id = 0; id < n; ++id) world.setVelocityCommand(id, cmd[id], world.utime());
+    commands.apply(world);
     const auto step = sensors.step(0.002);
     const double t_s = world.timeSinceStart_s();
     const bool silent = t_s >= kFromS && t_s < kToS;

@@ -59,10 +59,7 @@ struct Recovery {
 }  // namespace
 
 TEST(WarmStart, ResumesWithinTwoSecondsAndPublishesNoGarbage) {
-  auto scenario = glint::sim::loadScenario(glint::sim::resolveScenarioPath("formation-converge"));
-  scenario.seed = 7;
-  scenario.duration_s = 40.0;
-  WorldSensorSimulator sensors(scenario);
+  WorldSensorSimulator sensors(glint::estimator::testing::formationConvergeScenario(7, 40.0));
   glint::sim::World& world = sensors.world();
   const int n = sensors.numAgents();
   SwarmEstimatorParams params;
@@ -71,15 +68,11 @@ TEST(WarmStart, ResumesWithinTwoSecondsAndPublishesNoGarbage) {
   std::optional<SwarmEstimator> warm, cold;
   std::optional<WarmState> checkpoint;
   const double kill_s = 24.7, restart_s = kill_s + 0.5;  // checkpoints at whole seconds: 0.7 s old
-  std::mt19937_64 rng(7);
-  std::normal_distribution<double> gauss(0.0, 0.25);
-  std::vector<Eigen::Vector3d> cmd(n, Eigen::Vector3d::Zero());
+  glint::estimator::testing::RandomCommands commands(n, 7);
   Recovery rw, rc;
   std::vector<std::pair<double, double>> warm_excess, cold_excess;  // (t after kill, err - 1.1 original)
   while (!sensors.done()) {
-    if (world.utime() % 2000000 == 0)
-      for (auto& c : cmd) c = Eigen::Vector3d(gauss(rng), gauss(rng), 0.2 * gauss(rng));
-    for (int id = 0; id < n; ++id) world.setVelocityCommand(id, cmd[id], world.utime());
+    commands.apply(world);
     const auto step = sensors.step(0.002);
     const double t_s = world.timeSinceStart_s();
     if (t_s >= restart_s && !warm) {
