@@ -32,13 +32,16 @@ inline std::string robustCountsText(const RobustRangeCounts& c) {
 }
 
 // The range residual of the joint model at states (index a − 1 for agent a ≥ 1; 0 the observer):
-// ‖p_a(t_k) − p_b(t_k)‖ − d_k with p_a(t) = p_a − Rz(ψ_a)(D_a(t) − b_a·(t_N − t)).
-inline double jointRangeResidual(const JointRange& r, const std::vector<JointAgentState>& states) {
+// ‖p_a(t_k) − p_b(t_k)‖ − d_k with p_a(t) = p_a − Rz(ψ_a)(D_a(t) − b_a·(t_N − t)). cos_yaw / sin_yaw:
+// of each state's ψ, computed once for all the ranges of a solution.
+inline double jointRangeResidual(const JointRange& r, const std::vector<JointAgentState>& states,
+                                 const std::vector<double>& cos_yaw, const std::vector<double>& sin_yaw) {
   const auto at = [&](int a, const Eigen::Vector3d& disp) -> Eigen::Vector3d {
     if (a == 0) return -disp;
-    const JointAgentState& s = states[static_cast<size_t>(a - 1)];
-    const Eigen::Vector3d b(s.bias_mps.x(), s.bias_mps.y(), 0.0);
-    return s.p_m - geometry::rotZ(s.yaw_rad, disp - b * r.dt_s);
+    const size_t i = static_cast<size_t>(a - 1);
+    const JointAgentState& st = states[i];
+    const Eigen::Vector3d v = disp - Eigen::Vector3d(st.bias_mps.x(), st.bias_mps.y(), 0.0) * r.dt_s;
+    return st.p_m - Eigen::Vector3d(cos_yaw[i] * v.x() - sin_yaw[i] * v.y(), sin_yaw[i] * v.x() + cos_yaw[i] * v.y(), v.z());
   };
   return (at(r.a, r.disp_a_m) - at(r.b, r.disp_b_m)).norm() - r.range_m;
 }

@@ -583,6 +583,8 @@ std::vector<JointAgentState> SwarmEstimator::jointStart(const JointProblem& jp,
 // A restart that turns a heading by more than this has found another basin (the mirror image, a
 // neighbour turned round): its heading prior goes. Smaller moves are the same basin's optimum.
 constexpr double kHeadingBasinRad = 0.2;
+// NeighbourPose::source of a solve still walking to its optimum (its heading prior is kept).
+constexpr const char* kJointNotConverged = "joint not converged";
 
 bool SwarmEstimator::restartJoint(const JointProblem& jp, const std::function<void(size_t)>& ensure_pairwise,
                                   std::vector<NeighbourPose>* out, JointRefinerParams* rp,
@@ -654,7 +656,7 @@ void SwarmEstimator::updateHeadingPriors(const JointProblem& jp, const JointResu
     // inconsistent for a few seconds, lose every heading at once and jump to another basin
     // (relative error 0.6 -> 5.4 m).
     if (!n.joint) {
-      if (n.source != "joint not converged") heading_memory_.erase(id);
+      if (n.source != kJointNotConverged) heading_memory_.erase(id);
       continue;
     }
     HeadingMemory& hm = heading_memory_[id];
@@ -719,7 +721,7 @@ void SwarmEstimator::publishJoint(const JointProblem& jp, const JointRefiner& re
     // A warm-started solve runs a few iterations per call and so tracks the optimum over calls:
     // only a large last step means it is still far from it.
     if (!res.converged && res.last_step > params_.joint_tracking_step) {
-      n.source = "joint not converged";
+      n.source = kJointNotConverged;
       continue;
     }
     n.joint = true;
@@ -737,30 +739,19 @@ void SwarmEstimator::publishJoint(const JointProblem& jp, const JointRefiner& re
 }
 
 void SwarmEstimator::countDownweighted(const std::vector<JointAgentState>& solution, double scale_m) {
-  // jointRangeResidual with each agent's cos/sin computed once, not twice per range.
+  // Each agent's cos/sin once, not twice per range.
   std::vector<double> c(solution.size()), s(solution.size());
   for (size_t a = 0; a < solution.size(); ++a) {
     c[a] = std::cos(solution[a].yaw_rad);
     s[a] = std::sin(solution[a].yaw_rad);
   }
-  const auto residual = [&](const JointRange& r) {
-    const auto at = [&](int a, const Eigen::Vector3d& disp) -> Eigen::Vector3d {
-      if (a == 0) return -disp;
-      const JointAgentState& st = solution[static_cast<size_t>(a - 1)];
-      const Eigen::Vector3d b(st.bias_mps.x(), st.bias_mps.y(), 0.0);
-      const Eigen::Vector3d v = disp - b * r.dt_s;
-      const double ca = c[static_cast<size_t>(a - 1)], sa = s[static_cast<size_t>(a - 1)];
-      return st.p_m - Eigen::Vector3d(ca * v.x() - sa * v.y(), sa * v.x() + ca * v.y(), v.z());
-    };
-    return (at(r.a, r.disp_a_m) - at(r.b, r.disp_b_m)).norm() - r.range_m;
-  };
   for (size_t k = 0; k < joint_scratch_.size() && k < joint_scratch_records_.size(); ++k) {
     JointRangeRecord& rec = *joint_scratch_records_[k];
     if (!rec.counted) {
       rec.counted = true;
       ++robust_counts_.joint_ranges;
     }
-    if (!rec.downweighted && std::abs(residual(joint_scratch_[k])) > scale_m) {
+    if (!rec.downweighted && std::abs(jointRangeResidual(joint_scratch_[k], solution, c, s)) > scale_m) {
       rec.downweighted = true;
       ++robust_counts_.joint_downweighted;
     }
@@ -807,8 +798,6 @@ void SwarmEstimator::refineJointly(const std::function<void(size_t)>& ensure_pai
         if (std::abs(std::remainder(solution[a].yaw_rad - before[a].yaw_rad, 2 * M_PI)) > kHeadingBasinRad)
           heading_memory_.erase(jp.ids[a]);
   }
-  for (size_t a = 0; a < jp.ids.size(); ++a)
-    if (!joint_memory_.count(jp.ids[a])) heading_memory_.erase(jp.ids[a]);
   bool need_cov = check || cold;
   for (int id : jp.ids) need_cov = need_cov || !joint_memory_.count(id);
   rp.covariance = need_cov;
