@@ -1,5 +1,7 @@
 #include "runtime/bus.hpp"
 
+#include <poll.h>
+
 #include <lcm/lcm-cpp.hpp>
 #include <spdlog/spdlog.h>
 
@@ -122,8 +124,31 @@ int LcmBus::millisecondsToNextTimer() const {
   return static_cast<int>(wait_ms);
 }
 
+void Bus::addReadable(int, std::function<void()>) {
+  throw BusError("this bus (" + url() + ") cannot watch devices: run the driver on a live bus");
+}
+
+void LcmBus::addReadable(int fd, std::function<void()> on_readable) {
+  if (fd < 0) throw BusError("addReadable: not an open file descriptor");
+  readables_.emplace_back(fd, std::move(on_readable));
+}
+
 int LcmBus::spinOnce(int timeout_ms) {
-  const int status = lcm_->handleTimeout(std::max(timeout_ms, 0));
+  if (readables_.empty()) {
+    const int status = lcm_->handleTimeout(std::max(timeout_ms, 0));
+    fireDueTimers();
+    return status;
+  }
+  // The bus and the devices in one poll: whichever has bytes is served first.
+  std::vector<pollfd> fds;
+  fds.push_back(pollfd{lcm_->getFileno(), POLLIN, 0});
+  for (const auto& r : readables_) fds.push_back(pollfd{r.first, POLLIN, 0});
+  const int ready = ::poll(fds.data(), fds.size(), std::max(timeout_ms, 0));
+  if (ready < 0) return errno == EINTR ? 0 : -1;
+  int status = 0;
+  if (fds[0].fd < 0 || (fds[0].revents & POLLIN)) status = lcm_->handleTimeout(0);
+  for (std::size_t k = 1; k < fds.size(); ++k)
+    if (fds[k].revents & (POLLIN | POLLERR | POLLHUP)) readables_[k - 1].second();
   fireDueTimers();
   return status;
 }

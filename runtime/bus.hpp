@@ -109,6 +109,10 @@ class Bus {
   // Periodic callbacks: on the wall clock for live buses (heartbeats, watchdogs), on message time
   // for a log.
   virtual void addTimer(std::chrono::milliseconds period, std::function<void()> callback) = 0;
+  // A device the process reads beside the bus (a serial port, a UDP socket to an autopilot):
+  // on_readable runs in the bus's loop whenever fd has bytes, so the process stays on one thread.
+  // Live buses only (a log has no devices: BusError).
+  virtual void addReadable(int fd, std::function<void()> on_readable);
 
   // Handles messages and timers until requestStop(), *stop_flag, or the end of a log.
   // Returns 0 when stopped, 1 at the end of a log, -1 on a bus error.
@@ -158,6 +162,7 @@ class LcmBus final : public Bus {
   const std::string& url() const override { return url_; }
   bool isLog() const override { return false; }
   void addTimer(std::chrono::milliseconds period, std::function<void()> callback) override;
+  void addReadable(int fd, std::function<void()> on_readable) override;
   int run(const std::atomic<bool>* stop_flag = nullptr) override;
   int spinOnce(int timeout_ms) override;
 
@@ -179,6 +184,7 @@ class LcmBus final : public Bus {
   std::unique_ptr<lcm::LCM> lcm_;
   std::vector<std::unique_ptr<Subscription>> subscriptions_;
   std::vector<Timer> timers_;
+  std::vector<std::pair<int, std::function<void()>>> readables_;
 };
 
 // The backend for a URL: file://PATH[?...] -> a LogBus reading PATH (no output log); anything
