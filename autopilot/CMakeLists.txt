@@ -1,0 +1,17 @@
+# autopilot/: the edge between glint and a flight controller. glint_mavlink: the MAVLink codec
+# written from the protocol's specification (messages, framing, signing, the stream parser; no
+# LCM). glint_autopilot: the bridge's logic and the emulated autopilot the simulator stands
+# behind (plain C++ on structs and bytes, no LCM), the links (UDP, serial). glint-mavlink: the
+# bridge process per aircraft.
+add_library(glint_mavlink STATIC mavlink_codec.cpp)
+glint_room(glint_mavlink autopilot)
+target_link_libraries(glint_mavlink PRIVATE OpenSSL::Crypto)
+
+# The bridge's logic (telemetry, clock mapping, the rules) and the links; the emulated autopilot.
+set(GLINT_AUTOPILOT_SOURCES clock_mapper.cpp telemetry.cpp bridge.cpp link.cpp)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/emulated_autopilot.cpp)
+  list(APPEND GLINT_AUTOPILOT_SOURCES emulated_autopilot.cpp)
+endif()
+add_library(glint_autopilot STATIC ${GLINT_AUTOPILOT_SOURCES})
+glint_room(glint_autopilot autopilot)
+target_link_libraries(glint_autopilot PUBLIC glint_mavlink glint_sanity)
