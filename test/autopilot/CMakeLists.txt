@@ -3,6 +3,16 @@ add_executable(test_mavlink test_mavlink_codec.cpp)
 target_link_libraries(test_mavlink PRIVATE glint_mavlink GTest::gtest_main)
 gtest_discover_tests(test_mavlink TEST_PREFIX "mavlink.")
 
+# The emulated autopilot the simulator stands behind: its rules, and its telemetry read back.
+add_executable(test_emulated_autopilot test_emulated_autopilot.cpp)
+target_link_libraries(test_emulated_autopilot PRIVATE glint_autopilot GTest::gtest_main)
+gtest_discover_tests(test_emulated_autopilot TEST_PREFIX "emulated_autopilot.")
+
+# The bridge's rules against a scripted autopilot, and the clock mapping.
+add_executable(test_bridge test_bridge.cpp)
+target_link_libraries(test_bridge PRIVATE glint_autopilot GTest::gtest_main)
+gtest_discover_tests(test_bridge TEST_PREFIX "bridge.")
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/conformance/CMakeLists.txt AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/conformance/test_mavlink_conformance.cpp)
   add_subdirectory(conformance)
 endif()
