@@ -132,28 +132,34 @@ void Parser::consumeBuffered(bool at_end) {
       const uint8_t* start = buf_.data() + begin;
       const uint8_t* end = buf_.data() + buffered_;
       const uint8_t* next = std::find_if(start, end, [](uint8_t b) { return b == kMagicV2 || b == kMagicV1; });
-      counts_.bytes_skipped += static_cast<uint64_t>(next - start);
-      if (!in_garbage_) ++counts_.resyncs;
-      in_garbage_ = true;
+      const uint64_t from = stream_offset_ + begin, to = stream_offset_ + static_cast<uint64_t>(next - buf_.data());
+      // Bytes inside an unknown frame's span are its payload, not garbage.
+      if (to > shadow_end_) {
+        counts_.bytes_skipped += to - std::max(from, shadow_end_);
+        if (!in_garbage_) ++counts_.resyncs;
+        in_garbage_ = true;
+      }
       begin = static_cast<std::size_t>(next - buf_.data());
       continue;
     }
     if (begin > 0) {  // tryFrame reads from buf_[0]
       std::memmove(buf_.data(), buf_.data() + begin, buffered_ - begin);
       buffered_ -= begin;
+      stream_offset_ += begin;
       begin = 0;
     }
     std::size_t used = tryFrame();
     if (used == 0) {
       if (!at_end) break;
       used = 1;  // a start that the input will never complete
-      ++counts_.bytes_skipped;
+      if (stream_offset_ >= shadow_end_) ++counts_.bytes_skipped;
     }
     begin = used;
   }
   if (begin > 0) {
     std::memmove(buf_.data(), buf_.data() + begin, buffered_ - begin);
     buffered_ -= begin;
+    stream_offset_ += begin;
   }
 }
 
@@ -170,8 +176,8 @@ std::size_t Parser::frameLength() const {
 // a false start), or 0 when more bytes are needed.
 std::size_t Parser::tryFrame() {
   const std::size_t length = frameLength();
-  if (length == 0 || buffered_ < length) return 0;
   const uint8_t* b = buf_.data();
+  if (length == 0 || buffered_ < (b[0] == kMagicV1 ? kHeaderLengthV1 : kHeaderLengthV2)) return 0;
   Frame frame;
   frame.version = b[0] == kMagicV1 ? 1 : 2;
   frame.payload_length = b[1];
@@ -185,31 +191,27 @@ std::size_t Parser::tryFrame() {
     frame.msgid = static_cast<uint32_t>(b[7]) | (static_cast<uint32_t>(b[8]) << 8) | (static_cast<uint32_t>(b[9]) << 16);
     frame.is_signed = (frame.incompat_flags & kIncompatSigned) != 0;
   }
+  const bool shadowed = stream_offset_ < shadow_end_;  // inside an unknown frame's span
   // Only the signed flag is defined: any other incompatibility bit is a false start (garbage).
   if ((frame.incompat_flags & ~kIncompatSigned) != 0) {
-    ++counts_.bad_incompat;
+    if (!shadowed) ++counts_.bad_incompat;
     return 1;
   }
   const MessageInfo* info = findMessage(frame.msgid);
   if (info == nullptr) {
-    // Not checkable without its CRC_EXTRA. A real stream carries many messages glint does not
-    // read, back to back: stepped over whole when the next frame's magic byte follows it, else
-    // taken for garbage (so a false start cannot swallow the real frame behind it).
-    if (buffered_ <= length) return 0;
-    if (b[length] != kMagicV2 && b[length] != kMagicV1) {
-      if (!in_garbage_) ++counts_.resyncs;
-      in_garbage_ = true;
-      ++counts_.bytes_skipped;
-      return 1;
-    }
-    ++counts_.unknown_ids;
+    // Not checkable without its CRC_EXTRA, and it may be a false start in garbage: so it is not
+    // stepped over (that could swallow a real frame behind it) but scanned, its span marked so
+    // that the false starts inside a real unknown frame's payload are not counted as errors.
+    if (!shadowed) ++counts_.unknown_ids;
+    shadow_end_ = std::max(shadow_end_, stream_offset_ + length);
     in_garbage_ = false;
-    return length;
+    return 1;
   }
+  if (buffered_ < length) return 0;  // a known message: wait for all of it
   const std::size_t crc_at = header_length + frame.payload_length;
   const uint16_t crc = crcOf(b + 1, crc_at - 1, info->crc_extra);
   if (static_cast<uint16_t>(b[crc_at] | (b[crc_at + 1] << 8)) != crc) {
-    ++counts_.crc_errors;
+    if (!shadowed) ++counts_.crc_errors;
     return 1;  // a false start or a damaged frame: look for the next magic byte
   }
   in_garbage_ = false;
@@ -218,7 +220,11 @@ std::size_t Parser::tryFrame() {
     frame.link_id = sig[0];
     for (int k = 0; k < 6; ++k) frame.sign_timestamp |= static_cast<uint64_t>(sig[1 + k]) << (8 * k);
   }
-  if (!acceptSignature(frame, b, length)) return length;
+  if (!acceptSignature(frame, b, length)) {
+    // Header, payload and CRC were good; the signature may be damaged, or the frame cut short
+    // and its "signature" the next frame's first bytes: those are read again.
+    return frame.is_signed ? crc_at + 2 : length;
+  }
   std::memcpy(frame.payload.data(), b + header_length, frame.payload_length);
   noteSequence(frame);
   ++counts_.frames;

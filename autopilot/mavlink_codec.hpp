@@ -101,8 +101,7 @@ struct ParserCounts {
   uint64_t frames = 0;            // good frames handed on (CRC and, if required, signature ok)
   uint64_t frames_v1 = 0;         // of which MAVLink 1
   uint64_t crc_errors = 0;        // a known message whose CRC failed
-  uint64_t unknown_ids = 0;       // frames of message ids glint does not know (skipped, CRC unchecked;
-                                  // recognised as frames when the next frame follows them)
+  uint64_t unknown_ids = 0;       // frames of message ids glint does not know (CRC unchecked, skipped)
   uint64_t bad_incompat = 0;      // headers with unknown incompatibility flags (not a frame)
   uint64_t bytes_skipped = 0;     // garbage between frames
   uint64_t resyncs = 0;           // times the parser lost and found the frame boundary
@@ -151,6 +150,8 @@ class Parser {
   ParserCounts counts_;
   std::array<uint8_t, 2 * kMaxFrameLength> buf_{};
   std::size_t buffered_ = 0;
+  uint64_t stream_offset_ = 0;  // of buf_[0] in the whole input
+  uint64_t shadow_end_ = 0;     // the end of the last unknown frame's span
   bool in_garbage_ = false;
   std::map<std::tuple<uint8_t, uint8_t, uint8_t>, uint64_t> last_timestamp_;  // (sysid, compid, link) -> ts
   std::map<std::pair<uint8_t, uint8_t>, uint8_t> last_seq_;                   // (sysid, compid) -> seq

@@ -15,6 +15,7 @@ GLINT_PACKAGES=(
   dpkg-dev
   python3 python3-matplotlib python3-numpy
   xvfb
+  nodejs
 )
 
 # What scripts/deb-hosts needs besides (a bare bookworm root; the real interfaces watched).
@@ -28,7 +29,10 @@ glint_setup() {
   for pkg in "${GLINT_PACKAGES[@]}"; do
     dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q 'install ok installed' || missing+=("$pkg")
   done
-  ((${#missing[@]} == 0)) && return 0
+  if ((${#missing[@]} == 0)); then
+    glint_setup_node
+    return 0
+  fi
   if [[ $(id -u) -ne 0 ]]; then
     glint_log "missing packages: ${missing[*]}"
     glint_log "install them with: sudo apt-get install -y ${missing[*]}"
@@ -38,6 +42,34 @@ glint_setup() {
   export DEBIAN_FRONTEND=noninteractive
   apt-get update -qq >/dev/null
   apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  glint_setup_node
+}
+
+# The MAVLink conformance tests' peer (test/autopilot/node: node-mavlink from the npm registry, a
+# test tool only, never vendored), installed from the committed lock file when node_modules is
+# missing or older than it. Debian's nodejs comes without npm (a package of its own; some nodejs
+# builds bundle it, and then conflict with that package): npm is installed only when missing.
+# Quiet when all is there; without npm or the registry it warns and goes on (those tests then
+# skip, saying why), and leaves no half-installed node_modules behind.
+glint_setup_node() {
+  local dir=$GLINT_ROOT/test/autopilot/node log
+  [[ -f $dir/package-lock.json ]] || return 0
+  [[ -d $dir/node_modules && ! $dir/package-lock.json -nt $dir/node_modules ]] && return 0
+  if ! command -v npm >/dev/null 2>&1 && [[ $(id -u) -eq 0 ]]; then
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends npm >/dev/null 2>&1 || true
+  fi
+  if ! command -v npm >/dev/null 2>&1; then
+    glint_log "warning: npm not found: the MAVLink conformance tests will skip (install nodejs and npm)"
+    return 0
+  fi
+  if log=$(cd "$dir" && npm ci --no-audit --no-fund --loglevel=error 2>&1); then
+    touch "$dir/node_modules"  # newer than the lock file from now on
+    return 0
+  fi
+  rm -rf "$dir/node_modules"
+  glint_log "warning: npm ci in test/autopilot/node failed (registry unreachable?): the MAVLink conformance tests will skip"
+  printf '%s\n' "$log" | grep -m 2 -E 'npm (error|ERR!) code |reason: ' | sed 's/^/[glint]   /' >&2 || true
+  return 0
 }
 
 glint_build() {

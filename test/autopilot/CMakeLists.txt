@@ -8,6 +8,11 @@ add_executable(test_emulated_autopilot test_emulated_autopilot.cpp)
 target_link_libraries(test_emulated_autopilot PRIVATE glint_autopilot GTest::gtest_main)
 gtest_discover_tests(test_emulated_autopilot TEST_PREFIX "emulated_autopilot.")
 
+# The parser fuzzed: a million random and a million mutated frames.
+add_executable(test_mavlink_fuzz test_mavlink_fuzz.cpp)
+target_link_libraries(test_mavlink_fuzz PRIVATE glint_mavlink GTest::gtest_main)
+gtest_discover_tests(test_mavlink_fuzz TEST_PREFIX "mavlink_fuzz.")
+
 # The bridge's rules against a scripted autopilot, and the clock mapping.
 add_executable(test_bridge test_bridge.cpp)
 target_link_libraries(test_bridge PRIVATE glint_autopilot GTest::gtest_main)
