@@ -227,6 +227,8 @@ std::size_t Parser::tryFrame() {
   }
   std::memcpy(frame.payload.data(), b + header_length, frame.payload_length);
   noteSequence(frame);
+  frame.raw = b;
+  frame.raw_length = length;
   ++counts_.frames;
   if (frame.version == 1) ++counts_.frames_v1;
   on_frame_(frame);

@@ -38,6 +38,9 @@ struct Frame {
   bool is_signed = false;
   uint8_t link_id = 0;
   uint64_t sign_timestamp = 0;      // 10 µs units since 2015-01-01T00:00:00Z
+  // The frame's bytes as received (magic .. signature), valid during the parser's callback only.
+  const uint8_t* raw = nullptr;
+  std::size_t raw_length = 0;
 
   template <class Msg> Msg as() const { return decodePayload<Msg>(payload.data(), payload_length); }
 };

@@ -11,5 +11,10 @@ add_library(glint_import_log STATIC dataset_log.cpp)
 glint_room(glint_import_log importers)
 target_link_libraries(glint_import_log PUBLIC glint_importers glint_agent glint_runtime glint_lcmtypes)
 
+# MAVLink telemetry (a .tlog or a raw capture) as the live bridge's ODOM_<i>, by the bridge's code.
+add_library(glint_import_mavlink STATIC mavlink_log.cpp)
+glint_room(glint_import_mavlink importers)
+target_link_libraries(glint_import_mavlink PUBLIC glint_autopilot glint_runtime glint_sanity_messages glint_lcmtypes)
+
 add_executable(glint-import tools/import_main.cpp)
-target_link_libraries(glint-import PRIVATE glint_import_log CLI11::CLI11)
+target_link_libraries(glint-import PRIVATE glint_import_log glint_import_mavlink CLI11::CLI11)

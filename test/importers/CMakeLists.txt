@@ -13,3 +13,10 @@ if(TARGET glint_import_log)
   add_dependencies(test_import_pipeline glint-import glint-replay glint-eval)
   gtest_discover_tests(test_import_pipeline TEST_PREFIX "importers." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
 endif()
+
+# MAVLink telemetry (tlog and raw) as the live bridge's ODOM_<i>.
+if(TARGET glint_import_mavlink)
+  add_executable(test_mavlink_import test_mavlink_import.cpp)
+  target_link_libraries(test_mavlink_import PRIVATE glint_import_mavlink GTest::gtest_main)
+  gtest_discover_tests(test_mavlink_import TEST_PREFIX "importers.")
+endif()
