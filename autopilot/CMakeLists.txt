@@ -15,3 +15,9 @@ endif()
 add_library(glint_autopilot STATIC ${GLINT_AUTOPILOT_SOURCES})
 glint_room(glint_autopilot autopilot)
 target_link_libraries(glint_autopilot PUBLIC glint_mavlink glint_sanity)
+
+# glint-mavlink as an object on a Bus (tests run it in process), and the process.
+add_library(glint_autopilot_process STATIC bridge_process.cpp)
+target_link_libraries(glint_autopilot_process PUBLIC glint_autopilot glint_runtime glint_sanity_messages)
+add_executable(glint-mavlink mavlink_main.cpp)
+target_link_libraries(glint-mavlink PRIVATE glint_autopilot_process)
