@@ -239,7 +239,11 @@ void AutopilotBridge::sendSetpoint(int64_t now_us) {
   sp.yaw_rate = static_cast<float>(-c.yaw_rate_radps);  // yaw about down in NED
   send(sp);
   last_setpoint_ = c;
-  last_setpoint_us_ = now_us;
+  // The stream keeps a fixed grid whatever the caller's tick (a slot fallen far behind restarts
+  // it); a new command, sent at once, restarts it from now.
+  const int64_t period_us = secondsToUs(1.0 / config_.setpoint_rate_hz);
+  const bool on_grid = now_us >= next_setpoint_us_ && now_us - next_setpoint_us_ < period_us;
+  next_setpoint_us_ = on_grid ? next_setpoint_us_ + period_us : now_us + period_us;
   if (stream_started_us_ < 0) stream_started_us_ = now_us;
   ++counts_.setpoints_sent;
 }
@@ -332,7 +336,7 @@ void AutopilotBridge::tick(int64_t now_us) {
     ++counts_.autopilot_lost;
     notice_ = "autopilot lost: no HEARTBEAT for " + std::to_string(config_.heartbeat_timeout_s) + " s";
   }
-  if (heard_ && now_us - last_setpoint_us_ >= secondsToUs(1.0 / config_.setpoint_rate_hz)) sendSetpoint(now_us);
+  if (heard_ && now_us >= next_setpoint_us_) sendSetpoint(now_us);
   updateModeRequests(now_us);
   if (config_.arm && heard_ && !armed_ && state_ == BridgeState::kOffboard && arm_attempts_ < config_.mode_attempts &&
       now_us - arm_request_us_ >= secondsToUs(config_.mode_retry_s))

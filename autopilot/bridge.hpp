@@ -153,7 +153,7 @@ class AutopilotBridge {
   uint32_t custom_mode_ = 0;
   int64_t last_heartbeat_us_ = 0;
   int64_t stream_started_us_ = -1;
-  int64_t last_setpoint_us_ = INT64_MIN / 2;
+  int64_t next_setpoint_us_ = INT64_MIN / 2;  // the stream's next slot (a fixed grid)
   int64_t last_own_heartbeat_us_ = INT64_MIN / 2;
   std::optional<VelocityCommand> command_;
   int64_t command_us_ = INT64_MIN / 2;

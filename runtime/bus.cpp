@@ -118,8 +118,9 @@ int LcmBus::millisecondsToNextTimer() const {
   const auto now = std::chrono::steady_clock::now();
   int64_t wait_ms = 100;  // bounded, so a stop request is seen within 0.1 s
   for (const auto& timer : timers_) {
-    const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(timer.next - now).count();
-    wait_ms = std::min<int64_t>(wait_ms, std::max<int64_t>(ms, 0));
+    // Rounded up: a timer due in 0.9 ms waits 1 ms, not 0 (which would spin until it is due).
+    const auto us = std::chrono::duration_cast<std::chrono::microseconds>(timer.next - now).count();
+    wait_ms = std::min<int64_t>(wait_ms, std::max<int64_t>((us + 999) / 1000, 0));
   }
   return static_cast<int>(wait_ms);
 }

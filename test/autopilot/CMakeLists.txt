@@ -21,3 +21,15 @@ gtest_discover_tests(test_bridge TEST_PREFIX "bridge.")
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/conformance/CMakeLists.txt AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/conformance/test_mavlink_conformance.cpp)
   add_subdirectory(conformance)
 endif()
+
+if(GLINT_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  # Decode + convert per message, beside the parser alone; a setpoint's encoding.
+  add_executable(bench_mavlink bench_mavlink.cpp)
+  target_link_libraries(bench_mavlink PRIVATE glint_autopilot benchmark::benchmark)
+  # One glint-mavlink process's CPU at 50 Hz odometry (a vehicle on loopback UDP, a memq bus).
+  add_executable(bench_bridge_cpu bench_bridge_cpu.cpp)
+  target_link_libraries(bench_bridge_cpu PRIVATE glint_autopilot glint_runtime)
+  target_compile_definitions(bench_bridge_cpu PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  add_dependencies(bench_bridge_cpu glint-mavlink)
+endif()
