@@ -42,6 +42,12 @@ def main(path):
             extra += f", formation back {ph['formation_resumed_after_end_s']:.1f} s after"
         rows.append((f"phase {ph.get('name')} {ph.get('from_s'):.0f}-{ph.get('to_s'):.0f} s",
                      f"relative {fmt(ph.get('relative_error_m'), ' m')}, formation {fmt(f.get('mean'), ' m')}{extra}"))
+    b = s.get("mavlink_bridges")
+    if b:  # aircraft behind autopilots (glint-mavlink)
+        states = sorted({v.get("state") for v in (b.get("bridges") or {}).values()})
+        rows.append(("autopilot bridges", f"{b.get('count')}: setpoints >= {fmt(b.get('setpoint_hz_min'), ' Hz')}, "
+                     f"CRC errors {b.get('crc_errors')}, sequence lost {b.get('seq_lost')}, "
+                     f"out of bounds {b.get('out_of_bounds')}; last state {', '.join(states)}"))
     r = s.get("restarts") or {}
     if r.get("total"):
         rows.append(("restarts", ", ".join(f"{k} {v}" for k, v in (r.get("per_process") or {}).items() if v)))

@@ -50,6 +50,7 @@
 #include "runtime/data_dir.hpp"
 #include "runtime/log_bus.hpp"
 #include "runtime/signing.hpp"
+#include "swarm/bridge_summary.hpp"
 #include "swarm/camera_match.hpp"
 #include "swarm/consistency.hpp"
 #include "swarm/eval.hpp"
@@ -89,6 +90,7 @@ struct LogContents {
   std::vector<ev::Estimate> estimates;  // valid, not stale, finite
   std::vector<ev::FormationShape> shapes;
   std::map<std::string, glint::status_t> last_status;  // per STATUS_* channel
+  glint::swarm::BridgeSummary bridges;                  // STATUS_MAVLINK_*: the autopilot bridges
   std::map<std::string, int64_t> messages;             // per channel
   std::map<std::string, int64_t> decode_errors;        // per channel
   int64_t events = 0, corrupt_records = 0;
@@ -217,7 +219,10 @@ bool readLog(const std::string& path, LogContents& log, std::string& error, cons
   if (output_times) bus->subscribe<glint::agent_state_t>(
       "AGENT_STATE_[0-9]+", [&](const glint::agent_state_t& m, const std::string& c) { log.output_utimes[c].push_back(m.utime); }, 1);
   bus->subscribe<glint::status_t>(
-      "STATUS_.*", [&](const glint::status_t& m, const std::string& channel) { log.last_status[channel] = m; }, 1);
+      "STATUS_.*", [&](const glint::status_t& m, const std::string& channel) {
+        log.last_status[channel] = m;
+        if (channel.rfind("STATUS_MAVLINK_", 0) == 0) log.bridges.add(channel, m);
+      }, 1);
   // One subscription per channel: the commanded speeds (phases), and their times for recovery.
   bus->subscribe<glint::velocity_cmd_t>("CMD_VEL_[0-9]+", [&](const glint::velocity_cmd_t& m, const std::string& c) {
     if (output_times) log.output_utimes[c].push_back(m.utime);
@@ -655,6 +660,7 @@ json summaryJson(const ev::RunReport& report, const ev::TruthTrack& truth, const
   summary["per_pair"] = ev::perPairJson(ev::pairFigures(report.errors, report.primary, half_s, planar),
                                         ev::sourceName(report.primary), half_s, planar);
   summary["robust_ranges"] = ev::robustJson(log.last_status);
+  if (!log.bridges.empty()) summary["mavlink_bridges"] = log.bridges.json();
   addConsistency(report, summary);
   addCameraPairs(report, summary);
   addReflectionComparison(report, truth, log, summary);

@@ -18,8 +18,8 @@ endfunction()
 # glint_eval metrics (hand-computed cases) and glint-eval end to end on synthetic LCM logs.
 if(TARGET glint_eval AND TARGET glint-eval)
   find_package(nlohmann_json 3 REQUIRED)  # imported targets are per directory
-  add_executable(test_eval test_eval_metrics.cpp test_eval_tool.cpp test_consistency.cpp)
-  target_link_libraries(test_eval PRIVATE glint_eval glint_estimator glint_lcmtypes nlohmann_json::nlohmann_json GTest::gtest_main)
+  add_executable(test_eval test_eval_metrics.cpp test_eval_tool.cpp test_consistency.cpp test_bridge_summary.cpp)
+  target_link_libraries(test_eval PRIVATE glint_eval glint_bridge_summary glint_estimator glint_lcmtypes nlohmann_json::nlohmann_json GTest::gtest_main)
   # The end-to-end tests run the glint-eval binary from the build's bin folder.
   target_compile_definitions(test_eval PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   add_dependencies(test_eval glint-eval)
