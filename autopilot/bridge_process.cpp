@@ -134,7 +134,7 @@ BridgeProcess::BridgeProcess(runtime::Process& process, const BridgeSettings& se
   }, 100);
   bus.addReadable(link_->fd(), [this] { onReadable(); });
   bus.addTimer(std::chrono::milliseconds(10), [this] { onTick(); });
-  bus.addTimer(std::chrono::milliseconds(1000), [this] { updateStatus(); });
+  process.setBeforeHeartbeat([this] { updateStatus(); });
   spdlog::info("MAVLink link {} ({}), clock {}", link_->describe(), settings.autopilot, settings.clock);
   onTick();  // the first HEARTBEAT now: a udp:// vehicle learns where to send
 }
@@ -166,6 +166,14 @@ void BridgeProcess::onTick() {
 }
 
 void BridgeProcess::flush() {
+  if (bridge_.notice() != logged_notice_) {  // what the operator must know goes to the log too
+    logged_notice_ = bridge_.notice();
+    const auto s = bridge_.state();
+    if (s == BridgeState::kLost || s == BridgeState::kReleased || s == BridgeState::kRefused)
+      spdlog::warn("{} (state {}, mode {})", logged_notice_, stateName(s), bridge_.modeName());
+    else
+      spdlog::info("{} (state {}, mode {})", logged_notice_, stateName(s), bridge_.modeName());
+  }
   for (const auto& frame : bridge_.takeFrames())
     if (!link_->write(frame.data(), frame.size())) process_.bus().countDropped();
   for (const auto& sample : bridge_.takeOdometry()) {

@@ -55,6 +55,7 @@ class BridgeProcess {
   AutopilotBridge bridge_;
   std::unique_ptr<Link> link_;
   std::string odom_channel_, cmd_channel_;
+  std::string logged_notice_;
   std::chrono::steady_clock::time_point start_;
   int64_t odom_published_ = 0, odom_refused_ = 0, link_read_errors_ = 0;
   // The previous heartbeat's totals, for rates.

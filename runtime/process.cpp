@@ -119,6 +119,11 @@ Process::Process(std::string name, const ProcessOptions& options)
 Process::~Process() = default;
 
 void Process::publishHeartbeat(int8_t state) {
+  if (before_heartbeat_) {
+    before_heartbeat_();
+    if (state == status_t::STATE_RUNNING || state == status_t::STATE_DEGRADED)
+      state = degraded_ ? status_t::STATE_DEGRADED : status_t::STATE_RUNNING;
+  }
   const int64_t now_us = wallClockMicros();
   const auto& c = bus_->counters();
   const double period_s = std::max(1e-3, (now_us - last_beat_wall_us_) * 1e-6);

@@ -60,6 +60,9 @@ class Process {
   static std::atomic<bool>& stopFlag();
 
   void setDetail(std::string detail) { detail_ = std::move(detail); }
+  // Runs right before every heartbeat is published (the detail and degraded flag it sets go out
+  // in that heartbeat, not the next one).
+  void setBeforeHeartbeat(std::function<void()> hook) { before_heartbeat_ = std::move(hook); }
   void setDegraded(bool degraded) { degraded_ = degraded; }
   // With a swarm key: what the verifier accepted and refused; nullptr without one.
   const VerifierCounts* signingCounts() const { return signing_.verifier ? &signing_.verifier->counts() : nullptr; }
@@ -76,6 +79,7 @@ class Process {
   BusSigning signing_;
   std::string status_channel_;
   std::string detail_;
+  std::function<void()> before_heartbeat_;
   bool degraded_ = false;
   int64_t start_wall_us_ = 0;
   int64_t last_received_ = 0, last_published_ = 0, last_beat_wall_us_ = 0;
