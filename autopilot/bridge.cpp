@@ -321,7 +321,9 @@ void AutopilotBridge::updateModeRequests(int64_t now_us) {
 }
 
 void AutopilotBridge::tick(int64_t now_us) {
-  if (now_us - last_own_heartbeat_us_ >= 1'000'000) {
+  // 1 Hz, but 5 Hz until the autopilot answers: a udp:// vehicle learns where to send from it,
+  // and one lost while the vehicle was not yet listening would cost a second.
+  if (now_us - last_own_heartbeat_us_ >= (heard_ ? 1'000'000 : 200'000)) {
     mavlink::Heartbeat hb;
     hb.type = mavlink::mav_type::kOnboardController;
     hb.autopilot = mavlink::mav_autopilot::kInvalid;

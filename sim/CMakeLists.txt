@@ -11,8 +11,13 @@ target_compile_definitions(glint_sim PUBLIC GLINT_DEFAULT_CONFIG_DIR="${CMAKE_SO
 # glint_cli: header-only, no LCM (runtime/data_dir.hpp: the data found relative to the install prefix).
 target_link_libraries(glint_sim PUBLIC glint_geometry glint_vision glint_cli Eigen3::Eigen yaml-cpp ${OpenCV_LIBS})
 
+# The aircraft behind emulated autopilots (a scenario's autopilot:): the sim room may use the
+# autopilot room (glint_autopilot: the emulator and the links); the autopilot room never sees sim/.
+add_library(glint_sim_autopilot STATIC emulated_fleet.cpp)
+target_link_libraries(glint_sim_autopilot PUBLIC glint_sim glint_autopilot)
+
 add_executable(glint-sim sim_main.cpp)
-target_link_libraries(glint-sim PRIVATE glint_runtime glint_sim glint_sanity_messages)
+target_link_libraries(glint-sim PRIVATE glint_runtime glint_sim glint_sim_autopilot glint_autopilot glint_sanity_messages)
 
 add_library(glint_sim_camera STATIC simulated_camera.cpp)
 target_link_libraries(glint_sim_camera PUBLIC glint_sim glint_agent)

@@ -139,6 +139,33 @@ void validateRanging(const RangingParams& g, const Fail& fail) {
   if (!(g.lost_periods >= 0.0 && g.lost_periods <= 1000.0)) fail("ranging.lost_periods", "must be in [0, 1000]");
 }
 
+// A dotted IPv4 address (no names: the simulator binds it, every host's bridges send to it).
+bool isIpv4(const std::string& a) {
+  int parts = 0;
+  std::size_t k = 0;
+  while (k <= a.size()) {
+    const std::size_t dot = std::min(a.find('.', k), a.size());
+    const std::string p = a.substr(k, dot - k);
+    if (p.empty() || p.size() > 3 || p.find_first_not_of("0123456789") != std::string::npos || std::stoi(p) > 255)
+      return false;
+    ++parts;
+    k = dot + 1;
+  }
+  return parts == 4;
+}
+
+template <typename Fail>
+void validateAutopilot(const AutopilotScenario& a, int num_agents, const Fail& fail) {
+  if (!a.enabled) return;
+  if (a.kind != "mavlink") fail("autopilot.kind", "mavlink (the only kind)");
+  if (a.flavour != "px4" && a.flavour != "ardupilot") fail("autopilot.flavour", "px4 or ardupilot");
+  if (a.base_port < 1024 || a.base_port + num_agents - 1 > 65535)
+    fail("autopilot.base_port", "need 1024 <= base_port and base_port + " + std::to_string(num_agents - 1) +
+                                    " <= 65535 (one port per aircraft)");
+  if (!(a.offboard_loss_s > 0.0 && a.offboard_loss_s <= 60.0)) fail("autopilot.offboard_loss_s", "must be in (0, 60]");
+  if (!isIpv4(a.address)) fail("autopilot.address", "expected a dotted IPv4 address such as 127.0.0.1");
+}
+
 }  // namespace
 
 NoiseParams NoiseParams::none() {
@@ -212,6 +239,7 @@ void validateScenario(const Scenario& s, const std::string& src) {
   if (!(s.rates.odometry_hz > 0.0 && s.rates.odometry_hz <= 10000.0)) fail("rates.odometry_hz", "must be in (0, 1e4]");
   if (!(s.rates.truth_hz > 0.0 && s.rates.truth_hz <= 10000.0)) fail("rates.truth_hz", "must be in (0, 1e4]");
   validateRanging(s.ranging, fail);
+  validateAutopilot(s.autopilot, n, fail);
   const auto& z = s.noise;
   for (auto [name, v] : {std::pair<const char*, double>{"range_sigma_m", z.range_sigma_m},
                          {"range_pair_bias_sigma_m", z.range_pair_bias_sigma_m},
@@ -552,6 +580,27 @@ void readUwbTags(const Reader& r, const YAML::Node& n, UwbTags& u) {
     u.tag_offsets_m.push_back(r.vec3(t[k], "uwb.tag_offsets_m[" + std::to_string(k) + "]"));
 }
 
+// autopilot: {kind: mavlink, flavour: px4|ardupilot, base_port, offboard_loss_s, address}.
+void readAutopilot(const Reader& r, const YAML::Node& n, AutopilotScenario& a) {
+  r.checkKeys(n, "autopilot", {"kind", "flavour", "base_port", "offboard_loss_s", "address"});
+  a.enabled = true;
+  const auto str = [&](const char* key, std::string* out) {
+    if (const YAML::Node v = n[key]) {
+      if (!v.IsScalar()) r.fail(std::string("autopilot.") + key, "expected a string", v);
+      *out = v.Scalar();
+    }
+  };
+  str("kind", &a.kind);
+  str("flavour", &a.flavour);
+  str("address", &a.address);
+  if (const YAML::Node p = n["base_port"]) {
+    const long long port = r.integer(p, "autopilot.base_port");
+    if (port < 1024 || port > 65535) r.fail("autopilot.base_port", "must be in 1024..65535", p);
+    a.base_port = static_cast<int>(port);
+  }
+  r.optNumber(n, "offboard_loss_s", "autopilot.", &a.offboard_loss_s);
+}
+
 }  // namespace
 
 Scenario parseScenario(const std::string& yaml_text, const std::string& source_name) {
@@ -561,7 +610,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
   r.checkKeys(root, "", {"name", "description", "seed", "duration_s", "leader_id", "num_agents",
                          "formation", "agents", "takeoff", "rates", "noise", "dynamics", "layout",
                          "camera", "uwb", "swarm_key", "ranging", "kills",  // kills: glint-launch's (swarm/kill_schedule.hpp)
-                         "faults", "phases"});  // testing: read by swarm/fault_plan.hpp
+                         "faults", "phases", "autopilot"});  // testing: read by swarm/fault_plan.hpp
   Scenario s;
   readHeader(r, root, s);
   if (const YAML::Node n = root["layout"]) readLayout(r, n, s.layout);
@@ -572,6 +621,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source_n
   if (const YAML::Node n = root["ranging"]) readRanging(r, n, s.ranging);
   if (const YAML::Node n = root["camera"]) readCamera(r, n, s.camera);
   if (const YAML::Node n = root["uwb"]) readUwbTags(r, n, s.uwb);
+  if (const YAML::Node n = root["autopilot"]) readAutopilot(r, n, s.autopilot);
   validateScenario(s, source_name);
   return s;
 }

@@ -126,6 +126,19 @@ struct CameraScenario {
   std::string reflection = "indoor";
 };
 
+// The aircraft's flight controllers (`autopilot:`): absent, glint-sim publishes ODOM_<i> and takes
+// CMD_VEL_<i> itself; with kind mavlink, every aircraft has an emulated autopilot
+// (autopilot/emulated_autopilot.hpp) on UDP address:(base_port + id), and glint-launch starts one
+// glint-mavlink bridge per aircraft against it, as on a real aircraft.
+struct AutopilotScenario {
+  bool enabled = false;
+  std::string kind = "mavlink";      // the only one so far
+  std::string flavour = "px4";       // px4 | ardupilot
+  int base_port = 14560;             // aircraft i's autopilot listens on base_port + i
+  double offboard_loss_s = 1.0;      // PX4 COM_OF_LOSS_T
+  std::string address = "127.0.0.1"; // IPv4 the autopilots listen on (the simulator's host)
+};
+
 // UWB antennas: every aircraft carries the same tags, tag k at tag_offsets_m[k] (body frame: x
 // forward, y left, z up). Empty: one antenna at the body origin. Each ranging slot of a pair
 // takes the next combination of the two ends' tags, round robin.
@@ -160,6 +173,7 @@ struct Scenario {
   Layout layout;
   CameraScenario camera;
   UwbTags uwb;
+  AutopilotScenario autopilot;
   // swarm_key: the swarm key file every process of the run signs with (runtime/signing.hpp);
   // relative to the scenario file (loadScenario makes it absolute); empty: unsigned. glint-launch
   // refuses a missing, unreadable or too short key; its --swarm-key takes precedence.

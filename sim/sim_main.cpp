@@ -2,6 +2,10 @@
 // (50 Hz), TRUTH (50 Hz) and FORMATION (the scenario's shape, at start and every second), and
 // applies CMD_VEL_<i>. Paced against the wall clock by --speed (the only glint process that
 // reads the wall clock for its logic); message times are simulation time.
+// With a scenario's `autopilot:` every aircraft flies behind an emulated autopilot instead
+// (sim/emulated_fleet.hpp): MAVLink on UDP address:(base_port + id), which glint-mavlink bridges;
+// then glint-sim publishes no ODOM_<i> and takes no CMD_VEL_<i> (UWB_RANGE, TRUTH and FORMATION
+// as before).
 #include <glint/formation_t.hpp>
 #include <glint/odometry_t.hpp>
 #include <glint/truth_t.hpp>
@@ -9,10 +13,15 @@
 #include <glint/velocity_cmd_t.hpp>
 
 #include <cmath>
+#include <memory>
+#include <vector>
+
+#include "autopilot/link.hpp"
 
 #include "runtime/cli_checks.hpp"
 #include "runtime/process.hpp"
 #include "sim/command_gate.hpp"
+#include "sim/emulated_fleet.hpp"
 #include "sim/messages.hpp"
 #include "sim/scenario.hpp"
 #include "sim/scenario_path.hpp"
@@ -29,6 +38,7 @@ struct SimOptions {
   double duration_s = 0;   // 0: as the scenario says
   double speed = 1.0;      // real-time factor
   double step_ms = 2.0;    // integration step
+  std::string autopilot_address;  // "": the scenario's (autopilot.address)
 };
 
 glint::formation_t formationMessage(const glint::sim::Scenario& scenario, int64_t utime) {
@@ -53,20 +63,75 @@ class SimProcess {
     if (options.seed >= 0) scenario.seed = static_cast<uint64_t>(options.seed);
     if (options.duration_s > 0) scenario.duration_s = options.duration_s;
     if (!(options.speed > 0)) throw std::invalid_argument("--speed must be positive");
+    if (!options.autopilot_address.empty()) {
+      if (!scenario.autopilot.enabled)
+        throw std::invalid_argument("--autopilot-address: scenario " + scenario.name + " has no autopilot section");
+      scenario.autopilot.address = options.autopilot_address;
+      glint::sim::validateScenario(scenario, "--autopilot-address");
+    }
     world_ = std::make_unique<glint::sim::World>(scenario, 0);
     spdlog::info("scenario {} ({} agents, {:.0f} s, seed {}), speed x{}", scenario.name, scenario.numAgents(),
                  scenario.duration_s, scenario.seed, options.speed);
 
     auto& bus = process.bus();
-    bus.subscribe<glint::velocity_cmd_t>("CMD_VEL_[0-9]+", [this](const glint::velocity_cmd_t& cmd, const std::string& channel) {
-      onCommand(cmd, channel);
-    }, 1000);
+    if (scenario.autopilot.enabled) {
+      openAutopilots(scenario);
+    } else {
+      bus.subscribe<glint::velocity_cmd_t>("CMD_VEL_[0-9]+", [this](const glint::velocity_cmd_t& cmd, const std::string& channel) {
+        onCommand(cmd, channel);
+      }, 1000);
+    }
     bus.addTimer(std::chrono::milliseconds(2), [this] { advance(); });
     wall_start_ = std::chrono::steady_clock::now();
     publishFormation();
   }
 
  private:
+  // One emulated autopilot per aircraft, booted at the world's start (its time_boot_ms is
+  // simulation time), each on its own UDP port, read in the bus's loop.
+  void openAutopilots(const glint::sim::Scenario& scenario) {
+    const auto& a = scenario.autopilot;
+    fleet_ = std::make_unique<glint::sim::EmulatedFleet>(scenario, world_->utime());
+    for (int id = 0; id < scenario.numAgents(); ++id) {
+      links_.push_back(std::make_unique<glint::autopilot::UdpListenLink>(a.address, static_cast<uint16_t>(a.base_port + id)));
+      process_.bus().addReadable(links_.back()->fd(), [this, id] { onLinkReadable(id); });
+    }
+    unsent_.assign(links_.size(), 0);
+    spdlog::info("{} emulated {} autopilots (MAVLink) on udpin://{}:{}..{}; no ODOM_<i>, no CMD_VEL_<i>",
+                 scenario.numAgents(), a.flavour, a.address, a.base_port, a.base_port + scenario.numAgents() - 1);
+  }
+
+  void onLinkReadable(int id) {
+    uint8_t buffer[2048];
+    for (int k = 0; k < 64; ++k) {  // bounded: the other links and the clock are served too
+      const long n = links_[static_cast<std::size_t>(id)]->read(buffer, sizeof(buffer));
+      if (n <= 0) break;
+      fleet_->onBytes(id, buffer, static_cast<std::size_t>(n), world_->utime());
+    }
+    fleet_->applySetpoints(*world_);
+    flushFrames(id);
+  }
+
+  void flushFrames(int id) {
+    auto& link = *links_[static_cast<std::size_t>(id)];
+    // One frame a datagram; before the bridge's first datagram there is nobody to send to.
+    for (const auto& f : fleet_->takeFrames(id))
+      if (!link.write(f.data(), f.size())) ++unsent_[static_cast<std::size_t>(id)];
+  }
+
+  void updateDetail() {
+    std::string detail;
+    for (std::size_t id = 0; id < links_.size(); ++id) {
+      const auto& ap = fleet_->autopilot(static_cast<int>(id));
+      const auto& c = ap.counters();
+      detail += (id ? " " : "") + std::string("ap") + std::to_string(id) + "=mode:" + std::to_string(ap.customMode()) +
+                ",in:" + std::to_string(c.frames_in) + ",sp:" + std::to_string(c.setpoints_applied) + "/" +
+                std::to_string(c.setpoints_received) + ",refused:" + std::to_string(c.mode_switches_refused) +
+                ",failsafes:" + std::to_string(c.failsafes) + ",unsent:" + std::to_string(unsent_[id]);
+    }
+    process_.setDetail(detail);
+  }
+
   // CMD_VEL_<i> moves aircraft i only (sim/command_gate.hpp); its timeout runs from the
   // simulator's own time of receipt, whatever the command's utime says.
   void onCommand(const glint::velocity_cmd_t& cmd, const std::string& channel) {
@@ -87,7 +152,17 @@ class SimProcess {
     const int64_t target_utime = static_cast<int64_t>(wall_s * options_.speed * 1e6);
     const double dt_s = options_.step_ms * 1e-3;
     // Bounded work per tick so commands are still handled when the machine falls behind.
-    for (int k = 0; k < 200 && world_->utime() < target_utime && !world_->done(); ++k) publish(world_->step(dt_s));
+    for (int k = 0; k < 200 && world_->utime() < target_utime && !world_->done(); ++k) {
+      publish(world_->step(dt_s));
+      if (fleet_) fleet_->applySetpoints(*world_);  // a failsafe's hold, from the step's tick
+    }
+    if (fleet_) {
+      for (int id = 0; id < fleet_->size(); ++id) flushFrames(id);
+      if (world_->utime() >= next_detail_utime_) {
+        updateDetail();
+        next_detail_utime_ = world_->utime() + 1000000;
+      }
+    }
     if (world_->utime() >= next_formation_utime_) publishFormation();
     if (world_->done()) {
       spdlog::info("scenario finished at t = {:.1f} s", world_->timeSinceStart_s());
@@ -98,7 +173,11 @@ class SimProcess {
   void publish(const glint::sim::StepEvents& events) {
     auto& bus = process_.bus();
     for (const auto& r : events.ranges) bus.publish("UWB_RANGE", glint::sim::toMessage(r));
-    for (const auto& o : events.odometry) bus.publish(glint::runtime::channel("ODOM", o.id), glint::sim::toMessage(o));
+    if (fleet_) {
+      fleet_->onStep(events, world_->utime());  // the autopilots' telemetry instead of ODOM_<i>
+    } else {
+      for (const auto& o : events.odometry) bus.publish(glint::runtime::channel("ODOM", o.id), glint::sim::toMessage(o));
+    }
     for (const auto& t : events.truth) bus.publish("TRUTH", glint::sim::toMessage(t));
   }
 
@@ -107,6 +186,11 @@ class SimProcess {
   std::unique_ptr<glint::sim::World> world_;
   std::chrono::steady_clock::time_point wall_start_;
   int64_t next_formation_utime_ = 0;
+  // With the scenario's autopilot: the emulators, their links, frames no peer was there for.
+  std::unique_ptr<glint::sim::EmulatedFleet> fleet_;
+  std::vector<std::unique_ptr<glint::autopilot::UdpListenLink>> links_;
+  std::vector<uint64_t> unsent_;
+  int64_t next_detail_utime_ = 0;
 };
 
 }  // namespace
@@ -127,6 +211,10 @@ int main(int argc, char** argv) {
             ->check(Positive(glint::sim::kMaxDurationS));
         app.add_option("--speed", options.speed, "real-time factor")->check(InRange(0.01, glint::sim::kMaxSpeed));
         app.add_option("--step-ms", options.step_ms, "integration step, ms")->check(InRange(0.1, 100.0));
+        app.add_option("--autopilot-address", options.autopilot_address,
+                       "with the scenario's autopilot: the IPv4 address its emulated autopilots listen on "
+                       "(default: the scenario's autopilot.address)")
+            ->check(CLI::ValidIPV4);
       },
       [&](Process& process) { sim = std::make_unique<SimProcess>(process, options); },
       /*with_id=*/false);

@@ -61,7 +61,7 @@ FaultRule parseRule(const Reader& r, const YAML::Node& n, const std::string& f) 
     const YAML::Node& v = kv.second;
     if (key == "processes") {
       if (v.IsScalar() && v.Scalar() == "all") continue;
-      if (!v.IsSequence()) r.fail(fk, "expected all or a list of sim, agent, estimator, controller", v);
+      if (!v.IsSequence()) r.fail(fk, "expected all or a list of sim, agent, estimator, controller, mavlink", v);
       for (const auto& k : v) {
         const std::string kind = k.IsScalar() ? k.Scalar() : "";
         if (processKinds().count(kind) == 0) r.fail(fk, "unknown process kind '" + kind + "'", k);

@@ -6,7 +6,7 @@
 //   faults:
 //     seed: 7                          # optional; every process draws from its own stream
 //     rules:                           # applied in order; a later rule's values win, windows add up
-//       - processes: all               # all, or a list of sim, agent, estimator, controller
+//       - processes: all               # all, or a list of sim, agent, estimator, controller, mavlink
 //         aircraft: all                # all, or a list of ids (the simulator has none: `all` only)
 //         loss: 0.05                   # and any of: burst_loss, burst_length, delay_ms, jitter_ms,
 //                                      # duplicate, reorder, partition_s, mute_s ([[from, to], ...],
@@ -46,9 +46,9 @@ struct FaultPlan {
   bool empty() const { return rules.empty() && phases.empty(); }
 };
 
-// The process kinds a rule may name.
+// The process kinds a rule may name (mavlink: the bridges of a scenario with an autopilot).
 inline const std::set<std::string>& processKinds() {
-  static const std::set<std::string> kinds{"sim", "agent", "estimator", "controller"};
+  static const std::set<std::string> kinds{"sim", "agent", "estimator", "controller", "mavlink"};
   return kinds;
 }
 
@@ -65,7 +65,8 @@ runtime::FaultSpec faultsFor(const FaultPlan& plan, const std::string& kind, int
                              const runtime::FaultSpec& base = runtime::FaultSpec{});
 
 // The same for a process named as glint-launch names them: "glint-sim", "glint-agent-3",
-// "glint-estimator-3", "glint-controller-3". Throws sim::ScenarioError for any other name.
+// "glint-estimator-3", "glint-controller-3", "glint-mavlink-3". Throws sim::ScenarioError for any
+// other name.
 runtime::FaultSpec faultsForProcess(const FaultPlan& plan, const std::string& label,
                                     const runtime::FaultSpec& base = runtime::FaultSpec{});
 

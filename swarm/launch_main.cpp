@@ -1,6 +1,7 @@
 // glint-launch: starts a simulated swarm as independent processes over LCM — glint-sim and, per
 // aircraft, its agent (glint-agent; glint-sim-agent when the scenario gives it a simulated
-// camera), glint-estimator and glint-controller — configured by the swarm configuration
+// camera), glint-estimator and glint-controller, and with the scenario's autopilot its MAVLink
+// bridge (glint-mavlink, against the aircraft's emulated autopilot in glint-sim) — configured by the swarm configuration
 // (swarm_config.hpp), records everything with lcm-logger into the run folder, shows one live
 // progress line, and stops everything at the end of the scenario or on Ctrl-C. A process that
 // dies is restarted under a policy with back-off and a budget (swarm/supervisor.hpp); only a
@@ -154,25 +155,26 @@ class Launcher {
     set_.start(label, std::move(argv), /*supervised=*/!sim, /*ends_run=*/sim);
   }
 
-  // Per aircraft: agent, estimator, controller; each with exactly the configured settings.
+  // Per aircraft of this host: agent, estimator, controller (and with an autopilot its bridge);
+  // each with exactly the configured settings (swarm_config.hpp: aircraftProcesses).
   void startAircraft() {
     for (const auto& a : config_.aircraft) {
       if (opt_.local_ids.count(a.id) == 0) continue;  // another host's aircraft
-      const std::string sid = std::to_string(a.id);
-      // With a camera, the simulator's build of the agent: the scenario gives the scene it renders.
-      std::vector<std::string> agent{bin_dir_ + (a.camera ? "/glint-sim-agent" : "/glint-agent")};
-      for (auto& s : glint::agents::agentArgs(a.agent)) agent.push_back(s);
-      if (a.camera) agent.insert(agent.end(), {"--scenario", config_.scenario_path});
-      std::vector<std::string> est{bin_dir_ + "/glint-estimator"};
-      for (auto& s : glint::estimator::estimatorArgs(a.estimator)) est.push_back(s);
-      est.insert(est.end(), {"--checkpoint-dir", (fs::path(opt_.out_dir) / "checkpoints").string()});
-      std::vector<std::string> ctl{bin_dir_ + "/glint-controller"};
-      for (auto& s : glint::controller::controllerArgs(a.controller)) ctl.push_back(s);
-      using glint::swarm::processName;
-      start(processName("agent", a.id), withBus(agent, a.id, url_, opt_.process.swarm_key_path));
-      start(processName("estimator", a.id), withBus(est, a.id, url_, opt_.process.swarm_key_path));
-      start(processName("controller", a.id), withBus(ctl, a.id, url_, opt_.process.swarm_key_path));
+      for (auto& p : glint::swarm::aircraftProcesses(config_, a, bin_dir_, opt_.out_dir))
+        start(p.name, withBus(std::move(p.argv), a.id, url_, opt_.process.swarm_key_path));
     }
+  }
+
+  // Every binary this host starts must be there (a scenario with an autopilot needs glint-mavlink).
+  std::string missingBinary() const {
+    std::vector<std::string> binaries;
+    if (!opt_.no_sim) binaries.push_back(bin_dir_ + "/glint-sim");
+    for (const auto& a : config_.aircraft)
+      for (const auto& p : glint::swarm::aircraftProcesses(config_, a, bin_dir_, opt_.out_dir))
+        if (opt_.local_ids.count(a.id)) binaries.push_back(p.argv.front());
+    for (const auto& b : binaries)
+      if (::access(b.c_str(), X_OK) != 0) return b;
+    return "";
   }
 
   void startSim() {
@@ -214,6 +216,10 @@ class Launcher {
   }
 
   size_t size() const { return set_.size(); }
+  // The processes each aircraft has (3, or 4 with the bridge to its autopilot).
+  int processesPerAircraft() const {
+    return static_cast<int>(glint::swarm::aircraftProcessKinds(config_.scenario.autopilot.enabled).size());
+  }
   const std::string& binDir() const { return bin_dir_; }
   const std::string& scenarioPath() const { return config_.scenario_path; }
 
@@ -250,6 +256,10 @@ void parse(CLI::App& app, LaunchOptions& opt) {
                  "every estimator: a neighbour silent for longer, s, starts afresh, invalid until re-acquired (0, default: off)")
       ->check(InRange(0.0, 600.0));
   app.add_flag("!--no-record", opt.record, "do not record the run with lcm-logger");
+  app.add_option("--autopilot-address", opt.overrides.autopilot_address,
+                 "with the scenario's autopilot: the IPv4 address of the simulator's host, where the emulated autopilots "
+                 "listen and every host's bridges send (default: the scenario's autopilot.address)")
+      ->check(CLI::ValidIPV4);
   app.add_option("--restart-budget", opt.restart.budget, "restarts allowed per process over the run (0: a death fails the run)")
       ->check(CLI::Range(0, 1000));
   app.add_option("--restart-backoff", opt.restart.backoff_initial_s, "wait before the first restart of a series, s (doubling; default 0.1)")
@@ -304,7 +314,8 @@ void writeFaultsJson(const glint::swarm::FaultPlan& plan, const glint::runtime::
   nlohmann::json j;
   std::vector<std::string> labels{glint::swarm::kSimProcessName};
   for (const auto& a : config.aircraft)
-    for (const char* kind : glint::swarm::kAircraftProcessKinds) labels.push_back(glint::swarm::processName(kind, a.id));
+    for (const auto& kind : glint::swarm::aircraftProcessKinds(config.scenario.autopilot.enabled))
+      labels.push_back(glint::swarm::processName(kind, a.id));
   bool any = !plan.phases.empty();
   for (const auto& label : labels) {
     const auto spec = glint::swarm::faultsForProcess(plan, label, base);
@@ -367,13 +378,14 @@ std::unique_ptr<glint::swarm::SimulatorWatch> startSimulator(const LaunchOptions
   }
   const auto wait_deadline = std::chrono::steady_clock::now() +
                              std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(opt.wait_swarm_s));
-  while (static_cast<int>(p.heard.size()) < 3 * n && std::chrono::steady_clock::now() < wait_deadline &&
+  const int expected = launcher.processesPerAircraft() * n;
+  while (static_cast<int>(p.heard.size()) < expected && std::chrono::steady_clock::now() < wait_deadline &&
          !glint::runtime::Process::stopFlag())
     bus.spinOnce(50);
   const size_t heartbeats_from = p.heard.size();
   launcher.startSim();
   spdlog::info("{} processes started ({} of the swarm's {} heartbeats before the simulator); run folder {}",
-               launcher.size(), heartbeats_from, 3 * n, opt.out_dir);
+               launcher.size(), heartbeats_from, expected, opt.out_dir);
   return nullptr;
 }
 
@@ -406,7 +418,7 @@ int main(int argc, char** argv) {
       throw std::runtime_error("--restart-backoff-max: " + why);
     std::vector<int> ids;
     for (const auto& a : config.aircraft) ids.push_back(a.id);
-    kills = glint::swarm::loadKills(config.scenario_path, ids, config.scenario.duration_s);
+    kills = glint::swarm::loadKills(config.scenario_path, ids, config.scenario.duration_s, config.scenario.autopilot.enabled);
     if (config.scenario.numAgents() > glint::sim::kMaxAgents)
       throw std::runtime_error("the scenario has " + std::to_string(config.scenario.numAgents()) +
                                " aircraft: glint-launch starts at most " + std::to_string(glint::sim::kMaxAgents));
@@ -432,12 +444,16 @@ int main(int argc, char** argv) {
   const double duration_s = config.scenario.duration_s;
   auto& bus = self->bus();
   const std::string log_path = (fs::path(opt.out_dir) / "swarm.lcmlog").string();
+  Launcher launcher(opt, std::move(config), url);
+  if (const std::string missing = launcher.missingBinary(); !missing.empty()) {
+    std::cerr << "glint-launch: error: " << missing << " is missing or not executable (build it: cmake --build build)\n";
+    return 2;
+  }
   std::unique_ptr<ChildProcess> logger;
   if (opt.record) {
     logger = std::make_unique<ChildProcess>(std::vector<std::string>{"lcm-logger", "-f", "--lcm-url=" + url, log_path},
                                             (fs::path(opt.out_dir) / "logs" / "lcm-logger.log").string());
   }
-  Launcher launcher(opt, std::move(config), url);
   spdlog::info("this host: aircraft {}{}; binaries {}, scenario {}", opt.aircraft.empty() ? "all" : opt.aircraft,
                opt.no_sim ? ", no simulator" : "", launcher.binDir(), launcher.scenarioPath());
   launcher.setFaults(plan, fault_base);

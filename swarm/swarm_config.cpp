@@ -1,10 +1,14 @@
 #include "swarm/swarm_config.hpp"
 
+#include "controller/controller_process.hpp"
 #include "runtime/process.hpp"
 
 #include <cstdio>
+#include <filesystem>
+#include <stdexcept>
 
 #include "sim/scenario_path.hpp"
+#include "swarm/process_names.hpp"
 
 namespace glint::swarm {
 
@@ -31,6 +35,12 @@ SwarmConfig configureSwarm(const std::string& scenario_name_or_path, const Swarm
   if (overrides.agents > 0) s = sim::resizeScenario(s, overrides.agents);
   if (overrides.duration_s > 0) s.duration_s = overrides.duration_s;
   if (overrides.seed >= 0) s.seed = static_cast<uint64_t>(overrides.seed);
+  if (!overrides.autopilot_address.empty()) {
+    if (!s.autopilot.enabled)
+      throw std::runtime_error("--autopilot-address: scenario " + s.name + " has no autopilot section");
+    s.autopilot.address = overrides.autopilot_address;
+    sim::validateScenario(s, "--autopilot-address");
+  }
   // The leader anchors once the take-off is over (half a second after it).
   config.leader_anchor_after_s = s.takeoff_duration_s + 0.5;
   const double anchor_after_s = config.leader_anchor_after_s;
@@ -56,7 +66,40 @@ std::vector<std::string> simArgs(const SwarmConfig& config, double speed) {
                              runtime::exactArg(config.scenario.duration_s)};
   if (config.overrides.agents > 0) a.insert(a.end(), {"--agents", std::to_string(config.overrides.agents)});
   if (config.overrides.seed >= 0) a.insert(a.end(), {"--seed", std::to_string(config.overrides.seed)});
+  if (!config.overrides.autopilot_address.empty())
+    a.insert(a.end(), {"--autopilot-address", config.overrides.autopilot_address});
   return a;
+}
+
+std::vector<std::string> bridgeArgs(const SwarmConfig& config, int id) {
+  const auto& ap = config.scenario.autopilot;
+  if (!ap.enabled) throw std::invalid_argument("bridgeArgs: the scenario has no autopilot");
+  if (id < 0 || id >= config.scenario.numAgents()) throw std::invalid_argument("bridgeArgs: no aircraft " + std::to_string(id));
+  return {"--link", "udp://" + ap.address + ":" + std::to_string(ap.base_port + id), "--autopilot", ap.flavour,
+          "--clock", "autopilot"};
+}
+
+std::vector<ProcessLaunch> aircraftProcesses(const SwarmConfig& config, const AircraftConfig& a,
+                                             const std::string& bin_dir, const std::string& run_dir) {
+  namespace fs = std::filesystem;
+  // With a camera, the simulator's build of the agent: the scenario gives the scene it renders.
+  std::vector<std::string> agent{bin_dir + (a.camera ? "/glint-sim-agent" : "/glint-agent")};
+  for (auto& s : agents::agentArgs(a.agent)) agent.push_back(s);
+  if (a.camera) agent.insert(agent.end(), {"--scenario", config.scenario_path});
+  std::vector<std::string> est{bin_dir + "/glint-estimator"};
+  for (auto& s : estimator::estimatorArgs(a.estimator)) est.push_back(s);
+  est.insert(est.end(), {"--checkpoint-dir", (fs::path(run_dir) / "checkpoints").string()});
+  std::vector<std::string> ctl{bin_dir + "/glint-controller"};
+  for (auto& s : controller::controllerArgs(a.controller)) ctl.push_back(s);
+  std::vector<ProcessLaunch> out{{processName("agent", a.id), std::move(agent)},
+                                 {processName("estimator", a.id), std::move(est)},
+                                 {processName("controller", a.id), std::move(ctl)}};
+  if (config.scenario.autopilot.enabled) {
+    std::vector<std::string> bridge{bin_dir + "/glint-mavlink"};
+    for (auto& s : bridgeArgs(config, a.id)) bridge.push_back(s);
+    out.push_back({processName(kBridgeProcessKind, a.id), std::move(bridge)});
+  }
+  return out;
 }
 
 }  // namespace glint::swarm

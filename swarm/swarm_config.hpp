@@ -27,6 +27,9 @@ struct SwarmOverrides {
   std::optional<double> tau_s;       // forgetting time of every UWB estimator
   bool lever_arms = true;            // false: every estimator ignores the antennas' offsets
   std::optional<double> rejoin_after_s;  // every estimator: silence before a neighbour starts afresh (0: off)
+  // With the scenario's autopilot: the IPv4 address its emulated autopilots listen on (the
+  // simulator's host, which every host's bridges reach); "": the scenario's autopilot.address.
+  std::string autopilot_address;
 };
 
 // The swarm's forgetting time: shorter than the estimator's own default (15 s) because the
@@ -59,5 +62,23 @@ AircraftConfig defaultAircraft(int id, const SwarmOverrides& overrides, bool lea
 
 // The arguments of glint-sim for this configuration and real-time factor.
 std::vector<std::string> simArgs(const SwarmConfig& config, double speed);
+
+// The arguments of aircraft id's glint-mavlink in a scenario with an autopilot: its link to the
+// emulated autopilot (udp://address:(base_port + id)), the flavour, and the autopilot's clock
+// (simulation time: the emulators boot at the simulator's start).
+std::vector<std::string> bridgeArgs(const SwarmConfig& config, int id);
+
+// One process as glint-launch starts it: its name (swarm/process_names.hpp) and its binary with
+// its own options (the bus options --id, --lcm-url, --swarm-key and the faults are added by the
+// launcher).
+struct ProcessLaunch {
+  std::string name;
+  std::vector<std::string> argv;
+};
+// Aircraft a's processes, binaries in bin_dir, the estimator's checkpoints under run_dir: agent
+// (glint-sim-agent with a simulated camera), estimator, controller, and with the scenario's
+// autopilot its bridge.
+std::vector<ProcessLaunch> aircraftProcesses(const SwarmConfig& config, const AircraftConfig& a,
+                                             const std::string& bin_dir, const std::string& run_dir);
 
 }  // namespace glint::swarm

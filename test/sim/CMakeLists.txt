@@ -1,5 +1,6 @@
-add_executable(test_sim test_scenario.cpp test_world.cpp test_command_authority.cpp test_ranging_schedule.cpp)
-target_link_libraries(test_sim PRIVATE glint_sim glint_sanity_messages GTest::gtest_main)
+add_executable(test_sim test_scenario.cpp test_world.cpp test_command_authority.cpp test_ranging_schedule.cpp
+               test_emulated_fleet.cpp)
+target_link_libraries(test_sim PRIVATE glint_sim glint_sim_autopilot glint_sanity_messages GTest::gtest_main)
 # The tests load the shipped scenario files from the source tree.
 target_compile_definitions(test_sim PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_sim)
@@ -33,4 +34,13 @@ target_compile_definitions(test_sim_agent_process PRIVATE GLINT_SOURCE_DIR="${PR
                            GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(test_sim_agent_process glint-sim-agent glint-agent)
 gtest_discover_tests(test_sim_agent_process TEST_PREFIX "sim_camera." DISCOVERY_TIMEOUT 30
+                     PROPERTIES TIMEOUT 60 LABELS multiprocess)
+
+# glint-sim behind emulated autopilots (the mavlink scenario) as a process, this test as a
+# bridge on one aircraft's UDP port, inside a private network namespace.
+add_executable(test_sim_autopilot_process test_sim_autopilot_process.cpp)
+target_link_libraries(test_sim_autopilot_process PRIVATE glint_runtime glint_autopilot GTest::gtest_main)
+target_compile_definitions(test_sim_autopilot_process PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_sim_autopilot_process glint-sim)
+gtest_discover_tests(test_sim_autopilot_process TEST_PREFIX "sim_autopilot." DISCOVERY_TIMEOUT 30
                      PROPERTIES TIMEOUT 60 LABELS multiprocess)

@@ -14,6 +14,11 @@
 //
 // GLINT_LAN_BIN_DIRS=dirA:dirB:dirC runs each host's glint-launch (and everything it starts)
 // from its own folder, e.g. three unpacked copies of the .deb (dpkg-deb -x DEB ROOT: ROOT/usr/bin).
+//
+// The same with the mavlink scenario (formation-converge's aircraft, seed 7, behind emulated PX4
+// autopilots): each host also runs its aircraft's glint-mavlink, whose link crosses the LAN to
+// host A's simulator (--autopilot-address 10.77.0.1); it runs when glint-mavlink is built and is
+// skipped otherwise.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -39,7 +44,7 @@ using namespace std::chrono_literals;
 namespace {
 
 // The settings both runs share: the scenario's 5 aircraft, seed 7, a shortened run for CI.
-const std::vector<std::string> kRun{"--scenario", "formation-converge", "--seed", "7", "--duration", "60", "--speed", "2"};
+const std::vector<std::string> kRun{"--seed", "7", "--duration", "60", "--speed", "2"};
 const char* kLanUrl = "udpm://239.255.76.67:7667?ttl=1&recv_buf_size=4194304";
 
 std::string shell(const std::string& cmd, int* status = nullptr) {
@@ -144,8 +149,10 @@ class Lan : public InNamespace {
   std::unique_ptr<Child> launchOn(const std::string& host, int h, std::vector<std::string> args, const std::string& dir,
                                   const std::string& url = kLanUrl) {
     std::vector<std::string> argv{"ip", "netns", "exec", ns(host), bin_[h] + "/glint-launch", "--lcm-url", url,
-                                  "--out", dir};
+                                  "--out", dir, "--scenario", scenario_};
     argv.insert(argv.end(), kRun.begin(), kRun.end());
+    // The emulated autopilots listen on host A's LAN address; the one-host run keeps 127.0.0.1.
+    if (scenario_ == "mavlink" && host != "ref") argv.insert(argv.end(), {"--autopilot-address", "10.77.0.1"});
     argv.insert(argv.end(), args.begin(), args.end());
     return std::make_unique<Child>(argv, dir + ".launch.log");
   }
@@ -168,9 +175,17 @@ class Lan : public InNamespace {
   }
 
   void runPair(const std::string& dir, Figures* ref, Figures* lan);
+  // Runs pairs in base until the LAN's figures are the one host's (see the first test). Empty
+  // when they agree, else what failed.
+  std::string compareWithOneHost(const std::string& base);
+  // Host A's recording of the first pair holds every host's traffic; the LAN carried it; nothing
+  // but the test LAN exists.
+  void checkRecordingAndIsolation(const std::string& base, uint64_t tx_before, const std::vector<const char*>& channels);
 
   std::string tag_, log_;
   std::string bin_[3];
+  std::string scenario_ = "formation-converge";
+  int processes_ = 15;  // every aircraft process of the swarm (5 aircraft x 3, x 4 with bridges)
 };
 
 }  // namespace
@@ -192,7 +207,9 @@ void Lan::runPair(const std::string& dir, Figures* ref, Figures* lan) {
   EXPECT_EQ(b->waitExit(20000ms), 0) << b->output();
   EXPECT_EQ(c->waitExit(20000ms), 0) << c->output();
   EXPECT_NE(b->output().find("scenario finished"), std::string::npos) << b->output();
-  EXPECT_NE(a->output().find("15 of the swarm's 15 heartbeats before the simulator"), std::string::npos) << a->output();
+  const std::string all = std::to_string(processes_);
+  EXPECT_NE(a->output().find(all + " of the swarm's " + all + " heartbeats before the simulator"), std::string::npos)
+      << a->output();
   *lan = evaluate(bin_[0], dir + "/host-a", &error);
   ASSERT_TRUE(error.empty()) << error;
   std::printf("one host (ttl=0): convergence %.2f s, relative error after %.3f m, formation error after %.3f m\n",
@@ -203,13 +220,10 @@ void Lan::runPair(const std::string& dir, Figures* ref, Figures* lan) {
               std::isfinite(ref->formation_after_m));
 }
 
-TEST_F(Lan, FiveAircraftOnThreeHostsGiveTheOneHostFigures) {
-  const std::string base = ::testing::TempDir() + "/" + tag_;
-  fs::remove_all(base);
-  const uint64_t tx_before = counter("lan-a", "rx_packets");  // the bridge port receives what A sends
+std::string Lan::compareWithOneHost(const std::string& base) {
   Figures ref, lan;
   runPair(base + "/1", &ref, &lan);
-  if (HasFatalFailure()) return;
+  if (HasFatalFailure()) return "the first pair failed";
   // A live run's figures vary by 5-10 % from run to run (UDP timing, closed loop), and on a
   // loaded machine one run in several is an outlier (a formation error 1.6x its neighbours'),
   // on either side. So when the first pair is not within 10 %, two more pairs are run and each
@@ -246,7 +260,7 @@ TEST_F(Lan, FiveAircraftOnThreeHostsGiveTheOneHostFigures) {
     while (refs.size() < pairs) {
       Figures r, l;
       runPair(base + "/" + std::to_string(refs.size() + 1), &r, &l);
-      if (HasFatalFailure()) return;
+      if (HasFatalFailure()) return "a later pair failed";
       refs.push_back(r);
       lans.push_back(l);
     }
@@ -255,13 +269,14 @@ TEST_F(Lan, FiveAircraftOnThreeHostsGiveTheOneHostFigures) {
                 ref.convergence_s, ref.relative_after_m, ref.formation_after_m, lan.convergence_s, lan.relative_after_m,
                 lan.formation_after_m);
   }
-  const std::string why = misses();
-  EXPECT_TRUE(why.empty()) << why;
+  return misses();
+}
 
+void Lan::checkRecordingAndIsolation(const std::string& base, uint64_t tx_before, const std::vector<const char*>& wanted) {
   // Host A's recorder heard every host: every aircraft's poses and every process's heartbeat.
   const auto channels = channelsIn(base + "/1/host-a/swarm.lcmlog");
   for (int id = 0; id < 5; ++id) {
-    for (const char* ch : {"REL_POSE_", "AGENT_STATE_", "CMD_VEL_", "STATUS_ESTIMATOR_", "STATUS_AGENT_", "STATUS_CONTROLLER_"}) {
+    for (const char* ch : wanted) {
       const std::string name = ch + std::to_string(id);
       EXPECT_GT(channels.count(name) ? channels.at(name) : 0, 10) << name << " missing from host A's recording";
     }
@@ -285,5 +300,36 @@ TEST_F(Lan, FiveAircraftOnThreeHostsGiveTheOneHostFigures) {
     EXPECT_EQ(routes.find("default"), std::string::npos) << h << ": " << routes;
     EXPECT_NE(routes.find("224.0.0.0/4 dev eth0"), std::string::npos) << h << ": " << routes;
   }
+}
+
+TEST_F(Lan, FiveAircraftOnThreeHostsGiveTheOneHostFigures) {
+  const std::string base = ::testing::TempDir() + "/" + tag_;
+  fs::remove_all(base);
+  const uint64_t tx_before = counter("lan-a", "rx_packets");  // the bridge port receives what A sends
+  const std::string why = compareWithOneHost(base);
+  if (HasFatalFailure()) return;
+  EXPECT_TRUE(why.empty()) << why;
+  checkRecordingAndIsolation(base, tx_before, {"REL_POSE_", "AGENT_STATE_", "CMD_VEL_", "STATUS_ESTIMATOR_",
+                                               "STATUS_AGENT_", "STATUS_CONTROLLER_"});
+  fs::remove_all(base);
+}
+
+// The mavlink scenario across the hosts: B's and C's bridges reach their aircraft's emulated
+// autopilots in A's simulator over the LAN; the figures as the same scenario's on one host.
+TEST_F(Lan, MavlinkScenarioOnThreeHostsGivesTheOneHostFigures) {
+  for (const auto& dir : bin_)
+    if (::access((dir + "/glint-mavlink").c_str(), X_OK) != 0)
+      GTEST_SKIP() << dir << "/glint-mavlink is not built yet: the mavlink LAN case needs the bridge";
+  scenario_ = "mavlink";
+  processes_ = 20;
+  const std::string base = ::testing::TempDir() + "/" + tag_ + "-mavlink";
+  fs::remove_all(base);
+  const uint64_t tx_before = counter("lan-a", "rx_packets");
+  const std::string why = compareWithOneHost(base);
+  if (HasFatalFailure()) return;
+  EXPECT_TRUE(why.empty()) << why;
+  // ODOM_<i> now comes from each aircraft's bridge (on B and C for aircraft 1-4), not the simulator.
+  checkRecordingAndIsolation(base, tx_before, {"REL_POSE_", "AGENT_STATE_", "CMD_VEL_", "ODOM_", "STATUS_ESTIMATOR_",
+                                               "STATUS_AGENT_", "STATUS_CONTROLLER_", "STATUS_MAVLINK_"});
   fs::remove_all(base);
 }

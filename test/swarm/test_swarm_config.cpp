@@ -1,14 +1,22 @@
 // The one swarm configuration: a scenario plus overrides to every process's settings, and the
 // arguments that carry those settings to a launched process bit for bit.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "agents/agent_process.hpp"
 #include "controller/controller_process.hpp"
+#include "sim/scenario_path.hpp"
+#include "swarm/fault_plan.hpp"
+#include "swarm/kill_schedule.hpp"
+#include "swarm/process_names.hpp"
 #include "swarm/swarm_config.hpp"
 
 namespace {
@@ -129,4 +137,82 @@ TEST(SwarmConfig, AntennasReachTheAgentsAndTheEstimatorsExactly) {
       glint::estimator::estimatorArgs(ignored.aircraft[0].estimator),
       [](CLI::App& app, auto& st) { glint::estimator::addEstimatorOptions(app, st); });
   EXPECT_FALSE(eb.swarm.lever_arms);
+}
+
+// A scenario with an autopilot: every aircraft gets its glint-mavlink, on its own port of the
+// simulator's emulated autopilots; without one, nothing changes.
+TEST(SwarmConfig, MavlinkScenarioGivesEachAircraftItsBridge) {
+  const auto config = glint::swarm::configureSwarm("mavlink", {});
+  ASSERT_EQ(config.aircraft.size(), 5u);
+  EXPECT_EQ(config.scenario.seed, 7u);
+  for (const auto& a : config.aircraft) {
+    const auto procs = glint::swarm::aircraftProcesses(config, a, "/opt/glint/bin", "/runs/x");
+    ASSERT_EQ(procs.size(), 4u);
+    const std::string id = std::to_string(a.id);
+    EXPECT_EQ(procs[0].name, "glint-agent-" + id);
+    EXPECT_EQ(procs[1].name, "glint-estimator-" + id);
+    EXPECT_EQ(procs[2].name, "glint-controller-" + id);
+    EXPECT_EQ(procs[3].name, "glint-mavlink-" + id);
+    const std::vector<std::string> bridge{"/opt/glint/bin/glint-mavlink", "--link", "udp://127.0.0.1:" + std::to_string(14560 + a.id),
+                                          "--autopilot", "px4", "--clock", "autopilot"};
+    EXPECT_EQ(procs[3].argv, bridge);
+    EXPECT_EQ(procs[0].argv.front(), "/opt/glint/bin/glint-agent");
+  }
+  EXPECT_EQ(glint::swarm::aircraftProcessKinds(true).size(), 4u);
+  // The simulator is started as without an autopilot (the section is in the scenario it reads).
+  const auto sim = glint::swarm::simArgs(config, 2.0);
+  EXPECT_EQ(std::count(sim.begin(), sim.end(), "--autopilot-address"), 0);
+
+  const auto plain = glint::swarm::configureSwarm("formation-converge", {});
+  EXPECT_FALSE(plain.scenario.autopilot.enabled);
+  EXPECT_EQ(glint::swarm::aircraftProcesses(plain, plain.aircraft[1], "/b", "/r").size(), 3u);
+  EXPECT_THROW(glint::swarm::bridgeArgs(plain, 1), std::invalid_argument);
+  EXPECT_THROW(glint::swarm::bridgeArgs(config, 5), std::invalid_argument);
+}
+
+// Across hosts the bridges reach the simulator's host: --autopilot-address goes to the
+// simulator (where it listens) and to every bridge (where they send).
+TEST(SwarmConfig, AutopilotAddressReachesTheSimulatorAndTheBridges) {
+  glint::swarm::SwarmOverrides o;
+  o.autopilot_address = "10.77.0.1";
+  o.agents = 3;
+  const auto config = glint::swarm::configureSwarm("mavlink", o);
+  EXPECT_EQ(config.scenario.autopilot.address, "10.77.0.1");
+  EXPECT_EQ(glint::swarm::bridgeArgs(config, 2)[1], "udp://10.77.0.1:14562");
+  const auto sim = glint::swarm::simArgs(config, 1.0);
+  const auto at = std::find(sim.begin(), sim.end(), "--autopilot-address");
+  ASSERT_NE(at, sim.end());
+  EXPECT_EQ(*(at + 1), "10.77.0.1");
+  o.autopilot_address = "10.77.0.300";
+  EXPECT_ANY_THROW(glint::swarm::configureSwarm("mavlink", o));
+  o.autopilot_address = "10.77.0.1";
+  EXPECT_ANY_THROW(glint::swarm::configureSwarm("formation-converge", o));  // no autopilot to address
+
+  // ArduPilot: the flavour reaches the bridge.
+  const std::string path = ::testing::TempDir() + "/mavlink-ardupilot-" + std::to_string(::getpid()) + ".yaml";
+  {
+    std::ifstream in(glint::sim::resolveScenarioPath("mavlink"));
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string yaml = text.str();
+    const auto f = yaml.find("flavour: px4");
+    ASSERT_NE(f, std::string::npos);
+    yaml.replace(f, 12, "flavour: ardupilot");
+    std::ofstream(path) << yaml;
+  }
+  const auto ardu = glint::swarm::configureSwarm(path, {});
+  EXPECT_EQ(glint::swarm::bridgeArgs(ardu, 0)[3], "ardupilot");
+  std::filesystem::remove(path);
+}
+
+// Kills and faults may name the bridges of a scenario with an autopilot.
+TEST(SwarmConfig, KillsAndFaultsNameTheBridges) {
+  const std::string kills = "kills:\n  - {at_s: 10, process: glint-mavlink-2, signal: KILL}\n";
+  const auto k = glint::swarm::parseKills(kills, "k.yaml", {0, 1, 2, 3, 4}, 60.0, /*with_bridges=*/true);
+  ASSERT_EQ(k.size(), 1u);
+  EXPECT_EQ(k[0].process, "glint-mavlink-2");
+  EXPECT_THROW(glint::swarm::parseKills(kills, "k.yaml", {0, 1, 2, 3, 4}, 60.0), std::runtime_error);
+  const auto plan = glint::swarm::parseFaultPlan("faults:\n  rules:\n    - {processes: [mavlink], loss: 0.1}\n");
+  EXPECT_DOUBLE_EQ(glint::swarm::faultsForProcess(plan, "glint-mavlink-3").loss, 0.1);
+  EXPECT_DOUBLE_EQ(glint::swarm::faultsForProcess(plan, "glint-estimator-3").loss, 0.0);
 }
