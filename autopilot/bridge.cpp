@@ -321,9 +321,9 @@ void AutopilotBridge::updateModeRequests(int64_t now_us) {
 }
 
 void AutopilotBridge::tick(int64_t now_us) {
-  // 1 Hz, but 5 Hz until the autopilot answers: a udp:// vehicle learns where to send from it,
+  // 1 Hz, but 20 Hz until the autopilot answers: a udp:// vehicle learns where to send from it,
   // and one lost while the vehicle was not yet listening would cost a second.
-  if (now_us - last_own_heartbeat_us_ >= (heard_ ? 1'000'000 : 200'000)) {
+  if (now_us - last_own_heartbeat_us_ >= (heard_ ? 1'000'000 : 50'000)) {
     mavlink::Heartbeat hb;
     hb.type = mavlink::mav_type::kOnboardController;
     hb.autopilot = mavlink::mav_autopilot::kInvalid;

@@ -48,7 +48,7 @@ struct BridgeConfig {
   double hold_after_s = 3.0;
   double setpoint_rate_hz = 20.0;
   double heartbeat_timeout_s = 1.5;
-  double stream_before_mode_s = 1.0;
+  double stream_before_mode_s = 0.25;  // 5 setpoints at 20 Hz: PX4 wants a stream (> 2 Hz) before the switch
   double mode_retry_s = 1.0;
   int mode_attempts = 5;
   double max_speed_mps = 3.0;     // horizontal

@@ -3,6 +3,7 @@
 #include <glint/odometry_t.hpp>
 #include <glint/velocity_cmd_t.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -49,6 +50,8 @@ void addBridgeOptions(CLI::App& app, BridgeSettings& s) {
       ->check(InRange(0.05, 10.0));
   app.add_option("--hold-after", c.hold_after_s, "s without CMD_VEL before the hold mode")->check(InRange(0.1, 600.0));
   app.add_option("--setpoint-rate", c.setpoint_rate_hz, "setpoint stream, Hz")->check(InRange(10.0, 100.0));
+  app.add_option("--stream-before-mode", c.stream_before_mode_s, "s of setpoint stream before offboard is asked for")
+      ->check(InRange(0.2, 10.0));
   app.add_option("--heartbeat-timeout", c.heartbeat_timeout_s, "s of autopilot silence before 'autopilot lost'")
       ->check(InRange(0.2, 30.0));
   app.add_option("--max-speed", c.max_speed_mps, "horizontal speed limit, m/s")->check(InRange(0.0, 20.0));
@@ -58,6 +61,10 @@ void addBridgeOptions(CLI::App& app, BridgeSettings& s) {
       ->delimiter(',')
       ->expected(6)
       ->check(InRange(-10000.0, 10000.0));
+  app.add_option("--time-scale", s.time_scale,
+                 "the bridge's clock against the wall clock: a simulator's real-time factor (its autopilots "
+                 "then see the setpoint rate and timeouts in their own time)")
+      ->check(InRange(0.01, 100.0));
   app.add_option("--target-system", s.target_system, "the autopilot's system id (0: the first heard)")
       ->check(InRange(0, 255));
   app.add_option("--system-id", s.system_id, "the bridge's own system id")->check(InRange(1, 255));
@@ -123,7 +130,6 @@ BridgeProcess::BridgeProcess(runtime::Process& process, const BridgeSettings& se
   if (process.id() < 0) throw std::invalid_argument("glint-mavlink needs --id");
   odom_channel_ = runtime::channel("ODOM", process.id());
   cmd_channel_ = runtime::channel("CMD_VEL", process.id());
-  start_ = std::chrono::steady_clock::now();
   auto& bus = process.bus();
   // Command authority: only CMD_VEL_<I> with target I moves this aircraft.
   bus.subscribe<glint::velocity_cmd_t>(cmd_channel_, [this](const glint::velocity_cmd_t& cmd, const std::string& channel) {
@@ -133,13 +139,21 @@ BridgeProcess::BridgeProcess(runtime::Process& process, const BridgeSettings& se
     flush();
   }, 100);
   bus.addReadable(link_->fd(), [this] { onReadable(); });
-  bus.addTimer(std::chrono::milliseconds(10), [this] { onTick(); });
+  // Ticks at least 2.5 per setpoint period of the wall clock.
+  const double period_wall_ms = 1000.0 / (settings.bridge.setpoint_rate_hz * settings.time_scale);
+  bus.addTimer(std::chrono::milliseconds(std::max(1, std::min(10, static_cast<int>(period_wall_ms / 2.5)))),
+               [this] { onTick(); });
   process.setBeforeHeartbeat([this] { updateStatus(); });
   spdlog::info("MAVLink link {} ({}), clock {}", link_->describe(), settings.autopilot, settings.clock);
   onTick();  // the first HEARTBEAT now: a udp:// vehicle learns where to send
 }
 
-int64_t BridgeProcess::nowUs() const { return steadyMicros(); }
+int64_t BridgeProcess::nowUs() const {
+  // Every rule's time (setpoint rate, timeouts, heartbeats) on a clock that runs time_scale times
+  // the wall clock: under a simulator at --speed S the autopilot sees them in its own time.
+  const auto wall_us = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start_);
+  return static_cast<int64_t>(static_cast<double>(wall_us.count()) * settings_.time_scale);
+}
 
 int64_t BridgeProcess::receiveBusUs() const {
   // kHost maps onto this host's clock; under the simulator only the differences matter.

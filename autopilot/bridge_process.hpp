@@ -26,6 +26,7 @@ struct BridgeSettings {
   int mavlink_link_id = 0;
   int target_system = 0;
   int system_id = 245, component_id = 191;
+  double time_scale = 1.0;         // the bridge's clock runs this much faster than the wall clock
   BridgeConfig bridge;             // the rules' numbers
 };
 
@@ -56,7 +57,7 @@ class BridgeProcess {
   std::unique_ptr<Link> link_;
   std::string odom_channel_, cmd_channel_;
   std::string logged_notice_;
-  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   int64_t odom_published_ = 0, odom_refused_ = 0, link_read_errors_ = 0;
   // The previous heartbeat's totals, for rates.
   struct Totals {

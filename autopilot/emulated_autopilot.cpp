@@ -67,7 +67,9 @@ void EmulatedAutopilot::onBytes(const uint8_t* data, std::size_t length, int64_t
 }
 
 void EmulatedAutopilot::onFrame(const mav::Frame& frame) {
-  ++counters_.frames_in;
+  // Its first contact: the HEARTBEAT is due at once. A vehicle that beats to a fixed port (PX4
+  // SITL) would have had one on its way already; this one knows where to send only now.
+  if (++counters_.frames_in == 1) next_heartbeat_utime_ = now_utime_;
   switch (frame.msgid) {
     case mav::Heartbeat::kId: ++counters_.heartbeats_in; break;
     case mav::CommandLong::kId: onCommand(frame, frame.as<mav::CommandLong>()); break;

@@ -97,6 +97,7 @@ class SimProcess {
       process_.bus().addReadable(links_.back()->fd(), [this, id] { onLinkReadable(id); });
     }
     unsent_.assign(links_.size(), 0);
+    for (int id = 0; id < fleet_->size(); ++id) modes_.push_back(fleet_->autopilot(id).customMode());
     spdlog::info("{} emulated {} autopilots (MAVLink) on udpin://{}:{}..{}; no ODOM_<i>, no CMD_VEL_<i>",
                  scenario.numAgents(), a.flavour, a.address, a.base_port, a.base_port + scenario.numAgents() - 1);
   }
@@ -114,6 +115,12 @@ class SimProcess {
 
   void flushFrames(int id) {
     auto& link = *links_[static_cast<std::size_t>(id)];
+    const uint32_t mode = fleet_->autopilot(id).customMode();
+    if (mode != modes_[static_cast<std::size_t>(id)]) {  // the operator's view of the handshake
+      spdlog::info("aircraft {}: autopilot mode {} -> {} at t = {:.3f} s", id, modes_[static_cast<std::size_t>(id)], mode,
+                   world_->timeSinceStart_s());
+      modes_[static_cast<std::size_t>(id)] = mode;
+    }
     // One frame a datagram; before the bridge's first datagram there is nobody to send to.
     for (const auto& f : fleet_->takeFrames(id))
       if (!link.write(f.data(), f.size())) ++unsent_[static_cast<std::size_t>(id)];
@@ -190,6 +197,7 @@ class SimProcess {
   std::unique_ptr<glint::sim::EmulatedFleet> fleet_;
   std::vector<std::unique_ptr<glint::autopilot::UdpListenLink>> links_;
   std::vector<uint64_t> unsent_;
+  std::vector<uint32_t> modes_;  // per aircraft, the autopilot mode last logged
   int64_t next_detail_utime_ = 0;
 };
 

@@ -407,6 +407,7 @@ int main(int argc, char** argv) {
   std::string url = glint::runtime::resolveLcmUrl(opt.process.lcm_url);
   try {
     config = glint::swarm::configureSwarm(opt.scenario, opt.overrides);
+    config.sim_speed = opt.speed;
     url = opt.process.lcm_url = configureHost(opt, config.scenario.numAgents(), url);
     if (opt.out_dir.empty()) {
       char stamp[32];

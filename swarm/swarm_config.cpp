@@ -76,7 +76,7 @@ std::vector<std::string> bridgeArgs(const SwarmConfig& config, int id) {
   if (!ap.enabled) throw std::invalid_argument("bridgeArgs: the scenario has no autopilot");
   if (id < 0 || id >= config.scenario.numAgents()) throw std::invalid_argument("bridgeArgs: no aircraft " + std::to_string(id));
   return {"--link", "udp://" + ap.address + ":" + std::to_string(ap.base_port + id), "--autopilot", ap.flavour,
-          "--clock", "autopilot"};
+          "--clock", "autopilot", "--time-scale", runtime::exactArg(config.sim_speed)};
 }
 
 std::vector<ProcessLaunch> aircraftProcesses(const SwarmConfig& config, const AircraftConfig& a,

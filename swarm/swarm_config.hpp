@@ -51,6 +51,9 @@ struct SwarmConfig {
   SwarmOverrides overrides;
   std::vector<AircraftConfig> aircraft;  // index = id
   double leader_anchor_after_s = 0.5;    // the leader anchors half a second after the take-off
+  // The simulator's real-time factor (glint-launch --speed): the autopilot bridges' clocks run at
+  // it, so the emulated autopilots see the setpoint rates and timeouts a real one would.
+  double sim_speed = 1.0;
 };
 
 // Throws sim::ScenarioError (or std::runtime_error) with the file and field on a bad scenario.

@@ -158,8 +158,8 @@ TEST(Bridge, OffboardRequestedOnlyAfterTheStreamRan) {
   int before = 0;
   for (const auto& s : v.setpoints) before += s.first < first_request_us;
   const int64_t stream_start = v.setpoints.front().first;
-  EXPECT_GE(first_request_us - stream_start, 1 * kS);
-  EXPECT_GE(before, 20);  // ≥ 1 s at 20 Hz
+  EXPECT_GE(first_request_us - stream_start, 250 * kMs);
+  EXPECT_GE(before, 5);  // ≥ 0.25 s at 20 Hz
   EXPECT_EQ(requests.front().second.param1, mav::mav_mode_flag::kCustomModeEnabled);
   EXPECT_EQ(requests.front().second.param2, 6.0f);  // PX4 main mode OFFBOARD
   EXPECT_EQ(v.bridge.state(), ap::BridgeState::kRequestingOffboard);

@@ -142,7 +142,8 @@ TEST(SwarmConfig, AntennasReachTheAgentsAndTheEstimatorsExactly) {
 // A scenario with an autopilot: every aircraft gets its glint-mavlink, on its own port of the
 // simulator's emulated autopilots; without one, nothing changes.
 TEST(SwarmConfig, MavlinkScenarioGivesEachAircraftItsBridge) {
-  const auto config = glint::swarm::configureSwarm("mavlink", {});
+  auto config = glint::swarm::configureSwarm("mavlink", {});
+  config.sim_speed = 2.0;  // glint-launch --speed 2: the bridges' clocks run at it
   ASSERT_EQ(config.aircraft.size(), 5u);
   EXPECT_EQ(config.scenario.seed, 7u);
   for (const auto& a : config.aircraft) {
@@ -154,7 +155,7 @@ TEST(SwarmConfig, MavlinkScenarioGivesEachAircraftItsBridge) {
     EXPECT_EQ(procs[2].name, "glint-controller-" + id);
     EXPECT_EQ(procs[3].name, "glint-mavlink-" + id);
     const std::vector<std::string> bridge{"/opt/glint/bin/glint-mavlink", "--link", "udp://127.0.0.1:" + std::to_string(14560 + a.id),
-                                          "--autopilot", "px4", "--clock", "autopilot"};
+                                          "--autopilot", "px4", "--clock", "autopilot", "--time-scale", "2"};
     EXPECT_EQ(procs[3].argv, bridge);
     EXPECT_EQ(procs[0].argv.front(), "/opt/glint/bin/glint-agent");
   }

@@ -5,7 +5,7 @@
 // namespace (test/runtime/process_harness.hpp: nothing leaves the machine, parallel tests cannot
 // hear each other). The test publishes CMD_VEL_0 at 10 Hz, hears ODOM_0 and STATUS_MAVLINK_0, and
 // judges the bridge by the fake's JSON report (what arrived, when, in which order) and what it heard:
-//   Handshake        setpoints stream >= 1 s before DO_SET_MODE(1, 6); OFFBOARD engaged; >= 10 Hz;
+//   Handshake        setpoints stream >= 0.25 s before DO_SET_MODE(1, 6); OFFBOARD engaged; >= 10 Hz;
 //                    type mask 0x5C7, LOCAL_NED; no arm; ODOM_0 = the fake's trajectory in glint's
 //                    frames, to float precision; the command reaches the fake converted back to NED;
 //   ArmsOnlyAfterOffboard   with --arm: COMPONENT_ARM_DISARM(1) only once OFFBOARD shows;
@@ -351,9 +351,10 @@ TEST_F(BridgePeer, Handshake) {
   // The stream first, then DO_SET_MODE(custom, OFFBOARD).
   ASSERT_FALSE(rep["first_do_set_mode_us"].is_null()) << r.statusTrail();
   const double stream_s = secondsBetween(rep["first_setpoint_us"], rep["first_do_set_mode_us"]);
-  // >= 1 s on the bridge's clock; 50 ms for the receipt of two datagrams on a shared machine.
-  EXPECT_GE(stream_s, 0.95) << "setpoints streamed before the first DO_SET_MODE, s";
-  EXPECT_GE(rep["setpoints_before_first_do_set_mode"].get<int>(), 10);
+  // >= 0.25 s on the bridge's clock (its default); 50 ms for the receipt of two datagrams on a
+  // shared machine.
+  EXPECT_GE(stream_s, 0.2) << "setpoints streamed before the first DO_SET_MODE, s";
+  EXPECT_GE(rep["setpoints_before_first_do_set_mode"].get<int>(), 5);
   RecordProperty("stream_before_mode_s", std::to_string(stream_s));
   RecordProperty("setpoints_before_mode", rep["setpoints_before_first_do_set_mode"].dump());
   const auto modes = r.commandsWith(kDoSetMode);
@@ -363,8 +364,8 @@ TEST_F(BridgePeer, Handshake) {
     EXPECT_EQ(c["params"][1], 6.0) << c.dump();  // PX4 main mode OFFBOARD
     EXPECT_EQ(c["params"][2], 0.0) << c.dump();
   }
-  EXPECT_EQ(modes[0]["result"], 0) << "accepted: >= 10 setpoints in the last second";
-  EXPECT_GE(modes[0]["setpoints_last_1s"].get<int>(), 10);
+  EXPECT_EQ(modes[0]["result"], 0) << "accepted: >= 5 setpoints in the last second";
+  EXPECT_GE(modes[0]["setpoints_last_1s"].get<int>(), 5);
   EXPECT_LE(modes.size(), 2u) << "one request (a second only if the HEARTBEAT showing OFFBOARD came late)";
   ASSERT_FALSE(rep["offboard_entered_us"].is_null());
   EXPECT_TRUE(rep["offboard_left_us"].is_null());
@@ -508,7 +509,7 @@ TEST_F(BridgePeer, Failsafe) {
 
 TEST_F(BridgePeer, StoppedCommandStream) {
   // CMD_VEL_0 for the first 3 s (OFFBOARD is engaged by ~2.2 s at the latest: the fake's HEARTBEAT
-  // after the bridge's 1 s of stream), then none for 4.5 s, then again to the end.
+  // after the bridge's 0.25 s of stream), then none for 4.5 s, then again to the end.
   constexpr int64_t kStopAfterUs = 3'000'000, kPauseUs = 4'500'000;
   int64_t stop_us = -1;
   const CommandPlan plan = [&](const PeerRun& so_far, int64_t now) {

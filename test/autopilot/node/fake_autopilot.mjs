@@ -17,7 +17,8 @@
 //   mirrors it): constant velocity (0.5, -0.2, -0.1) m/s NED from (0, 0, -2) m, yaw 0.3 rad turning
 //   at 0.05 rad/s, roll 0.05, pitch -0.02;
 // - COMMAND_ACK for every COMMAND_LONG. DO_SET_MODE (176) into OFFBOARD (param2 = 6) is accepted only
-//   with >= 10 SET_POSITION_TARGET_LOCAL_NED received in the last 1 s (else TEMPORARILY_REJECTED);
+//   with >= 5 SET_POSITION_TARGET_LOCAL_NED received in the last 1 s, a stream well above PX4's
+//   2 Hz (else TEMPORARILY_REJECTED);
 //   other PX4 modes (POSCTL, AUTO.LOITER, ...) accepted; COMPONENT_ARM_DISARM (400) arms/disarms;
 //   anything else UNSUPPORTED;
 // - its own offboard-loss failsafe: in OFFBOARD without a setpoint for 0.5 s -> AUTO.LOITER
@@ -94,7 +95,7 @@ function modeName(m) {
   return main
 }
 
-const OFFBOARD_WINDOW_US = 1_000_000, OFFBOARD_MIN_SETPOINTS = 10  // the OFFBOARD entry rule
+const OFFBOARD_WINDOW_US = 1_000_000, OFFBOARD_MIN_SETPOINTS = 5  // the OFFBOARD entry rule
 const OFFBOARD_LOSS_US = 500_000                                    // the offboard-loss failsafe
 const HEARTBEAT_PERIOD_MS = 1000, TELEMETRY_PERIOD_MS = 20
 
