@@ -8,7 +8,7 @@ glint_room(glint_mavlink autopilot)
 target_link_libraries(glint_mavlink PRIVATE OpenSSL::Crypto)
 
 # The bridge's logic (telemetry, clock mapping, the rules) and the links; the emulated autopilot.
-set(GLINT_AUTOPILOT_SOURCES clock_mapper.cpp telemetry.cpp bridge.cpp link.cpp)
+set(GLINT_AUTOPILOT_SOURCES telemetry.cpp bridge.cpp link.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/emulated_autopilot.cpp)
   list(APPEND GLINT_AUTOPILOT_SOURCES emulated_autopilot.cpp)
 endif()

@@ -9,11 +9,16 @@
 #include <cstdint>
 #include <optional>
 
-#include "autopilot/clock_mapper.hpp"
 #include "autopilot/frames.hpp"
 #include "autopilot/mavlink_codec.hpp"
+#include "sanity/clock_mapper.hpp"
 
 namespace glint::autopilot {
+
+using sanity::ClockMapper;
+using sanity::ClockMapperParams;
+using sanity::ClockMode;
+using sanity::WrapUnwrapper;
 
 // glint's odometry of one aircraft (odometry_t without the bus fields).
 struct OdometrySample {

@@ -10,7 +10,7 @@ rule_off() {  # NAME SED-EXPRESSION
   sed "$2" autopilot/bridge.cpp > "$work/bridge_$1.cpp"
   cmp -s autopilot/bridge.cpp "$work/bridge_$1.cpp" && { echo "$1: the edit no longer applies"; return 1; }
   g++ -O1 -std=c++17 -I build/rooms/autopilot -I build/rooms/sanity test/autopilot/test_bridge.cpp \
-    "$work/bridge_$1.cpp" autopilot/telemetry.cpp autopilot/clock_mapper.cpp autopilot/mavlink_codec.cpp \
+    "$work/bridge_$1.cpp" autopilot/telemetry.cpp autopilot/mavlink_codec.cpp \
     -lgtest -lgtest_main -lcrypto -lpthread -o "$work/t_$1"
   local failed
   failed=$("$work/t_$1" 2>&1 | grep -E '^\[  FAILED  \] Bridge' | sed 's/\[  FAILED  \] //; s/ (.*//' | sort -u | tr '\n' ' ' || true)

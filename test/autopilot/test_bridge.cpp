@@ -204,7 +204,9 @@ TEST(Bridge, NeverArmsWithoutTheArmOption) {
   w.commanding(2 * kS);
   ASSERT_GE(w.countCommands(mav::mav_cmd::kComponentArmDisarm), 1);
   for (const auto& cmd : w.commands)
-    if (cmd.second.command == mav::mav_cmd::kComponentArmDisarm) EXPECT_EQ(cmd.second.param1, 1.0f);
+    if (cmd.second.command == mav::mav_cmd::kComponentArmDisarm) {
+      EXPECT_EQ(cmd.second.param1, 1.0f);
+    }
 }
 
 TEST(Bridge, StaleCommandGivesZeroVelocity) {
