@@ -5,3 +5,16 @@
 add_library(glint_linktrack STATIC linktrack.cpp)
 glint_room(glint_linktrack uwb)
 target_link_libraries(glint_linktrack PUBLIC glint_sanity)
+
+# The driver's logic (plain C++, no LCM): frames to ranges, the module's clock onto the bus clock,
+# the node map, refusals and per-node signal statistics; and where the bytes come from (a raw
+# serial device or pseudo-terminal, a capture file at its own pace).
+add_library(glint_uwb_driver STATIC uwb_driver.cpp uwb_source.cpp)
+glint_room(glint_uwb_driver uwb)
+target_link_libraries(glint_uwb_driver PUBLIC glint_linktrack glint_sanity)
+
+# glint-uwb as an object on a Bus (UWB_RANGE, STATUS_UWB_<I>), and the process.
+add_library(glint_uwb_process STATIC uwb_process.cpp)
+target_link_libraries(glint_uwb_process PUBLIC glint_uwb_driver glint_runtime glint_sanity_messages)
+add_executable(glint-uwb uwb_main.cpp)
+target_link_libraries(glint-uwb PRIVATE glint_uwb_process)

@@ -10,3 +10,16 @@ if(GLINT_BUILD_BENCHMARKS)
   add_executable(bench_linktrack bench_linktrack.cpp)
   target_link_libraries(bench_linktrack PRIVATE glint_linktrack benchmark::benchmark)
 endif()
+
+# The UWB driver (glint_uwb_driver) on hand-built frames: node map and tags, refusals, the u32 wrap
+# of the module's time, drift followed (host clock), device clock exact, radio lost, capture-file
+# pacing; and glint-uwb end to end (a capture file and a pseudo-terminal to UWB_RANGE over udpm in
+# the test's private network namespace, test/runtime/process_harness.hpp; skipped without root).
+find_package(nlohmann_json 3 REQUIRED)  # imported targets are per directory
+add_executable(test_uwb_driver test_uwb_driver.cpp)
+target_link_libraries(test_uwb_driver PRIVATE glint_uwb_driver glint_runtime glint_lcmtypes nlohmann_json::nlohmann_json
+  GTest::gtest_main)
+target_include_directories(test_uwb_driver PRIVATE ${PROJECT_SOURCE_DIR}/test/runtime)  # process_harness.hpp
+target_compile_definitions(test_uwb_driver PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_uwb_driver glint-uwb)
+gtest_discover_tests(test_uwb_driver TEST_PREFIX "uwb." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
