@@ -16,3 +16,19 @@ add_test(NAME agent.OnboardAgentLinksNoSimulator
 add_executable(test_agents test_pipeline.cpp)
 target_link_libraries(test_agents PRIVATE glint_agent GTest::gtest_main)
 gtest_discover_tests(test_agents DISCOVERY_TIMEOUT 30)
+
+# The camera driver (glint-camera) on lossless video files written here (FFV1/HFYU/MPNG).
+add_executable(test_camera_driver test_camera_driver.cpp)
+target_link_libraries(test_camera_driver PRIVATE glint_camera_driver GTest::gtest_main)
+target_compile_definitions(test_camera_driver PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_camera_driver TEST_PREFIX "agent." DISCOVERY_TIMEOUT 30)
+add_test(NAME agent.CameraDriverLinksNoSimulator
+         COMMAND ${CMAKE_COMMAND} -DLINK_TXT=${CMAKE_BINARY_DIR}/agents/CMakeFiles/glint-camera.dir/link.txt
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_sim.cmake)
+
+if(GLINT_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(bench_camera_driver bench_camera_driver.cpp)
+  target_link_libraries(bench_camera_driver PRIVATE glint_camera_driver benchmark::benchmark)
+  target_compile_definitions(bench_camera_driver PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
