@@ -18,3 +18,12 @@ add_library(glint_uwb_process STATIC uwb_process.cpp)
 target_link_libraries(glint_uwb_process PUBLIC glint_uwb_driver glint_runtime glint_sanity_messages)
 add_executable(glint-uwb uwb_main.cpp)
 target_link_libraries(glint-uwb PRIVATE glint_uwb_process)
+
+# The antenna-delay calibration of one pair at a known distance (plain C++, no LCM: the robust
+# bias, its CI, the checks; a capture file's ranges through the parser), and glint-uwb-calibrate
+# (from a glint log's UWB_RANGE or a raw LinkTrack capture). docs/uwb.md.
+add_library(glint_uwb_calibration STATIC antenna_calibration.cpp)
+glint_room(glint_uwb_calibration uwb)
+target_link_libraries(glint_uwb_calibration PUBLIC glint_linktrack)
+add_executable(glint-uwb-calibrate calibrate_main.cpp)
+target_link_libraries(glint-uwb-calibrate PRIVATE glint_uwb_calibration glint_runtime glint_lcmtypes glint_cli)

@@ -23,3 +23,12 @@ target_include_directories(test_uwb_driver PRIVATE ${PROJECT_SOURCE_DIR}/test/ru
 target_compile_definitions(test_uwb_driver PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(test_uwb_driver glint-uwb)
 gtest_discover_tests(test_uwb_driver TEST_PREFIX "uwb." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+
+# The antenna-delay calibration (glint_uwb_calibration) on ranges from a known model (bias within
+# 1 cm and its CI, the CI's coverage over 200 seeds, the refusals), and glint-uwb-calibrate end to
+# end on a capture file built with encodeNodeFrame2 and on a glint log.
+add_executable(test_antenna_calibration test_antenna_calibration.cpp)
+target_link_libraries(test_antenna_calibration PRIVATE glint_uwb_calibration glint_runtime glint_lcmtypes GTest::gtest_main)
+target_compile_definitions(test_antenna_calibration PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_antenna_calibration glint-uwb-calibrate)
+gtest_discover_tests(test_antenna_calibration TEST_PREFIX "uwb." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
