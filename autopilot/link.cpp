@@ -4,11 +4,12 @@
 #include <fcntl.h>
 #include <netdb.h>
 #include <sys/socket.h>
-#include <termios.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
+
+#include "runtime/serial_port.hpp"
 
 namespace glint::autopilot {
 
@@ -44,25 +45,6 @@ int udpSocket(const std::string& url) {
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (fd < 0) throw LinkError("link " + url + ": socket: " + errnoText());
   return fd;
-}
-
-speed_t baudConstant(int baud) {
-  switch (baud) {
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    case 230400: return B230400;
-    case 460800: return B460800;
-    case 500000: return B500000;
-    case 921600: return B921600;
-    case 1000000: return B1000000;
-    case 1500000: return B1500000;
-    case 2000000: return B2000000;
-    case 3000000: return B3000000;
-    default: return 0;
-  }
 }
 
 }  // namespace
@@ -135,27 +117,10 @@ bool UdpPeerLink::write(const uint8_t* data, std::size_t length) {
 std::string UdpPeerLink::describe() const { return "udp://" + host_ + ":" + std::to_string(port_); }
 
 SerialLink::SerialLink(const std::string& path, int baud) : path_(path), baud_(baud) {
-  const speed_t speed = baudConstant(baud);
-  if (speed == 0) throw LinkError("link " + describe() + ": unsupported baud rate " + std::to_string(baud));
-  fd_ = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (fd_ < 0) throw LinkError("link " + describe() + ": open: " + errnoText());
-  termios tio{};
-  if (::tcgetattr(fd_, &tio) != 0) {
-    const std::string why = errnoText();
-    ::close(fd_);
-    throw LinkError("link " + describe() + ": not a terminal device: " + why);
-  }
-  ::cfmakeraw(&tio);
-  tio.c_cflag |= CLOCAL | CREAD;
-  tio.c_cflag &= ~static_cast<tcflag_t>(CRTSCTS | CSTOPB | PARENB);
-  tio.c_cc[VMIN] = 0;
-  tio.c_cc[VTIME] = 0;
-  ::cfsetispeed(&tio, speed);
-  ::cfsetospeed(&tio, speed);
-  if (::tcsetattr(fd_, TCSANOW, &tio) != 0) {
-    const std::string why = errnoText();
-    ::close(fd_);
-    throw LinkError("link " + describe() + ": cannot set raw mode at " + std::to_string(baud) + " baud: " + why);
+  try {
+    fd_ = runtime::openRawSerial(path, baud);
+  } catch (const std::runtime_error& e) {
+    throw LinkError(std::string("link serial:") + e.what());
   }
 }
 

@@ -6,6 +6,10 @@ add_library(glint_cli INTERFACE)
 glint_room(glint_cli runtime)
 target_link_libraries(glint_cli INTERFACE CLI11::CLI11)
 
+# The raw serial opener (runtime/serial_port.hpp), header-only, no LCM: the device drivers share it.
+add_library(glint_serial INTERFACE)
+glint_room(glint_serial runtime)
+
 add_library(glint_runtime STATIC
   bus.cpp
   process.cpp

@@ -11,7 +11,7 @@ target_link_libraries(glint_linktrack PUBLIC glint_sanity)
 # serial device or pseudo-terminal, a capture file at its own pace).
 add_library(glint_uwb_driver STATIC uwb_driver.cpp uwb_source.cpp)
 glint_room(glint_uwb_driver uwb)
-target_link_libraries(glint_uwb_driver PUBLIC glint_linktrack glint_sanity)
+target_link_libraries(glint_uwb_driver PUBLIC glint_linktrack glint_sanity glint_serial)
 
 # glint-uwb as an object on a Bus (UWB_RANGE, STATUS_UWB_<I>), and the process.
 add_library(glint_uwb_process STATIC uwb_process.cpp)

@@ -10,34 +10,17 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "runtime/serial_port.hpp"
+
 namespace glint::uwb {
 
 namespace {
 
 std::string errnoText() { return std::strerror(errno); }
 
-speed_t baudConstant(int baud) {
-  switch (baud) {
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    case 230400: return B230400;
-    case 460800: return B460800;
-    case 500000: return B500000;
-    case 921600: return B921600;
-    case 1000000: return B1000000;
-    case 1500000: return B1500000;
-    case 2000000: return B2000000;
-    case 3000000: return B3000000;
-    default: return 0;
-  }
-}
-
 }  // namespace
 
-bool supportedBaud(int baud) { return baudConstant(baud) != 0; }
+bool supportedBaud(int baud) { return runtime::baudConstant(baud) != 0; }
 
 bool isCaptureFile(const std::string& path) {
   struct stat st {};
@@ -46,29 +29,11 @@ bool isCaptureFile(const std::string& path) {
 }
 
 int openRawSerial(const std::string& path, int baud) {
-  const speed_t speed = baudConstant(baud);
-  if (speed == 0) throw std::runtime_error("--baud " + std::to_string(baud) + ": not a supported rate");
-  const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) throw std::runtime_error("--device " + path + ": open: " + errnoText());
-  termios tio{};
-  if (::tcgetattr(fd, &tio) != 0) {
-    const std::string why = errnoText();
-    ::close(fd);
-    throw std::runtime_error("--device " + path + ": not a terminal device (nor a regular file): " + why);
+  try {
+    return runtime::openRawSerial(path, baud);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string("--device ") + e.what());
   }
-  ::cfmakeraw(&tio);
-  tio.c_cflag |= CLOCAL | CREAD;
-  tio.c_cflag &= ~static_cast<tcflag_t>(CRTSCTS | CSTOPB | PARENB);
-  tio.c_cc[VMIN] = 0;
-  tio.c_cc[VTIME] = 0;
-  ::cfsetispeed(&tio, speed);
-  ::cfsetospeed(&tio, speed);
-  if (::tcsetattr(fd, TCSANOW, &tio) != 0) {
-    const std::string why = errnoText();
-    ::close(fd);
-    throw std::runtime_error("--device " + path + ": cannot set raw mode at " + std::to_string(baud) + " baud: " + why);
-  }
-  return fd;
 }
 
 CaptureFile::CaptureFile(const std::string& path, bool fast)
