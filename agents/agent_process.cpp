@@ -76,6 +76,9 @@ bool AgentProcess::timeOk(const std::string& channel, int sender_id, int64_t uti
 
 void AgentProcess::onRange(const uwb_range_t& range, const std::string& channel) {
   if (range.initiator_id != settings_.id && range.responder_id != settings_.id) return;  // not ours
+  // Our own radio's report (or the simulator's, sender -1): the other end's driver reports the
+  // same exchange for its own aircraft.
+  if (range.sender_id >= 0 && range.sender_id != settings_.id) return;
   if (const char* why = sanity::check(range); *why) return bus_.reject(channel, why);
   bool rebased = false;
   if (!timeOk(channel, range.sender_id, range.utime, &rebased)) return;

@@ -16,8 +16,13 @@ target_link_libraries(glint_sim PUBLIC glint_geometry glint_vision glint_cli Eig
 add_library(glint_sim_autopilot STATIC emulated_fleet.cpp)
 target_link_libraries(glint_sim_autopilot PUBLIC glint_sim glint_autopilot)
 
+# The aircraft's UWB radios as emulated Nooploop LinkTracks (a scenario's uwb: {device: linktrack}):
+# the sim room may use the uwb room (glint_linktrack: the NodeFrame2 encoder); pseudo-terminals.
+add_library(glint_sim_uwb STATIC emulated_linktrack.cpp linktrack_pty.cpp)
+target_link_libraries(glint_sim_uwb PUBLIC glint_sim glint_linktrack)
+
 add_executable(glint-sim sim_main.cpp)
-target_link_libraries(glint-sim PRIVATE glint_runtime glint_sim glint_sim_autopilot glint_autopilot glint_sanity_messages)
+target_link_libraries(glint-sim PRIVATE glint_runtime glint_sim glint_sim_autopilot glint_sim_uwb glint_autopilot glint_sanity_messages)
 
 add_library(glint_sim_camera STATIC simulated_camera.cpp)
 target_link_libraries(glint_sim_camera PUBLIC glint_sim glint_agent)

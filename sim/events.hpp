@@ -18,6 +18,7 @@ struct RangeEvent {
   int id_b = 0;
   double range_m = 0.0;  // noisy, biased, sometimes an NLOS outlier
   int tag_a = -1, tag_b = -1;  // the antennas (index into Scenario::uwb.tag_offsets_m); -1: body origin
+  bool nlos = false;           // the world drew an NLOS outlier (the emulated radio's first path drops)
 };
 
 struct OdometryEvent {

@@ -232,6 +232,9 @@ void validateScenario(const Scenario& s, const std::string& src) {
   }
   if (s.leader_id < 0 || s.leader_id >= n) fail("leader_id", "not an agent id");
   if (static_cast<int>(s.uwb.tag_offsets_m.size()) > kMaxTags) fail("uwb.tag_offsets_m", "at most 16 tags");
+  if (!s.uwb.device.empty() && s.uwb.device != "linktrack") fail("uwb.device", "linktrack (the only device), or absent");
+  if (s.uwb.device == "linktrack" && s.uwb.tag_offsets_m.size() > 1)
+    fail("uwb.tag_offsets_m", "with device linktrack: at most one tag (one module per aircraft)");
   for (const auto& l : s.uwb.tag_offsets_m)
     if (!l.allFinite() || l.cwiseAbs().maxCoeff() > kMaxTagOffsetM) fail("uwb.tag_offsets_m", "each |x| <= 5 m");
   if (!(s.duration_s > 0.0 && s.duration_s <= kMaxDurationS)) fail("duration_s", "must be in (0, 86400]");
@@ -570,9 +573,14 @@ void readCamera(const Reader& r, const YAML::Node& n, CameraScenario& c) {
   if (n["sigma"]) c.sigma = static_cast<int>(r.integer(n["sigma"], "camera.sigma"));
 }
 
-// uwb: tag_offsets_m: [[x, y, z], ...] (body frame, m), the same on every aircraft.
+// uwb: tag_offsets_m: [[x, y, z], ...] (body frame, m), the same on every aircraft; device:
+// linktrack (absent: glint-sim publishes UWB_RANGE).
 void readUwbTags(const Reader& r, const YAML::Node& n, UwbTags& u) {
-  r.checkKeys(n, "uwb", {"tag_offsets_m"});
+  r.checkKeys(n, "uwb", {"tag_offsets_m", "device"});
+  if (const YAML::Node d = n["device"]) {
+    if (!d.IsScalar()) r.fail("uwb.device", "expected a string", d);
+    u.device = d.Scalar();
+  }
   const YAML::Node t = n["tag_offsets_m"];
   if (!t) return;
   if (!t.IsSequence()) r.fail("uwb.tag_offsets_m", "expected a list of [x, y, z]", t);

@@ -142,8 +142,13 @@ struct AutopilotScenario {
 // UWB antennas: every aircraft carries the same tags, tag k at tag_offsets_m[k] (body frame: x
 // forward, y left, z up). Empty: one antenna at the body origin. Each ranging slot of a pair
 // takes the next combination of the two ends' tags, round robin.
+// device: how the ranges leave the simulator. "" (absent): glint-sim publishes UWB_RANGE itself;
+// "linktrack": every aircraft has an emulated Nooploop LinkTrack (sim/emulated_linktrack.hpp) on
+// a pseudo-terminal, read by its glint-uwb driver, which publishes UWB_RANGE (one module per
+// aircraft: at most one tag).
 struct UwbTags {
   std::vector<Eigen::Vector3d> tag_offsets_m;
+  std::string device;
 };
 inline constexpr int kMaxTags = 16;
 inline constexpr double kMaxTagOffsetM = 5.0;

@@ -6,6 +6,10 @@
 // (sim/emulated_fleet.hpp): MAVLink on UDP address:(base_port + id), which glint-mavlink bridges;
 // then glint-sim publishes no ODOM_<i> and takes no CMD_VEL_<i> (UWB_RANGE, TRUTH and FORMATION
 // as before).
+// With a scenario's `uwb: {device: linktrack}` every aircraft's radio is an emulated Nooploop
+// LinkTrack (sim/emulated_linktrack.hpp) on a pseudo-terminal whose slave path glint-sim writes
+// to --uwb-pty-dir/linktrack_<i>.pty; glint-uwb reads it and publishes UWB_RANGE, glint-sim does
+// not (--uwb-capture DIR: each stream also into DIR/linktrack_<i>.bin).
 #include <glint/formation_t.hpp>
 #include <glint/odometry_t.hpp>
 #include <glint/truth_t.hpp>
@@ -22,6 +26,8 @@
 #include "runtime/process.hpp"
 #include "sim/command_gate.hpp"
 #include "sim/emulated_fleet.hpp"
+#include "sim/emulated_linktrack.hpp"
+#include "sim/linktrack_pty.hpp"
 #include "sim/messages.hpp"
 #include "sim/scenario.hpp"
 #include "sim/scenario_path.hpp"
@@ -39,6 +45,8 @@ struct SimOptions {
   double speed = 1.0;      // real-time factor
   double step_ms = 2.0;    // integration step
   std::string autopilot_address;  // "": the scenario's (autopilot.address)
+  std::string uwb_pty_dir;        // with uwb.device linktrack: where linktrack_<i>.pty are written
+  std::string uwb_capture_dir;    // "": no capture; else linktrack_<i>.bin per aircraft
 };
 
 glint::formation_t formationMessage(const glint::sim::Scenario& scenario, int64_t utime) {
@@ -74,6 +82,7 @@ class SimProcess {
                  scenario.duration_s, scenario.seed, options.speed);
 
     auto& bus = process.bus();
+    if (scenario.uwb.device == "linktrack") openRadios(scenario);
     if (scenario.autopilot.enabled) {
       openAutopilots(scenario);
     } else {
@@ -87,6 +96,29 @@ class SimProcess {
   }
 
  private:
+  // One emulated LinkTrack per aircraft on its pseudo-terminal, named in the run folder before
+  // the world's clock starts (the launcher starts the drivers once every file is there).
+  void openRadios(const glint::sim::Scenario& scenario) {
+    if (options_.uwb_pty_dir.empty())
+      throw std::invalid_argument("scenario " + scenario.name + " has uwb device linktrack: --uwb-pty-dir DIR is needed");
+    for (int id = 0; id < scenario.numAgents(); ++id) {
+      const std::string capture =
+          options_.uwb_capture_dir.empty() ? "" : options_.uwb_capture_dir + "/linktrack_" + std::to_string(id) + ".bin";
+      radios_.push_back(std::make_unique<glint::sim::EmulatedLinkTrack>(id));
+      ptys_.push_back(std::make_unique<glint::sim::LinkTrackPty>(capture));
+      process_.bus().addReadable(ptys_.back()->masterFd(), [this, id] { ptys_[static_cast<std::size_t>(id)]->drainInput(); });
+    }
+    for (int id = 0; id < scenario.numAgents(); ++id)
+      glint::sim::writeFileAtomically(glint::sim::linktrackPtyFile(options_.uwb_pty_dir, id),
+                                      ptys_[static_cast<std::size_t>(id)]->slavePath() + "\n");
+    spdlog::info("{} emulated LinkTrack radios (NodeFrame2, system time = sim time in ms) on {}..{}, named in {}; no UWB_RANGE",
+                 scenario.numAgents(), ptys_.front()->slavePath(), ptys_.back()->slavePath(), options_.uwb_pty_dir);
+  }
+
+  void flushRadios() {
+    for (std::size_t id = 0; id < radios_.size(); ++id) ptys_[id]->flush(*radios_[id]);
+  }
+
   // One emulated autopilot per aircraft, booted at the world's start (its time_boot_ms is
   // simulation time), each on its own UDP port, read in the bus's loop.
   void openAutopilots(const glint::sim::Scenario& scenario) {
@@ -128,10 +160,20 @@ class SimProcess {
 
   void updateDetail() {
     std::string detail;
+    uint64_t drops = 0;
+    for (std::size_t id = 0; id < radios_.size(); ++id) {
+      const auto& c = radios_[id]->counters();
+      detail += (id ? " " : "") + std::string("uwb") + std::to_string(id) + "=frames:" + std::to_string(c.frames) +
+                ",written:" + std::to_string(c.frames_written) + ",dropped:" + std::to_string(c.dropped);
+      drops += c.dropped;
+    }
+    // The frames a full terminal refused are the heartbeat's drops too.
+    process_.bus().countDropped(static_cast<int64_t>(drops - reported_drops_));
+    reported_drops_ = drops;
     for (std::size_t id = 0; id < links_.size(); ++id) {
       const auto& ap = fleet_->autopilot(static_cast<int>(id));
       const auto& c = ap.counters();
-      detail += (id ? " " : "") + std::string("ap") + std::to_string(id) + "=mode:" + std::to_string(ap.customMode()) +
+      detail += (detail.empty() ? "" : " ") + std::string("ap") + std::to_string(id) + "=mode:" + std::to_string(ap.customMode()) +
                 ",in:" + std::to_string(c.frames_in) + ",sp:" + std::to_string(c.setpoints_applied) + "/" +
                 std::to_string(c.setpoints_received) + ",refused:" + std::to_string(c.mode_switches_refused) +
                 ",failsafes:" + std::to_string(c.failsafes) + ",unsent:" + std::to_string(unsent_[id]);
@@ -163,12 +205,12 @@ class SimProcess {
       publish(world_->step(dt_s));
       if (fleet_) fleet_->applySetpoints(*world_);  // a failsafe's hold, from the step's tick
     }
-    if (fleet_) {
+    if (fleet_)
       for (int id = 0; id < fleet_->size(); ++id) flushFrames(id);
-      if (world_->utime() >= next_detail_utime_) {
-        updateDetail();
-        next_detail_utime_ = world_->utime() + 1000000;
-      }
+    flushRadios();
+    if ((fleet_ || !radios_.empty()) && world_->utime() >= next_detail_utime_) {
+      updateDetail();
+      next_detail_utime_ = world_->utime() + 1000000;
     }
     if (world_->utime() >= next_formation_utime_) publishFormation();
     if (world_->done()) {
@@ -179,7 +221,12 @@ class SimProcess {
 
   void publish(const glint::sim::StepEvents& events) {
     auto& bus = process_.bus();
-    for (const auto& r : events.ranges) bus.publish("UWB_RANGE", glint::sim::toMessage(r));
+    if (radios_.empty()) {
+      for (const auto& r : events.ranges) bus.publish("UWB_RANGE", glint::sim::toMessage(r));
+    } else {
+      for (const auto& r : events.ranges)  // both ends' modules hear the exchange
+        for (const int id : {r.id_a, r.id_b}) radios_[static_cast<std::size_t>(id)]->onRange(r);
+    }
     if (fleet_) {
       fleet_->onStep(events, world_->utime());  // the autopilots' telemetry instead of ODOM_<i>
     } else {
@@ -199,6 +246,10 @@ class SimProcess {
   std::vector<uint64_t> unsent_;
   std::vector<uint32_t> modes_;  // per aircraft, the autopilot mode last logged
   int64_t next_detail_utime_ = 0;
+  // With the scenario's uwb device linktrack: the emulated modules and their terminals.
+  std::vector<std::unique_ptr<glint::sim::EmulatedLinkTrack>> radios_;
+  std::vector<std::unique_ptr<glint::sim::LinkTrackPty>> ptys_;
+  uint64_t reported_drops_ = 0;
 };
 
 }  // namespace
@@ -223,6 +274,13 @@ int main(int argc, char** argv) {
                        "with the scenario's autopilot: the IPv4 address its emulated autopilots listen on "
                        "(default: the scenario's autopilot.address)")
             ->check(CLI::ValidIPV4);
+        app.add_option("--uwb-pty-dir", options.uwb_pty_dir,
+                       "with the scenario's uwb device linktrack: the folder where linktrack_<i>.pty names aircraft i's "
+                       "pseudo-terminal (the run folder)")
+            ->check(CLI::ExistingDirectory);
+        app.add_option("--uwb-capture", options.uwb_capture_dir,
+                       "with uwb device linktrack: also write each radio's byte stream to DIR/linktrack_<i>.bin")
+            ->check(CLI::ExistingDirectory);
       },
       [&](Process& process) { sim = std::make_unique<SimProcess>(process, options); },
       /*with_id=*/false);

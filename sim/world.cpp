@@ -213,10 +213,9 @@ void World::emitRanges(int64_t until_utime, StepEvents* out) {
     }
     const double true_m = ((A.p + lever_a) - (B.p + lever_b)).norm();
     double r = true_m + pair_bias_m_[k] + z.range_sigma_m * n;
-    if (u_out < z.range_outlier_prob) {
-      r += z.range_outlier_min_m + u_mag * (z.range_outlier_max_m - z.range_outlier_min_m);
-    }
-    out->ranges.push_back(RangeEvent{t, ia, ib, std::max(0.0, r), tag_a, tag_b});
+    const bool nlos = u_out < z.range_outlier_prob;
+    if (nlos) r += z.range_outlier_min_m + u_mag * (z.range_outlier_max_m - z.range_outlier_min_m);
+    out->ranges.push_back(RangeEvent{t, ia, ib, std::max(0.0, r), tag_a, tag_b, nlos});
   }
 }
 

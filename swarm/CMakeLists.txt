@@ -16,7 +16,7 @@ target_link_libraries(glint_bridge_summary PUBLIC glint_lcmtypes nlohmann_json::
 add_library(glint_swarm STATIC swarm_config.cpp log_scan.cpp host_launch.cpp fault_plan.cpp supervisor.cpp
             supervised_set.cpp kill_schedule.cpp)
 glint_room(glint_swarm swarm)
-target_link_libraries(glint_swarm PUBLIC glint_sim glint_agent glint_estimator_process glint_controller_process glint_runtime
+target_link_libraries(glint_swarm PUBLIC glint_sim glint_sim_uwb glint_agent glint_estimator_process glint_controller_process glint_runtime
                       nlohmann_json::nlohmann_json)
 
 add_executable(glint-eval eval_main.cpp eval_dataset.cpp restarts_summary.cpp)

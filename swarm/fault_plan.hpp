@@ -46,9 +46,10 @@ struct FaultPlan {
   bool empty() const { return rules.empty() && phases.empty(); }
 };
 
-// The process kinds a rule may name (mavlink: the bridges of a scenario with an autopilot).
+// The process kinds a rule may name (mavlink: the bridges of a scenario with an autopilot; uwb:
+// the radio drivers of a scenario with a uwb device).
 inline const std::set<std::string>& processKinds() {
-  static const std::set<std::string> kinds{"sim", "agent", "estimator", "controller", "mavlink"};
+  static const std::set<std::string> kinds{"sim", "agent", "estimator", "controller", "mavlink", "uwb"};
   return kinds;
 }
 

@@ -1,7 +1,9 @@
 // glint-launch: starts a simulated swarm as independent processes over LCM — glint-sim and, per
 // aircraft, its agent (glint-agent; glint-sim-agent when the scenario gives it a simulated
 // camera), glint-estimator and glint-controller, and with the scenario's autopilot its MAVLink
-// bridge (glint-mavlink, against the aircraft's emulated autopilot in glint-sim) — configured by the swarm configuration
+// bridge (glint-mavlink, against the aircraft's emulated autopilot in glint-sim), and with the
+// scenario's uwb device its radio's driver (glint-uwb on the emulated LinkTrack's terminal, started
+// once the simulator has named it) — configured by the swarm configuration
 // (swarm_config.hpp), records everything with lcm-logger into the run folder, shows one live
 // progress line, and stops everything at the end of the scenario or on Ctrl-C. A process that
 // dies is restarted under a policy with back-off and a budget (swarm/supervisor.hpp); only a
@@ -25,18 +27,21 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <set>
 
 #include "controller/controller_process.hpp"
 #include "runtime/child_process.hpp"
 #include "runtime/cli_checks.hpp"
 #include "runtime/process.hpp"
+#include "sim/emulated_linktrack.hpp"
 #include "swarm/eval.hpp"
 #include "swarm/fault_plan.hpp"
 #include "swarm/formation_message.hpp"
@@ -169,18 +174,56 @@ class Launcher {
   std::string missingBinary() const {
     std::vector<std::string> binaries;
     if (!opt_.no_sim) binaries.push_back(bin_dir_ + "/glint-sim");
-    for (const auto& a : config_.aircraft)
-      for (const auto& p : glint::swarm::aircraftProcesses(config_, a, bin_dir_, opt_.out_dir))
-        if (opt_.local_ids.count(a.id)) binaries.push_back(p.argv.front());
+    for (const auto& a : config_.aircraft) {
+      if (opt_.local_ids.count(a.id) == 0) continue;
+      for (const auto& p : glint::swarm::aircraftProcesses(config_, a, bin_dir_, opt_.out_dir)) binaries.push_back(p.argv.front());
+      for (const auto& p : glint::swarm::uwbProcesses(config_, a, bin_dir_, "-")) binaries.push_back(p.argv.front());
+    }
     for (const auto& b : binaries)
       if (::access(b.c_str(), X_OK) != 0) return b;
     return "";
   }
 
   void startSim() {
+    const std::string run_dir = fs::absolute(opt_.out_dir).lexically_normal().string();
+    for (const auto& a : config_.aircraft) {  // a reused run folder: no earlier run's terminals
+      std::error_code ec;
+      fs::remove(glint::sim::linktrackPtyFile(run_dir, a.id), ec);
+    }
     std::vector<std::string> sim{bin_dir_ + "/glint-sim"};
-    for (auto& s : glint::swarm::simArgs(config_, opt_.speed)) sim.push_back(s);
+    for (auto& s : glint::swarm::simArgs(config_, opt_.speed, run_dir)) sim.push_back(s);
     start(glint::swarm::kSimProcessName, withBus(sim, -1, url_, opt_.process.swarm_key_path));
+  }
+
+  // With the scenario's uwb device: once the simulator named every radio's terminal
+  // (RUN/linktrack_<i>.pty, written before its clock starts), each local aircraft's glint-uwb on
+  // it, supervised (a restarted driver reopens the same terminal: the simulator holds it open).
+  // The terminals' names, or the reason they are not there.
+  std::string startUwbDrivers(glint::runtime::Bus& bus, double wait_s) {
+    if (!glint::swarm::usesLinkTrack(config_)) return "";
+    const std::string run_dir = fs::absolute(opt_.out_dir).lexically_normal().string();
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int64_t>(wait_s * 1e3));
+    std::map<int, std::string> devices;
+    while (devices.size() < opt_.local_ids.size()) {
+      for (const int id : opt_.local_ids) {
+        std::ifstream in(glint::sim::linktrackPtyFile(run_dir, id));
+        std::string path;
+        if (in && std::getline(in, path) && !path.empty()) devices[id] = path;
+      }
+      if (devices.size() == opt_.local_ids.size()) break;
+      if (std::chrono::steady_clock::now() > deadline || glint::runtime::Process::stopFlag())
+        return "the simulator named " + std::to_string(devices.size()) + " of " + std::to_string(opt_.local_ids.size()) +
+               " LinkTrack terminals in " + run_dir;
+      bus.spinOnce(20);
+    }
+    for (const auto& a : config_.aircraft) {
+      if (devices.count(a.id) == 0) continue;
+      for (auto& p : glint::swarm::uwbProcesses(config_, a, bin_dir_, devices[a.id]))
+        start(p.name, withBus(std::move(p.argv), a.id, url_, opt_.process.swarm_key_path));
+    }
+    spdlog::info("{} glint-uwb drivers on the emulated LinkTracks' terminals ({}..{})", devices.size(), devices.begin()->second,
+                 devices.rbegin()->second);
+    return "";
   }
 
   // Restarts what is due; the fatal death ("" if none); *finished when the simulator ended the
@@ -314,7 +357,7 @@ void writeFaultsJson(const glint::swarm::FaultPlan& plan, const glint::runtime::
   nlohmann::json j;
   std::vector<std::string> labels{glint::swarm::kSimProcessName};
   for (const auto& a : config.aircraft)
-    for (const auto& kind : glint::swarm::aircraftProcessKinds(config.scenario.autopilot.enabled))
+    for (const auto& kind : glint::swarm::aircraftProcessKinds(config.scenario.autopilot.enabled, glint::swarm::usesLinkTrack(config)))
       labels.push_back(glint::swarm::processName(kind, a.id));
   bool any = !plan.phases.empty();
   for (const auto& label : labels) {
@@ -384,6 +427,10 @@ std::unique_ptr<glint::swarm::SimulatorWatch> startSimulator(const LaunchOptions
     bus.spinOnce(50);
   const size_t heartbeats_from = p.heard.size();
   launcher.startSim();
+  if (const std::string why = launcher.startUwbDrivers(bus, 10.0); !why.empty()) {
+    spdlog::error("{}: no ranges without the drivers; stopping", why);
+    glint::runtime::Process::stopFlag() = true;
+  }
   spdlog::info("{} processes started ({} of the swarm's {} heartbeats before the simulator); run folder {}",
                launcher.size(), heartbeats_from, expected, opt.out_dir);
   return nullptr;
@@ -415,6 +462,9 @@ int main(int argc, char** argv) {
       std::strftime(stamp, sizeof(stamp), "%Y%m%d-%H%M%S", std::localtime(&now));
       opt.out_dir = "runs/" + config.scenario.name + "-" + stamp;
     }
+    if (opt.no_sim && glint::swarm::usesLinkTrack(config))
+      throw std::runtime_error("--no-sim: scenario " + config.scenario.name +
+                               " has uwb device linktrack, whose emulated radios are terminals on the simulator's host");
     if (const std::string why = glint::swarm::checkPolicy(opt.restart); !why.empty())
       throw std::runtime_error("--restart-backoff-max: " + why);
     std::vector<int> ids;
@@ -465,7 +515,11 @@ int main(int argc, char** argv) {
 
   bus.subscribe<glint::truth_t>("TRUTH", [&](const glint::truth_t& t, const std::string&) { onTruth(t, &p); }, 200);
   bus.subscribe<glint::formation_t>("FORMATION", [&](const glint::formation_t& f, const std::string&) { onFormation(f, &p); }, 10);
-  bus.subscribe<glint::uwb_range_t>("UWB_RANGE", [&](const glint::uwb_range_t&, const std::string&) { ++p.ranges; }, 5000);
+  // Exchanges: the simulator publishes each once; radio drivers (a scenario's uwb device) report
+  // each from both ends: the lower id's report counts.
+  bus.subscribe<glint::uwb_range_t>("UWB_RANGE", [&](const glint::uwb_range_t& r, const std::string&) {
+    if (r.sender_id < 0 || r.sender_id == std::min(r.initiator_id, r.responder_id)) ++p.ranges;
+  }, 5000);
   bus.subscribe<glint::relative_poses_t>("REL_POSE_[0-9]+", [&](const glint::relative_poses_t& m, const std::string& c) {
     ++p.poses;
     if (p.recovery && c == "REL_POSE_" + std::to_string(m.sender_id)) p.recovery->onRelPoses(m.sender_id, m, c);

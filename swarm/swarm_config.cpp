@@ -61,14 +61,42 @@ SwarmConfig configureSwarm(const std::string& scenario_name_or_path, const Swarm
   return config;
 }
 
-std::vector<std::string> simArgs(const SwarmConfig& config, double speed) {
+std::vector<std::string> simArgs(const SwarmConfig& config, double speed, const std::string& run_dir) {
   std::vector<std::string> a{"--scenario", config.scenario_path, "--speed", runtime::exactArg(speed), "--duration",
                              runtime::exactArg(config.scenario.duration_s)};
   if (config.overrides.agents > 0) a.insert(a.end(), {"--agents", std::to_string(config.overrides.agents)});
   if (config.overrides.seed >= 0) a.insert(a.end(), {"--seed", std::to_string(config.overrides.seed)});
   if (!config.overrides.autopilot_address.empty())
     a.insert(a.end(), {"--autopilot-address", config.overrides.autopilot_address});
+  if (usesLinkTrack(config)) {
+    if (run_dir.empty()) throw std::invalid_argument("simArgs: the scenario's uwb device linktrack needs the run folder");
+    a.insert(a.end(), {"--uwb-pty-dir", run_dir});
+  }
   return a;
+}
+
+bool usesLinkTrack(const SwarmConfig& config) { return config.scenario.uwb.device == "linktrack"; }
+
+std::vector<std::string> uwbArgs(const SwarmConfig& config, int id, const std::string& device) {
+  if (!usesLinkTrack(config)) throw std::invalid_argument("uwbArgs: the scenario has no uwb device");
+  const int n = config.scenario.numAgents();
+  if (id < 0 || id >= n) throw std::invalid_argument("uwbArgs: no aircraft " + std::to_string(id));
+  if (device.empty()) throw std::invalid_argument("uwbArgs: no device for aircraft " + std::to_string(id));
+  std::vector<std::string> a{"--device", device, "--clock", "device", "--clock-offset-us", "0"};
+  if (config.scenario.uwb.tag_offsets_m.size() == 1) {  // the module is the aircraft's one tag
+    std::string map;
+    for (int j = 0; j < n; ++j) map += (j ? "," : "") + std::to_string(j) + ":" + std::to_string(j) + "/0";
+    a.insert(a.end(), {"--own-tag", "0", "--node-map", map});
+  }
+  return a;
+}
+
+std::vector<ProcessLaunch> uwbProcesses(const SwarmConfig& config, const AircraftConfig& a, const std::string& bin_dir,
+                                        const std::string& device) {
+  if (!usesLinkTrack(config)) return {};
+  std::vector<std::string> argv{bin_dir + "/glint-uwb"};
+  for (auto& s : uwbArgs(config, a.id, device)) argv.push_back(s);
+  return {{processName(kUwbProcessKind, a.id), std::move(argv)}};
 }
 
 std::vector<std::string> bridgeArgs(const SwarmConfig& config, int id) {

@@ -63,13 +63,22 @@ SwarmConfig configureSwarm(const std::string& scenario_name_or_path, const Swarm
 // defaults, no camera, follower unless leader.
 AircraftConfig defaultAircraft(int id, const SwarmOverrides& overrides, bool leader, double anchor_after_s);
 
-// The arguments of glint-sim for this configuration and real-time factor.
-std::vector<std::string> simArgs(const SwarmConfig& config, double speed);
+// The arguments of glint-sim for this configuration and real-time factor; with the scenario's uwb
+// device linktrack, run_dir is where it names the radios' terminals (--uwb-pty-dir).
+std::vector<std::string> simArgs(const SwarmConfig& config, double speed, const std::string& run_dir = "");
 
 // The arguments of aircraft id's glint-mavlink in a scenario with an autopilot: its link to the
 // emulated autopilot (udp://address:(base_port + id)), the flavour, and the autopilot's clock
 // (simulation time: the emulators boot at the simulator's start).
 std::vector<std::string> bridgeArgs(const SwarmConfig& config, int id);
+
+// Whether the scenario's aircraft range through emulated LinkTrack radios (uwb: {device: linktrack}).
+bool usesLinkTrack(const SwarmConfig& config);
+
+// The arguments of aircraft id's glint-uwb on its radio's terminal `device` (the slave's path the
+// simulator wrote to linktrack_<id>.pty): the module's system time is simulation time in ms, so
+// --clock device with a zero offset; with the scenario's one tag, the antennas.
+std::vector<std::string> uwbArgs(const SwarmConfig& config, int id, const std::string& device);
 
 // One process as glint-launch starts it: its name (swarm/process_names.hpp) and its binary with
 // its own options (the bus options --id, --lcm-url, --swarm-key and the faults are added by the
@@ -83,5 +92,9 @@ struct ProcessLaunch {
 // autopilot its bridge.
 std::vector<ProcessLaunch> aircraftProcesses(const SwarmConfig& config, const AircraftConfig& a,
                                              const std::string& bin_dir, const std::string& run_dir);
+// With the scenario's uwb device: aircraft a's driver on `device` (glint-uwb-<id>), which the
+// launcher starts once the simulator named the terminal; empty without a device.
+std::vector<ProcessLaunch> uwbProcesses(const SwarmConfig& config, const AircraftConfig& a, const std::string& bin_dir,
+                                        const std::string& device);
 
 }  // namespace glint::swarm

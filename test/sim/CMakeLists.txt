@@ -1,6 +1,6 @@
 add_executable(test_sim test_scenario.cpp test_world.cpp test_command_authority.cpp test_ranging_schedule.cpp
-               test_emulated_fleet.cpp)
-target_link_libraries(test_sim PRIVATE glint_sim glint_sim_autopilot glint_sanity_messages GTest::gtest_main)
+               test_emulated_fleet.cpp test_emulated_linktrack.cpp)
+target_link_libraries(test_sim PRIVATE glint_sim glint_sim_autopilot glint_sim_uwb glint_sanity_messages GTest::gtest_main)
 # The tests load the shipped scenario files from the source tree.
 target_compile_definitions(test_sim PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_sim)

@@ -171,6 +171,43 @@ TEST(SwarmConfig, MavlinkScenarioGivesEachAircraftItsBridge) {
   EXPECT_THROW(glint::swarm::bridgeArgs(config, 5), std::invalid_argument);
 }
 
+// The devices scenario: every aircraft behind its emulated autopilot (glint-mavlink) and its
+// emulated LinkTrack: a glint-uwb per aircraft on the terminal the simulator names, on the radio's
+// clock (system time = simulation time in ms: offset 0); the simulator is told the run folder.
+TEST(SwarmConfig, DevicesScenarioGivesEachAircraftItsUwbDriver) {
+  const auto config = glint::swarm::configureSwarm("devices", {});
+  ASSERT_EQ(config.aircraft.size(), 5u);
+  EXPECT_TRUE(glint::swarm::usesLinkTrack(config));
+  EXPECT_TRUE(config.scenario.autopilot.enabled);
+  for (const auto& a : config.aircraft) {
+    const std::string id = std::to_string(a.id);
+    const auto procs = glint::swarm::aircraftProcesses(config, a, "/opt/glint/bin", "/runs/x");
+    ASSERT_EQ(procs.size(), 4u);
+    EXPECT_EQ(procs[3].name, "glint-mavlink-" + id);
+    const auto uwb = glint::swarm::uwbProcesses(config, a, "/opt/glint/bin", "/dev/pts/" + std::to_string(10 + a.id));
+    ASSERT_EQ(uwb.size(), 1u);
+    EXPECT_EQ(uwb[0].name, "glint-uwb-" + id);
+    const std::vector<std::string> argv{"/opt/glint/bin/glint-uwb", "--device", "/dev/pts/" + std::to_string(10 + a.id),
+                                        "--clock", "device", "--clock-offset-us", "0"};
+    EXPECT_EQ(uwb[0].argv, argv);
+  }
+  EXPECT_EQ(glint::swarm::aircraftProcessKinds(true, true).back(), "uwb");
+  const auto sim = glint::swarm::simArgs(config, 2.0, "/runs/x");
+  const auto dir = std::find(sim.begin(), sim.end(), "--uwb-pty-dir");
+  ASSERT_NE(dir, sim.end());
+  EXPECT_EQ(*(dir + 1), "/runs/x");
+  EXPECT_THROW(glint::swarm::simArgs(config, 2.0), std::invalid_argument);  // the run folder is needed
+  EXPECT_THROW(glint::swarm::uwbArgs(config, 5, "/dev/pts/1"), std::invalid_argument);
+
+  // Without the device: no driver, and the simulator is not told of terminals.
+  const auto plain = glint::swarm::configureSwarm("mavlink", {});
+  EXPECT_FALSE(glint::swarm::usesLinkTrack(plain));
+  EXPECT_TRUE(glint::swarm::uwbProcesses(plain, plain.aircraft[1], "/b", "/dev/pts/1").empty());
+  const auto plain_sim = glint::swarm::simArgs(plain, 2.0, "/runs/x");
+  EXPECT_EQ(std::count(plain_sim.begin(), plain_sim.end(), "--uwb-pty-dir"), 0);
+  EXPECT_THROW(glint::swarm::uwbArgs(plain, 1, "/dev/pts/1"), std::invalid_argument);
+}
+
 // Across hosts the bridges reach the simulator's host: --autopilot-address goes to the
 // simulator (where it listens) and to every bridge (where they send).
 TEST(SwarmConfig, AutopilotAddressReachesTheSimulatorAndTheBridges) {
