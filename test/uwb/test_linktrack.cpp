@@ -292,24 +292,13 @@ TEST(LinkTrackDecode, DecodeFrameRefusesWhatDoesNotAddUp) {
   EXPECT_FALSE(lt::decodeFrame(bytes.data(), 3, d));
 }
 
-// The vendor's own example frames of two other types (nlink_unpack's example.c, NodeFrame0 and
-// NodeFrame1): the length field counts the whole frame and the checksum is the plain sum, as for
-// NodeFrame2/3. The parser skips them whole and reads the frame behind.
-TEST(LinkTrackParser, VendorExampleFramesOfOtherTypesAreSkippedWhole) {
-  const char* examples[] = {
-      "55 02 42 00 01 00 d1 2c c3 88 02 02 00 09 00 11 22 33 44 55 66 77 88 99 02 02 25 00 11 12 23 22 32 44 34 54"
-      " 55 65 67 76 67 87 77 99 aa a2 13 45 57 65 56 56 56 56 57 78 43 33 34 44 44 44 44 46 76 0d",
-      "55 03 44 00 03 00 e8 80 00 00 00 86 00 00 01 51 01 e8 01 f2 02 02 92 09 48 13 02 02 00 5f 0b 00 86 09 00 9b"
-      " ff ff c9 37 8a 34 06 ee 37 3f aa 02 02 93 09 00 45 09 00 c4 fc ff 8d 09 00 66 09 00 c4 fc ff 8e"};
+// Frames of two other types (function marks 0x02 and 0x03, as NodeFrame0 and NodeFrame1 are),
+// built here from the common framing: the length field counts the whole frame and the checksum is
+// the plain sum, as for NodeFrame2/3. The parser skips them whole and reads the frame behind.
+TEST(LinkTrackParser, FramesOfOtherTypesAreSkippedWhole) {
   std::vector<uint8_t> stream;
   std::size_t other_bytes = 0;
-  for (const char* hex : examples) {
-    std::vector<uint8_t> f;
-    for (const char* p = hex; *p;) {
-      if (*p == ' ') { ++p; continue; }
-      f.push_back(static_cast<uint8_t>(std::strtoul(std::string(p, 2).c_str(), nullptr, 16)));
-      p += 2;
-    }
+  for (const auto& f : {handOtherFrame(0x02, 0x42 - 5, 0x33), handOtherFrame(0x03, 0x44 - 5, 0x55)}) {
     other_bytes += f.size();
     stream.insert(stream.end(), f.begin(), f.end());
   }
