@@ -1,3 +1,4 @@
+#include "agents/blob_publishing.hpp"
 #include "agents/agent_process.hpp"
 
 #include <spdlog/spdlog.h>
@@ -106,13 +107,7 @@ void AgentProcess::onOdometry(const odometry_t& odom, const std::string& channel
 
 void AgentProcess::onFrame(const CameraImage& frame) {
   const CameraFrame f = front_end_->process(frame);
-  // A frame of more blobs than the detector keeps (noise, a bright textured scene) still goes out
-  // with its largest blobs; the frame counts as a rejected input (named once), the blobs as dropped.
-  if (f.capped_blobs > 0) {
-    bus_.reject(blobs_channel_, "a frame with more blobs than the detector keeps (max_blobs): the largest kept");
-    bus_.countDropped(f.capped_blobs);
-  }
-  bus_.publish(blobs_channel_, f.blobs);
+  publishBlobs(bus_, blobs_channel_, f);
   ++blob_frames_published_;
   if (f.image) bus_.publish(image_channel_, *f.image);
 }

@@ -1,3 +1,4 @@
+#include "agents/blob_publishing.hpp"
 #include "agents/camera_driver.hpp"
 
 #include <glint/odometry_t.hpp>
@@ -519,12 +520,7 @@ void CameraProcess::handle(DriverFrame& frame) {
     ci.roll_rad = att->roll_rad;
     ci.pitch_rad = att->pitch_rad;
   }
-  const CameraFrame out = front_end_->process(ci);
-  if (out.capped_blobs > 0) {
-    bus.reject(blobs_channel_, "a frame with more blobs than the detector keeps (max_blobs): the largest kept");
-    bus.countDropped(out.capped_blobs);
-  }
-  bus.publish(blobs_channel_, out.blobs);
+  publishBlobs(bus, blobs_channel_, front_end_->process(ci));
   ++published_;
 }
 

@@ -5,9 +5,10 @@
 
 namespace glint::autopilot {
 
+using sanity::secondsToUs;
+
 namespace {
 
-int64_t secondsToUs(double s) { return static_cast<int64_t>(std::llround(s * 1e6)); }
 
 std::string commandName(uint16_t command) {
   switch (command) {

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "sanity/clock_mapper.hpp"
+
 namespace glint::autopilot {
 
 namespace mav = glint::mavlink;
@@ -22,8 +24,6 @@ constexpr float kForceDisarmMagic = 21196.0f;  // COMPONENT_ARM_DISARM param2: f
 constexpr double kInAirHeightM = 0.1;          // above this (and armed) the vehicle flies
 // The downward range finder: 1 cm to 40 m, as a typical lidar (TFmini/LW20 class).
 constexpr uint16_t kRangeMinCm = 1, kRangeMaxCm = 4000;
-
-int64_t toUs(double s) { return static_cast<int64_t>(std::llround(s * 1e6)); }
 
 double wrapPi(double a) {
   a = std::remainder(a, 2.0 * kPi);
@@ -281,7 +281,7 @@ void EmulatedAutopilot::hold() {
 void EmulatedAutopilot::failsafeChecks() {
   if (config_.kind == AutopilotKind::kPx4) {
     if (custom_mode_ != px4::kOffboard) return;
-    if (last_setpoint_utime_ && now_utime_ - *last_setpoint_utime_ <= toUs(config_.offboard_loss_s)) return;
+    if (last_setpoint_utime_ && now_utime_ - *last_setpoint_utime_ <= sanity::secondsToUs(config_.offboard_loss_s)) return;
     ++counters_.failsafes;
     enterMode(px4::kHold);
     statusText(mav::mav_severity::kWarning, "Failsafe: offboard signal lost, switching to Hold");
@@ -289,7 +289,7 @@ void EmulatedAutopilot::failsafeChecks() {
   }
   // ArduCopter GUIDED: a velocity target lasts guided_timeout_s, then the vehicle stops in GUIDED.
   if (custom_mode_ != ardupilot::kGuided || holding_ || !last_applied_utime_) return;
-  if (now_utime_ - *last_applied_utime_ <= toUs(config_.guided_timeout_s)) return;
+  if (now_utime_ - *last_applied_utime_ <= sanity::secondsToUs(config_.guided_timeout_s)) return;
   ++counters_.failsafes;
   hold();
 }

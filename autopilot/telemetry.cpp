@@ -6,6 +6,8 @@
 
 namespace glint::autopilot {
 
+using sanity::secondsToUs;
+
 namespace b = glint::sanity::bounds;
 
 namespace {
@@ -27,7 +29,6 @@ bool attitudeHolds(const EulerRad& e) {
   return b::kTiltRad.holds(e.roll) && b::kTiltRad.holds(e.pitch) && std::isfinite(e.yaw) && std::fabs(e.yaw) <= 2 * kPi + 0.01;
 }
 
-int64_t secondsToUs(double s) { return static_cast<int64_t>(std::llround(s * 1e6)); }
 
 }  // namespace
 

@@ -13,6 +13,9 @@
 
 namespace glint::sanity {
 
+// A duration in seconds as whole µs (rounded).
+inline int64_t secondsToUs(double s) { return static_cast<int64_t>(std::llround(s * 1e6)); }
+
 // A wrapping u32 counter (ms or any unit) as a 64-bit count that keeps rising across wraps.
 class WrapUnwrapper {
  public:
@@ -77,7 +80,7 @@ class ClockMapper {
 
 inline std::optional<int64_t> ClockMapper::map(int64_t device_us, int64_t receive_bus_us) {
   if (has_last_ && device_us <= last_device_us_) {
-    const auto reboot_us = static_cast<int64_t>(std::llround(params_.reboot_jump_s * 1e6));
+    const auto reboot_us = secondsToUs(params_.reboot_jump_s);
     if (last_device_us_ - device_us <= reboot_us) {
       ++refused_;
       return std::nullopt;
@@ -93,7 +96,7 @@ inline std::optional<int64_t> ClockMapper::map(int64_t device_us, int64_t receiv
     const int64_t offset = receive_bus_us - device_us;
     while (!window_.empty() && window_.back().second >= offset) window_.pop_back();
     window_.emplace_back(device_us, offset);
-    const auto window_us = static_cast<int64_t>(std::llround(params_.window_s * 1e6));
+    const auto window_us = secondsToUs(params_.window_s);
     while (window_.size() > 1 && window_.front().first < device_us - window_us) window_.pop_front();
     bus_us = device_us + window_.front().second;
   }

@@ -132,7 +132,7 @@ RadioState UwbDriver::tick(int64_t now_us) {
     ticked_ = true;
     first_tick_us_ = now_us;
   }
-  const auto silent_us = static_cast<int64_t>(std::llround(config_.silent_after_s * 1e6));
+  const auto silent_us = sanity::secondsToUs(config_.silent_after_s);
   const int64_t since = heard_ ? last_frame_us_ : first_tick_us_;
   if (now_us - since > silent_us && radio_ != RadioState::kLost) {
     radio_ = RadioState::kLost;
