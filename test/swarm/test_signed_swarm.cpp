@@ -3,7 +3,10 @@
 // moves the swarm (and the formation error is scored against the fake shape); with it the
 // swarm's processes refuse and count every spoofed message and the run's formation error equals
 // a clean run's within noise. lcm-logger records the signed traffic; glint-eval reads the log
-// (with the key: only signed messages count); glint-replay of the signed log is byte-identical.
+// (with the key: only signed messages count); glint-replay of the signed log is byte-identical,
+// and byte-identical to the replay of the same log with every spoofed message cut out: the
+// deterministic proof that the refused messages changed nothing (two live runs differ by
+// scheduling, so they are compared only within noise).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -24,6 +27,8 @@
 #include <sstream>
 
 #include "runtime/bus.hpp"
+#include "runtime/log_file.hpp"
+#include "runtime/signing.hpp"
 #include "process_harness.hpp"
 
 namespace fs = std::filesystem;
@@ -115,6 +120,44 @@ SwarmRun launch(const std::string& name, const std::string& key, bool spoof) {
   return run;
 }
 
+// Copies the log without its unsigned records (what the keyless process sent); returns how many
+// were cut.
+int64_t withoutUnsigned(const std::string& in, const std::string& out) {
+  glint::runtime::LogReader reader(in);
+  glint::runtime::LogWriter writer(out);
+  glint::runtime::LogRecord record;
+  int64_t cut = 0;
+  while (reader.next(&record)) {
+    glint::runtime::SignatureTrailer trailer;
+    if (glint::runtime::parseTrailer(record.data.data(), static_cast<uint32_t>(record.data.size()), &trailer) ==
+        glint::runtime::TrailerParse::kNone) {
+      ++cut;
+      continue;
+    }
+    writer.write(record.timestamp_us, record.channel, record.data.data(), static_cast<uint32_t>(record.data.size()));
+  }
+  writer.flush();
+  return cut;
+}
+
+// The signed records of a log, in order: channel and bytes of each; the status reports left out
+// (they count the refusals, so they are meant to differ).
+std::string signedRecords(const std::string& path) {
+  glint::runtime::LogReader reader(path);
+  glint::runtime::LogRecord record;
+  std::string out;
+  while (reader.next(&record)) {
+    glint::runtime::SignatureTrailer trailer;
+    if (glint::runtime::parseTrailer(record.data.data(), static_cast<uint32_t>(record.data.size()), &trailer) ==
+            glint::runtime::TrailerParse::kNone ||
+        record.channel.rfind("STATUS_", 0) == 0)
+      continue;
+    out += record.channel + '\n' + std::to_string(record.data.size()) + '\n';
+    out.append(record.data.begin(), record.data.end());
+  }
+  return out;
+}
+
 int64_t rejectedOn(const SwarmRun& run, const std::string& prefix) {
   int64_t n = 0;
   for (const auto& [channel, count] : run.rejected)
@@ -122,8 +165,10 @@ int64_t rejectedOn(const SwarmRun& run, const std::string& prefix) {
   return n;
 }
 
-std::optional<double> evalFormationMean(const std::string& dir, const std::string& key, const std::string& out) {
-  std::vector<std::string> argv{glint::testing::binDir() + "/glint-eval", dir + "/swarm.lcmlog", "--out", out, "--no-plots"};
+std::optional<double> evalFormationMean(const std::string& dir, const std::string& key, const std::string& out,
+                                        std::string log = "") {
+  if (log.empty()) log = dir + "/swarm.lcmlog";
+  std::vector<std::string> argv{glint::testing::binDir() + "/glint-eval", log, "--out", out, "--no-plots"};
   if (!key.empty()) argv.insert(argv.end(), {"--swarm-key", key});
   Child eval(argv, out + ".log");
   if (eval.waitExit(60000ms) != 0) return std::nullopt;
@@ -152,9 +197,10 @@ TEST_F(InNamespace, SwarmKeyMakesSpoofedCommandRangesAndFormationChangeNothing) 
 
   // Without the key the spoofing works: the run is scored against the fake 25 m shape.
   EXPECT_GT(open.formation_error_m, clean.formation_error_m + 5.0);
-  // With it nothing changes: the attacked run's error is the clean run's, within run-to-run noise
-  // (live processes over UDP are not bit-for-bit repeatable).
-  EXPECT_NEAR(attacked.formation_error_m, clean.formation_error_m, 0.1 + 0.2 * clean.formation_error_m);
+  // With it the attacked run's error is the clean run's, within run-to-run noise: live processes
+  // on a loaded machine are not repeatable (0.49 against 0.71 m seen under a parallel suite), so
+  // this bound only tells the keyed runs from the keyless one; the exact proof is the replay below.
+  EXPECT_NEAR(attacked.formation_error_m, clean.formation_error_m, 0.2 + 0.6 * clean.formation_error_m);
 
   // Every spoofed message is refused and counted, where it was aimed: the simulator (commands),
   // the agents (ranges), the controllers and the launcher (formation).
@@ -177,24 +223,37 @@ TEST_F(InNamespace, SwarmKeyMakesSpoofedCommandRangesAndFormationChangeNothing) 
   ASSERT_TRUE(clean_eval && attacked_eval && attacked_eval_keyless);
   std::printf("glint-eval formation error: clean %.3f m, attacked (key) %.3f m, attacked (no key) %.3f m\n", *clean_eval,
               *attacked_eval, *attacked_eval_keyless);
-  EXPECT_NEAR(*attacked_eval, *clean_eval, 0.1 + 0.2 * *clean_eval);
+  EXPECT_NEAR(*attacked_eval, *clean_eval, 0.2 + 0.6 * *clean_eval);
+  // The attacked log with the spoofed messages cut out scores exactly the same with the key.
+  const std::string log = attacked.dir + "/swarm.lcmlog";
+  const std::string log_signed_only = attacked.dir + "/signed_only.lcmlog";
+  const int64_t cut = withoutUnsigned(log, log_signed_only);
+  EXPECT_GT(cut, 1000);
+  const auto signed_only_eval = evalFormationMean(attacked.dir, key, attacked.dir + "/eval_signed_only", log_signed_only);
+  ASSERT_TRUE(signed_only_eval);
+  EXPECT_DOUBLE_EQ(*signed_only_eval, *attacked_eval);
   // (How far depends on how the fake and the real shape interleave in the log: 5 to 23 m seen.)
   EXPECT_GT(*attacked_eval_keyless, 3.0 * *clean_eval);
 
-  // glint-replay of the signed log: verified with the key, byte-identical run to run.
-  const std::string log = attacked.dir + "/swarm.lcmlog";
+  // glint-replay of the signed log: verified with the key, byte-identical run to run, and
+  // byte-identical to the replay of the log without the spoofed messages.
   std::vector<std::string> outputs;
-  for (int k = 0; k < 2; ++k) {
+  for (int k = 0; k < 3; ++k) {
     const std::string out = attacked.dir + "/replay" + std::to_string(k) + ".lcmlog";
-    Child replay({glint::testing::binDir() + "/glint-replay", log, "--out", out, "--controllers", "--swarm-key", key},
+    Child replay({glint::testing::binDir() + "/glint-replay", k < 2 ? log : log_signed_only, "--out", out, "--controllers",
+                  "--swarm-key", key},
                  attacked.dir + "/replay" + std::to_string(k) + ".log");
     ASSERT_EQ(replay.waitExit(60000ms), 0) << replay.output();
     // Only the spoofed messages are refused; the log's own, fanned out to three estimators and
     // three controllers, verify once each.
     EXPECT_NE(replay.output().find(", 0 bad signature, 0 replayed, 0 truncated"), std::string::npos) << replay.output();
-    EXPECT_EQ(replay.output().find("refused 0 unsigned"), std::string::npos) << replay.output();
-    outputs.push_back(readFile(out));
+    EXPECT_EQ(replay.output().find("refused 0 unsigned") == std::string::npos, k < 2) << replay.output();
+    // The replay passes its input through; its signed records are the log's own and what it
+    // published. (Their log timestamps are the latest input's, a refused one included, so only
+    // channels and bytes are compared.)
+    outputs.push_back(signedRecords(out));
   }
   ASSERT_GT(outputs[0].size(), 100000u);
   EXPECT_TRUE(outputs[0] == outputs[1]) << "glint-replay with a swarm key is not byte-identical run to run";
+  EXPECT_TRUE(outputs[0] == outputs[2]) << "the refused spoofed messages changed the replay";
 }
