@@ -48,6 +48,13 @@ def main(path):
         rows.append(("autopilot bridges", f"{b.get('count')}: setpoints >= {fmt(b.get('setpoint_hz_min'), ' Hz')}, "
                      f"CRC errors {b.get('crc_errors')}, sequence lost {b.get('seq_lost')}, "
                      f"out of bounds {b.get('out_of_bounds')}; last state {', '.join(states)}"))
+    u = s.get("uwb_radios")
+    if u:  # ranges through UWB drivers (glint-uwb)
+        reached = ("every range reached UWB_RANGE" if u.get("every_range_reached")
+                   else f"{u.get('lost')} module frames not published")
+        rows.append(("UWB radios", f"{u.get('count')}: {u.get('exchanges')} exchanges drawn, {u.get('ranges_published')} "
+                     f"ranges published ({reached}), checksum failures {u.get('checksum_failures')}; "
+                     f"{u.get('ranges_in_log')} in the log ({u.get('not_recorded')} not recorded)"))
     r = s.get("restarts") or {}
     if r.get("total"):
         rows.append(("restarts", ", ".join(f"{k} {v}" for k, v in (r.get("per_process") or {}).items() if v)))

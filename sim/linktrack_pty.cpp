@@ -2,6 +2,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <sys/ioctl.h>
 #include <stdlib.h>
 #include <string.h>
 #include <termios.h>
@@ -83,6 +84,11 @@ std::size_t LinkTrackPty::drainInput() {
     total += static_cast<std::size_t>(n);
   }
   return total;
+}
+
+std::size_t LinkTrackPty::unread() const {
+  int n = 0;
+  return ::ioctl(slave_, FIONREAD, &n) == 0 && n > 0 ? static_cast<std::size_t>(n) : 0;
 }
 
 void writeFileAtomically(const std::string& path, const std::string& content) {

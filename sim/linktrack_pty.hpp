@@ -28,6 +28,8 @@ class LinkTrackPty {
   std::size_t flush(EmulatedLinkTrack& radio);
   // Reads and discards what the driver wrote to its port (configuration commands): bytes read.
   std::size_t drainInput();
+  // Bytes written to the terminal that its reader has not read yet (the slave's input queue).
+  std::size_t unread() const;
 
  private:
   int master_ = -1, slave_ = -1;

@@ -9,7 +9,9 @@
 // With a scenario's `uwb: {device: linktrack}` every aircraft's radio is an emulated Nooploop
 // LinkTrack (sim/emulated_linktrack.hpp) on a pseudo-terminal whose slave path glint-sim writes
 // to --uwb-pty-dir/linktrack_<i>.pty; glint-uwb reads it and publishes UWB_RANGE, glint-sim does
-// not (--uwb-capture DIR: each stream also into DIR/linktrack_<i>.bin).
+// not (--uwb-capture DIR: each stream also into DIR/linktrack_<i>.bin, and every range the world
+// drew into DIR/ranges.csv — utime_us,initiator_id,responder_id,range_m,nlos with range_m exact
+// (%.17g) — what a driver reading the captures must give back to the module's mm).
 #include <glint/formation_t.hpp>
 #include <glint/odometry_t.hpp>
 #include <glint/truth_t.hpp>
@@ -17,6 +19,10 @@
 #include <glint/velocity_cmd_t.hpp>
 
 #include <cmath>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <optional>
 #include <memory>
 #include <vector>
 
@@ -108,11 +114,34 @@ class SimProcess {
       ptys_.push_back(std::make_unique<glint::sim::LinkTrackPty>(capture));
       process_.bus().addReadable(ptys_.back()->masterFd(), [this, id] { ptys_[static_cast<std::size_t>(id)]->drainInput(); });
     }
+    if (!options_.uwb_capture_dir.empty()) {
+      const std::string path = options_.uwb_capture_dir + "/ranges.csv";
+      drawn_ranges_.reset(std::fopen(path.c_str(), "w"));
+      if (!drawn_ranges_) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+      std::fprintf(drawn_ranges_.get(), "utime_us,initiator_id,responder_id,range_m,nlos\n");
+    }
     for (int id = 0; id < scenario.numAgents(); ++id)
       glint::sim::writeFileAtomically(glint::sim::linktrackPtyFile(options_.uwb_pty_dir, id),
                                       ptys_[static_cast<std::size_t>(id)]->slavePath() + "\n");
     spdlog::info("{} emulated LinkTrack radios (NodeFrame2, system time = sim time in ms) on {}..{}, named in {}; no UWB_RANGE",
                  scenario.numAgents(), ptys_.front()->slavePath(), ptys_.back()->slavePath(), options_.uwb_pty_dir);
+  }
+
+  // At the scenario's end the emulated radios hand over what they still hold: the simulator stays
+  // (for at most a second of wall time) until every driver has read its last frame, so a run's
+  // last exchanges reach UWB_RANGE too; a driver that is gone does not hold it up longer.
+  bool radiosDrained() {
+    if (radios_.empty()) return true;
+    const auto now = std::chrono::steady_clock::now();
+    if (!drain_deadline_) drain_deadline_ = now + std::chrono::seconds(1);
+    bool drained = true;
+    for (std::size_t id = 0; id < radios_.size(); ++id)
+      drained = drained && radios_[id]->queued().empty() && ptys_[id]->unread() == 0;
+    if (!drained && now >= *drain_deadline_) {
+      spdlog::warn("scenario end: a radio's driver did not read its last frames within 1 s");
+      return true;
+    }
+    return drained;
   }
 
   void flushRadios() {
@@ -213,7 +242,8 @@ class SimProcess {
       next_detail_utime_ = world_->utime() + 1000000;
     }
     if (world_->utime() >= next_formation_utime_) publishFormation();
-    if (world_->done()) {
+    if (world_->done() && radiosDrained()) {
+      if (fleet_ || !radios_.empty()) updateDetail();  // the stopping heartbeat carries the final counts
       spdlog::info("scenario finished at t = {:.1f} s", world_->timeSinceStart_s());
       Process::stopFlag() = true;
     }
@@ -224,8 +254,12 @@ class SimProcess {
     if (radios_.empty()) {
       for (const auto& r : events.ranges) bus.publish("UWB_RANGE", glint::sim::toMessage(r));
     } else {
-      for (const auto& r : events.ranges)  // both ends' modules hear the exchange
+      for (const auto& r : events.ranges) {  // both ends' modules hear the exchange
         for (const int id : {r.id_a, r.id_b}) radios_[static_cast<std::size_t>(id)]->onRange(r);
+        if (drawn_ranges_)
+          std::fprintf(drawn_ranges_.get(), "%lld,%d,%d,%.17g,%d\n", static_cast<long long>(r.utime), r.id_a, r.id_b,
+                       r.range_m, r.nlos ? 1 : 0);
+      }
     }
     if (fleet_) {
       fleet_->onStep(events, world_->utime());  // the autopilots' telemetry instead of ODOM_<i>
@@ -249,6 +283,11 @@ class SimProcess {
   // With the scenario's uwb device linktrack: the emulated modules and their terminals.
   std::vector<std::unique_ptr<glint::sim::EmulatedLinkTrack>> radios_;
   std::vector<std::unique_ptr<glint::sim::LinkTrackPty>> ptys_;
+  struct CloseFile {
+    void operator()(std::FILE* f) const { std::fclose(f); }
+  };
+  std::unique_ptr<std::FILE, CloseFile> drawn_ranges_;  // --uwb-capture: DIR/ranges.csv
+  std::optional<std::chrono::steady_clock::time_point> drain_deadline_;  // the end's wait for the drivers
   uint64_t reported_drops_ = 0;
 };
 
@@ -279,7 +318,7 @@ int main(int argc, char** argv) {
                        "pseudo-terminal (the run folder)")
             ->check(CLI::ExistingDirectory);
         app.add_option("--uwb-capture", options.uwb_capture_dir,
-                       "with uwb device linktrack: also write each radio's byte stream to DIR/linktrack_<i>.bin")
+                       "with uwb device linktrack: also write each radio's byte stream to DIR/linktrack_<i>.bin and every drawn range to DIR/ranges.csv")
             ->check(CLI::ExistingDirectory);
       },
       [&](Process& process) { sim = std::make_unique<SimProcess>(process, options); },

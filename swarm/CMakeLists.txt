@@ -8,9 +8,9 @@ glint_room(glint_eval swarm)
 target_link_libraries(glint_eval PUBLIC glint_controller glint_geometry Eigen3::Eigen)
 
 # The autopilot bridges' heartbeats over a run (summary.json's mavlink_bridges).
-add_library(glint_bridge_summary STATIC bridge_summary.cpp)
-glint_room(glint_bridge_summary swarm)
-target_link_libraries(glint_bridge_summary PUBLIC glint_lcmtypes nlohmann_json::nlohmann_json)
+add_library(glint_device_summary STATIC bridge_summary.cpp radio_summary.cpp)
+glint_room(glint_device_summary swarm)
+target_link_libraries(glint_device_summary PUBLIC glint_lcmtypes nlohmann_json::nlohmann_json)
 
 # The swarm configuration (scenario + overrides -> every process's settings) and the log scan.
 add_library(glint_swarm STATIC swarm_config.cpp log_scan.cpp host_launch.cpp fault_plan.cpp supervisor.cpp
@@ -20,7 +20,7 @@ target_link_libraries(glint_swarm PUBLIC glint_sim glint_sim_uwb glint_agent gli
                       nlohmann_json::nlohmann_json)
 
 add_executable(glint-eval eval_main.cpp eval_dataset.cpp restarts_summary.cpp)
-target_link_libraries(glint-eval PRIVATE glint_eval glint_bridge_summary glint_runtime nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(glint-eval PRIVATE glint_eval glint_device_summary glint_runtime nlohmann_json::nlohmann_json CLI11::CLI11)
 # Where scripts/plot_run.py lives; $GLINT_SCRIPTS_DIR overrides it at run time.
 target_compile_definitions(glint-eval PRIVATE GLINT_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 

@@ -51,6 +51,7 @@
 #include "runtime/log_bus.hpp"
 #include "runtime/signing.hpp"
 #include "swarm/bridge_summary.hpp"
+#include "swarm/radio_summary.hpp"
 #include "swarm/camera_match.hpp"
 #include "swarm/consistency.hpp"
 #include "swarm/eval.hpp"
@@ -91,6 +92,7 @@ struct LogContents {
   std::vector<ev::FormationShape> shapes;
   std::map<std::string, glint::status_t> last_status;  // per STATUS_* channel
   glint::swarm::BridgeSummary bridges;                  // STATUS_MAVLINK_*: the autopilot bridges
+  glint::swarm::RadioSummary radios;                    // STATUS_UWB_*, the simulator's modules, UWB_RANGE
   std::map<std::string, int64_t> messages;             // per channel
   std::map<std::string, int64_t> decode_errors;        // per channel
   int64_t events = 0, corrupt_records = 0;
@@ -222,7 +224,10 @@ bool readLog(const std::string& path, LogContents& log, std::string& error, cons
       "STATUS_.*", [&](const glint::status_t& m, const std::string& channel) {
         log.last_status[channel] = m;
         if (channel.rfind("STATUS_MAVLINK_", 0) == 0) log.bridges.add(channel, m);
+        log.radios.addStatus(channel, m);
       }, 1);
+  bus->subscribe<glint::uwb_range_t>(
+      "UWB_RANGE", [&](const glint::uwb_range_t& m, const std::string&) { log.radios.addRange(m); }, 1);
   // One subscription per channel: the commanded speeds (phases), and their times for recovery.
   bus->subscribe<glint::velocity_cmd_t>("CMD_VEL_[0-9]+", [&](const glint::velocity_cmd_t& m, const std::string& c) {
     if (output_times) log.output_utimes[c].push_back(m.utime);
@@ -661,6 +666,7 @@ json summaryJson(const ev::RunReport& report, const ev::TruthTrack& truth, const
                                         ev::sourceName(report.primary), half_s, planar);
   summary["robust_ranges"] = ev::robustJson(log.last_status);
   if (!log.bridges.empty()) summary["mavlink_bridges"] = log.bridges.json();
+  if (!log.radios.empty()) summary["uwb_radios"] = log.radios.json();
   addConsistency(report, summary);
   addCameraPairs(report, summary);
   addReflectionComparison(report, truth, log, summary);

@@ -62,6 +62,7 @@ struct LaunchOptions {
   std::string scenario = "formation-converge";
   double speed = 1.0;
   std::string out_dir;
+  bool capture = false;  // the emulated devices' bytes into RUN/capture
   double tau_s = 0.0;  // > 0: override the swarm's forgetting time
   double rejoin_after_s = -1.0;  // >= 0: override every estimator's rejoin silence
   bool record = true;
@@ -299,6 +300,9 @@ void parse(CLI::App& app, LaunchOptions& opt) {
                  "every estimator: a neighbour silent for longer, s, starts afresh, invalid until re-acquired (0, default: off)")
       ->check(InRange(0.0, 600.0));
   app.add_flag("!--no-record", opt.record, "do not record the run with lcm-logger");
+  app.add_flag("--capture", opt.capture,
+               "write what the emulated devices send into RUN/capture: each LinkTrack radio's bytes "
+               "(linktrack_<i>.bin) and each simulated camera's frames (camera_<i>.mkv, lossless, with camera_<i>.csv)");
   app.add_option("--autopilot-address", opt.overrides.autopilot_address,
                  "with the scenario's autopilot: the IPv4 address of the simulator's host, where the emulated autopilots "
                  "listen and every host's bridges send (default: the scenario's autopilot.address)")
@@ -479,6 +483,11 @@ int main(int argc, char** argv) {
     if (ec || !fs::is_directory(fs::path(opt.out_dir) / "logs"))
       throw std::runtime_error("cannot create the run folder " + opt.out_dir + ": " +
                                (ec ? ec.message() : std::string("not a folder")));
+    if (opt.capture) {
+      config.capture_dir = (fs::path(opt.out_dir) / "capture").string();
+      fs::create_directories(config.capture_dir, ec);
+      if (ec) throw std::runtime_error("cannot create " + config.capture_dir + ": " + ec.message());
+    }
     opt.process.id = -1;
     plan = glint::swarm::loadFaultPlan(config.scenario_path);
     fault_base = opt.process.faults;  // the launcher's --fault-* are for its children

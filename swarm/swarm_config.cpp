@@ -71,6 +71,7 @@ std::vector<std::string> simArgs(const SwarmConfig& config, double speed, const 
   if (usesLinkTrack(config)) {
     if (run_dir.empty()) throw std::invalid_argument("simArgs: the scenario's uwb device linktrack needs the run folder");
     a.insert(a.end(), {"--uwb-pty-dir", run_dir});
+    if (!config.capture_dir.empty()) a.insert(a.end(), {"--uwb-capture", config.capture_dir});
   }
   return a;
 }
@@ -114,6 +115,7 @@ std::vector<ProcessLaunch> aircraftProcesses(const SwarmConfig& config, const Ai
   std::vector<std::string> agent{bin_dir + (a.camera ? "/glint-sim-agent" : "/glint-agent")};
   for (auto& s : agents::agentArgs(a.agent)) agent.push_back(s);
   if (a.camera) agent.insert(agent.end(), {"--scenario", config.scenario_path});
+  if (a.camera && !config.capture_dir.empty()) agent.insert(agent.end(), {"--camera-capture", config.capture_dir});
   std::vector<std::string> est{bin_dir + "/glint-estimator"};
   for (auto& s : estimator::estimatorArgs(a.estimator)) est.push_back(s);
   est.insert(est.end(), {"--checkpoint-dir", (fs::path(run_dir) / "checkpoints").string()});

@@ -54,6 +54,9 @@ struct SwarmConfig {
   // The simulator's real-time factor (glint-launch --speed): the autopilot bridges' clocks run at
   // it, so the emulated autopilots see the setpoint rates and timeouts a real one would.
   double sim_speed = 1.0;
+  // glint-launch --capture: the folder the emulated devices also write to ("": none): the
+  // simulator's LinkTrack streams (--uwb-capture) and the simulated cameras (--camera-capture).
+  std::string capture_dir;
 };
 
 // Throws sim::ScenarioError (or std::runtime_error) with the file and field on a bad scenario.

@@ -19,7 +19,7 @@ endfunction()
 if(TARGET glint_eval AND TARGET glint-eval)
   find_package(nlohmann_json 3 REQUIRED)  # imported targets are per directory
   add_executable(test_eval test_eval_metrics.cpp test_eval_tool.cpp test_consistency.cpp test_bridge_summary.cpp)
-  target_link_libraries(test_eval PRIVATE glint_eval glint_bridge_summary glint_estimator glint_lcmtypes nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_link_libraries(test_eval PRIVATE glint_eval glint_device_summary glint_estimator glint_lcmtypes nlohmann_json::nlohmann_json GTest::gtest_main)
   # The end-to-end tests run the glint-eval binary from the build's bin folder.
   target_compile_definitions(test_eval PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   add_dependencies(test_eval glint-eval)
@@ -59,6 +59,10 @@ endif()
 # network namespace): refused and counted, formation error as a clean run's; eval and replay of
 # the signed log.
 glint_process_test(test_signed_swarm TIMEOUT 240 TOOLS glint-eval glint-replay)
+
+# The devices scenario with --capture (multi-process, in a private network namespace): every drawn
+# range reaches UWB_RANGE through the drivers, and glint-uwb on the captured bytes gives it back.
+glint_process_test(test_devices_capture TIMEOUT 240 TOOLS glint-uwb glint-mavlink)
 
 # Every process's and tool's command-line checks (bad options: exit code 2 and a reason).
 glint_process_test(test_options TIMEOUT 120 TOOLS glint-replay glint-status)

@@ -1,0 +1,136 @@
+// The devices scenario (every aircraft behind an emulated autopilot and an emulated LinkTrack)
+// with glint-launch --capture, in a private network namespace: every range the simulator drew
+// (RUN/capture/ranges.csv) reaches UWB_RANGE through the drivers live, and glint-uwb reading the
+// run's captured bytes (RUN/capture/linktrack_<i>.bin) afterwards gives the same ranges again:
+// the drawn value to the module's mm, the exchange's time exactly, the other end as responder.
+#include <gtest/gtest.h>
+
+#include <glint/status_t.hpp>
+#include <glint/uwb_range_t.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <tuple>
+
+#include "runtime/bus.hpp"
+#include "process_harness.hpp"
+
+namespace fs = std::filesystem;
+using glint::runtime::LcmBus;
+using glint::testing::Child;
+using glint::testing::InNamespace;
+using namespace std::chrono_literals;
+
+namespace {
+
+struct Range {
+  int64_t utime = 0;
+  int initiator = 0, responder = 0;
+  double range_m = 0.0;
+};
+using RangesBySender = std::map<int, std::vector<Range>>;  // in arrival order
+
+struct DrawnRange {
+  int64_t utime = 0;
+  int a = 0, b = 0;
+  double range_m = 0.0;
+};
+
+std::vector<DrawnRange> readDrawn(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<DrawnRange> out;
+  if (!std::getline(in, line) || line != "utime_us,initiator_id,responder_id,range_m,nlos") return out;
+  while (std::getline(in, line)) {
+    DrawnRange d;
+    long long utime = 0;
+    int nlos = 0;
+    if (std::sscanf(line.c_str(), "%lld,%d,%d,%lf,%d", &utime, &d.a, &d.b, &d.range_m, &nlos) != 5) return {};
+    d.utime = utime;
+    out.push_back(d);
+  }
+  return out;
+}
+
+// Spins until the child exits (and a little after, for the last datagrams), keeping every range a
+// driver (sender_id >= 0) published.
+RangesBySender collectRanges(Child& child, LcmBus& bus, RangesBySender* ranges, std::chrono::seconds limit) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (child.alive() && std::chrono::steady_clock::now() < deadline) bus.spinOnce(10);
+  const auto drain = std::chrono::steady_clock::now() + 300ms;
+  while (std::chrono::steady_clock::now() < drain) bus.spinOnce(10);
+  return *ranges;
+}
+
+}  // namespace
+
+TEST_F(InNamespace, DevicesRunEveryDrawnRangeReachesUwbRangeAndTheCaptureGivesItBack) {
+  const std::string dir = ::testing::TempDir() + "/glint_devices_capture_" + std::to_string(getpid());
+  fs::remove_all(dir);
+  RangesBySender live;
+  std::map<std::string, std::string> sim_detail;
+  LcmBus bus(glint::testing::kTestLcmUrl);
+  RangesBySender* sink = &live;
+  bus.subscribe<glint::uwb_range_t>("UWB_RANGE", [&](const glint::uwb_range_t& m, const std::string&) {
+    if (m.sender_id >= 0) (*sink)[m.sender_id].push_back({m.utime, m.initiator_id, m.responder_id, m.range_m});
+  }, 100000);
+
+  Child launch({glint::testing::binDir() + "/glint-launch", "--lcm-url", glint::testing::kTestLcmUrl, "--scenario",
+                "devices", "--agents", "3", "--duration", "8", "--speed", "2", "--capture", "--no-record", "--out", dir},
+               dir + ".log");
+  collectRanges(launch, bus, &live, 90s);
+  ASSERT_EQ(launch.waitExit(10000ms), 0) << launch.output();
+
+  const auto drawn = readDrawn(dir + "/capture/ranges.csv");
+  ASSERT_GT(drawn.size(), 1000u) << "no ranges.csv, a bad header or a bad row";
+  const auto processes = glint::testing::readJson(dir + "/processes.json");
+  ASSERT_TRUE(processes.contains("argv")) << processes.dump();
+
+  int64_t compared = 0;
+  double worst_mm = 0.0;
+  for (int id = 0; id < 3; ++id) {
+    // What aircraft id's radio heard: every exchange it was an end of, in the world's order.
+    std::vector<Range> expected;
+    for (const auto& d : drawn)
+      if (d.a == id || d.b == id) expected.push_back({d.utime, id, d.a == id ? d.b : d.a, d.range_m});
+
+    // Live: the driver on the terminal published every one.
+    ASSERT_EQ(live[id].size(), expected.size()) << "aircraft " << id;
+
+    // Again, from the run's capture: the same driver options, the file instead of the terminal.
+    std::vector<std::string> argv;
+    for (const auto& a : processes["argv"]["glint-uwb-" + std::to_string(id)]) argv.push_back(a.get<std::string>());
+    ASSERT_FALSE(argv.empty()) << "no glint-uwb-" << id << " in processes.json";
+    for (std::size_t k = 0; k + 1 < argv.size(); ++k)
+      if (argv[k] == "--device") argv[k + 1] = dir + "/capture/linktrack_" + std::to_string(id) + ".bin";
+    argv.push_back("--fast");
+    RangesBySender replayed;
+    sink = &replayed;
+    Child uwb(argv, dir + "/uwb_replay_" + std::to_string(id) + ".log");
+    collectRanges(uwb, bus, &replayed, 60s);
+    ASSERT_EQ(uwb.waitExit(10000ms), 0) << uwb.output();
+    sink = &live;
+    ASSERT_EQ(replayed[id].size(), expected.size()) << "aircraft " << id << ": " << uwb.output();
+
+    for (std::size_t k = 0; k < expected.size(); ++k) {
+      for (const auto* got : {&live[id][k], &replayed[id][k]}) {
+        ASSERT_EQ(got->utime, expected[k].utime) << id << " #" << k;
+        ASSERT_EQ(got->initiator, id) << id << " #" << k;
+        ASSERT_EQ(got->responder, expected[k].responder) << id << " #" << k;
+        // The module reports whole mm (the encoder rounds).
+        const double error_mm = std::abs(got->range_m - expected[k].range_m) * 1e3;
+        ASSERT_LE(error_mm, 0.5 + 1e-6) << id << " #" << k << ": " << got->range_m << " m vs " << expected[k].range_m;
+        worst_mm = std::max(worst_mm, error_mm);
+      }
+      EXPECT_EQ(live[id][k].range_m, replayed[id][k].range_m) << id << " #" << k;  // the same bytes, the same value
+      ++compared;
+    }
+  }
+  std::printf("%zu drawn exchanges; %lld ranges per path compared (live terminal and capture file), worst %.3f mm\n",
+              drawn.size(), static_cast<long long>(compared), worst_mm);
+  EXPECT_EQ(compared, static_cast<int64_t>(2 * drawn.size()));  // both ends of every exchange
+}
