@@ -14,7 +14,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/emulated_autopilot.cpp)
 endif()
 add_library(glint_autopilot STATIC ${GLINT_AUTOPILOT_SOURCES})
 glint_room(glint_autopilot autopilot)
-target_link_libraries(glint_autopilot PUBLIC glint_mavlink glint_sanity glint_serial)
+target_link_libraries(glint_autopilot PUBLIC glint_mavlink glint_sanity glint_serial PRIVATE glint_geometry)
 
 # glint-mavlink as an object on a Bus (tests run it in process), and the process.
 add_library(glint_autopilot_process STATIC bridge_process.cpp)

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "geometry/rotation.hpp"
 #include "sanity/clock_mapper.hpp"
 
 namespace glint::autopilot {
@@ -13,7 +14,6 @@ namespace mav = glint::mavlink;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int64_t kHeartbeatPeriodUs = 1'000'000;
 // PX4's offboard signal: setpoints at >= 2 Hz, i.e. this many in the last second, the last fresh.
 constexpr int kStreamMinSetpoints = 3;
@@ -24,11 +24,6 @@ constexpr float kForceDisarmMagic = 21196.0f;  // COMPONENT_ARM_DISARM param2: f
 constexpr double kInAirHeightM = 0.1;          // above this (and armed) the vehicle flies
 // The downward range finder: 1 cm to 40 m, as a typical lidar (TFmini/LW20 class).
 constexpr uint16_t kRangeMinCm = 1, kRangeMaxCm = 4000;
-
-double wrapPi(double a) {
-  a = std::remainder(a, 2.0 * kPi);
-  return a <= -kPi ? a + 2.0 * kPi : a;
-}
 
 bool finite3(const Vec3& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
@@ -210,7 +205,7 @@ void EmulatedAutopilot::onSample(const VehicleSample& s, int64_t now_utime) {
   a.time_boot_ms = t_ms;
   a.roll = static_cast<float>(e.roll);
   a.pitch = static_cast<float>(e.pitch);
-  a.yaw = static_cast<float>(wrapPi(e.yaw));
+  a.yaw = static_cast<float>(geometry::wrapAngle(e.yaw));
   // The body rates that give the Euler yaw rate with no pitch rate (q = 0) and no roll rate.
   a.yawspeed = static_cast<float>(bodyYawRateFrd(e.roll, e.pitch, -s.yaw_rate_radps));
   queue(a);
