@@ -60,8 +60,10 @@ void Bus::countHandlerError(const std::string& channel, const char* what) {
 
 struct LcmBus::Subscription {
   RawHandler handler;
+  RecordHandler record;  // a recorder's instead
   lcm::Subscription* lcm_subscription = nullptr;
   void onRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+    if (record) return record(rbuf->recv_utime, rbuf->data, rbuf->data_size, channel);
     handler(rbuf->data, rbuf->data_size, channel);
   }
 };
@@ -89,6 +91,20 @@ LcmBus::~LcmBus() {
 void LcmBus::subscribeBytes(const std::string& channel_regex, RawHandler handler, int queue_capacity) {
   auto sub = std::make_unique<Subscription>();
   sub->handler = std::move(handler);
+  sub->lcm_subscription = lcm_->subscribe(channel_regex, &Subscription::onRaw, sub.get());
+  if (sub->lcm_subscription == nullptr) throw BusError("LCM refused the subscription to " + channel_regex);
+  sub->lcm_subscription->setQueueCapacity(queue_capacity);
+  subscriptions_.push_back(std::move(sub));
+}
+
+void Bus::subscribeRecording(const std::string&, RecordHandler, int) {
+  throw BusError("this bus (" + url() + ") cannot record: a recorder needs a live bus");
+}
+
+void LcmBus::subscribeRecording(const std::string& channel_regex, RecordHandler handler, int queue_capacity) {
+  if (queue_capacity <= 0) throw BusError("queue capacity for " + channel_regex + " must be positive");
+  auto sub = std::make_unique<Subscription>();
+  sub->record = std::move(handler);
   sub->lcm_subscription = lcm_->subscribe(channel_regex, &Subscription::onRaw, sub.get());
   if (sub->lcm_subscription == nullptr) throw BusError("LCM refused the subscription to " + channel_regex);
   sub->lcm_subscription->setQueueCapacity(queue_capacity);

@@ -122,6 +122,13 @@ class Bus {
   virtual int spinOnce(int timeout_ms) = 0;
   void requestStop() { stop_requested_ = true; }
 
+  // For a recorder: every message on channel_regex as it came off the wire (before signature
+  // verification and fault injection: trailers included) with the time it was received, us since
+  // the epoch. Only a live bus records (the default throws).
+  using RecordHandler =
+      std::function<void(int64_t recv_utime, const void* data, uint32_t size, const std::string& channel)>;
+  virtual void subscribeRecording(const std::string& channel_regex, RecordHandler handler, int queue_capacity);
+
   // For handlers: count a refused input; the reason is logged the first time it is seen.
   void reject(const std::string& channel, const std::string& reason);
   void countDropped(int64_t n = 1) { counters_.dropped += n; }
@@ -165,6 +172,7 @@ class LcmBus final : public Bus {
   void addReadable(int fd, std::function<void()> on_readable) override;
   int run(const std::atomic<bool>* stop_flag = nullptr) override;
   int spinOnce(int timeout_ms) override;
+  void subscribeRecording(const std::string& channel_regex, RecordHandler handler, int queue_capacity) override;
 
  protected:
   void subscribeBytes(const std::string& channel_regex, RawHandler handler, int queue_capacity) override;

@@ -1,7 +1,10 @@
 #include "runtime/log_file.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
+#include <cerrno>
 
 namespace glint::runtime {
 namespace {
@@ -124,27 +127,44 @@ bool LogReader::next(LogRecord* record) {
   return false;
 }
 
-LogWriter::LogWriter(const std::string& path) : file_(std::fopen(path.c_str(), "wb")) {}
+LogWriter::LogWriter(const std::string& path) : file_(std::fopen(path.c_str(), "wb")) {
+  if (file_ == nullptr) error_ = errno;
+}
 
 LogWriter::~LogWriter() {
   if (file_ != nullptr) std::fclose(file_);
 }
 
+void LogWriter::fail() {
+  if (ok_) error_ = errno != 0 ? errno : EIO;
+  ok_ = false;
+}
+
 void LogWriter::flush() {
-  if (file_ != nullptr && std::fflush(file_) != 0) ok_ = false;
+  if (file_ != nullptr && std::fflush(file_) != 0) fail();
+}
+
+bool LogWriter::sync() {
+  if (file_ == nullptr) return false;
+  flush();
+  if (ok_ && ::fsync(::fileno(file_)) != 0) fail();
+  return ok_;
 }
 
 void LogWriter::write(int64_t timestamp_us, const std::string& channel, const void* data, uint32_t size) {
-  if (file_ == nullptr) return;
+  if (file_ == nullptr || !ok_) return;
   std::array<uint8_t, kHeaderBytes> h{};
   putBigEndian(kSync, 4, h.data());
   putBigEndian(static_cast<uint64_t>(next_event_++), 8, h.data() + 4);
   putBigEndian(static_cast<uint64_t>(timestamp_us), 8, h.data() + 12);
   putBigEndian(channel.size(), 4, h.data() + 20);
   putBigEndian(size, 4, h.data() + 24);
-  ok_ = ok_ && std::fwrite(h.data(), 1, h.size(), file_) == h.size() &&
-        std::fwrite(channel.data(), 1, channel.size(), file_) == channel.size() &&
-        (size == 0 || std::fwrite(data, 1, size, file_) == size);
+  errno = 0;
+  const bool written = std::fwrite(h.data(), 1, h.size(), file_) == h.size() &&
+                       std::fwrite(channel.data(), 1, channel.size(), file_) == channel.size() &&
+                       (size == 0 || std::fwrite(data, 1, size, file_) == size);
+  if (!written) return fail();
+  bytes_ += static_cast<int64_t>(h.size() + channel.size() + size);
 }
 
 }  // namespace glint::runtime

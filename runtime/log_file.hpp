@@ -70,12 +70,19 @@ class LogWriter {
   // Writes one record with the next event number.
   void write(int64_t timestamp_us, const std::string& channel, const void* data, uint32_t size);
   int64_t events() const { return next_event_; }
+  int64_t bytesWritten() const { return bytes_; }
   void flush();
+  // flush() and fsync: the records are on the disk. False (and not good()) if either failed.
+  bool sync();
+  // errno of the first failure (open, write, flush, fsync), 0 while good().
+  int error() const { return error_; }
 
  private:
+  void fail();
   std::FILE* file_ = nullptr;
-  int64_t next_event_ = 0;
+  int64_t next_event_ = 0, bytes_ = 0;
   bool ok_ = true;
+  int error_ = 0;
 };
 
 }  // namespace glint::runtime
