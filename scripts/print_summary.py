@@ -55,6 +55,12 @@ def main(path):
         rows.append(("UWB radios", f"{u.get('count')}: {u.get('exchanges')} exchanges drawn, {u.get('ranges_published')} "
                      f"ranges published ({reached}), checksum failures {u.get('checksum_failures')}; "
                      f"{u.get('ranges_in_log')} in the log ({u.get('not_recorded')} not recorded)"))
+    rec = s.get("recorder")
+    if rec:  # glint-record's own count of what it could not record
+        why = f"; stopped: {rec.get('stopped_why')}" if rec.get("stopped_why") else ""
+        rows.append(("recording", f"{rec.get('recorded')} messages, not recorded {rec.get('not_recorded')} "
+                     f"(queue full {rec.get('dropped_queue_full')}, after a stop {rec.get('dropped_stopped')}, "
+                     f"kernel {rec.get('socket_drops')}){why}"))
     r = s.get("restarts") or {}
     if r.get("total"):
         rows.append(("restarts", ", ".join(f"{k} {v}" for k, v in (r.get("per_process") or {}).items() if v)))

@@ -26,6 +26,7 @@ target_compile_definitions(glint-eval PRIVATE GLINT_SCRIPTS_DIR="${PROJECT_SOURC
 
 add_executable(glint-launch launch_main.cpp live_recovery.cpp restarts_summary.cpp)
 target_link_libraries(glint-launch PRIVATE glint_swarm glint_eval nlohmann_json::nlohmann_json)
+add_dependencies(glint-launch glint-record)  # it records every run with glint-record
 
 add_executable(glint-replay replay_main.cpp)
 target_link_libraries(glint-replay PRIVATE glint_swarm)

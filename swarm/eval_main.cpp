@@ -332,6 +332,25 @@ std::string restartsPath(const Options& options) {
   return (fs::path(options.processes_path).parent_path() / "restarts.json").string();
 }
 
+// glint-record's final counts (recorder.json beside the log, as glint-launch writes it): the
+// numbers and the reason it stopped, each checked; nothing when there is no such file.
+std::optional<json> readRecorder(const std::string& log_path) {
+  const fs::path path = fs::path(log_path).parent_path() / "recorder.json";
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  const json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return json{{"error", "recorder.json is not a JSON object"}};
+  json out;
+  for (const char* key : {"received", "recorded", "bytes", "dropped_queue_full", "dropped_stopped", "socket_drops",
+                          "not_recorded"}) {
+    const auto it = j.find(key);
+    out[key] = it != j.end() && it->is_number_integer() && it->get<int64_t>() >= 0 ? *it : json(nullptr);
+  }
+  const auto why = j.find("stopped_why");
+  out["stopped_why"] = why != j.end() && why->is_string() ? why->get<std::string>().substr(0, 500) : "";
+  return out;
+}
+
 json readProcesses(const std::string& path) {
   json out = {{"started", 0}, {"crashed", 0}};
   if (path.empty()) return out;
@@ -667,6 +686,7 @@ json summaryJson(const ev::RunReport& report, const ev::TruthTrack& truth, const
   summary["robust_ranges"] = ev::robustJson(log.last_status);
   if (!log.bridges.empty()) summary["mavlink_bridges"] = log.bridges.json();
   if (!log.radios.empty()) summary["uwb_radios"] = log.radios.json();
+  if (const auto recorder = readRecorder(options.log_path)) summary["recorder"] = *recorder;
   addConsistency(report, summary);
   addCameraPairs(report, summary);
   addReflectionComparison(report, truth, log, summary);

@@ -4,7 +4,7 @@
 // bridge (glint-mavlink, against the aircraft's emulated autopilot in glint-sim), and with the
 // scenario's uwb device its radio's driver (glint-uwb on the emulated LinkTrack's terminal, started
 // once the simulator has named it) — configured by the swarm configuration
-// (swarm_config.hpp), records everything with lcm-logger into the run folder, shows one live
+// (swarm_config.hpp), records everything with glint-record (or lcm-logger) into the run folder, shows one live
 // progress line, and stops everything at the end of the scenario or on Ctrl-C. A process that
 // dies is restarted under a policy with back-off and a budget (swarm/supervisor.hpp); only a
 // spent budget, or the simulator's death, ends the run (exit code 1, naming it). A scenario's
@@ -63,6 +63,7 @@ struct LaunchOptions {
   double speed = 1.0;
   std::string out_dir;
   bool capture = false;  // the emulated devices' bytes into RUN/capture
+  std::string recorder = "glint-record";  // or lcm-logger
   double tau_s = 0.0;  // > 0: override the swarm's forgetting time
   double rejoin_after_s = -1.0;  // >= 0: override every estimator's rejoin silence
   bool record = true;
@@ -175,6 +176,7 @@ class Launcher {
   std::string missingBinary() const {
     std::vector<std::string> binaries;
     if (!opt_.no_sim) binaries.push_back(bin_dir_ + "/glint-sim");
+    if (opt_.record && opt_.recorder == "glint-record") binaries.push_back(bin_dir_ + "/glint-record");
     for (const auto& a : config_.aircraft) {
       if (opt_.local_ids.count(a.id) == 0) continue;
       for (const auto& p : glint::swarm::aircraftProcesses(config_, a, bin_dir_, opt_.out_dir)) binaries.push_back(p.argv.front());
@@ -299,7 +301,11 @@ void parse(CLI::App& app, LaunchOptions& opt) {
   app.add_option("--rejoin-after", opt.rejoin_after_s,
                  "every estimator: a neighbour silent for longer, s, starts afresh, invalid until re-acquired (0, default: off)")
       ->check(InRange(0.0, 600.0));
-  app.add_flag("!--no-record", opt.record, "do not record the run with lcm-logger");
+  app.add_flag("!--no-record", opt.record, "do not record the run");
+  app.add_option("--recorder", opt.recorder,
+                 "what records the run: glint-record (counts every message it could not record; RUN/recorder.json) "
+                 "or lcm-logger (LCM's own, which drops silently when its 30-message queue overflows)")
+      ->check(CLI::IsMember({"glint-record", "lcm-logger"}));
   app.add_flag("--capture", opt.capture,
                "write what the emulated devices send into RUN/capture: each LinkTrack radio's bytes "
                "(linktrack_<i>.bin) and each simulated camera's frames (camera_<i>.mkv, lossless, with camera_<i>.csv)");
@@ -510,9 +516,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::unique_ptr<ChildProcess> logger;
-  if (opt.record) {
+  if (opt.record && opt.recorder == "lcm-logger") {
     logger = std::make_unique<ChildProcess>(std::vector<std::string>{"lcm-logger", "-f", "--lcm-url=" + url, log_path},
                                             (fs::path(opt.out_dir) / "logs" / "lcm-logger.log").string());
+  } else if (opt.record) {
+    std::vector<std::string> argv{launcher.binDir() + "/glint-record", "--lcm-url", url, "--out", log_path, "--summary",
+                                  (fs::path(opt.out_dir) / "recorder.json").string()};
+    if (!opt.process.swarm_key_path.empty()) argv.insert(argv.end(), {"--swarm-key", opt.process.swarm_key_path});
+    logger = std::make_unique<ChildProcess>(argv, (fs::path(opt.out_dir) / "logs" / "glint-record.log").string());
   }
   spdlog::info("this host: aircraft {}{}; binaries {}, scenario {}", opt.aircraft.empty() ? "all" : opt.aircraft,
                opt.no_sim ? ", no simulator" : "", launcher.binDir(), launcher.scenarioPath());
@@ -544,7 +555,14 @@ int main(int argc, char** argv) {
   const std::string died = watch(bus, launcher, p, duration_s, &finished, remote_sim.get());
   // Stop: processes first, the logger last so it records their final heartbeats.
   const std::vector<std::string> crashed = launcher.stopAll();
-  if (logger) logger->stop(std::chrono::milliseconds(3000), SIGINT);
+  if (logger) {
+    logger->stop(std::chrono::milliseconds(3000), SIGINT);
+    if (opt.recorder == "glint-record") {  // its last line: what it recorded and what it could not
+      const std::string out = logger->output();
+      const auto at = out.rfind("glint-record: ");
+      if (at != std::string::npos) spdlog::info("{}", out.substr(at, out.find('\n', at) - at));
+    }
+  }
   launcher.writeProcesses(crashed);
   if (p.recovery)
     for (const auto& line : p.recovery->summaryLines((fs::path(opt.out_dir) / "restarts.json").string())) spdlog::info("{}", line);

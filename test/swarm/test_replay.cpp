@@ -228,8 +228,8 @@ TEST_F(Replay, ReplayedFiguresMatchTheLiveRun) {
               std::max(0.1 + 1e-9, 0.05 * live["convergence_time_s"].get<double>()));
   }
 
-  // Pose by pose. lcm-logger subscribes with LCM's default queue of 30 messages, so on a busy
-  // machine it can lose an AGENT_STATE the live estimators did get: then the live REL_POSE_<j> of
+  // Pose by pose. A recorder starved of CPU can still lose an AGENT_STATE the live estimators
+  // did get (glint-record counts it; lcm-logger would not): then the live REL_POSE_<j> of
   // that time has no AGENT_STATE_<j> in the log, and the replay lacks that pose (and drifts from
   // the live estimates for a while after). Concurrent senders may also reach two receivers in a
   // different order. Both are properties of the recording, not of the replay; they are counted.

@@ -2,7 +2,7 @@
 // injects a fake CMD_VEL_1, fake UWB_RANGE and a fake FORMATION: without the key the spoofing
 // moves the swarm (and the formation error is scored against the fake shape); with it the
 // swarm's processes refuse and count every spoofed message and the run's formation error equals
-// a clean run's within noise. lcm-logger records the signed traffic; glint-eval reads the log
+// a clean run's within noise. The recorder (glint-record) keeps the signed traffic; glint-eval reads the log
 // (with the key: only signed messages count); glint-replay of the signed log is byte-identical,
 // and byte-identical to the replay of the same log with every spoofed message cut out: the
 // deterministic proof that the refused messages changed nothing (two live runs differ by
@@ -214,7 +214,7 @@ TEST_F(InNamespace, SwarmKeyMakesSpoofedCommandRangesAndFormationChangeNothing) 
   EXPECT_EQ(rejectedOn(clean, "STATUS_"), 0);
   EXPECT_GE(clean.rejected.size(), 10u);  // 9 swarm processes and the launcher heard
 
-  // lcm-logger recorded the signed traffic; glint-eval reads it. With the key it counts only
+  // The recorder kept the signed traffic; glint-eval reads it. With the key it counts only
   // the swarm's own messages and scores the real formation; without it the fake shape in the
   // log is believed (the log holds what anyone published).
   const auto clean_eval = evalFormationMean(clean.dir, key, clean.dir + "/eval_key");
