@@ -11,10 +11,13 @@
 #include <opencv2/videoio.hpp>
 
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <stdexcept>
 
@@ -52,7 +55,120 @@ std::string num(double v) {
   return t;
 }
 
+bool parseInt64(const std::string& field, std::int64_t* out) {
+  if (field.empty() || field.size() > 20) return false;
+  for (std::size_t k = 0; k < field.size(); ++k)
+    if (!(std::isdigit(static_cast<unsigned char>(field[k])) || (k == 0 && field[k] == '-' && field.size() > 1)))
+      return false;
+  errno = 0;
+  char* end = nullptr;
+  const long long v = std::strtoll(field.c_str(), &end, 10);
+  if (errno == ERANGE || end != field.c_str() + field.size()) return false;
+  *out = v;
+  return true;
+}
+
+// A decimal number (%.17g's alphabet: no hex, inf or nan), finite.
+bool parseFiniteDouble(const std::string& field, double* out) {
+  if (field.empty() || field.size() > 40) return false;
+  for (const char c : field)
+    if (!(std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.' || c == 'e' || c == 'E'))
+      return false;
+  char* end = nullptr;
+  const double v = std::strtod(field.c_str(), &end);
+  if (end != field.c_str() + field.size() || !std::isfinite(v)) return false;
+  *out = v;
+  return true;
+}
+
+// A field as an error message shows it: at most 40 bytes, anything unprintable as '?'.
+std::string shown(const std::string& field) {
+  std::string t = field.substr(0, 40);
+  for (char& c : t)
+    if (c < 32 || c > 126) c = '?';
+  return t;
+}
+
+std::string boundText(const sanity::Bound& b) { return "[" + num(b.lo) + ", " + num(b.hi) + "]"; }
+
 }  // namespace
+
+std::vector<FrameRow> readFramesCsv(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw std::runtime_error("frames CSV " + path + ": cannot open: " + std::strerror(errno));
+  std::vector<FrameRow> rows;
+  std::int64_t line_no = 0;
+  auto error = [&](const std::string& why) {
+    std::fclose(f);
+    return std::runtime_error("frames CSV " + path + ":" + std::to_string(line_no) + ": " + why);
+  };
+  auto handle = [&](std::string& line) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line_no == 1) {
+      if (line != kFramesCsvHeader) throw error("header is not \"" + std::string(kFramesCsvHeader) + "\"");
+      return;
+    }
+    if (rows.size() >= kFramesCsvMaxRows) throw error("more than " + std::to_string(kFramesCsvMaxRows) + " rows");
+    std::string fields[5];
+    std::size_t n = 0, from = 0;
+    for (std::size_t k = 0; k <= line.size(); ++k) {
+      if (k < line.size() && line[k] != ',') continue;
+      if (n == 5) throw error("more than 5 fields");
+      fields[n++] = line.substr(from, k - from);
+      from = k + 1;
+    }
+    if (n != 5) throw error(line.empty() ? "empty line" : "5 fields expected, " + std::to_string(n) + " found");
+    FrameRow r;
+    if (!parseInt64(fields[0], &r.frame_index)) throw error("frame_index '" + shown(fields[0]) + "' is not an integer");
+    if (!parseInt64(fields[1], &r.utime_us)) throw error("utime_us '" + shown(fields[1]) + "' is not an integer");
+    const char* names[3] = {"height_m", "roll_rad", "pitch_rad"};
+    double* values[3] = {&r.height_m, &r.roll_rad, &r.pitch_rad};
+    for (int k = 0; k < 3; ++k)
+      if (!parseFiniteDouble(fields[2 + k], values[k]))
+        throw error(std::string(names[k]) + " '" + shown(fields[2 + k]) + "' is not a finite number");
+    if (r.frame_index < 0 || r.frame_index > kFramesCsvMaxFrameIndex)
+      throw error("frame_index " + std::to_string(r.frame_index) + " out of [0, " +
+                  std::to_string(kFramesCsvMaxFrameIndex) + "]");
+    if (!sanity::utimeHolds(r.utime_us))
+      throw error("utime_us " + std::to_string(r.utime_us) + " out of [" + std::to_string(sanity::bounds::kUtimeMinUs) +
+                  ", " + std::to_string(sanity::bounds::kUtimeMaxUs) + "]");
+    if (!sanity::bounds::kHeightM.holds(r.height_m))
+      throw error("height_m " + num(r.height_m) + " out of " + boundText(sanity::bounds::kHeightM));
+    if (!sanity::bounds::kTiltRad.holds(r.roll_rad))
+      throw error("roll_rad " + num(r.roll_rad) + " out of " + boundText(sanity::bounds::kTiltRad));
+    if (!sanity::bounds::kTiltRad.holds(r.pitch_rad))
+      throw error("pitch_rad " + num(r.pitch_rad) + " out of " + boundText(sanity::bounds::kTiltRad));
+    if (!rows.empty() && r.frame_index <= rows.back().frame_index)
+      throw error("frame_index " + std::to_string(r.frame_index) + " does not increase (previous " +
+                  std::to_string(rows.back().frame_index) + ")");
+    if (!rows.empty() && r.utime_us <= rows.back().utime_us)
+      throw error("utime_us " + std::to_string(r.utime_us) + " does not increase (previous " +
+                  std::to_string(rows.back().utime_us) + ")");
+    rows.push_back(r);
+  };
+  std::string line;
+  char buf[65536];
+  for (std::size_t got; (got = std::fread(buf, 1, sizeof(buf), f)) > 0;) {
+    for (std::size_t k = 0; k < got; ++k) {
+      if (buf[k] == '\n') {
+        handle(line);
+        line.clear();
+      } else if (line.size() >= kFramesCsvMaxLineBytes) {
+        ++line_no;
+        throw error("line longer than " + std::to_string(kFramesCsvMaxLineBytes) + " bytes");
+      } else {
+        line.push_back(buf[k]);
+      }
+    }
+  }
+  if (std::ferror(f)) throw error("read error");
+  if (!line.empty()) handle(line);  // a last line without its newline
+  std::fclose(f);
+  if (line_no == 0) throw std::runtime_error("frames CSV " + path + ": empty (no header)");
+  if (rows.empty()) throw std::runtime_error("frames CSV " + path + ": no rows after the header");
+  return rows;
+}
 
 struct CameraDriver::Capture {
   cv::VideoCapture cap;
@@ -118,7 +234,14 @@ CameraDriver::CameraDriver(CameraDriverConfig config)
   // OpenCV's V4L2 backend waits up to this many seconds in select() for a frame (default 10): a
   // device that goes silent must not hold the reader longer than a second. Read once by OpenCV.
   ::setenv("OPENCV_VIDEOIO_V4L_SELECT_TIMEOUT", "1", 0);
+  if (!cfg_.frames_csv.empty() && kind_ != CameraSourceKind::kFile)
+    throw std::runtime_error("--frames needs a video file as --source, not " + cfg_.source);
+  if (!cfg_.frames_csv.empty()) rows_ = readFramesCsv(cfg_.frames_csv);
   if (!open()) throw std::runtime_error("cannot open " + cfg_.source + (why_.empty() ? "" : ": " + why_));
+  if (!rows_.empty() && announced_frames_ > 0.0 && static_cast<double>(rows_.size()) != announced_frames_)
+    spdlog::warn("{}: the frames CSV has {} rows, the container announces {} frames (extra frames are not published, "
+                 "missing ones counted)",
+                 cfg_.source, rows_.size(), static_cast<std::int64_t>(announced_frames_));
   start_steady_us_ = steadyUs();
   start_utime_ = cfg_.start_utime >= 0 ? cfg_.start_utime : runtime::wallClockMicros();
 }
@@ -253,50 +376,82 @@ void CameraDriver::advanceIndex(std::int64_t utime) {
 
 ReadResult CameraDriver::read(DriverFrame* out) {
   auto& cap = cap_->cap;
-  if (kind_ == CameraSourceKind::kFile && !cfg_.fast) {
-    const auto due = start_steady_us_ + static_cast<std::int64_t>(static_cast<double>(file_frames_) * period_s_ * 1e6);
-    const auto wait = due - steadyUs();
-    if (wait > 0) std::this_thread::sleep_for(std::chrono::microseconds(wait));
-  }
-  const bool ok = cap.isOpened() && cap.read(raw_);
-  const std::int64_t read_wall_us = runtime::wallClockMicros();
-  if (!ok || raw_.empty()) {
-    if (kind_ == CameraSourceKind::kFile) {
-      if (announced_frames_ > 0.0 && static_cast<double>(file_frames_) < announced_frames_) {
-        ++counts_.read_failures;
-        counts_.missing_at_end = static_cast<std::int64_t>(announced_frames_) - file_frames_;
-        why_ = "file ended early (truncated?): " + std::to_string(file_frames_) + " of " +
-               std::to_string(static_cast<std::int64_t>(announced_frames_)) + " frames";
-      } else {
-        why_ = "end of file after " + std::to_string(file_frames_) + " frames";
-      }
-      return ReadResult::kEnd;
+  while (true) {
+    const bool with_rows = !rows_.empty();
+    const bool has_row = with_rows && static_cast<std::size_t>(file_frames_) < rows_.size();
+    if (kind_ == CameraSourceKind::kFile && !cfg_.fast && (!with_rows || has_row)) {
+      // Paced at the container's rate, or at the sidecar's frame times.
+      const double since_start_us =
+          with_rows ? static_cast<double>(rows_[static_cast<std::size_t>(file_frames_)].utime_us - rows_.front().utime_us)
+                    : static_cast<double>(file_frames_) * period_s_ * 1e6;
+      const auto wait = start_steady_us_ + static_cast<std::int64_t>(since_start_us) - steadyUs();
+      if (wait > 0) std::this_thread::sleep_for(std::chrono::microseconds(wait));
     }
-    ++counts_.read_failures;
-    ++consecutive_failures_;
-    why_ = "read failed (" + std::to_string(consecutive_failures_) + " in a row)";
-    return ReadResult::kFailed;
+    const bool ok = cap.isOpened() && cap.read(raw_);
+    const std::int64_t read_wall_us = runtime::wallClockMicros();
+    if (!ok || raw_.empty()) {
+      if (kind_ == CameraSourceKind::kFile) {
+        const auto announced = static_cast<std::int64_t>(announced_frames_ > 0.0 ? announced_frames_ : 0.0);
+        const std::int64_t expected = with_rows ? static_cast<std::int64_t>(rows_.size()) : announced;
+        if (file_frames_ < announced) ++counts_.read_failures;  // the container promised more: truncated
+        if (file_frames_ < expected) {
+          counts_.missing_at_end = expected - file_frames_;
+          why_ = "file ended early (truncated?): " + std::to_string(file_frames_) + " of " + std::to_string(expected) +
+                 (with_rows ? " frames in the frames CSV" : " frames");
+        } else {
+          why_ = "end of file after " + std::to_string(file_frames_) + " frames";
+          if (counts_.extra_frames > 0)
+            why_ += ", " + std::to_string(counts_.extra_frames) + " of them beyond the frames CSV's rows (not published)";
+        }
+        return ReadResult::kEnd;
+      }
+      ++counts_.read_failures;
+      ++consecutive_failures_;
+      why_ = "read failed (" + std::to_string(consecutive_failures_) + " in a row)";
+      return ReadResult::kFailed;
+    }
+    consecutive_failures_ = 0;
+    if (with_rows && !has_row) {
+      ++file_frames_;
+      ++counts_.extra_frames;  // no row: no time, height or attitude for it
+      continue;
+    }
+    std::int64_t utime = 0;
+    const FrameRow* row = nullptr;
+    if (with_rows) {
+      row = &rows_[static_cast<std::size_t>(file_frames_)];
+      utime = row->utime_us;
+      // Gaps in the sidecar's indices are frames the source never delivered.
+      if (last_row_index_ >= 0) counts_.drops += row->frame_index - last_row_index_ - 1;
+      last_row_index_ = row->frame_index;
+    } else {
+      utime = frameTime(read_wall_us);
+    }
+    if (kind_ == CameraSourceKind::kFile) ++file_frames_;
+    if (last_utime_ >= 0 && utime <= last_utime_) utime = last_utime_ + 1;  // times strictly increase
+    std::string why;
+    if (!toMono8(raw_, &out->mono8, &why) ||
+        (cfg_.width > 0 && cfg_.height > 0 && (out->mono8.cols != cfg_.width || out->mono8.rows != cfg_.height))) {
+      ++counts_.refused;
+      why_ = why.empty() ? "frame " + std::to_string(raw_.cols) + "x" + std::to_string(raw_.rows) + ", expected " +
+                               std::to_string(cfg_.width) + "x" + std::to_string(cfg_.height)
+                         : why;
+      return ReadResult::kRefused;
+    }
+    if (out->mono8.data == raw_.data) out->mono8 = raw_.clone();  // raw_ is reused by the next read
+    if (row) {
+      next_index_ = row->frame_index;
+      out->attitude = ExposureAttitude{row->height_m, row->roll_rad, row->pitch_rad};
+    } else {
+      advanceIndex(utime);
+      out->attitude.reset();
+    }
+    last_utime_ = utime;
+    out->index = next_index_;
+    out->utime = utime;
+    ++counts_.frames;
+    return ReadResult::kFrame;
   }
-  consecutive_failures_ = 0;
-  std::int64_t utime = frameTime(read_wall_us);
-  if (kind_ == CameraSourceKind::kFile) ++file_frames_;
-  if (last_utime_ >= 0 && utime <= last_utime_) utime = last_utime_ + 1;  // times strictly increase
-  std::string why;
-  if (!toMono8(raw_, &out->mono8, &why) ||
-      (cfg_.width > 0 && cfg_.height > 0 && (out->mono8.cols != cfg_.width || out->mono8.rows != cfg_.height))) {
-    ++counts_.refused;
-    why_ = why.empty() ? "frame " + std::to_string(raw_.cols) + "x" + std::to_string(raw_.rows) + ", expected " +
-                             std::to_string(cfg_.width) + "x" + std::to_string(cfg_.height)
-                       : why;
-    return ReadResult::kRefused;
-  }
-  if (out->mono8.data == raw_.data) out->mono8 = raw_.clone();  // raw_ is reused by the next read
-  advanceIndex(utime);
-  last_utime_ = utime;
-  out->index = next_index_;
-  out->utime = utime;
-  ++counts_.frames;
-  return ReadResult::kFrame;
 }
 
 int CameraDriver::consecutiveFailures() const { return consecutive_failures_; }
@@ -353,9 +508,18 @@ void addCameraOptions(CLI::App& app, CameraProcessSettings& s) {
   app.add_option("--sigma", s.detector.sigma, "reflection extent threshold (pixel value)")->check(InRange(0, 254));
   app.add_option("--camera-pitch", s.detector.mount_pitch_rad, "camera mount pitch, rad down from body x")
       ->check(InRange(-M_PI_2, M_PI_2));
-  app.add_option("--level-height", s.level_height_m,
-                 "--detect without odometry: every frame level (roll = pitch = 0) at this height above the surface, m")
-      ->check(InRange(0.0, 1000.0));
+  auto* level = app.add_option("--level-height", s.level_height_m,
+                                "--detect without odometry: every frame level (roll = pitch = 0) at this height above the surface, m")
+                    ->check(InRange(0.0, 1000.0));
+  app.add_option("--frames", d.frames_csv,
+                 "files: a frames CSV (header frame_index,utime_us,height_m,roll_rad,pitch_rad; glint-sim-agent "
+                 "--camera-capture's camera_<id>.csv): frame k's index, exposure time, height and roll/pitch from row k "
+                 "instead of --fps timing and ODOM_<id>. Checked whole at start (a bad line: exit 2, naming it); video "
+                 "frames beyond the rows are counted (extra_frames), not published; rows beyond the video count as "
+                 "missing_at_end")
+      ->excludes(level)
+      ->excludes(app.get_option("--fps"))
+      ->excludes(app.get_option("--start-utime"));
 }
 
 CameraProcess::CameraProcess(runtime::Process& process, CameraProcessSettings settings)
@@ -384,7 +548,7 @@ CameraProcess::CameraProcess(runtime::Process& process, CameraProcessSettings se
     desc.camera_id = settings_.camera_id;
     front_end_ = std::make_unique<DetectorFrontEnd>(process.id(), desc);
     odometry_ = std::make_unique<OdometryHistory>(process.id(), settings_.max_odometry_age_s);
-    if (settings_.level_height_m < 0.0)
+    if (settings_.level_height_m < 0.0 && settings_.driver.frames_csv.empty())
       process.bus().subscribe<odometry_t>(
           runtime::channel("ODOM", process.id()),
           [this](const odometry_t& odom, const std::string& channel) {
@@ -490,6 +654,7 @@ void CameraProcess::onReadable() {
   if (ended) {
     const DriverCounts c = counts();
     if (c.missing_at_end > 0) spdlog::warn("{}; {} frames missing", end_why, c.missing_at_end);
+    else if (c.extra_frames > 0) spdlog::warn("{}", end_why);
     else spdlog::info("{}", end_why);
     process_.setDetail(statusDetail());
     process_.bus().requestStop();
@@ -507,7 +672,11 @@ void CameraProcess::handle(DriverFrame& frame) {
   ci.frame_index = frame.index;
   ci.utime = frame.utime;
   ci.image = frame.mono8;
-  if (settings_.level_height_m >= 0.0) {
+  if (frame.attitude) {
+    ci.height_m = frame.attitude->height_m;
+    ci.roll_rad = frame.attitude->roll_rad;
+    ci.pitch_rad = frame.attitude->pitch_rad;
+  } else if (settings_.level_height_m >= 0.0) {
     ci.height_m = settings_.level_height_m;
   } else {
     const auto att = odometry_->at(frame.utime);
@@ -543,11 +712,12 @@ std::string CameraProcess::statusDetail() const {
   for (const auto& m : a.mismatches) mismatches += (mismatches.empty() ? "" : "; ") + m;
   char t[512];
   std::snprintf(t, sizeof(t),
-                "frames=%lld drops=%lld read_failures=%lld refused=%lld missing_at_end=%lld time_fallbacks=%lld "
+                "frames=%lld drops=%lld read_failures=%lld refused=%lld missing_at_end=%lld extra_frames=%lld time_fallbacks=%lld "
                 "reopens=%lld published=%lld no_attitude=%lld exposure_us=%g gain=%g fps=%g size=%dx%d",
                 static_cast<long long>(c.frames), static_cast<long long>(c.drops),
                 static_cast<long long>(c.read_failures), static_cast<long long>(c.refused),
-                static_cast<long long>(c.missing_at_end), static_cast<long long>(c.time_fallbacks),
+                static_cast<long long>(c.missing_at_end), static_cast<long long>(c.extra_frames),
+                static_cast<long long>(c.time_fallbacks),
                 static_cast<long long>(c.reopens), static_cast<long long>(published_),
                 static_cast<long long>(no_attitude_), a.exposure_us, a.gain, a.fps, a.width, a.height);
   return t + lost + (mismatches.empty() ? "" : " mismatches=\"" + mismatches + "\"");

@@ -17,6 +17,19 @@
 //   gst:PIPELINE   CAP_GSTREAMER (the pipeline ends in appsink); frame time = read time (wall).
 //   FILE           CAP_FFMPEG (else any backend); frame k at start_utime + k / fps (--fps, else the
 //                  container's), read at its own pace or as fast as the bus takes them (--fast).
+//   FILE + --frames CSV  the k-th frame's index, exposure utime, height and roll/pitch come from the
+//                  CSV's k-th row (glint-sim-agent --camera-capture's sidecar, sim/camera_capture.hpp):
+//                    frame_index,utime_us,height_m,roll_rad,pitch_rad
+//                  so --detect needs neither ODOM_<id> nor --level-height (--fps, --start-utime and
+//                  --level-height are refused with it); paced at the rows' times unless --fast. The
+//                  whole CSV is checked at start as hostile input: the header, 5 fields per line,
+//                  integers and finite decimals only, frame_index in [0, 2^53] and utime_us within
+//                  sanity/bounds.hpp, both strictly increasing, height and roll/pitch within the bounds
+//                  (kHeightM, kTiltRad), at most kFramesCsvMaxRows rows of kFramesCsvMaxLineBytes; the
+//                  first bad line stops the process at start (exit 2) with "frames CSV PATH:LINE: why".
+//                  Video frames beyond the last row are read, counted (extra_frames) and not published;
+//                  rows beyond the last video frame are counted as missing_at_end. Gaps in frame_index
+//                  (frames the source never delivered) count as drops.
 // Grey: CV_8UC1 as is, 8-bit BGR / BGRA as cv::cvtColor to grey (exact for a mono sensor
 // delivered as BGR), 16-bit grey (Y10/Y16) shifted to its top 8 bits of the used range.
 //
@@ -54,8 +67,25 @@ enum class CameraSourceKind { kV4l2, kFile, kGstreamer };
 // The kind of a --source string: /dev/video* -> V4L2, gst:... -> GStreamer, anything else a file.
 CameraSourceKind cameraSourceKind(const std::string& source);
 
+// The frames CSV (--frames): one row per video frame, in order.
+inline constexpr const char* kFramesCsvHeader = "frame_index,utime_us,height_m,roll_rad,pitch_rad";
+inline constexpr std::size_t kFramesCsvMaxRows = 4'000'000;  // 18.5 h at 60 Hz
+inline constexpr std::size_t kFramesCsvMaxLineBytes = 256;
+inline constexpr std::int64_t kFramesCsvMaxFrameIndex = std::int64_t{1} << 53;
+
+struct FrameRow {
+  std::int64_t frame_index = 0;
+  std::int64_t utime_us = 0;
+  double height_m = 0.0, roll_rad = 0.0, pitch_rad = 0.0;
+};
+
+// Reads and checks a whole frames CSV; throws std::runtime_error "frames CSV PATH:LINE: why" at the
+// first bad line (or when it cannot be read, or has no rows).
+std::vector<FrameRow> readFramesCsv(const std::string& path);
+
 struct CameraDriverConfig {
   std::string source;
+  std::string frames_csv;  // files: each frame's index, time, height and roll/pitch from this CSV
   double exposure_us = -1.0;  // < 0: leave the device's
   double gain = -1.0;         // < 0: leave the device's
   double fps = 0.0;           // 0: the device's / container's
@@ -82,6 +112,7 @@ struct DriverFrame {
   std::int64_t index = 0;  // counts camera frames: a jump of k > 1 means k - 1 were lost
   std::int64_t utime = 0;  // exposure time, us on the bus clock
   cv::Mat mono8;           // CV_8UC1, owned
+  std::optional<ExposureAttitude> attitude;  // --frames: the row's height and roll/pitch
 };
 
 struct DriverCounts {
@@ -91,7 +122,8 @@ struct DriverCounts {
   std::int64_t refused = 0;          // frames of the wrong size or format
   std::int64_t time_fallbacks = 0;   // V4L2 timestamps not trusted: read time used
   std::int64_t reopens = 0;
-  std::int64_t missing_at_end = 0;   // files: frames the container announced but that never came
+  std::int64_t missing_at_end = 0;   // files: frames the container (--frames: the CSV) announced but that never came
+  std::int64_t extra_frames = 0;     // --frames: video frames beyond the CSV's rows (read, not delivered)
 };
 
 enum class ReadResult { kFrame, kEnd, kFailed, kRefused };
@@ -114,6 +146,7 @@ class CameraDriver {
   const AcceptedSettings& accepted() const { return accepted_; }
   const DriverCounts& counts() const { return counts_; }
   double periodS() const { return period_s_; }
+  std::size_t frameRows() const { return rows_.size(); }  // --frames: the CSV's rows
   std::string why() const { return why_; }  // the last failure or refusal
   int consecutiveFailures() const;
 
@@ -133,6 +166,8 @@ class CameraDriver {
   double announced_frames_ = 0.0;
   std::int64_t start_utime_ = 0, start_steady_us_ = 0;
   std::int64_t next_index_ = 0, last_utime_ = -1, file_frames_ = 0;
+  std::vector<FrameRow> rows_;  // --frames
+  std::int64_t last_row_index_ = -1;
   int consecutive_failures_ = 0;
   std::string why_;
   cv::Mat raw_;
@@ -152,6 +187,7 @@ struct CameraProcessSettings {
   std::string calib;                // --detect (and the frame size when given)
   vision::DetectorConfig detector;  // --threshold, --sigma, --camera-pitch
   double level_height_m = -1.0;     // --detect without odometry: roll = pitch = 0 at this height
+                                    // (--frames: the CSV's attitude instead)
   double max_odometry_age_s = 0.2;
 };
 

@@ -5,7 +5,8 @@ add_library(glint_sim STATIC
   scenario.cpp
   world.cpp
   ranging_schedule.cpp
-  camera_renderer.cpp)
+  camera_renderer.cpp
+  camera_capture.cpp)
 glint_room(glint_sim sim)
 target_compile_definitions(glint_sim PUBLIC GLINT_DEFAULT_CONFIG_DIR="${CMAKE_SOURCE_DIR}/config")
 # glint_cli: header-only, no LCM (runtime/data_dir.hpp: the data found relative to the install prefix).

@@ -2,6 +2,7 @@
 // simulated camera, rendered from the simulator's TRUTH (sim/simulated_camera.hpp). The
 // scenario's camera section sets the camera and scene; it reports as "glint-agent" (status
 // channel STATUS_AGENT_<I>), because to the rest of the swarm it is that aircraft's agent.
+// --camera-capture DIR: every rendered frame, lossless, in DIR/camera_<I>.mkv + .csv (docs/camera.md).
 #include "agents/agent_process.hpp"
 #include "sim/simulated_camera.hpp"
 

@@ -75,9 +75,22 @@ SimulatedCamera::SimulatedCamera(agents::CameraDescription description, Simulate
       cfg_(std::move(config)),
       odometry_(cfg_.observer_id, cfg_.max_odometry_age_s) {
   renderer_ = std::make_unique<CameraRenderer>(description_.model, cfg_.render, &agents::swarmCodeSet());
+  if (!cfg_.capture_dir.empty()) {
+    capture_ = std::make_unique<CameraCapture>(cfg_.capture_dir, cfg_.observer_id, cfg_.render.frame_rate_hz,
+                                               cv::Size(description_.model.width(), description_.model.height()));
+    spdlog::info("camera capture: {} and {}", capture_->videoPath(), capture_->csvPath());
+  }
 }
 
-SimulatedCamera::~SimulatedCamera() = default;
+SimulatedCamera::~SimulatedCamera() {
+  if (!capture_) return;
+  capture_->close();
+  if (capture_->writeFailures() > 0)
+    spdlog::error("camera capture {}: {} frames written, {} lost ({})", capture_->videoPath(), capture_->framesWritten(),
+                  capture_->writeFailures(), capture_->firstFailure());
+  else
+    spdlog::info("camera capture {}: {} frames written", capture_->videoPath(), capture_->framesWritten());
+}
 
 std::int64_t SimulatedCamera::frameUtime(std::int64_t k) const {
   return static_cast<std::int64_t>(std::llround(static_cast<double>(k) * 1e6 / cfg_.render.frame_rate_hz));
@@ -145,22 +158,37 @@ void SimulatedCamera::renderFrame(std::int64_t k, const FrameHandler& on_frame) 
   f.height_m = attitude->height_m;
   f.roll_rad = attitude->roll_rad;
   f.pitch_rad = attitude->pitch_rad;
+  if (capture_) {
+    const std::int64_t failures = capture_->writeFailures();
+    if (!capture_->write(f.image, {f.frame_index, f.utime, f.height_m, f.roll_rad, f.pitch_rad}) && failures == 0)
+      spdlog::error("camera capture {}: {} (further failures counted)", capture_->videoPath(), capture_->firstFailure());
+  }
   on_frame(f);
 }
 
 agents::CameraSourceFactory simulatedCameraFactory() {
   auto scenario_name = std::make_shared<std::string>();
   agents::CameraSourceFactory f;
-  f.add_options = [scenario_name](CLI::App& app) {
+  auto capture_dir = std::make_shared<std::string>();
+  f.add_options = [scenario_name, capture_dir](CLI::App& app) {
     app.add_option("--scenario", *scenario_name,
                    "scenario (name or path) whose camera section sets the camera and scene; a camera "
                    "listed there for this id turns the back end on");
+    app.add_option("--camera-capture", *capture_dir,
+                   "write every rendered frame losslessly to DIR/camera_<id>.mkv (FFV1, mono8) with "
+                   "frame_index,utime_us,height_m,roll_rad,pitch_rad per frame in DIR/camera_<id>.csv "
+                   "(glint-camera --frames reads it)");
   };
-  f.make = [scenario_name](const agents::AgentSettings& settings) -> std::unique_ptr<agents::CameraSource> {
+  f.make = [scenario_name, capture_dir](const agents::AgentSettings& settings) -> std::unique_ptr<agents::CameraSource> {
     const int id = settings.id;
     Scenario scenario;
     if (!scenario_name->empty()) scenario = loadScenario(resolveScenarioPath(*scenario_name));
-    if (!settings.camera && !scenario.hasCamera(id)) return nullptr;
+    if (!settings.camera && !scenario.hasCamera(id)) {
+      if (!capture_dir->empty())
+        throw std::runtime_error("--camera-capture: aircraft " + std::to_string(id) +
+                                 " has no camera (neither --camera nor in the scenario's camera observers)");
+      return nullptr;
+    }
     const auto& c = scenario.camera;
     SimulatedCameraConfig cfg;
     cfg.observer_id = id;
@@ -170,6 +198,7 @@ agents::CameraSourceFactory simulatedCameraFactory() {
     cfg.render.surface = surfaceByName(c.surface);
     cfg.render.markers = markersByName(c.markers, c.marker_spacing_m, c.led_intensity_scale);
     cfg.render.seed = scenario.seed * 1000 + static_cast<std::uint64_t>(id) + 1;
+    cfg.capture_dir = *capture_dir;
     agents::CameraDescription d;
     d.detector.threshold = c.threshold;
     d.detector.sigma = c.sigma;

@@ -13,6 +13,10 @@
 // observer's odometry roll/pitch at exposure and the same values go with the frame (attitude
 // estimation error is therefore not simulated; the odometry's own attitude noise is).
 // Height: the odometry's range-finder height (height above the reflecting surface z = 0).
+//
+// Capture (capture_dir, glint-sim-agent --camera-capture DIR): every rendered frame, in order and
+// before the frame handler sees it, also goes to DIR/camera_<id>.mkv (lossless FFV1) with its
+// frame_index, utime, height and roll/pitch in DIR/camera_<id>.csv (sim/camera_capture.hpp).
 #pragma once
 
 #include <glint/truth_t.hpp>
@@ -24,6 +28,7 @@
 
 #include "agents/agent_process.hpp"
 #include "agents/camera_source.hpp"
+#include "sim/camera_capture.hpp"
 #include "sim/camera_renderer.hpp"
 #include "sim/events.hpp"
 #include "sanity/time_gate.hpp"
@@ -35,12 +40,14 @@ struct SimulatedCameraConfig {
   CameraRenderConfig render;        // frame_rate_hz, exposure, surface, markers, seed, ...
   double max_truth_gap_s = 0.1;     // longer TRUTH gaps: the frames inside are dropped
   double max_odometry_age_s = 0.2;  // no odometry this recent: no frame (height unknown)
+  std::string capture_dir;          // non-empty: every rendered frame captured there
 };
 
 class SimulatedCamera final : public agents::CameraSource {
  public:
   // description: the calibration to render through and the detector settings for its frames.
-  // Throws std::invalid_argument on a bad render configuration.
+  // Throws std::invalid_argument on a bad render configuration, std::runtime_error when the
+  // capture cannot be opened.
   SimulatedCamera(agents::CameraDescription description, SimulatedCameraConfig config);
   ~SimulatedCamera() override;
 
@@ -60,6 +67,8 @@ class SimulatedCamera final : public agents::CameraSource {
   const SimulatedCameraConfig& config() const { return cfg_; }
   // The last rendered frame with the renderer's truth (spots), for tests.
   const RenderedFrame& lastFrame() const { return frame_; }
+  // The capture (null without capture_dir).
+  const CameraCapture* capture() const { return capture_.get(); }
 
  private:
   void renderFrame(std::int64_t k, const FrameHandler& on_frame);
@@ -67,6 +76,7 @@ class SimulatedCamera final : public agents::CameraSource {
   agents::CameraDescription description_;
   SimulatedCameraConfig cfg_;
   std::unique_ptr<CameraRenderer> renderer_;
+  std::unique_ptr<CameraCapture> capture_;
   agents::OdometryHistory odometry_;
   std::optional<TruthEvent> prev_truth_, last_truth_;
   sanity::TimeGate<int> truth_gate_;  // one source: the simulator
@@ -84,6 +94,8 @@ MarkerLayout markersByName(const std::string& name, double spacing_m, double int
 
 // glint-sim-agent's camera: --scenario (name or path) whose camera section sets the camera and
 // scene; a camera listed there for the aircraft turns the back end on, as --camera does.
+// --camera-capture DIR: the lossless capture above (a directory that cannot be written stops the
+// agent at start with exit 2).
 agents::CameraSourceFactory simulatedCameraFactory();
 
 }  // namespace glint::sim

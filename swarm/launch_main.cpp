@@ -446,6 +446,31 @@ std::unique_ptr<glint::swarm::SimulatorWatch> startSimulator(const LaunchOptions
   return nullptr;
 }
 
+// The run's recorder (not supervised: it outlives every other process): glint-record, with the
+// swarm key for its own heartbeat, or lcm-logger; nullptr without --record.
+std::unique_ptr<ChildProcess> startRecorder(const LaunchOptions& opt, const std::string& bin_dir, const std::string& url,
+                                            const std::string& log_path) {
+  if (!opt.record) return nullptr;
+  if (opt.recorder == "lcm-logger")
+    return std::make_unique<ChildProcess>(std::vector<std::string>{"lcm-logger", "-f", "--lcm-url=" + url, log_path},
+                                          (fs::path(opt.out_dir) / "logs" / "lcm-logger.log").string());
+  std::vector<std::string> argv{bin_dir + "/glint-record", "--lcm-url", url, "--out", log_path, "--summary",
+                                (fs::path(opt.out_dir) / "recorder.json").string()};
+  if (!opt.process.swarm_key_path.empty()) argv.insert(argv.end(), {"--swarm-key", opt.process.swarm_key_path});
+  return std::make_unique<ChildProcess>(argv, (fs::path(opt.out_dir) / "logs" / "glint-record.log").string());
+}
+
+// Stops the recorder last, so that it keeps every process's final heartbeat; glint-record's last
+// line (what it recorded and what it could not) goes into the launcher's log.
+void stopRecorder(const LaunchOptions& opt, ChildProcess* recorder) {
+  if (recorder == nullptr) return;
+  recorder->stop(std::chrono::milliseconds(3000), SIGINT);
+  if (opt.recorder != "glint-record") return;
+  const std::string out = recorder->output();
+  const auto at = out.rfind("glint-record: ");
+  if (at != std::string::npos) spdlog::info("{}", out.substr(at, out.find('\n', at) - at));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -515,16 +540,7 @@ int main(int argc, char** argv) {
     std::cerr << "glint-launch: error: " << missing << " is missing or not executable (build it: cmake --build build)\n";
     return 2;
   }
-  std::unique_ptr<ChildProcess> logger;
-  if (opt.record && opt.recorder == "lcm-logger") {
-    logger = std::make_unique<ChildProcess>(std::vector<std::string>{"lcm-logger", "-f", "--lcm-url=" + url, log_path},
-                                            (fs::path(opt.out_dir) / "logs" / "lcm-logger.log").string());
-  } else if (opt.record) {
-    std::vector<std::string> argv{launcher.binDir() + "/glint-record", "--lcm-url", url, "--out", log_path, "--summary",
-                                  (fs::path(opt.out_dir) / "recorder.json").string()};
-    if (!opt.process.swarm_key_path.empty()) argv.insert(argv.end(), {"--swarm-key", opt.process.swarm_key_path});
-    logger = std::make_unique<ChildProcess>(argv, (fs::path(opt.out_dir) / "logs" / "glint-record.log").string());
-  }
+  std::unique_ptr<ChildProcess> logger = startRecorder(opt, launcher.binDir(), url, log_path);
   spdlog::info("this host: aircraft {}{}; binaries {}, scenario {}", opt.aircraft.empty() ? "all" : opt.aircraft,
                opt.no_sim ? ", no simulator" : "", launcher.binDir(), launcher.scenarioPath());
   launcher.setFaults(plan, fault_base);
@@ -555,14 +571,7 @@ int main(int argc, char** argv) {
   const std::string died = watch(bus, launcher, p, duration_s, &finished, remote_sim.get());
   // Stop: processes first, the logger last so it records their final heartbeats.
   const std::vector<std::string> crashed = launcher.stopAll();
-  if (logger) {
-    logger->stop(std::chrono::milliseconds(3000), SIGINT);
-    if (opt.recorder == "glint-record") {  // its last line: what it recorded and what it could not
-      const std::string out = logger->output();
-      const auto at = out.rfind("glint-record: ");
-      if (at != std::string::npos) spdlog::info("{}", out.substr(at, out.find('\n', at) - at));
-    }
-  }
+  stopRecorder(opt, logger.get());
   launcher.writeProcesses(crashed);
   if (p.recovery)
     for (const auto& line : p.recovery->summaryLines((fs::path(opt.out_dir) / "restarts.json").string())) spdlog::info("{}", line);

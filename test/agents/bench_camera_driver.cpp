@@ -1,12 +1,14 @@
 // The camera driver's own cost per 752 x 480 frame (decode of a lossless FFV1 video, grey
 // conversion, packing into an image_t and its LCM encoding) beside the detector's on the same
-// frames (DetectorFrontEnd::process, what --detect adds per frame).
+// frames (DetectorFrontEnd::process, what --detect adds per frame); with --frames, the same read
+// with each frame's row from the frames CSV, and the CSV's parse and check per row (at start).
 #include <benchmark/benchmark.h>
 
 #include <glint/image_t.hpp>
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <vector>
@@ -31,11 +33,28 @@ const std::string& videoPath() {
   return p;
 }
 
-std::unique_ptr<glint::agents::CameraDriver> openDriver() {
+// n rows as glint-sim-agent --camera-capture writes them (%.17g doubles).
+std::string framesCsv(int n, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  std::fprintf(f, "%s\n", glint::agents::kFramesCsvHeader);
+  for (int k = 0; k < n; ++k)
+    std::fprintf(f, "%d,%lld,%.17g,%.17g,%.17g\n", k, static_cast<long long>(std::llround(k * 1e6 / 60.0)),
+                 1.25 + 0.02 * std::sin(k * 0.01), 0.003 * std::sin(k * 0.37), -0.002 * std::cos(k * 0.23));
+  std::fclose(f);
+  return path;
+}
+
+const std::string& framesCsvPath() {
+  static const std::string p = framesCsv(kFrames, "/tmp/glint_bench_camera_" + std::to_string(::getpid()) + ".csv");
+  return p;
+}
+
+std::unique_ptr<glint::agents::CameraDriver> openDriver(bool with_frames = false) {
   glint::agents::CameraDriverConfig c;
   c.source = videoPath();
   c.fast = true;
-  c.start_utime = 0;
+  if (with_frames) c.frames_csv = framesCsvPath();
+  else c.start_utime = 0;
   return std::make_unique<glint::agents::CameraDriver>(c);
 }
 
@@ -54,6 +73,34 @@ void BM_DriverDecodeAndConvert(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_DriverDecodeAndConvert)->Unit(benchmark::kMicrosecond);
+
+// The same read with --frames: index, time and attitude from the CSV's row.
+void BM_DriverDecodeWithFramesCsv(benchmark::State& state) {
+  auto driver = openDriver(true);
+  glint::agents::DriverFrame f;
+  for (auto _ : state) {
+    if (driver->read(&f) != glint::agents::ReadResult::kFrame) {
+      state.PauseTiming();
+      driver = openDriver(true);
+      state.ResumeTiming();
+      driver->read(&f);
+    }
+    benchmark::DoNotOptimize(f.attitude->height_m);
+  }
+}
+BENCHMARK(BM_DriverDecodeWithFramesCsv)->Unit(benchmark::kMicrosecond);
+
+// The frames CSV's parse and checks (once at start), per row: one minute of 60 Hz rows.
+void BM_FramesCsvParsePerRow(benchmark::State& state) {
+  const std::string path = framesCsv(3600, "/tmp/glint_bench_camera_minute_" + std::to_string(::getpid()) + ".csv");
+  for (auto _ : state) {
+    const auto rows = glint::agents::readFramesCsv(path);
+    benchmark::DoNotOptimize(rows.data());
+  }
+  state.SetItemsProcessed(state.iterations() * 3600);
+  std::remove(path.c_str());
+}
+BENCHMARK(BM_FramesCsvParsePerRow)->Unit(benchmark::kMillisecond);
 
 // Message packing: the frame as an image_t and its LCM encoding (what publish does).
 void BM_DriverPackImage(benchmark::State& state) {
@@ -125,5 +172,6 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   std::remove(videoPath().c_str());
+  std::remove(framesCsvPath().c_str());
   return 0;
 }

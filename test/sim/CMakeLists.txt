@@ -14,8 +14,8 @@ gtest_discover_tests(test_render TEST_PREFIX "render." DISCOVERY_TIMEOUT 60)
 
 # The simulated camera source (sim/simulated_camera) through the agent's detector front end and
 # its process, as glint-sim-agent runs them.
-add_executable(test_sim_camera test_simulated_camera.cpp)
-target_link_libraries(test_sim_camera PRIVATE glint_sim_camera GTest::gtest_main)
+add_executable(test_sim_camera test_simulated_camera.cpp test_camera_capture.cpp)
+target_link_libraries(test_sim_camera PRIVATE glint_sim_camera glint_camera_driver GTest::gtest_main)
 target_compile_definitions(test_sim_camera PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_sim_camera TEST_PREFIX "sim_camera." DISCOVERY_TIMEOUT 60)
 
@@ -44,3 +44,14 @@ target_compile_definitions(test_sim_autopilot_process PRIVATE GLINT_BIN_DIR="${C
 add_dependencies(test_sim_autopilot_process glint-sim)
 gtest_discover_tests(test_sim_autopilot_process TEST_PREFIX "sim_autopilot." DISCOVERY_TIMEOUT 30
                      PROPERTIES TIMEOUT 60 LABELS multiprocess)
+
+# The simulated camera's lossless capture as processes: glint-sim + glint-sim-agent
+# --camera-capture, then glint-camera --frames --detect on the capture (and on its H.264
+# re-encoding), inside a private network namespace.
+add_executable(test_camera_capture_process test_camera_capture_process.cpp)
+target_link_libraries(test_camera_capture_process PRIVATE glint_sim_camera glint_camera_driver GTest::gtest_main)
+target_compile_definitions(test_camera_capture_process PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_camera_capture_process glint-sim glint-sim-agent glint-camera)
+gtest_discover_tests(test_camera_capture_process TEST_PREFIX "sim_camera." DISCOVERY_TIMEOUT 30
+                     PROPERTIES TIMEOUT 120 LABELS multiprocess)

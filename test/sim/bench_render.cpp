@@ -1,10 +1,16 @@
 // Speed of the rendered UV camera: one 752x480 frame with 4 transmitters in view (Release, one
 // core). The renderer must hold the camera's 60 Hz (<= 16 ms a frame); the target is <= 3 ms.
+// And what --camera-capture adds per rendered frame (sim/camera_capture).
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <string>
 #include <vector>
 
+#include "sim/camera_capture.hpp"
 #include "sim/camera_renderer.hpp"
 #include "vision/ocam_model.hpp"
 
@@ -65,8 +71,33 @@ void BM_RenderFrame4TxRoughWaterSun(benchmark::State& state) {
   runBench(state, cfg);
 }
 
+// glint-sim-agent --camera-capture's cost per rendered frame: FFV1 encode and the CSV row.
+void BM_CaptureWriteFrame(benchmark::State& state) {
+  const auto model = glint::vision::OcamModel::fromFile(kCalib);
+  CameraRenderConfig cfg;
+  cfg.markers = MarkerLayout::arms(4, 0.35, 0.0, /*isotropic=*/true);
+  CameraRenderer r(model, cfg);
+  BodyPose o;
+  o.position_m = {0.0, 0.0, 1.3};
+  const auto tx = fourTransmitters();
+  std::vector<RenderedFrame> frames(8);
+  for (std::size_t k = 0; k < frames.size(); ++k) r.render(o, tx, static_cast<std::int64_t>(k), frames[k]);
+  const std::string dir = "/tmp/glint_bench_capture_" + std::to_string(::getpid());
+  {
+    CameraCapture capture(dir, 0, 60.0, cv::Size(model.width(), model.height()));
+    std::int64_t k = 0;
+    for (auto _ : state) {
+      capture.write(frames[static_cast<std::size_t>(k % 8)].image, {k, k * 16667, 1.3, 0.001 * k, -0.002});
+      ++k;
+    }
+    state.counters["failures"] = static_cast<double>(capture.writeFailures());
+  }
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 
+BENCHMARK(BM_CaptureWriteFrame)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderFrame4TxPvc)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
 BENCHMARK(BM_RenderFrame4TxRoughWaterSun)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
 

@@ -127,7 +127,7 @@ TEST_F(ScenarioKeyRun, EveryChildSignsWithTheScenarioKey) {
   nlohmann::json signed_summary, other_summary;
   ASSERT_EQ(evalWithKey(run_dir, key, &signed_summary), 0);
   ASSERT_TRUE(signed_summary.is_object());
-  EXPECT_EQ(signed_summary["heartbeats"].size(), 8u) << signed_summary["heartbeats"].dump();  // 7 + the launcher
+  EXPECT_EQ(signed_summary["heartbeats"].size(), 9u) << signed_summary["heartbeats"].dump();  // 7, the launcher, the recorder
   EXPECT_GT(signed_summary["messages"]["TRUTH"].get<int>(), 50);
   // Another key: no TRUTH verifies, so there is nothing to evaluate (exit 1).
   EXPECT_EQ(evalWithKey(run_dir, (testDir() / "keys" / "other.key").string(), &other_summary), 1);
