@@ -234,9 +234,11 @@ class SimProcess {
       publish(world_->step(dt_s));
       if (fleet_) fleet_->applySetpoints(*world_);  // a failsafe's hold, from the step's tick
     }
+    // The radios first: a range then reaches its agent before the telemetry of the same step,
+    // whose odometry may close the agent's broadcast period (else the range rides the next one).
+    flushRadios();
     if (fleet_)
       for (int id = 0; id < fleet_->size(); ++id) flushFrames(id);
-    flushRadios();
     if ((fleet_ || !radios_.empty()) && world_->utime() >= next_detail_utime_) {
       updateDetail();
       next_detail_utime_ = world_->utime() + 1000000;

@@ -31,10 +31,10 @@ const std::map<std::string, int>& signalsByName() {
   return names;
 }
 
-std::set<std::string> killableNames(const std::vector<int>& aircraft_ids, bool with_bridges) {
+std::set<std::string> killableNames(const std::vector<int>& aircraft_ids, bool with_bridges, bool with_uwb) {
   std::set<std::string> names;
   for (const int id : aircraft_ids)
-    for (const auto& kind : aircraftProcessKinds(with_bridges)) names.insert(processName(kind, id));
+    for (const auto& kind : aircraftProcessKinds(with_bridges, with_uwb)) names.insert(processName(kind, id));
   return names;
 }
 
@@ -59,7 +59,8 @@ ScheduledKill readKill(const std::string& source, const YAML::Node& e, const std
   k.process = process.Scalar();
   if (!names.count(k.process))
     fail(source, process, "process '" + k.process + "' is not one of this swarm's (glint-agent-N, glint-estimator-N, "
-                                                   "glint-controller-N, with an autopilot glint-mavlink-N, for its aircraft N)");
+                                                   "glint-controller-N, with an autopilot glint-mavlink-N, with emulated radios glint-uwb-N, "
+                                                   "for its aircraft N)");
   if (signal) {
     if (!signal.IsScalar()) fail(source, signal, "signal: expected a name (KILL, TERM, INT, SEGV, ABRT)");
     std::string name = signal.Scalar();
@@ -75,7 +76,7 @@ ScheduledKill readKill(const std::string& source, const YAML::Node& e, const std
 }  // namespace
 
 std::vector<ScheduledKill> parseKills(const std::string& yaml_text, const std::string& source,
-                                      const std::vector<int>& aircraft_ids, double duration_s, bool with_bridges) {
+                                      const std::vector<int>& aircraft_ids, double duration_s, bool with_bridges, bool with_uwb) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -87,19 +88,19 @@ std::vector<ScheduledKill> parseKills(const std::string& yaml_text, const std::s
   const YAML::Node list = root["kills"];
   if (!list.IsSequence()) fail(source, list, "expected a list of {at_s, process, signal}");
   if (list.size() > static_cast<size_t>(kMaxKills)) fail(source, list, "more than " + std::to_string(kMaxKills) + " entries");
-  const std::set<std::string> names = killableNames(aircraft_ids, with_bridges);
+  const std::set<std::string> names = killableNames(aircraft_ids, with_bridges, with_uwb);
   for (const auto& e : list) kills.push_back(readKill(source, e, names, duration_s));
   std::stable_sort(kills.begin(), kills.end(), [](const ScheduledKill& a, const ScheduledKill& b) { return a.at_s < b.at_s; });
   return kills;
 }
 
 std::vector<ScheduledKill> loadKills(const std::string& path, const std::vector<int>& aircraft_ids, double duration_s,
-                                     bool with_bridges) {
+                                     bool with_bridges, bool with_uwb) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open scenario file");
   std::stringstream ss;
   ss << in.rdbuf();
-  return parseKills(ss.str(), path, aircraft_ids, duration_s, with_bridges);
+  return parseKills(ss.str(), path, aircraft_ids, duration_s, with_bridges, with_uwb);
 }
 
 }  // namespace glint::swarm

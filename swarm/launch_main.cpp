@@ -504,7 +504,8 @@ int main(int argc, char** argv) {
       throw std::runtime_error("--restart-backoff-max: " + why);
     std::vector<int> ids;
     for (const auto& a : config.aircraft) ids.push_back(a.id);
-    kills = glint::swarm::loadKills(config.scenario_path, ids, config.scenario.duration_s, config.scenario.autopilot.enabled);
+    kills = glint::swarm::loadKills(config.scenario_path, ids, config.scenario.duration_s, config.scenario.autopilot.enabled,
+                                    glint::swarm::usesLinkTrack(config));
     if (config.scenario.numAgents() > glint::sim::kMaxAgents)
       throw std::runtime_error("the scenario has " + std::to_string(config.scenario.numAgents()) +
                                " aircraft: glint-launch starts at most " + std::to_string(glint::sim::kMaxAgents));

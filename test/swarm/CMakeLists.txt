@@ -61,8 +61,9 @@ endif()
 glint_process_test(test_signed_swarm TIMEOUT 240 TOOLS glint-eval glint-replay)
 
 # The devices scenario with --capture (multi-process, in a private network namespace): every drawn
-# range reaches UWB_RANGE through the drivers, and glint-uwb on the captured bytes gives it back.
-glint_process_test(test_devices_capture TIMEOUT 240 TOOLS glint-uwb glint-mavlink)
+# range reaches UWB_RANGE through the drivers, and glint-uwb on the captured bytes gives it back;
+# a killed glint-uwb is restarted.
+glint_process_test(test_devices_capture TIMEOUT 240 TOOLS glint-uwb glint-mavlink DEFINITIONS GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Every process's and tool's command-line checks (bad options: exit code 2 and a reason).
 glint_process_test(test_options TIMEOUT 120 TOOLS glint-replay glint-status)

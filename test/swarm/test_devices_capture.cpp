@@ -3,6 +3,7 @@
 // (RUN/capture/ranges.csv) reaches UWB_RANGE through the drivers live, and glint-uwb reading the
 // run's captured bytes (RUN/capture/linktrack_<i>.bin) afterwards gives the same ranges again:
 // the drawn value to the module's mm, the exchange's time exactly, the other end as responder.
+// And a radio driver killed mid-flight is restarted and its aircraft ranges again.
 #include <gtest/gtest.h>
 
 #include <glint/status_t.hpp>
@@ -133,4 +134,45 @@ TEST_F(InNamespace, DevicesRunEveryDrawnRangeReachesUwbRangeAndTheCaptureGivesIt
   std::printf("%zu drawn exchanges; %lld ranges per path compared (live terminal and capture file), worst %.3f mm\n",
               drawn.size(), static_cast<long long>(compared), worst_mm);
   EXPECT_EQ(compared, static_cast<int64_t>(2 * drawn.size()));  // both ends of every exchange
+}
+
+// A radio driver killed mid-flight is restarted by the launcher and its aircraft ranges again:
+// the devices scenario with a scheduled SIGKILL of glint-uwb-1 at 4 s.
+TEST_F(InNamespace, AKilledRadioDriverIsRestartedAndItsRangesResume) {
+  const std::string dir = ::testing::TempDir() + "/glint_devices_kill_" + std::to_string(getpid());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string scenario = dir + "/devices-kill.yaml";
+  {
+    std::string s = glint::testing::readFile(std::string(GLINT_SOURCE_DIR) + "/config/scenarios/devices.yaml");
+    ASSERT_FALSE(s.empty()) << "no config/scenarios/devices.yaml in " << GLINT_SOURCE_DIR;
+    s.replace(s.find("name: devices"), 13, "name: devices-kill");
+    std::ofstream(scenario) << s << "\nkills:\n  - {at_s: 4, process: glint-uwb-1, signal: KILL}\n";
+  }
+  std::vector<int64_t> utimes_from_1;
+  LcmBus bus(glint::testing::kTestLcmUrl);
+  bus.subscribe<glint::uwb_range_t>("UWB_RANGE", [&](const glint::uwb_range_t& m, const std::string&) {
+    if (m.sender_id == 1) utimes_from_1.push_back(m.utime);
+  }, 100000);
+  RangesBySender unused;  // collectRanges spins the bus; this test keeps its own list
+  Child launch({glint::testing::binDir() + "/glint-launch", "--lcm-url", glint::testing::kTestLcmUrl, "--scenario",
+                scenario, "--agents", "3", "--duration", "10", "--speed", "2", "--no-record", "--out", dir + "/run"},
+               dir + "/run.log");
+  collectRanges(launch, bus, &unused, 90s);
+  ASSERT_EQ(launch.waitExit(10000ms), 0) << launch.output();
+  const auto restarts = glint::testing::readJson(dir + "/run/restarts.json");
+  ASSERT_TRUE(restarts.contains("restarts")) << restarts.dump();
+  EXPECT_EQ(restarts["restarts"]["glint-uwb-1"].get<int>(), 1) << restarts.dump();
+  // Ranges from aircraft 1's radio before the kill and again after it, to the end.
+  ASSERT_FALSE(utimes_from_1.empty());
+  int64_t before = 0, after = 0;
+  for (const int64_t u : utimes_from_1) {
+    if (u < 4000000) ++before;
+    if (u >= 6000000) ++after;
+  }
+  std::printf("aircraft 1's radio: %lld ranges before the kill at 4 s, %lld from 6 s on; last at %.3f s\n",
+              static_cast<long long>(before), static_cast<long long>(after), utimes_from_1.back() * 1e-6);
+  EXPECT_GT(before, 300);  // 2 of 3 exchanges at 250 Hz for ~4 s
+  EXPECT_GT(after, 500);   // 4 s more of them
+  EXPECT_GT(utimes_from_1.back(), 9500000);
 }

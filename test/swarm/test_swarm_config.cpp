@@ -250,6 +250,11 @@ TEST(SwarmConfig, KillsAndFaultsNameTheBridges) {
   ASSERT_EQ(k.size(), 1u);
   EXPECT_EQ(k[0].process, "glint-mavlink-2");
   EXPECT_THROW(glint::swarm::parseKills(kills, "k.yaml", {0, 1, 2, 3, 4}, 60.0), std::runtime_error);
+  // ... and the radio drivers of a scenario with emulated LinkTracks.
+  const std::string uwb_kill = "kills:\n  - {at_s: 5, process: glint-uwb-4}\n";
+  EXPECT_EQ(glint::swarm::parseKills(uwb_kill, "k.yaml", {0, 1, 2, 3, 4}, 60.0, true, /*with_uwb=*/true).at(0).process,
+            "glint-uwb-4");
+  EXPECT_THROW(glint::swarm::parseKills(uwb_kill, "k.yaml", {0, 1, 2, 3, 4}, 60.0, true), std::runtime_error);
   const auto plan = glint::swarm::parseFaultPlan("faults:\n  rules:\n    - {processes: [mavlink], loss: 0.1}\n");
   EXPECT_DOUBLE_EQ(glint::swarm::faultsForProcess(plan, "glint-mavlink-3").loss, 0.1);
   EXPECT_DOUBLE_EQ(glint::swarm::faultsForProcess(plan, "glint-estimator-3").loss, 0.0);
