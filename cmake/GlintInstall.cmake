@@ -10,13 +10,34 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
+# The systemd units from config/systemd into out_dir, ExecStart pointing into bin_dir.
+function(glint_systemd_units out_dir bin_dir)
+  set(GLINT_BINDIR ${bin_dir})
+  file(GLOB templates ${PROJECT_SOURCE_DIR}/config/systemd/*.service.in)
+  foreach(t ${templates})
+    get_filename_component(name ${t} NAME)
+    string(REGEX REPLACE "\\.in$" "" name ${name})
+    configure_file(${t} ${out_dir}/${name} @ONLY)
+  endforeach()
+  file(GLOB targets ${PROJECT_SOURCE_DIR}/config/systemd/*.target)
+  foreach(t ${targets})
+    configure_file(${t} ${out_dir} COPYONLY)
+  endforeach()
+endfunction()
+
 set(GLINT_INSTALL_PROGRAMS
   glint-sim glint-sim-agent glint-agent glint-estimator glint-controller
   glint-launch glint-replay glint-eval glint-status
   glint-trilaterate glint-pose glint-reflect glint-ocam glint-detect glint-import
   glint-mavlink glint-uwb glint-uwb-calibrate glint-camera glint-record)
 install(TARGETS ${GLINT_INSTALL_PROGRAMS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/glint/config COMPONENT runtime)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/glint/config COMPONENT runtime
+        PATTERN systemd EXCLUDE)
+
+# systemd units for an aircraft (docs/aircraft.md): the templates with the installed binaries'
+# folder, into PREFIX/lib/systemd/system (/usr/lib/systemd/system from the .deb).
+glint_systemd_units(${CMAKE_BINARY_DIR}/systemd ${CMAKE_INSTALL_FULL_BINDIR})
+install(DIRECTORY ${CMAKE_BINARY_DIR}/systemd/ DESTINATION lib/systemd/system COMPONENT runtime)
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/plot_run.py ${PROJECT_SOURCE_DIR}/scripts/print_summary.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/glint/scripts COMPONENT runtime)
 install(FILES ${PROJECT_SOURCE_DIR}/LICENSE ${PROJECT_SOURCE_DIR}/README.md

@@ -17,6 +17,7 @@ add_library(glint_runtime STATIC
   log_file.cpp
   log_bus.cpp
   child_process.cpp
+  service_notify.cpp
   signing.cpp
   fault_injector.cpp)
 glint_room(glint_runtime runtime)

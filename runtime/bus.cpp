@@ -88,13 +88,17 @@ LcmBus::~LcmBus() {
   }
 }
 
-void LcmBus::subscribeBytes(const std::string& channel_regex, RawHandler handler, int queue_capacity) {
-  auto sub = std::make_unique<Subscription>();
-  sub->handler = std::move(handler);
+void LcmBus::addSubscription(const std::string& channel_regex, std::unique_ptr<Subscription> sub, int queue_capacity) {
   sub->lcm_subscription = lcm_->subscribe(channel_regex, &Subscription::onRaw, sub.get());
   if (sub->lcm_subscription == nullptr) throw BusError("LCM refused the subscription to " + channel_regex);
   sub->lcm_subscription->setQueueCapacity(queue_capacity);
   subscriptions_.push_back(std::move(sub));
+}
+
+void LcmBus::subscribeBytes(const std::string& channel_regex, RawHandler handler, int queue_capacity) {
+  auto sub = std::make_unique<Subscription>();
+  sub->handler = std::move(handler);
+  addSubscription(channel_regex, std::move(sub), queue_capacity);
 }
 
 void Bus::subscribeRecording(const std::string&, RecordHandler, int) {
@@ -105,10 +109,7 @@ void LcmBus::subscribeRecording(const std::string& channel_regex, RecordHandler 
   if (queue_capacity <= 0) throw BusError("queue capacity for " + channel_regex + " must be positive");
   auto sub = std::make_unique<Subscription>();
   sub->record = std::move(handler);
-  sub->lcm_subscription = lcm_->subscribe(channel_regex, &Subscription::onRaw, sub.get());
-  if (sub->lcm_subscription == nullptr) throw BusError("LCM refused the subscription to " + channel_regex);
-  sub->lcm_subscription->setQueueCapacity(queue_capacity);
-  subscriptions_.push_back(std::move(sub));
+  addSubscription(channel_regex, std::move(sub), queue_capacity);
 }
 
 bool LcmBus::sendBytes(const std::string& channel, const void* data, uint32_t size) {

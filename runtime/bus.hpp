@@ -187,6 +187,7 @@ class LcmBus final : public Bus {
   };
   void fireDueTimers();
   int millisecondsToNextTimer() const;
+  void addSubscription(const std::string& channel_regex, std::unique_ptr<Subscription> sub, int queue_capacity);
 
   std::string url_;
   std::unique_ptr<lcm::LCM> lcm_;

@@ -13,9 +13,36 @@
 
 namespace glint::runtime {
 
-ChildProcess::ChildProcess(std::vector<std::string> argv, std::string log_path)
+namespace {
+
+// This process's environment with the changes applied, as "NAME=value" strings (built before the
+// fork: the child of a threaded parent may only exec).
+std::vector<std::string> childEnvironment(const ChildProcess::Environment& env) {
+  std::vector<std::string> out;
+  for (char** e = environ; e != nullptr && *e != nullptr; ++e) {
+    const std::string entry(*e);
+    const std::string name = entry.substr(0, entry.find('='));
+    bool replaced = false;
+    for (const auto& [key, value] : env) replaced = replaced || key == name;
+    if (!replaced) out.push_back(entry);
+  }
+  for (const auto& [key, value] : env)
+    if (!value.empty()) out.push_back(key + "=" + value);
+  return out;
+}
+
+}  // namespace
+
+ChildProcess::ChildProcess(std::vector<std::string> argv, std::string log_path, const Environment& env)
     : argv_(std::move(argv)), log_path_(std::move(log_path)) {
   if (argv_.empty()) throw std::invalid_argument("ChildProcess: empty argv");
+  std::vector<std::string> environment = childEnvironment(env);
+  std::vector<char*> envp;
+  for (auto& e : environment) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  std::vector<char*> args;
+  for (auto& a : argv_) args.push_back(a.data());
+  args.push_back(nullptr);
   pid_ = fork();
   if (pid_ < 0) throw std::runtime_error("fork failed");
   if (pid_ == 0) {
@@ -28,10 +55,7 @@ ChildProcess::ChildProcess(std::vector<std::string> argv, std::string log_path)
     setpgid(0, 0);  // its own group: a Ctrl-C meant for the parent does not hit it twice
     prctl(PR_SET_PDEATHSIG, SIGTERM);  // and it stops if the parent dies without stopping it
     if (getppid() == 1) _exit(127);    // the parent died before prctl took effect
-    std::vector<char*> args;
-    for (auto& a : argv_) args.push_back(a.data());
-    args.push_back(nullptr);
-    execvp(args[0], args.data());
+    execvpe(args[0], args.data(), envp.data());
     _exit(127);
   }
 }

@@ -6,14 +6,18 @@
 
 #include <chrono>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace glint::runtime {
 
 class ChildProcess {
  public:
-  // Starts argv (argv[0] looked up in PATH when it has no '/'); stdout and stderr go to log_path.
-  ChildProcess(std::vector<std::string> argv, std::string log_path);
+  // Environment changes for the child: NAME=value, or an empty value to remove NAME.
+  using Environment = std::vector<std::pair<std::string, std::string>>;
+  // Starts argv (argv[0] looked up in PATH when it has no '/'); stdout and stderr go to log_path;
+  // the child's environment is this process's with env applied.
+  ChildProcess(std::vector<std::string> argv, std::string log_path, const Environment& env = {});
   ~ChildProcess();  // kills a child still running
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;

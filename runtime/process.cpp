@@ -150,8 +150,18 @@ void Process::publishHeartbeat(int8_t state) {
 
 int Process::run() {
   publishHeartbeat(status_t::STATE_STARTING);
+  // The supervisor's watchdog (glint-launch, systemd): pinged from this loop, so it stops when
+  // the loop hangs; on message time a replay has no supervisor to ping.
+  if (notifier_.enabled() && !bus_->isLog()) {
+    if (notifier_.watchdogUs() > 0) {
+      const auto period = std::chrono::milliseconds(std::max<int64_t>(10, notifier_.watchdogUs() / 4000));
+      bus_->addTimer(period, [this] { notifier_.send("WATCHDOG=1"); });
+    }
+    notifier_.send("READY=1\nSTATUS=" + name_ + " running");
+  }
   g_watchdog_armed = true;
   const int status = bus_->run(&stopFlag());
+  notifier_.send("STOPPING=1");
   g_watchdog_armed = false;
   const itimerval off{};
   ::setitimer(ITIMER_REAL, &off, nullptr);

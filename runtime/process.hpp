@@ -1,6 +1,7 @@
 // What every glint process shares: common options (--lcm-url, --id, --log-level, --swarm-key),
 // spdlog logging tagged with the process and agent id, SIGINT/SIGTERM for a clean stop, the bus,
-// a 1 Hz status heartbeat on STATUS_<NAME>_<id>, and with a swarm key signed messages
+// a 1 Hz status heartbeat on STATUS_<NAME>_<id>, the supervisor's watchdog protocol
+// (runtime/service_notify.hpp: READY=1 and WATCHDOG=1 pings from the loop when $NOTIFY_SOCKET is set), and with a swarm key signed messages
 // (runtime/signing.hpp): everything published is signed, anything unsigned, badly signed or
 // replayed is refused and counted in the status's rejected_inputs.
 #pragma once
@@ -16,6 +17,7 @@
 #include "runtime/bus.hpp"
 #include "runtime/fault_injector.hpp"
 #include "runtime/fault_spec.hpp"
+#include "runtime/service_notify.hpp"
 #include "runtime/signing.hpp"
 
 namespace glint::runtime {
@@ -80,6 +82,7 @@ class Process {
   std::string status_channel_;
   std::string detail_;
   std::function<void()> before_heartbeat_;
+  ServiceNotifier notifier_;  // $NOTIFY_SOCKET: READY, the watchdog pings, STOPPING
   bool degraded_ = false;
   int64_t start_wall_us_ = 0;
   int64_t last_received_ = 0, last_published_ = 0, last_beat_wall_us_ = 0;

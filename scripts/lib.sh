@@ -16,6 +16,7 @@ GLINT_PACKAGES=(
   python3 python3-matplotlib python3-numpy
   xvfb
   nodejs
+  systemd
 )
 
 # What scripts/deb-hosts needs besides (a bare bookworm root; the real interfaces watched).

@@ -63,7 +63,10 @@ def main(path):
                      f"kernel {rec.get('socket_drops')}){why}"))
     r = s.get("restarts") or {}
     if r.get("total"):
-        rows.append(("restarts", ", ".join(f"{k} {v}" for k, v in (r.get("per_process") or {}).items() if v)))
+        hangs = r.get("hangs_per_process") or {}
+        rows.append(("restarts", ", ".join(f"{k} {v}" + (f" ({hangs[k]} hung)" if hangs.get(k) else "")
+                                          for k, v in (r.get("per_process") or {}).items() if v)))
+        rows.append(("  of them after a hang", f"{r.get('hangs', 0)} (the watchdog: no ping from the process's loop)"))
         for k in r.get("recovery") or []:
             rows.append((f"  {k.get('process')} killed at {fmt(k.get('killed_at_s'), ' s')}",
                          f"output back {fmt(k.get('output_back_after_s'), ' s')}, error within 10 % of the others' "

@@ -27,7 +27,7 @@ namespace {
 
 const std::map<std::string, int>& signalsByName() {
   static const std::map<std::string, int> names{
-      {"KILL", SIGKILL}, {"TERM", SIGTERM}, {"INT", SIGINT}, {"SEGV", SIGSEGV}, {"ABRT", SIGABRT}};
+      {"KILL", SIGKILL}, {"TERM", SIGTERM}, {"INT", SIGINT}, {"SEGV", SIGSEGV}, {"ABRT", SIGABRT}, {"STOP", SIGSTOP}};
   return names;
 }
 
@@ -62,11 +62,11 @@ ScheduledKill readKill(const std::string& source, const YAML::Node& e, const std
                                                    "glint-controller-N, with an autopilot glint-mavlink-N, with emulated radios glint-uwb-N, "
                                                    "for its aircraft N)");
   if (signal) {
-    if (!signal.IsScalar()) fail(source, signal, "signal: expected a name (KILL, TERM, INT, SEGV, ABRT)");
+    if (!signal.IsScalar()) fail(source, signal, "signal: expected a name (KILL, TERM, INT, SEGV, ABRT, STOP)");
     std::string name = signal.Scalar();
     if (name.rfind("SIG", 0) == 0) name = name.substr(3);
     const auto it = signalsByName().find(name);
-    if (it == signalsByName().end()) fail(source, signal, "signal '" + signal.Scalar() + "' is not KILL, TERM, INT, SEGV or ABRT");
+    if (it == signalsByName().end()) fail(source, signal, "signal '" + signal.Scalar() + "' is not KILL, TERM, INT, SEGV, ABRT or STOP");
     k.signal = it->second;
     k.signal_name = it->first;
   }

@@ -8,7 +8,8 @@
 // process: one of the aircraft's processes (glint-agent-N, glint-estimator-N, glint-controller-N,
 // glint-mavlink-N in a scenario with an autopilot, glint-uwb-N with emulated radios; N one of the
 // scenario's aircraft); the simulator is the swarm's clock and is not killed.
-// signal: KILL, TERM, INT, SEGV or ABRT. at_s: seconds after the first TRUTH, in (0, duration_s].
+// signal: KILL, TERM, INT, SEGV, ABRT or STOP (a hang: the process stays, its loop stops; the
+// launcher's watchdog finds it, swarm/supervised_set.hpp). at_s: seconds after the first TRUTH, in (0, duration_s].
 // The file is hostile input like any other: unknown keys, wrong types, non-finite times, names
 // of processes that do not exist and lists longer than kMaxKills are refused with file:line.
 #pragma once

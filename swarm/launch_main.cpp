@@ -64,6 +64,7 @@ struct LaunchOptions {
   std::string out_dir;
   bool capture = false;  // the emulated devices' bytes into RUN/capture
   std::string recorder = "glint-record";  // or lcm-logger
+  double hang_timeout_s = 2.0;  // a supervised process silent on its watchdog this long is restarted
   double tau_s = 0.0;  // > 0: override the swarm's forgetting time
   double rejoin_after_s = -1.0;  // >= 0: override every estimator's rejoin silence
   bool record = true;
@@ -146,7 +147,9 @@ class Launcher {
   Launcher(const LaunchOptions& opt, glint::swarm::SwarmConfig config, std::string url)
       : opt_(opt), config_(std::move(config)), url_(std::move(url)),
         bin_dir_(fs::canonical("/proc/self/exe").parent_path().string()),
-        set_(opt.restart, (fs::path(opt.out_dir) / "logs").string()) {}
+        set_(opt.restart, (fs::path(opt.out_dir) / "logs").string()) {
+    set_.setHangTimeout(opt.hang_timeout_s);
+  }
 
   // Testing: the scenario's faults, over the launcher's own --fault-* (which go to every process).
   void setFaults(glint::swarm::FaultPlan plan, glint::runtime::FaultSpec base) {
@@ -313,6 +316,9 @@ void parse(CLI::App& app, LaunchOptions& opt) {
                  "with the scenario's autopilot: the IPv4 address of the simulator's host, where the emulated autopilots "
                  "listen and every host's bridges send (default: the scenario's autopilot.address)")
       ->check(CLI::ValidIPV4);
+  app.add_option("--hang-timeout", opt.hang_timeout_s,
+                 "restart a process whose loop stopped pinging its watchdog for this long, s (wall clock; 0: off)")
+      ->check(glint::runtime::cli::InRange(0.0, 3600.0));
   app.add_option("--restart-budget", opt.restart.budget, "restarts allowed per process over the run (0: a death fails the run)")
       ->check(CLI::Range(0, 1000));
   app.add_option("--restart-backoff", opt.restart.backoff_initial_s, "wait before the first restart of a series, s (doubling; default 0.1)")

@@ -51,7 +51,7 @@ void readEvents(const json& j, std::vector<KillRecord>* kills, std::map<std::str
 
 json restartsSummary(const std::string& path, const std::map<std::string, std::vector<int64_t>>& output_utimes,
                      int64_t t0_utime, const RunReport& report) {
-  json out = {{"total", 0}, {"per_process", json::object()}};
+  json out = {{"total", 0}, {"per_process", json::object()}, {"hangs", 0}, {"hangs_per_process", json::object()}};
   if (path.empty()) return out;
   json j;
   try {
@@ -61,6 +61,9 @@ json restartsSummary(const std::string& path, const std::map<std::string, std::v
     if (!j.is_object()) throw std::runtime_error("not a JSON object");
     if (j.contains("total") && j["total"].is_number_integer()) out["total"] = j["total"];
     if (j.contains("restarts") && j["restarts"].is_object()) out["per_process"] = j["restarts"];
+    // Restarts after a hang (the watchdog), apart from the crashes.
+    if (j.contains("total_hangs") && j["total_hangs"].is_number_integer()) out["hangs"] = j["total_hangs"];
+    if (j.contains("hangs") && j["hangs"].is_object()) out["hangs_per_process"] = j["hangs"];
     for (const char* key : {"policy", "events", "kills"})
       if (j.contains(key)) out[key] = j[key];
   } catch (const std::exception& e) {

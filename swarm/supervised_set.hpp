@@ -12,11 +12,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "runtime/child_process.hpp"
+#include "runtime/service_notify.hpp"
 #include "swarm/supervisor.hpp"
 
 namespace glint::swarm {
@@ -24,6 +26,11 @@ namespace glint::swarm {
 class SupervisedSet {
  public:
   SupervisedSet(RestartPolicy policy, std::string log_dir);
+  // Hang detection (0: off): every supervised process gets its own notify socket
+  // (runtime/service_notify.hpp) and a watchdog of this period; one silent longer (a loop that
+  // hangs, SIGSTOP) is killed with SIGKILL and restarted like a death, counted as a hang. Before its
+  // READY=1 a process has max(start_grace_s, hang_timeout_s) to start.
+  void setHangTimeout(double hang_timeout_s, double start_grace_s = 10.0);
 
   // Starts a process now. supervised: restarted when it dies; ends_run: its exit with code 0 ends
   // the run normally (the simulator at the end of the scenario).
@@ -42,7 +49,8 @@ class SupervisedSet {
   // stop cleanly, named with why.
   std::vector<std::string> stopAll();
 
-  nlohmann::json record() const;  // restarts.json
+  nlohmann::json record() const;  // restarts.json (with "hangs" per process and "total_hangs")
+  int totalHangs() const;
   std::vector<std::string> names() const;
   nlohmann::json argvByName() const;  // every process's command line as started (processes.json)
   size_t size() const { return entries_.size(); }
@@ -58,12 +66,20 @@ class SupervisedSet {
     double restart_at_s = 0.0;
     bool handled = false;      // its death was seen (and restarted, or reported)
     bool fatal = false;        // its death ended the run
+    std::unique_ptr<runtime::NotifyListener> notify;  // with hang detection
+    double alive_at_s = 0.0;   // its last READY or WATCHDOG ping (or its start)
+    bool ready = false;
+    bool hung = false;         // killed for silence: its death is a hang
+    double silent_s = 0.0;
   };
+  void watch(Entry& e, double now_s, double sim_s);
   void launch(Entry& e, const std::string& log_name, double now_s);
 
   Supervisor supervisor_;
   std::string log_dir_;
   std::vector<Entry> entries_;
+  double hang_timeout_s_ = 0.0, start_grace_s_ = 10.0;
+  std::map<std::string, int> hangs_;
   nlohmann::json events_ = nlohmann::json::array();
   nlohmann::json kills_ = nlohmann::json::array();
 };

@@ -8,3 +8,10 @@ set_tests_properties(install.ConsumerBuildsAgainstMovedPrefix PROPERTIES TIMEOUT
 # The root scripts/deb-hosts installed the .deb into (apt, a bare bookworm): skipped when absent.
 add_test(NAME install.DebRootRunsInstalled COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_deb_root.sh)
 set_tests_properties(install.DebRootRunsInstalled PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 LABELS deb)
+
+# The systemd units (config/systemd): systemd-analyze verify on each, its ExecStart pointing at
+# this build's binaries (skipped without systemd).
+glint_systemd_units(${CMAKE_CURRENT_BINARY_DIR}/systemd-units ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+add_test(NAME install.SystemdUnitsVerify
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_systemd_units.sh ${CMAKE_CURRENT_BINARY_DIR}/systemd-units)
+set_tests_properties(install.SystemdUnitsVerify PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)

@@ -103,9 +103,13 @@ TEST(RecordWriter, RotatesBySizeAndByTimeAndLosesNothingAcrossFiles) {
     std::size_t total = 0;
     int64_t next = 0;
     for (const auto& f : files) {
-      if (sized) EXPECT_LE(fs::file_size(f), 100000u) << f;
+      if (sized) {
+        EXPECT_LE(fs::file_size(f), 100000u) << f;
+      }
       const auto records = readAll(f);
-      if (!sized) EXPECT_EQ(records.size(), 100u) << f;  // one second of records per file
+      if (!sized) {
+        EXPECT_EQ(records.size(), 100u) << f;  // one second of records per file
+      }
       for (const auto& r : records) EXPECT_EQ(r.timestamp_us, int64_t{10000} * next++);
       total += records.size();
     }

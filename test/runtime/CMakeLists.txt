@@ -17,6 +17,14 @@ if(GLINT_BUILD_BENCHMARKS)
   target_link_libraries(bench_signing PRIVATE glint_runtime benchmark::benchmark)
 endif()
 
+# The watchdog protocol (sd_notify): notifier and listener, and a glint process against the test as
+# its stand-in supervisor.
+add_executable(test_service_notify test_service_notify.cpp)
+target_link_libraries(test_service_notify PRIVATE glint_runtime GTest::gtest_main)
+target_compile_definitions(test_service_notify PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(test_service_notify glint-controller)
+gtest_discover_tests(test_service_notify DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+
 # Every live process type under a flood of hostile messages (one test per process type, each in
 # its own network namespace, so that ctest -j runs them side by side).
 add_executable(test_fuzz_processes test_fuzz_processes.cpp)

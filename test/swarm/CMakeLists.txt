@@ -86,6 +86,11 @@ add_executable(test_fault_plan test_fault_plan.cpp)
 target_link_libraries(test_fault_plan PRIVATE glint_swarm glint_eval GTest::gtest_main)
 gtest_discover_tests(test_fault_plan DISCOVERY_TIMEOUT 30)
 
+# Hung processes: each kind stopped with SIGSTOP is found by its watchdog and restarted
+# (multi-process, in a namespace).
+glint_process_test(test_hang TIMEOUT 120 TOOLS glint-mavlink glint-uwb
+  DEFINITIONS GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # A live swarm with injected faults: loss, and the leader silent (multi-process, in a namespace).
 glint_process_test(test_faulty_swarm TIMEOUT 120 TOOLS glint-eval
   DEFINITIONS GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

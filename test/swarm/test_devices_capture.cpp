@@ -85,6 +85,10 @@ TEST_F(InNamespace, DevicesRunEveryDrawnRangeReachesUwbRangeAndTheCaptureGivesIt
                dir + ".log");
   collectRanges(launch, bus, &live, 90s);
   ASSERT_EQ(launch.waitExit(10000ms), 0) << launch.output();
+  // Fault-free: nothing restarted, nothing taken for hung by the watchdog.
+  const auto restarts = glint::testing::readJson(dir + "/restarts.json");
+  EXPECT_EQ(restarts["total"], 0) << restarts.dump();
+  EXPECT_EQ(restarts["total_hangs"], 0) << restarts.dump();
 
   const auto drawn = readDrawn(dir + "/capture/ranges.csv");
   ASSERT_GT(drawn.size(), 1000u) << "no ranges.csv, a bad header or a bad row";
