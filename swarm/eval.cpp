@@ -26,18 +26,6 @@ double unwrapNext(double prev_unwrapped_rad, double raw_rad) {
 
 }  // namespace
 
-double wrapAngle(double angle_rad) {
-  if (!std::isfinite(angle_rad)) return angle_rad;
-  double a = std::fmod(angle_rad + kPi, 2.0 * kPi);  // (-2pi, 2pi)
-  if (a <= 0.0) a += 2.0 * kPi;                      // (0, 2pi]
-  return a - kPi;                                    // (-pi, pi]
-}
-
-Eigen::Vector3d rotZ(double yaw_rad, const Eigen::Vector3d& v) {
-  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
-  return {c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z()};
-}
-
 // ---------------------------------------------------------------------------------------------
 
 TruthTrack::TruthTrack(std::vector<TruthSample> samples, double max_gap_s)

@@ -16,16 +16,17 @@
 
 #include <Eigen/Core>
 
+#include "geometry/rotation.hpp"
+
 namespace glint::eval {
 
 // ---------------------------------------------------------------------------------------------
 // Basics
 // ---------------------------------------------------------------------------------------------
 
-// Angle wrapped to (-pi, pi].
-double wrapAngle(double angle_rad);
-// v rotated about z by yaw_rad (Rz(yaw) v).
-Eigen::Vector3d rotZ(double yaw_rad, const Eigen::Vector3d& v);
+// Angle wrapped to (-pi, pi]; v rotated about z by yaw_rad (Rz(yaw) v): the geometry room's.
+using geometry::rotZ;
+using geometry::wrapAngle;
 
 // ---------------------------------------------------------------------------------------------
 // Truth

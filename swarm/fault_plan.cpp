@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "geometry/rotation.hpp"  // splitmix64
 #include "sim/scenario.hpp"
 #include "swarm/process_names.hpp"
 
@@ -101,12 +102,6 @@ FaultRule parseRule(const Reader& r, const YAML::Node& n, const std::string& f) 
   return rule;
 }
 
-uint64_t mix(uint64_t x) {  // SplitMix64
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
 
 uint64_t fnv1a(const std::string& s) {
   uint64_t h = 0xcbf29ce484222325ull;
@@ -190,7 +185,7 @@ runtime::FaultSpec faultsFor(const FaultPlan& plan, const std::string& kind, int
   }
   // Each process its own stream: the same plan gives every process the same draws, run after run.
   const uint64_t seed = from_plan ? plan.seed : base.seed;
-  s.seed = mix(seed ^ mix(fnv1a(kind) ^ static_cast<uint64_t>(id + 1))) >> 11;  // < 2^53: exact in YAML/JSON
+  s.seed = geometry::splitmix64(seed ^ geometry::splitmix64(fnv1a(kind) ^ static_cast<uint64_t>(id + 1))) >> 11;  // < 2^53: exact in YAML/JSON
   if (const std::string why = runtime::checkFaultSpec(s); !why.empty())
     throw sim::ScenarioError("faults of " + kind + (id >= 0 ? " " + std::to_string(id) : "") + ": " + why);
   return s;

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "sanity/time_gate.hpp"
+#include "runtime/multicast_route.hpp"
 
 namespace glint::swarm {
 
@@ -33,9 +34,8 @@ int udpmTtl(const std::string& url);
 // not udpm:// (memq:// and file:// have no network to cross).
 std::string withTtl(const std::string& url, int ttl);
 
-// The interface the route covering LCM's group 239.255.76.67 goes out of ("" when there is none or
-// /proc/net/route cannot be read); the most specific route wins.
-std::string multicastRouteInterface(const std::string& proc_net_route = "/proc/net/route");
+// The interface the route covering LCM's group goes out of: runtime::multicastRouteInterface.
+using runtime::multicastRouteInterface;
 
 // A host without the simulator: waits for the simulator's time (TRUTH, or its own aircraft's
 // ODOM_<i>, both on the simulator's message time) and follows it to the scenario's end. Message
