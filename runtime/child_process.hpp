@@ -15,8 +15,8 @@ class ChildProcess {
  public:
   // Environment changes for the child: NAME=value, or an empty value to remove NAME.
   using Environment = std::vector<std::pair<std::string, std::string>>;
-  // Starts argv (argv[0] looked up in PATH when it has no '/'); stdout and stderr go to log_path;
-  // the child's environment is this process's with env applied.
+  // Starts argv (argv[0] looked up in PATH when it has no '/'); stdout and stderr go to log_path
+  // (empty: this process's own); the child's environment is this process's with env applied.
   ChildProcess(std::vector<std::string> argv, std::string log_path, const Environment& env = {});
   ~ChildProcess();  // kills a child still running
   ChildProcess(const ChildProcess&) = delete;

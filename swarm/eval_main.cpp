@@ -17,10 +17,6 @@
 // scores only what is left; --tolerate-corrupt accepts that with exit 0). A last record cut off (a
 // logger stopped mid-write) is a truncated tail, not corruption: a warning, summary.json's
 // truncated_tail_bytes, exit 0.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -47,6 +43,8 @@
 #include <glint/truth_t.hpp>
 
 #include "geometry/line_of_sight.hpp"
+#include "runtime/child_process.hpp"
+#include "runtime/cli_checks.hpp"
 #include "runtime/data_dir.hpp"
 #include "runtime/log_bus.hpp"
 #include "runtime/signing.hpp"
@@ -64,8 +62,6 @@
 #ifndef GLINT_SCRIPTS_DIR
 #define GLINT_SCRIPTS_DIR "scripts"
 #endif
-
-extern char** environ;
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -285,26 +281,16 @@ void writeJson(const fs::path& path, const json& j) {
   if (!out) throw std::runtime_error("cannot write " + path.string());
 }
 
-// Runs argv (searched on PATH) and waits; the exit code, or -1 if it could not start or was killed.
+// Runs argv (searched on PATH) and waits (at most 10 minutes); the exit code (127: it could not
+// start), or -1 if it was killed or timed out. quiet: its output to /dev/null, else to ours.
 int runProgram(const std::vector<std::string>& args, bool quiet) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  if (quiet) {
-    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  try {
+    glint::runtime::ChildProcess child(args, quiet ? "/dev/null" : "");
+    const int code = child.waitExit(std::chrono::minutes(10));
+    return code < 0 ? -1 : code;
+  } catch (const std::exception&) {
+    return -1;
   }
-  pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return -1;
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return -1;
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 // A Python 3 with matplotlib and numpy: $GLINT_PYTHON, else python3 on PATH, else /usr/bin/python3
@@ -846,12 +832,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-plots", options.no_plots, "write JSON and CSV only");
   app.add_flag("--tolerate-corrupt", options.tolerate_corrupt,
                "exit 0 even when corrupt records or undecodable messages were skipped (default: exit 3)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
-  }
+  if (const int code = glint::runtime::cli::parse(app, argc, argv); code >= 0) return code;
   try {
     return run(options);
   } catch (const std::exception& e) {

@@ -265,12 +265,7 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", opt.quiet, "no progress bar, no summary line, no warnings");
   app.add_flag("--tolerate-corrupt", opt.tolerate_corrupt,
                "exit 0 even when corrupt records or undecodable messages were skipped (default: exit 3)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
+  if (const int code = glint::runtime::cli::parse(app, argc, argv); code >= 0) return code;
   if (opt.tau_s > 0) opt.overrides.tau_s = opt.tau_s;
   spdlog::set_level(opt.quiet ? spdlog::level::err : spdlog::level::warn);
   if (fs::exists(opt.out_path) && fs::equivalent(opt.in_path, opt.out_path)) {

@@ -81,12 +81,7 @@ int main(int argc, char** argv) {
   app.add_option("--odometry-noise", miluv.odometry_noise_mps,
                  "miluv: white noise on the mocap-derived velocity, m/s per axis (default 0.05)")
       ->check(glint::runtime::cli::InRange(0.0, 1.0));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
-  }
+  if (const int code = glint::runtime::cli::parse(app, argc, argv); code >= 0) return code;
   if (format == "mavlink") return importMavlink(src, out, capture, aircraft);
   miluv.seed = static_cast<uint64_t>(seed);
   glint::importers::Dataset d;
