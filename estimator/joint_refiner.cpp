@@ -344,9 +344,8 @@ class NormalEquations {
 };
 
 // The factorisation of the damped normal equations (positive definite: the damping and the bias
-// prior see to it) by 6×6 blocks (estimator/block_cholesky.hpp), one ordering per solve. It
-// replaced a dense Cholesky up to 160 unknowns and Eigen's SimplicialLDLT above: bench_scale
-// (ms per observer-second, same session) 5.4 → 5.1 at N = 20, 12.0 → 8.7 at N = 40.
+// prior see to it) by 6×6 blocks (estimator/block_cholesky.hpp), one ordering per solve: faster
+// than a dense Cholesky and than Eigen's SimplicialLDLT at every swarm size measured (docs/scale.md).
 class Factorisation {
  public:
   explicit Factorisation(const BlockPattern& pattern) : blocks_(pattern.blocks(), pattern.offdiagonalBlocks()) {}

@@ -39,7 +39,7 @@ inline constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
 // Reflectance of unpolarised light at a smooth interface (Eq. 1 with its squares restored,
 // Snell's law for the transmission angle). Total internal reflection gives 1.
-using glint::vision::fresnelReflectance;  // vision/fresnel.hpp
+using glint::geometry::fresnelReflectance;  // geometry/fresnel.hpp
 
 // The direct cone's half-widths (alpha_d vertical, v_d horizontal).
 enum class DirectConeMode {

@@ -11,6 +11,23 @@
 
 namespace glint::estimator {
 
+const char* toString(PoseOrigin origin) {
+  switch (origin) {
+    case PoseOrigin::kJoint: return "joint";
+    case PoseOrigin::kPairwise: return "pairwise";
+    case PoseOrigin::kJointOff: return "joint off";
+    case PoseOrigin::kStale: return "stale";
+    case PoseOrigin::kNeighbourVelocityLate: return "neighbour velocity late";
+    case PoseOrigin::kRestartedNoJointStart: return "restarted: no joint start yet";
+    case PoseOrigin::kNoPairwiseStart: return "no pairwise estimate to start from";
+    case PoseOrigin::kTooFewRanges: return "too few ranges";
+    case PoseOrigin::kJointCostWorse: return "joint cost worse than pairwise";
+    case PoseOrigin::kJointNotConverged: return "joint not converged";  // still walking to its optimum: its heading prior is kept
+    case PoseOrigin::kRestartedPairwiseNotTrusted: return "restarted: pairwise not yet trusted";
+  }
+  return "?";
+}
+
 SwarmEstimator::SwarmEstimator(int self_id, SwarmEstimatorParams params)
     : self_id_(self_id), params_(std::move(params)) {
   if (!makePairwiseEstimator(params_.kind, params_.pairwise))
@@ -251,7 +268,7 @@ std::vector<NeighbourPose> SwarmEstimator::estimates(int64_t now_utime) {
     const auto any = newest_range_utime_.find(id);
     const int64_t newest = std::max(last, any != newest_range_utime_.end() ? any->second : int64_t{-1});
     n.stale = last < 0 || now_utime - newest > stale_us || silent;
-    n.source = params_.joint ? "pairwise" : "joint off";
+    n.origin = params_.joint ? PoseOrigin::kPairwise : PoseOrigin::kJointOff;
     out.push_back(n);
   }
   // The pairwise solve (AML: a full heading search) is only run when its result is used: always
@@ -304,7 +321,7 @@ void SwarmEstimator::selectJointCandidates(const std::function<void(size_t)>& en
     NeighbourPose& n = (*out)[k];
     jp->out_index[n.id] = k;
     if (n.stale) {
-      n.source = "stale";
+      n.origin = PoseOrigin::kStale;
       // A restarted estimator's resumed solution waits for the pair's first range after the restart.
       if (!(resume_trust_us_ > 0 && pairs_.at(n.id).last_range_utime < 0)) {
         joint_memory_.erase(n.id);
@@ -313,17 +330,17 @@ void SwarmEstimator::selectJointCandidates(const std::function<void(size_t)>& en
       continue;
     }
     if (tracks_.at(n.id).covered_utime < self_track.covered_utime - max_lag_us) {
-      n.source = "neighbour velocity late";
+      n.origin = PoseOrigin::kNeighbourVelocityLate;
       continue;
     }
     if (!joint_memory_.count(n.id)) {
       if (resume_trust_us_ > 0) {  // a restarted estimator's young pairwise estimate is no start
-        n.source = "restarted: no joint start yet";
+        n.origin = PoseOrigin::kRestartedNoJointStart;
         continue;
       }
       ensure_pairwise(k);
       if (!n.pose.valid) {
-        n.source = "no pairwise estimate to start from";
+        n.origin = PoseOrigin::kNoPairwiseStart;
         continue;
       }
     }
@@ -397,7 +414,7 @@ void SwarmEstimator::gatherJointRanges(std::vector<NeighbourPose>* out, JointPro
     std::vector<int> kept;
     for (size_t k = 0; k < ids.size(); ++k) {
       if (jp->counts[k + 1] >= params_.joint_min_ranges) kept.push_back(ids[k]);
-      else (*out)[jp->out_index[ids[k]]].source = "too few ranges";
+      else (*out)[jp->out_index[ids[k]]].origin = PoseOrigin::kTooFewRanges;
     }
     const bool stable = kept.size() == ids.size();
     ids = kept;
@@ -547,7 +564,7 @@ bool SwarmEstimator::carryJoint(JointProblem* jp, std::vector<NeighbourPose>* ou
     NeighbourPose& n = (*out)[jp->out_index.at(jp->ids[a])];
     n.joint = true;
     n.utime = t_n;
-    n.source = "joint";
+    n.origin = PoseOrigin::kJoint;
     n.pose.valid = true;
     n.pose.p_m = states[a].p_m;
     n.pose.yaw_rad = std::fmod(states[a].yaw_rad + 2 * M_PI, 2 * M_PI);
@@ -583,8 +600,6 @@ std::vector<JointAgentState> SwarmEstimator::jointStart(const JointProblem& jp,
 // A restart that turns a heading by more than this has found another basin (the mirror image, a
 // neighbour turned round): its heading prior goes. Smaller moves are the same basin's optimum.
 constexpr double kHeadingBasinRad = 0.2;
-// NeighbourPose::source of a solve still walking to its optimum (its heading prior is kept).
-constexpr const char* kJointNotConverged = "joint not converged";
 
 bool SwarmEstimator::restartJoint(const JointProblem& jp, const std::function<void(size_t)>& ensure_pairwise,
                                   std::vector<NeighbourPose>* out, JointRefinerParams* rp,
@@ -656,7 +671,7 @@ void SwarmEstimator::updateHeadingPriors(const JointProblem& jp, const JointResu
     // inconsistent for a few seconds, lose every heading at once and jump to another basin
     // (relative error 0.6 -> 5.4 m).
     if (!n.joint) {
-      if (n.source != kJointNotConverged) heading_memory_.erase(id);
+      if (n.origin != PoseOrigin::kJointNotConverged) heading_memory_.erase(id);
       continue;
     }
     HeadingMemory& hm = heading_memory_[id];
@@ -702,7 +717,7 @@ void SwarmEstimator::publishJoint(const JointProblem& jp, const JointRefiner& re
       const double cost_pairwise = n.pose.valid ? refiner.observerPairCost(ranges, pw, a + 1)
                                                 : std::numeric_limits<double>::infinity();
       if (cost_joint > params_.joint_fallback_cost_ratio * cost_pairwise + params_.joint_fallback_cost_slack) {
-        n.source = "joint cost worse than pairwise";
+        n.origin = PoseOrigin::kJointCostWorse;
         // The next solve starts this neighbour from its pairwise estimate and the others from
         // their solution (dropping its memory made the next solve cold for the whole swarm).
         joint_memory_[id] = JointMemory{pw[a].p_m, pw[a].yaw_rad, Eigen::Vector2d::Zero(), jp.t_n, jp.cum_now[0],
@@ -721,13 +736,13 @@ void SwarmEstimator::publishJoint(const JointProblem& jp, const JointRefiner& re
     // A warm-started solve runs a few iterations per call and so tracks the optimum over calls:
     // only a large last step means it is still far from it.
     if (!res.converged && res.last_step > params_.joint_tracking_step) {
-      n.source = kJointNotConverged;
+      n.origin = PoseOrigin::kJointNotConverged;
       continue;
     }
     n.joint = true;
     last_joint_ids_.push_back(id);
     n.utime = jp.t_n;
-    n.source = "joint";
+    n.origin = PoseOrigin::kJoint;
     n.pose.valid = true;
     n.pose.p_m = solution[a].p_m;
     n.pose.yaw_rad = std::fmod(solution[a].yaw_rad + 2 * M_PI, 2 * M_PI);

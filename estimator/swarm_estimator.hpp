@@ -54,6 +54,23 @@ struct AgentStateSample {
   std::map<int, Eigen::Vector3d> tags_m;             // its antennas: tag id → lever arm, body frame (m)
 };
 
+// Where a neighbour's pose came from: the joint refinement, or why the pairwise estimate stands.
+enum class PoseOrigin {
+  kJoint,
+  kPairwise,                   // joint on, not (yet) solved for this neighbour
+  kJointOff,
+  kStale,
+  kNeighbourVelocityLate,
+  kRestartedNoJointStart,      // a restarted estimator before its first joint solve
+  kNoPairwiseStart,            // the joint solve has no pairwise estimate to start from
+  kTooFewRanges,
+  kJointCostWorse,             // the joint solution fits the own ranges worse than the pairwise one
+  kJointNotConverged,
+  kRestartedPairwiseNotTrusted,  // a restarted estimator's young pairwise estimate
+};
+// One name per origin, for logs, status details and tests ("joint", "too few ranges", ...).
+const char* toString(PoseOrigin origin);
+
 struct NeighbourPose {
   int id = 0;
   PoseEstimate pose;     // j relative to the observer, in L_observer; joint: at t_N, the latest time
@@ -62,7 +79,7 @@ struct NeighbourPose {
   double age_s = 0.0;    // message time since the newest range with this neighbour
   bool joint = false;    // pose from the joint refinement; false: the pairwise estimate
   int64_t utime = -1;    // µs, message time the pose refers to (joint: t_N); -1: the time asked for
-  std::string source;    // "joint", or why the pairwise estimate is used ("joint off", "too few ranges", ...)
+  PoseOrigin origin = PoseOrigin::kPairwise;
 };
 
 // What a restarted estimator resumes from (estimator/checkpoint.hpp stores it; what is kept and
@@ -137,10 +154,9 @@ struct SwarmEstimatorParams {
   double joint_robust_k_sigma = 3.0;  // Cauchy scale in range σ (pairwise.range_sigma_m)
   double joint_height_sigma_m = 0.05; // noise of h_j − h_i; ≤ 0 ignores the heights
   // Forgetting of the heights (s; ≤ 0: the ranges' joint_tau_s). A height is measured, not
-  // integrated: the vertical odometry has a bias the model has no unknown for, and weighted over
-  // the whole window the heights fitted a drifting relative height (a recorded reflection-indoor
-  // run: the UWB z error grew to 0.25 m over 60 s with the latest heights 2 cm off). At 2 s the
-  // UWB z MAE went 0.134 → 0.061 m there, 0.062 → 0.021 m in formation-converge.
+  // integrated: the vertical odometry has a bias the model has no unknown for, so the latest
+  // heights must weigh most, or the window fits a drifting relative height (docs/fusion.md: the
+  // measurements behind 2 s).
   double joint_height_tau_s = 2.0;
   // Heading memory beyond the window: a hovering swarm's headings are observed mostly while it
   // moves (take-off, gathering), and that information left a sliding window for good; the

@@ -130,7 +130,7 @@ void SwarmEstimator::gateWhileResuming(std::vector<NeighbourPose>* out) {
   for (auto& n : *out) {
     if (n.joint || !n.pose.valid) continue;
     n.pose.valid = false;
-    n.source = "restarted: pairwise not yet trusted";
+    n.origin = PoseOrigin::kRestartedPairwiseNotTrusted;
   }
 }
 

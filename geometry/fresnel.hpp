@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-namespace glint::vision {
+namespace glint::geometry {
 
 inline double fresnelReflectance(double incidence_rad, double n_incident, double n_transmit) {
   const double ci = std::cos(incidence_rad);
@@ -19,4 +19,4 @@ inline double fresnelReflectance(double incidence_rad, double n_incident, double
   return 0.5 * (rs * rs + rp * rp);
 }
 
-}  // namespace glint::vision
+}  // namespace glint::geometry

@@ -228,7 +228,7 @@ std::vector<TransmitterState> transmittersFromTruth(const TruthEvent& truth, int
 // Unpolarised Fresnel reflectance R = (r_s^2 + r_p^2) / 2 from medium n_i into n_t at incidence
 // angle incidence_rad (from the normal), Snell's law for the transmitted angle; 1 under total
 // internal reflection.
-using glint::vision::fresnelReflectance;  // vision/fresnel.hpp
+using glint::geometry::fresnelReflectance;  // geometry/fresnel.hpp
 // The UVDAR simulator's LED intensity: max(0, cos_angle) (1.34 + 31.47 / (d + 0.0154)^2).
 double uvdarIntensity(double distance_m, double cos_angle);
 // R_world_body for Z-Y-X (yaw, pitch, roll).

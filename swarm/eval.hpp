@@ -1,7 +1,7 @@
 // Offline evaluation of a recorded run (paper 001, Sec. IV): the relative localization error
 // (Eq. 33), the relative heading error, the formation control error (Eq. 34), moving averages,
 // the convergence time and per-axis mean absolute errors. Plain C++ over Eigen; no LCM here
-// (glint-eval, sim/tools/eval_main.cpp, reads the log and fills these structs).
+// (glint-eval, swarm/eval_main.cpp, reads the log and fills these structs).
 //
 // Frames: W the simulator's world frame (gravity-aligned, z up); L_i aircraft i's odometry frame,
 // gravity-aligned with heading frame_yaw_i in W, so x_W = Rz(frame_yaw_i) x_{L_i};

@@ -3,7 +3,7 @@
 // The offline evaluation of a recorded run (paper 001, Sec. IV): reads an lcm-logger log
 // (TRUTH, REL_POSE_<i>, FORMATION, STATUS_*), computes the relative localization error (Eq. 33),
 // the relative heading error, the formation control error (Eq. 34), the convergence time and the
-// per-source, per-axis mean absolute errors (sim/eval.hpp), and writes into DIR (default: the
+// per-source, per-axis mean absolute errors (swarm/eval.hpp), and writes into DIR (default: the
 // log's folder) summary.json, relative_error.csv, errors_over_time.csv, formation_error.csv,
 // trajectories.csv and, unless --no-plots, PNG plots made by scripts/plot_run.py.
 //

@@ -112,7 +112,8 @@ std::optional<Eigen::Matrix3d> OwnHeading::rotationAt(int64_t utime, double max_
   }
   const double yaw_rad = yaw_rad_ + yaw_rate_radps_ * std::clamp(dt_s, -0.2, 0.2);
   // Eigen's angle-axis matrix rather than geometry::yawRotation: its (2,2) entry is (1 - cos) + cos,
-  // not always exactly 1, and the published estimates are kept bit for bit as before.
+  // not always exactly 1, and the recorded replays that tests compare byte for byte were made
+  // with this one.
   return Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 

@@ -89,7 +89,9 @@ void BM_PoseUpdate(benchmark::State& st) {
 }
 BENCHMARK(BM_PoseUpdate);
 
-void BM_PoseFullSolve(benchmark::State& st) {
+// estimate() again and again on one history: after the first call the heading is tracked from the
+// last solution (the full solve over the heading grid is bench_scale's BM_HeadingFullSolve).
+void BM_PoseEstimateTracking(benchmark::State& st) {
   const auto fl = benchFlight(30.0);
   ge::PairwiseParams params;
   params.heading_grid = static_cast<int>(st.range(0));
@@ -97,7 +99,7 @@ void BM_PoseFullSolve(benchmark::State& st) {
   for (const auto& s : fl.steps) est.update(s, nullptr);
   for (auto _ : st) benchmark::DoNotOptimize(est.estimate());
 }
-BENCHMARK(BM_PoseFullSolve)->Arg(360)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PoseEstimateTracking)->Arg(360)->Unit(benchmark::kMicrosecond);
 
 // Brute force: one (Q, c, e) per heading, updated each step; cost grows with the number of headings.
 void BM_BruteForceUpdate(benchmark::State& st) {

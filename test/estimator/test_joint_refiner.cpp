@@ -94,8 +94,8 @@ TEST(JointRefinement, NoiseFreeSwarmIsRecovered) {
   }
   ASSERT_EQ(poses.size(), 3u);
   for (const auto& nb : poses) {
-    EXPECT_TRUE(nb.joint) << nb.source;
-    EXPECT_EQ(nb.source, "joint");
+    EXPECT_TRUE(nb.joint) << toString(nb.origin);
+    EXPECT_EQ(nb.origin, glint::estimator::PoseOrigin::kJoint) << toString(nb.origin);
     EXPECT_LT((nb.pose.p_m - swarm.relPos(nb.id)).norm(), 0.01) << "neighbour " << nb.id;
     EXPECT_LT(std::abs(std::remainder(nb.pose.yaw_rad - swarm.relYaw(nb.id), 2 * M_PI)), 0.01);
     EXPECT_GE(nb.pose.yaw_rad, 0.0);
@@ -125,7 +125,7 @@ TEST(JointRefinement, FallsBackToPairwiseAndSaysWhy) {
     ASSERT_EQ(poses.size(), 3u);
     for (const auto& nb : poses) {
       EXPECT_FALSE(nb.joint);
-      EXPECT_EQ(nb.source, mode == "off" ? "joint off" : "too few ranges");
+      EXPECT_STREQ(toString(nb.origin), mode == "off" ? "joint off" : "too few ranges");
       EXPECT_TRUE(nb.pose.valid);  // the pairwise estimate
     }
   }

@@ -1,4 +1,4 @@
-// The metrics of sim/eval.hpp against hand-computed cases.
+// The metrics of swarm/eval.hpp against hand-computed cases.
 #include <gtest/gtest.h>
 
 #include <cmath>
