@@ -18,6 +18,7 @@ add_library(glint_runtime STATIC
   log_bus.cpp
   child_process.cpp
   service_notify.cpp
+  lcm_url.cpp
   signing.cpp
   fault_injector.cpp)
 glint_room(glint_runtime runtime)

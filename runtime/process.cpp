@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "runtime/cli_checks.hpp"
+#include "runtime/lcm_url.hpp"
 
 #include <glint/status_t.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -63,6 +64,8 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
   app.add_option("--swarm-key", options.swarm_key_path,
                  "swarm key file (32+ random bytes, raw or hex): sign every message published, refuse unsigned, "
                  "badly signed and replayed ones");
+  app.add_flag("--insecure", options.insecure,
+               "run without a swarm key on a LAN (udpm ttl >= 1): anyone on it can then command and spoof");
   addFaultOptions(app, options.faults);
   if (with_id) app.add_option("--id", options.id, "agent id (>= 0)")->required()->check(cli::InRange(0, kMaxAgentId));
 }
@@ -95,6 +98,10 @@ Process::Process(std::string name, const ProcessOptions& options)
   std::signal(SIGALRM, onStopWatchdog);
 
   const std::string url = resolveLcmUrl(options_.lcm_url);
+  // Beyond this host nobody may command or spoof the swarm unless the operator said so.
+  if (options_.swarm_key_path.empty() && !options_.insecure && url.rfind("udpm://", 0) == 0 && udpmTtl(url) >= 1)
+    throw std::runtime_error("unsigned messages on a LAN (ttl >= 1 in " + url +
+                             "): give --swarm-key FILE, or --insecure to run without one");
   bus_ = openBus(url);
   if (!options_.swarm_key_path.empty()) {
     // Live: the counter starts at the wall clock's microseconds, so a restarted process goes on

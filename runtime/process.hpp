@@ -30,6 +30,7 @@ struct ProcessOptions {
   int id = -1;                   // agent id; -1 for swarm-wide processes
   std::string log_level = "info";
   std::string swarm_key_path;    // empty: no signing (messages as LCM encodes them)
+  bool insecure = false;         // unsigned on a LAN (udpm ttl >= 1) only with this
   FaultSpec faults;              // testing: injected faults (--fault-*, --clock-*); none by default
 };
 

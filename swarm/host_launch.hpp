@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "sanity/time_gate.hpp"
+#include "runtime/lcm_url.hpp"
 #include "runtime/multicast_route.hpp"
 
 namespace glint::swarm {
@@ -26,13 +27,9 @@ namespace glint::swarm {
 // blanks or empty items, no repeats. Throws std::invalid_argument naming the bad item.
 std::set<int> parseAircraftList(const std::string& text, int num_agents);
 
-// The multicast TTL of a udpm URL (LCM's default 0 when the URL does not say).
-// Throws std::invalid_argument for a URL that is not udpm:// or a ttl that is not 0..255.
-int udpmTtl(const std::string& url);
-
-// The URL with its ttl set (replaced or added). Throws std::invalid_argument for a URL that is
-// not udpm:// (memq:// and file:// have no network to cross).
-std::string withTtl(const std::string& url, int ttl);
+// The URL's multicast TTL, and the URL with another: the runtime's (runtime/lcm_url.hpp).
+using runtime::udpmTtl;
+using runtime::withTtl;
 
 // The interface the route covering LCM's group goes out of: runtime::multicastRouteInterface.
 using runtime::multicastRouteInterface;

@@ -132,12 +132,15 @@ std::string progressLine(const Progress& p, double duration_s, double since_s) {
   return line;
 }
 
+// The bus options of a child: its id, the URL, the swarm key (or --insecure, as the launcher was
+// told, for a LAN without one).
 std::vector<std::string> withBus(std::vector<std::string> argv, int id, const std::string& url,
-                                 const std::string& swarm_key) {
+                                 const glint::runtime::ProcessOptions& bus) {
   std::vector<std::string> head{argv.front()};
   if (id >= 0) head.insert(head.end(), {"--id", std::to_string(id)});
   head.insert(head.end(), {"--lcm-url", url});
-  if (!swarm_key.empty()) head.insert(head.end(), {"--swarm-key", swarm_key});
+  if (!bus.swarm_key_path.empty()) head.insert(head.end(), {"--swarm-key", bus.swarm_key_path});
+  if (bus.insecure) head.push_back("--insecure");
   head.insert(head.end(), argv.begin() + 1, argv.end());
   return head;
 }
@@ -171,7 +174,7 @@ class Launcher {
     for (const auto& a : config_.aircraft) {
       if (opt_.local_ids.count(a.id) == 0) continue;  // another host's aircraft
       for (auto& p : glint::swarm::aircraftProcesses(config_, a, bin_dir_, opt_.out_dir))
-        start(p.name, withBus(std::move(p.argv), a.id, url_, opt_.process.swarm_key_path));
+        start(p.name, withBus(std::move(p.argv), a.id, url_, opt_.process));
     }
   }
 
@@ -198,7 +201,7 @@ class Launcher {
     }
     std::vector<std::string> sim{bin_dir_ + "/glint-sim"};
     for (auto& s : glint::swarm::simArgs(config_, opt_.speed, run_dir)) sim.push_back(s);
-    start(glint::swarm::kSimProcessName, withBus(sim, -1, url_, opt_.process.swarm_key_path));
+    start(glint::swarm::kSimProcessName, withBus(sim, -1, url_, opt_.process));
   }
 
   // With the scenario's uwb device: once the simulator named every radio's terminal
@@ -225,7 +228,7 @@ class Launcher {
     for (const auto& a : config_.aircraft) {
       if (devices.count(a.id) == 0) continue;
       for (auto& p : glint::swarm::uwbProcesses(config_, a, bin_dir_, devices[a.id]))
-        start(p.name, withBus(std::move(p.argv), a.id, url_, opt_.process.swarm_key_path));
+        start(p.name, withBus(std::move(p.argv), a.id, url_, opt_.process));
     }
     spdlog::info("{} glint-uwb drivers on the emulated LinkTracks' terminals ({}..{})", devices.size(), devices.begin()->second,
                  devices.rbegin()->second);
@@ -463,6 +466,7 @@ std::unique_ptr<ChildProcess> startRecorder(const LaunchOptions& opt, const std:
   std::vector<std::string> argv{bin_dir + "/glint-record", "--lcm-url", url, "--out", log_path, "--summary",
                                 (fs::path(opt.out_dir) / "recorder.json").string()};
   if (!opt.process.swarm_key_path.empty()) argv.insert(argv.end(), {"--swarm-key", opt.process.swarm_key_path});
+  if (opt.process.insecure) argv.push_back("--insecure");
   return std::make_unique<ChildProcess>(argv, (fs::path(opt.out_dir) / "logs" / "glint-record.log").string());
 }
 

@@ -148,8 +148,9 @@ class Lan : public InNamespace {
 
   std::unique_ptr<Child> launchOn(const std::string& host, int h, std::vector<std::string> args, const std::string& dir,
                                   const std::string& url = kLanUrl) {
+    // Unsigned on purpose (the test's own namespaces): a LAN run without a key needs --insecure.
     std::vector<std::string> argv{"ip", "netns", "exec", ns(host), bin_[h] + "/glint-launch", "--lcm-url", url,
-                                  "--out", dir, "--scenario", scenario_};
+                                  "--insecure", "--out", dir, "--scenario", scenario_};
     argv.insert(argv.end(), kRun.begin(), kRun.end());
     // The emulated autopilots listen on host A's LAN address; the one-host run keeps 127.0.0.1.
     if (scenario_ == "mavlink" && host != "ref") argv.insert(argv.end(), {"--autopilot-address", "10.77.0.1"});

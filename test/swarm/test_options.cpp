@@ -62,6 +62,8 @@ INSTANTIATE_TEST_SUITE_P(
         std::pair<std::string, std::string>{"glint-launch --aircraft=-1", "--aircraft: '-1' is not an aircraft id"},
         std::pair<std::string, std::string>{"glint-launch --aircraft 0,,1", "--aircraft: '' is not an aircraft id"},
         std::pair<std::string, std::string>{"glint-launch --ttl 2", "--ttl: 2 is not in [0, 1]"},
+        // Unsigned on a LAN only when asked for (every process: UnsignedOnALanNeedsInsecure).
+        std::pair<std::string, std::string>{"glint-launch --ttl 1", "unsigned messages on a LAN"},
         std::pair<std::string, std::string>{"glint-launch --ttl 1 --aircraft 1,x", "--aircraft: 'x' is not an aircraft id"},
         std::pair<std::string, std::string>{"glint-launch --no-sim --wait-sim 0", "--wait-sim: 0 is not in (0, 86400]"},
         std::pair<std::string, std::string>{"glint-launch --no-sim --sim-silence nan", "--sim-silence: nan is not a finite"},
@@ -103,4 +105,24 @@ TEST_F(InNamespace, LaunchReportsARunFolderUnderAFile) {
   fs::remove(file);
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("glint-launch: error: cannot create the run folder"), std::string::npos) << r.err;
+}
+
+// Every process refuses to run unsigned on a LAN (udpm ttl >= 1) unless told --insecure; with a
+// key or --insecure it starts.
+TEST_F(InNamespace, UnsignedOnALanNeedsInsecure) {
+  const std::string lan = "'udpm://239.255.76.67:7667?ttl=1&recv_buf_size=4194304'";
+  const std::string err = ::testing::TempDir() + "/glint_insecure_" + std::to_string(::getpid()) + ".err";
+  for (const char* process : {"glint-agent --id 0", "glint-estimator --id 0", "glint-controller --id 0", "glint-sim"}) {
+    const std::string base = glint::testing::binDir() + "/" + process + " --lcm-url " + lan;
+    const int refused = std::system((base + " < /dev/null > /dev/null 2> " + err).c_str());
+    EXPECT_TRUE(WIFEXITED(refused) && WEXITSTATUS(refused) == 2) << process;
+    std::ifstream in(err);
+    std::stringstream text;
+    text << in.rdbuf();
+    EXPECT_NE(text.str().find("unsigned messages on a LAN"), std::string::npos) << process << ": " << text.str();
+    // --insecure: it runs (and stops on SIGTERM from timeout: exit 124).
+    const int ran = std::system(("timeout -s TERM 1 " + base + " --insecure > /dev/null 2>&1").c_str());
+    EXPECT_TRUE(WIFEXITED(ran) && WEXITSTATUS(ran) == 124) << process << " with --insecure";
+  }
+  std::remove(err.c_str());
 }
