@@ -455,18 +455,18 @@ std::unique_ptr<glint::swarm::SimulatorWatch> startSimulator(const LaunchOptions
   return nullptr;
 }
 
-// The run's recorder (not supervised: it outlives every other process): glint-record, with the
-// swarm key for its own heartbeat, or lcm-logger; nullptr without --record.
+// The run's recorder (not supervised: it outlives every other process): glint-record or
+// lcm-logger; nullptr without --record.
 std::unique_ptr<ChildProcess> startRecorder(const LaunchOptions& opt, const std::string& bin_dir, const std::string& url,
                                             const std::string& log_path) {
   if (!opt.record) return nullptr;
   if (opt.recorder == "lcm-logger")
     return std::make_unique<ChildProcess>(std::vector<std::string>{"lcm-logger", "-f", "--lcm-url=" + url, log_path},
                                           (fs::path(opt.out_dir) / "logs" / "lcm-logger.log").string());
-  std::vector<std::string> argv{bin_dir + "/glint-record", "--lcm-url", url, "--out", log_path, "--summary",
-                                (fs::path(opt.out_dir) / "recorder.json").string()};
-  if (!opt.process.swarm_key_path.empty()) argv.insert(argv.end(), {"--swarm-key", opt.process.swarm_key_path});
-  if (opt.process.insecure) argv.push_back("--insecure");
+  // The bus options as every child gets them (the key signs its own heartbeat).
+  const auto argv = withBus({bin_dir + "/glint-record", "--out", log_path, "--summary",
+                             (fs::path(opt.out_dir) / "recorder.json").string()},
+                            -1, url, opt.process);
   return std::make_unique<ChildProcess>(argv, (fs::path(opt.out_dir) / "logs" / "glint-record.log").string());
 }
 
