@@ -20,10 +20,14 @@ add_library(glint_runtime STATIC
   service_notify.cpp
   lcm_url.cpp
   signing.cpp
+  identity.cpp
   fault_injector.cpp)
 glint_room(glint_runtime runtime)
 target_link_libraries(glint_runtime PUBLIC glint_cli glint_lcmtypes spdlog::spdlog CLI11::CLI11 Threads::Threads)
-target_link_libraries(glint_runtime PRIVATE OpenSSL::Crypto)
+target_link_libraries(glint_runtime PRIVATE OpenSSL::Crypto yaml-cpp)
 
 add_executable(glint-status tools/status_main.cpp)
 target_link_libraries(glint-status PRIVATE glint_runtime)
+
+add_executable(glint-keys tools/keys_main.cpp)
+target_link_libraries(glint-keys PRIVATE glint_runtime)

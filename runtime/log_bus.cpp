@@ -86,7 +86,9 @@ int LogBus::spinOnce(int /*timeout_ms*/) {
     while (!loopback_.empty()) {
       const Published p = std::move(loopback_.front());
       loopback_.pop_front();
+      delivering_own_ = true;
       dispatch(p.channel, p.data);
+      delivering_own_ = false;
     }
     return 1;
   }

@@ -36,6 +36,9 @@ struct LogBusStats {
 
 class LogBus final : public Bus {
  public:
+  // True while a message this bus's own processes published is handed back to them (a replay's
+  // estimates reaching its controllers): it never came from the log.
+  bool deliveringOwn() const { return delivering_own_; }
   // Throws BusError when the input cannot be opened or the output cannot be created.
   explicit LogBus(LogBusOptions options);
   ~LogBus() override;
@@ -85,6 +88,7 @@ class LogBus final : public Bus {
   std::map<std::string, bool> dropped_channels_;
   std::vector<Timer> timers_;
   std::deque<Published> loopback_;
+  bool delivering_own_ = false;
   LogRecord record_;
   LogBusStats stats_;
   int64_t now_us_ = -1;

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "runtime/cli_checks.hpp"
+#include "runtime/identity.hpp"
 #include "runtime/lcm_url.hpp"
 
 #include <glint/status_t.hpp>
@@ -64,6 +65,14 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
   app.add_option("--swarm-key", options.swarm_key_path,
                  "swarm key file (32+ random bytes, raw or hex): sign every message published, refuse unsigned, "
                  "badly signed and replayed ones");
+  auto* identities = app.add_option("--identities", options.identities_dir,
+                                    "a glint-keys folder: sign with this process's own key (keys/<name>.key), accept "
+                                    "only what permissions.yaml lets each identity publish");
+  app.add_option("--identity-key", options.identity_key_path, "this process's Ed25519 key (instead of the folder's)");
+  app.add_option("--permissions", options.permissions_path, "the permissions file (instead of the folder's)");
+  identities->excludes(app.get_option("--swarm-key"));
+  app.get_option("--identity-key")->excludes(app.get_option("--swarm-key"));
+  app.get_option("--permissions")->excludes(app.get_option("--swarm-key"));
   app.add_flag("--insecure", options.insecure,
                "run without a swarm key on a LAN (udpm ttl >= 1): anyone on it can then command and spoof");
   addFaultOptions(app, options.faults);
@@ -71,6 +80,20 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
 }
 
 std::string channel(const std::string& base, int id) { return base + "_" + std::to_string(id); }
+
+IdentityFiles identityFiles(const ProcessOptions& options, const std::string& sender_tag) {
+  IdentityFiles files;
+  if (!options.identities_dir.empty()) {
+    files.key_path = options.identities_dir + "/keys/" + identityKeyFileName(sender_tag);
+    files.permissions_path = options.identities_dir + "/permissions.yaml";
+  }
+  if (!options.identity_key_path.empty()) files.key_path = options.identity_key_path;
+  if (!options.permissions_path.empty()) files.permissions_path = options.permissions_path;
+  if (files.any() && (files.key_path.empty() || files.permissions_path.empty()))
+    throw std::runtime_error("identities need both the key and the permissions (--identities DIR, or --identity-key "
+                             "FILE with --permissions FILE)");
+  return files;
+}
 
 std::string exactArg(double value) {
   char buf[40];
@@ -99,16 +122,27 @@ Process::Process(std::string name, const ProcessOptions& options)
 
   const std::string url = resolveLcmUrl(options_.lcm_url);
   // Beyond this host nobody may command or spoof the swarm unless the operator said so.
-  if (options_.swarm_key_path.empty() && !options_.insecure && url.rfind("udpm://", 0) == 0 && udpmTtl(url) >= 1)
+  const std::string tag = senderTag(name_, options_.id);
+  const IdentityFiles identity = identityFiles(options_, tag);
+  if (options_.swarm_key_path.empty() && !identity.any() && !options_.insecure && url.rfind("udpm://", 0) == 0 &&
+      udpmTtl(url) >= 1)
     throw std::runtime_error("unsigned messages on a LAN (ttl >= 1 in " + url +
-                             "): give --swarm-key FILE, or --insecure to run without one");
+                             "): give --swarm-key FILE or --identities DIR, or --insecure to run without them");
   bus_ = openBus(url);
+  // Live: the counter starts at the wall clock's microseconds, so a restarted process goes on
+  // above its last message; on a log it counts from 1, so a replay is the same every time.
+  const uint64_t first_counter = bus_->isLog() ? 1 : static_cast<uint64_t>(wallClockMicros());
   if (!options_.swarm_key_path.empty()) {
-    // Live: the counter starts at the wall clock's microseconds, so a restarted process goes on
-    // above its last message; on a log it counts from 1, so a replay is the same every time.
-    const uint64_t first_counter = bus_->isLog() ? 1 : static_cast<uint64_t>(wallClockMicros());
-    signing_ = installSigning(*bus_, SwarmKey::fromFile(options_.swarm_key_path), senderTag(name_, options_.id),
-                              first_counter);
+    signing_ = installSigning(*bus_, SwarmKey::fromFile(options_.swarm_key_path), tag, first_counter);
+  } else if (identity.any()) {
+    auto permissions = std::make_shared<const Permissions>(Permissions::fromFile(identity.permissions_path));
+    auto key = std::make_unique<IdentityKey>(IdentityKey::fromFile(identity.key_path));
+    // A key that is not this identity's would sign messages every receiver refuses: say so now.
+    const int index = permissions->find(tag);
+    if (index < 0) throw std::runtime_error(identity.permissions_path + " has no identity " + tag);
+    if (permissions->identity(static_cast<std::size_t>(index)).public_key != key->publicKey())
+      throw std::runtime_error("the key " + identity.key_path + " is not " + tag + "'s in " + identity.permissions_path);
+    signing_ = installSigning(*bus_, std::move(key), std::move(permissions), tag, first_counter);
   }
   if (options_.faults.any()) {
     faults_ = std::make_unique<FaultInjector>(options_.faults);
@@ -120,7 +154,10 @@ Process::Process(std::string name, const ProcessOptions& options)
   bus_->addTimer(std::chrono::milliseconds(1000), [this] {
     publishHeartbeat(degraded_ ? status_t::STATE_DEGRADED : status_t::STATE_RUNNING);
   });
-  spdlog::info("started on {}{}", url, signing_.signer ? " (signed messages, sender " + signing_.signer->senderTag() + ")" : "");
+  spdlog::info("started on {}{}", url,
+               signing_.signer ? std::string(identity.any() ? " (signed with its identity " : " (signed messages, sender ") +
+                                     signing_.signer->senderTag() + ")"
+                               : "");
 }
 
 Process::~Process() = default;
@@ -149,6 +186,14 @@ void Process::publishHeartbeat(int8_t state) {
   msg.receive_rate_hz = (c.received - last_received_) / period_s;
   msg.publish_rate_hz = (c.published - last_published_) / period_s;
   msg.detail = faults_ ? (detail_.empty() ? "" : detail_ + "; ") + faults_->summary() : detail_;
+  // With identities the verifier's counts (a forged flood shows here as bad and over budget).
+  if (signing_.verifier && !signing_.verifier->hasSwarmKey()) {
+    const VerifierCounts& v = signing_.verifier->counts();
+    msg.detail += (msg.detail.empty() ? "" : "; ") + std::string("identities: verified=") +
+                  std::to_string(v.verifications) + " bad_signature=" + std::to_string(v.bad_signature) +
+                  " unknown_sender=" + std::to_string(v.unknown_sender) + " not_permitted=" +
+                  std::to_string(v.not_permitted) + " over_budget=" + std::to_string(v.over_budget);
+  }
   last_received_ = c.received;
   last_published_ = c.published;
   last_beat_wall_us_ = now_us;
@@ -178,9 +223,10 @@ int Process::run() {
                c.received, c.published, c.decode_errors, c.rejected, c.dropped, c.handler_errors);
   if (faults_) spdlog::info("{}", faults_->summary());
   if (const VerifierCounts* v = signingCounts())
-    spdlog::info("signing: {} signed, {} accepted; refused {} unsigned, {} bad signature, {} replayed, {} truncated",
-                 signing_.signer->signedCount(), v->accepted, v->unsigned_messages, v->bad_signature, v->replayed,
-                 v->truncated);
+    spdlog::info("signing: {} signed, {} accepted, {} verified; refused {} unsigned, {} bad signature, {} replayed, {} "
+                 "truncated, {} unknown sender, {} not permitted, {} over budget",
+                 signing_.signer->signedCount(), v->accepted, v->verifications, v->unsigned_messages, v->bad_signature,
+                 v->replayed, v->truncated, v->unknown_sender, v->not_permitted, v->over_budget);
   return status < 0 ? 1 : 0;
 }
 

@@ -30,11 +30,25 @@ struct ProcessOptions {
   int id = -1;                   // agent id; -1 for swarm-wide processes
   std::string log_level = "info";
   std::string swarm_key_path;    // empty: no signing (messages as LCM encodes them)
+  // Identities (runtime/identity.hpp) instead of a swarm key: a glint-keys folder, or the key and
+  // the permissions file named one by one (e.g. from systemd credentials).
+  std::string identities_dir;
+  std::string identity_key_path;
+  std::string permissions_path;
   bool insecure = false;         // unsigned on a LAN (udpm ttl >= 1) only with this
   FaultSpec faults;              // testing: injected faults (--fault-*, --clock-*); none by default
 };
 
-// Adds --lcm-url, --log-level, --swarm-key, the testing faults (--fault-*, --clock-*) and (when
+// This process's identity key and the permissions from the options (--identities DIR gives
+// DIR/keys/<name>.key and DIR/permissions.yaml; --identity-key and --permissions override each);
+// both empty without identities. Throws std::runtime_error on a half-given pair.
+struct IdentityFiles {
+  std::string key_path, permissions_path;
+  bool any() const { return !key_path.empty() || !permissions_path.empty(); }
+};
+IdentityFiles identityFiles(const ProcessOptions& options, const std::string& sender_tag);
+
+// Adds --lcm-url, --log-level, --swarm-key, --identities/--identity-key/--permissions, the testing faults (--fault-*, --clock-*) and (when
 // with_id) --id to app.
 void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id = true);
 

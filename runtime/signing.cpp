@@ -12,7 +12,11 @@
 #include <fstream>
 #include <iterator>
 
+#include <chrono>
+#include <climits>
+
 #include "runtime/bus.hpp"
+#include "runtime/identity.hpp"
 #include "runtime/log_bus.hpp"
 
 namespace glint::runtime {
@@ -23,8 +27,17 @@ namespace {
 constexpr std::size_t kMaxKeyFileBytes = 4096;
 // 32 random bytes show ~30 distinct values; fewer than 16 means text or a pattern, not randomness.
 constexpr int kMinDistinctKeyBytes = 16;
-// magic + tag length + counter + HMAC, without the tag itself.
-constexpr std::size_t kTrailerFixedBytes = sizeof(kSignatureMagic) + 1 + 8 + kHmacBytes;
+// magic + tag length + counter, without the tag and the HMAC or signature.
+constexpr std::size_t kTrailerHeadBytes = sizeof(kSignatureMagic) + 1 + 8;
+constexpr std::size_t kTrailerFixedBytes = kTrailerHeadBytes + kHmacBytes;
+
+void putChannelPrefix(const std::string& channel, std::vector<uint8_t>* out) {
+  const auto n = static_cast<uint32_t>(channel.size());
+  out->clear();
+  out->push_back(static_cast<uint8_t>(n >> 24)), out->push_back(static_cast<uint8_t>(n >> 16));
+  out->push_back(static_cast<uint8_t>(n >> 8)), out->push_back(static_cast<uint8_t>(n));
+  out->insert(out->end(), channel.begin(), channel.end());
+}
 
 int hexValue(char c) {
   if (c >= '0' && c <= '9') return c - '0';
@@ -135,29 +148,42 @@ void Hmac::compute(const std::string& channel, const uint8_t* data, std::size_t 
 
 // ---- the trailer
 
+namespace {
+
+// The trailer of one scheme, if its magic is where that scheme's layout puts it.
+bool parseScheme(const uint8_t* data, uint32_t size, std::size_t auth_size, const char magic_bytes[4],
+                 SignatureScheme scheme, SignatureTrailer* out) {
+  if (size < kTrailerHeadBytes + auth_size + 1) return false;
+  const uint8_t* auth = data + size - auth_size;
+  const uint8_t* counter = auth - 8;
+  const std::size_t tag_size = counter[-1];
+  if (tag_size == 0 || tag_size + kTrailerHeadBytes + auth_size > size) return false;
+  const uint8_t* tag = counter - 1 - tag_size;
+  const uint8_t* magic = tag - sizeof(kSignatureMagic);
+  if (std::memcmp(magic, magic_bytes, sizeof(kSignatureMagic)) != 0) return false;
+  out->scheme = scheme;
+  out->payload_size = static_cast<uint32_t>(magic - data);
+  out->sender.assign(reinterpret_cast<const char*>(tag), tag_size);
+  out->counter = getU64(counter);
+  out->auth = auth;
+  out->signed_size = static_cast<uint32_t>(size - auth_size);
+  return true;
+}
+
+}  // namespace
+
 TrailerParse parseTrailer(const uint8_t* data, uint32_t size, SignatureTrailer* out) {
-  if (size >= kTrailerFixedBytes + 1) {
-    const uint8_t* hmac = data + size - kHmacBytes;
-    const uint8_t* counter = hmac - 8;
-    const std::size_t tag_size = counter[-1];
-    if (tag_size > 0 && tag_size + kTrailerFixedBytes <= size) {
-      const uint8_t* tag = counter - 1 - tag_size;
-      const uint8_t* magic = tag - sizeof(kSignatureMagic);
-      if (std::memcmp(magic, kSignatureMagic, sizeof(kSignatureMagic)) == 0) {
-        out->payload_size = static_cast<uint32_t>(magic - data);
-        out->sender.assign(reinterpret_cast<const char*>(tag), tag_size);
-        out->counter = getU64(counter);
-        out->hmac = hmac;
-        return TrailerParse::kOk;
-      }
-    }
-  }
-  // No trailer where one would be: a cut trailer if the magic is in the message's last bytes,
-  // else an unsigned message.
-  const std::size_t tail = kTrailerFixedBytes + kMaxSenderTagBytes;
+  if (parseScheme(data, size, kEd25519SignatureBytes, kIdentitySignatureMagic, SignatureScheme::kIdentity, out) ||
+      parseScheme(data, size, kHmacBytes, kSignatureMagic, SignatureScheme::kSwarmKey, out))
+    return TrailerParse::kOk;
+  // No trailer where one would be: a cut trailer if a magic is in the message's last bytes, else
+  // an unsigned message.
+  const std::size_t tail = kTrailerHeadBytes + kEd25519SignatureBytes + kMaxSenderTagBytes;
   const uint32_t from = size > tail ? static_cast<uint32_t>(size - tail) : 0;
   for (uint32_t k = from; k + sizeof(kSignatureMagic) <= size; ++k)
-    if (std::memcmp(data + k, kSignatureMagic, sizeof(kSignatureMagic)) == 0) return TrailerParse::kTruncated;
+    if (std::memcmp(data + k, kSignatureMagic, sizeof(kSignatureMagic)) == 0 ||
+        std::memcmp(data + k, kIdentitySignatureMagic, sizeof(kIdentitySignatureMagic)) == 0)
+      return TrailerParse::kTruncated;
   return TrailerParse::kNone;
 }
 
@@ -171,27 +197,104 @@ std::string senderTag(const std::string& process_name, int id) {
 // ---- MessageSigner
 
 MessageSigner::MessageSigner(const SwarmKey& key, std::string sender_tag, uint64_t first_counter)
-    : hmac_(key), tag_(std::move(sender_tag)), counter_(first_counter) {
+    : hmac_(std::make_unique<Hmac>(key)), tag_(std::move(sender_tag)), counter_(first_counter) {
   if (tag_.empty() || tag_.size() > kMaxSenderTagBytes)
     throw std::invalid_argument("a sender tag has 1 to 255 bytes");
 }
 
+MessageSigner::MessageSigner(IdentityKey key, std::string sender_tag, uint64_t first_counter)
+    : identity_(std::make_unique<IdentityKey>(std::move(key))), tag_(std::move(sender_tag)), counter_(first_counter) {
+  if (tag_.empty() || tag_.size() > kMaxSenderTagBytes)
+    throw std::invalid_argument("a sender tag has 1 to 255 bytes");
+}
+
+MessageSigner::~MessageSigner() = default;
+
 void MessageSigner::sign(const std::string& channel, std::vector<uint8_t>* bytes) {
-  bytes->insert(bytes->end(), std::begin(kSignatureMagic), std::end(kSignatureMagic));
+  const char* magic = identity_ ? kIdentitySignatureMagic : kSignatureMagic;
+  bytes->insert(bytes->end(), magic, magic + sizeof(kSignatureMagic));
   bytes->insert(bytes->end(), tag_.begin(), tag_.end());
   bytes->push_back(static_cast<uint8_t>(tag_.size()));
   uint8_t counter[8];
   putU64(counter_++, counter);
   bytes->insert(bytes->end(), counter, counter + 8);
-  uint8_t mac[kHmacBytes];
-  hmac_.compute(channel, bytes->data(), bytes->size(), mac);
-  bytes->insert(bytes->end(), mac, mac + kHmacBytes);
+  if (identity_) {
+    putChannelPrefix(channel, &scratch_);
+    scratch_.insert(scratch_.end(), bytes->begin(), bytes->end());
+    uint8_t signature[kEd25519SignatureBytes];
+    identity_->sign(scratch_.data(), scratch_.size(), signature);
+    bytes->insert(bytes->end(), signature, signature + kEd25519SignatureBytes);
+  } else {
+    uint8_t mac[kHmacBytes];
+    hmac_->compute(channel, bytes->data(), bytes->size(), mac);
+    bytes->insert(bytes->end(), mac, mac + kHmacBytes);
+  }
   ++signed_;
 }
 
 // ---- MessageVerifier
 
-MessageVerifier::MessageVerifier(const SwarmKey& key) : hmac_(key) {}
+MessageVerifier::MessageVerifier(const SwarmKey& key) : hmac_(std::make_unique<Hmac>(key)) {}
+
+MessageVerifier::MessageVerifier(std::shared_ptr<const Permissions> permissions, VerifyBudget budget)
+    : permissions_(std::move(permissions)), budget_(budget) {
+  if (!permissions_) throw std::invalid_argument("a verifier needs its permissions");
+  identity_states_.resize(permissions_->size());
+  budget_clock_ = [] {
+    return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  };
+}
+
+MessageVerifier::~MessageVerifier() = default;
+
+bool MessageVerifier::fresh(const Window& w, uint64_t counter) {
+  if (counter > w.highest) return true;
+  const uint64_t behind = w.highest - counter;
+  return behind < static_cast<uint64_t>(kReplayWindow) && (w.seen & (uint64_t{1} << behind)) == 0;
+}
+
+void MessageVerifier::note(Window* w, uint64_t counter) {
+  if (counter > w->highest) {
+    const uint64_t shift = counter - w->highest;
+    w->seen = shift >= static_cast<uint64_t>(kReplayWindow) ? 0 : w->seen << shift;
+    w->seen |= 1;
+    w->highest = counter;
+  } else {
+    w->seen |= uint64_t{1} << (w->highest - counter);
+  }
+}
+
+MessageVerifier::Result MessageVerifier::checkIdentity(const std::string& channel, const uint8_t* data,
+                                                       const SignatureTrailer& t) {
+  if (t.scheme != SignatureScheme::kIdentity) return Result::kWrongScheme;
+  // The cheap checks first: who, where, and not seen before.
+  const int index = permissions_->find(t.sender);
+  if (index < 0) return Result::kUnknownSender;
+  if (!permissions_->mayPublish(static_cast<std::size_t>(index), channel)) return Result::kNotPermitted;
+  IdentityState& state = identity_states_[static_cast<std::size_t>(index)];
+  if (state.heard && !fresh(state.window, t.counter)) return Result::kReplayed;
+  // Then the budget: a suspect's messages are verified only while the shared tokens last.
+  const int64_t now = budget_enabled_ ? budget_clock_() : -1;
+  if (now >= 0 && now - state.last_failure_us < static_cast<int64_t>(budget_.suspect_s * 1e6)) {
+    if (tokens_at_us_ == INT64_MIN) tokens_at_us_ = now, suspect_tokens_ = budget_.suspect_burst;
+    suspect_tokens_ = std::min(budget_.suspect_burst,
+                               suspect_tokens_ + static_cast<double>(now - tokens_at_us_) * 1e-6 * budget_.suspect_rate_per_s);
+    tokens_at_us_ = now;
+    if (suspect_tokens_ < 1.0) return Result::kOverBudget;
+    suspect_tokens_ -= 1.0;
+  }
+  putChannelPrefix(channel, &scratch_);
+  scratch_.insert(scratch_.end(), data, data + t.signed_size);
+  ++counts_.verifications;
+  if (!permissions_->verify(static_cast<std::size_t>(index), scratch_.data(), scratch_.size(), t.auth)) {
+    if (now >= 0) state.last_failure_us = now;
+    return Result::kBadSignature;
+  }
+  if (!state.heard) state.heard = true, state.window = Window{t.counter, 0};
+  note(&state.window, t.counter);
+  return Result::kAccepted;
+}
 
 MessageVerifier::Result MessageVerifier::verify(const std::string& channel, const uint8_t* data, uint32_t size,
                                                 uint32_t* payload_size, std::string* sender) {
@@ -203,6 +306,10 @@ MessageVerifier::Result MessageVerifier::verify(const std::string& channel, cons
     case Result::kBadSignature: ++counts_.bad_signature; break;
     case Result::kReplayed: ++counts_.replayed; break;
     case Result::kTooManySenders: ++counts_.too_many_senders; break;
+    case Result::kUnknownSender: ++counts_.unknown_sender; break;
+    case Result::kNotPermitted: ++counts_.not_permitted; break;
+    case Result::kOverBudget: ++counts_.over_budget; break;
+    case Result::kWrongScheme: ++counts_.bad_signature; break;
   }
   return result;
 }
@@ -217,39 +324,39 @@ MessageVerifier::Result MessageVerifier::check(const std::string& channel, const
     case TrailerParse::kTruncated: return Result::kTruncated;
     case TrailerParse::kOk: break;
   }
-  uint8_t mac[kHmacBytes];
-  hmac_.compute(channel, data, size - kHmacBytes, mac);
-  if (CRYPTO_memcmp(mac, t.hmac, kHmacBytes) != 0) return Result::kBadSignature;
   if (sender != nullptr) *sender = t.sender;
+  const std::size_t auth_size = t.scheme == SignatureScheme::kIdentity ? kEd25519SignatureBytes : kHmacBytes;
+  // One record of a log handed to several subscriptions: the same bytes in the same input event
+  // were accepted a moment ago (checked before any cryptography: a signature costs ~70 us).
   const int64_t delivery = delivery_clock_ ? delivery_clock_() : 0;
-  const bool same_delivery = delivery_clock_ && had_last && delivery == last_delivery_ &&
-                             last_counter_ == t.counter && std::memcmp(last_hmac_, mac, kHmacBytes) == 0 &&
+  const bool same_delivery = delivery_clock_ && had_last && delivery == last_delivery_ && last_counter_ == t.counter &&
+                             last_auth_size_ == auth_size && std::memcmp(last_auth_, t.auth, auth_size) == 0 &&
                              last_channel_ == channel && last_sender_ == t.sender;
   if (!same_delivery) {
-    auto it = windows_.find(t.sender);
-    if (it == windows_.end()) {
-      if (windows_.size() >= kMaxSenders) return Result::kTooManySenders;
-      windows_.emplace(t.sender, Window{t.counter, 1});
+    if (permissions_) {
+      const Result result = checkIdentity(channel, data, t);
+      if (result != Result::kAccepted) return result;
     } else {
-      Window& w = it->second;
-      if (t.counter > w.highest) {
-        const uint64_t shift = t.counter - w.highest;
-        w.seen = shift >= static_cast<uint64_t>(kReplayWindow) ? 0 : w.seen << shift;
-        w.seen |= 1;
-        w.highest = t.counter;
+      if (t.scheme != SignatureScheme::kSwarmKey) return Result::kWrongScheme;
+      uint8_t mac[kHmacBytes];
+      ++counts_.verifications;
+      hmac_->compute(channel, data, t.signed_size, mac);
+      if (CRYPTO_memcmp(mac, t.auth, kHmacBytes) != 0) return Result::kBadSignature;
+      auto it = windows_.find(t.sender);
+      if (it == windows_.end()) {
+        if (windows_.size() >= kMaxSenders) return Result::kTooManySenders;
+        windows_.emplace(t.sender, Window{t.counter, 1});
       } else {
-        const uint64_t behind = w.highest - t.counter;
-        if (behind >= static_cast<uint64_t>(kReplayWindow)) return Result::kReplayed;
-        const uint64_t bit = uint64_t{1} << behind;
-        if ((w.seen & bit) != 0) return Result::kReplayed;
-        w.seen |= bit;
+        if (!fresh(it->second, t.counter)) return Result::kReplayed;
+        note(&it->second, t.counter);
       }
     }
   }
   have_last_ = true;
   last_delivery_ = delivery;
   last_counter_ = t.counter;
-  std::memcpy(last_hmac_, mac, kHmacBytes);
+  last_auth_size_ = auth_size;
+  std::memcpy(last_auth_, t.auth, auth_size);
   if (last_channel_ != channel) last_channel_ = channel;
   if (last_sender_ != t.sender) last_sender_ = t.sender;
   *payload_size = t.payload_size;
@@ -264,21 +371,31 @@ std::string MessageVerifier::describe(Result result, const std::string& sender) 
     case Result::kBadSignature: return "bad swarm signature (another key, or altered)";
     case Result::kReplayed: return "replayed or too old (counter already seen from " + sender + ")";
     case Result::kTooManySenders: return "too many signed senders";
+    case Result::kUnknownSender: return "signed by an unknown identity (" + sender + ")";
+    case Result::kNotPermitted: return sender + " may not publish on this channel";
+    case Result::kOverBudget: return "not verified: over the budget for suspect senders (" + sender + ")";
+    case Result::kWrongScheme: return "signed with the other scheme (swarm key against identities)";
   }
   return "?";
 }
 
 // ---- on a bus
 
-BusSigning installSigning(Bus& bus, const SwarmKey& key, const std::string& sender_tag, uint64_t first_counter) {
-  BusSigning s{std::make_shared<MessageSigner>(key, sender_tag, first_counter), std::make_shared<MessageVerifier>(key)};
-  if (auto* log = dynamic_cast<LogBus*>(&bus))
-    s.verifier->setDeliveryClock([log] { return log->stats().events_in; });
-  bus.setOutboundFilter([signer = s.signer](const std::string& channel, std::vector<uint8_t>* bytes) {
-    signer->sign(channel, bytes);
-  });
-  bus.setInboundFilter([verifier = s.verifier](const std::string& channel, const uint8_t** data, uint32_t* size,
+namespace {
+
+// own: a log whose own loopback deliveries pass as they are (a replay that publishes unsigned).
+void installFilters(Bus& bus, const BusSigning& s, const LogBus* own = nullptr) {
+  if (s.signer)
+    bus.setOutboundFilter([signer = s.signer](const std::string& channel, std::vector<uint8_t>* bytes) {
+      signer->sign(channel, bytes);
+    });
+  bus.setInboundFilter([verifier = s.verifier, own](const std::string& channel, const uint8_t** data, uint32_t* size,
                                                std::string* why) {
+    if (own != nullptr && own->deliveringOwn()) {
+      SignatureTrailer t;
+      if (parseTrailer(*data, *size, &t) == TrailerParse::kOk) *size = t.payload_size;
+      return true;
+    }
     uint32_t payload = 0;
     std::string sender;
     const auto result = verifier->verify(channel, *data, *size, &payload, &sender);
@@ -289,6 +406,30 @@ BusSigning installSigning(Bus& bus, const SwarmKey& key, const std::string& send
     *size = payload;
     return true;
   });
+}
+
+}  // namespace
+
+BusSigning installSigning(Bus& bus, const SwarmKey& key, const std::string& sender_tag, uint64_t first_counter) {
+  BusSigning s{std::make_shared<MessageSigner>(key, sender_tag, first_counter), std::make_shared<MessageVerifier>(key)};
+  if (auto* log = dynamic_cast<LogBus*>(&bus))
+    s.verifier->setDeliveryClock([log] { return log->stats().events_in; });
+  installFilters(bus, s);
+  return s;
+}
+
+BusSigning installSigning(Bus& bus, std::unique_ptr<IdentityKey> key, std::shared_ptr<const Permissions> permissions,
+                          const std::string& sender_tag, uint64_t first_counter, VerifyBudget budget) {
+  BusSigning s;
+  if (key) s.signer = std::make_shared<MessageSigner>(std::move(*key), sender_tag, first_counter);
+  s.verifier = std::make_shared<MessageVerifier>(std::move(permissions), budget);
+  if (auto* log = dynamic_cast<LogBus*>(&bus)) {
+    s.verifier->setDeliveryClock([log] { return log->stats().events_in; });
+    s.verifier->setBudgetEnabled(false);
+    installFilters(bus, s, s.signer ? nullptr : log);  // unsigned output: its own messages are trusted
+    return s;
+  }
+  installFilters(bus, s);
   return s;
 }
 

@@ -1,15 +1,19 @@
-// Authenticated messages: with a swarm key every process signs what it publishes and refuses
-// what is unsigned, badly signed or replayed, on every channel.
+// Authenticated messages: every process signs what it publishes and refuses what is unsigned,
+// badly signed or replayed, on every channel. Two schemes:
+//   - a swarm key: one shared secret, HMAC-SHA256 (anyone holding it can sign as anyone);
+//   - identities (runtime/identity.hpp): each process its own Ed25519 key, receivers hold the
+//     public keys and a permissions file (who may publish which channels).
 //
 // Wire format: a trailer after the LCM encoding, so LCM's own tools (lcm-spy, lcm-logger,
 // lcm-logplayer) and every generated decode keep working, since a decode reads only the bytes
 // its type needs:
 //
 //   [payload][magic "GLS1"][sender tag, 1..255 B][tag length u8][counter u64 BE][HMAC-SHA256 32 B]
+//   [payload][magic "GLE1"][sender tag, 1..255 B][tag length u8][counter u64 BE][Ed25519 64 B]
 //
-// The trailer parses from the end (the tag's length follows the tag). The HMAC covers the channel
-// (length-prefixed, so a message cannot be moved to another channel), and every byte before the
-// HMAC: payload, magic, tag and counter.
+// The trailer parses from the end (the tag's length follows the tag). The HMAC or signature
+// covers the channel (length-prefixed, so a message cannot be moved to another channel), and
+// every byte before it: payload, magic, tag and counter.
 //
 // Sender tag: the process name and its aircraft id ("glint-estimator/3"; "glint-sim" for a
 // swarm-wide process). Counter: strictly increasing per sender. A live process starts it at its
@@ -23,6 +27,15 @@
 // already seen is refused. Limit: a receiver that has not yet heard a sender accepts its first
 // signed message whatever its counter, so a message captured earlier can be replayed once to a
 // process that starts after it was sent (and before the real sender speaks again).
+//
+// With identities a message's cheap checks come before its signature (an Ed25519 verification
+// costs ~70 us, an HMAC ~1 us): the sender must be a known identity, the channel one it may
+// publish, the counter not already seen. And a verification budget: a sender whose signature
+// failed in the last VerifyBudget::suspect_s is a suspect, and suspects' messages are verified
+// only from one shared budget (the rest refused unverified, counted over_budget). Senders with no
+// recent failure are verified whatever their rate, so a flood of forged signatures costs at most
+// the budget and never delays the honest senders; only the impersonated sender loses messages
+// while it lasts. A log (replay, evaluation) has no budget: it verifies everything.
 #pragma once
 
 #include <cstdint>
@@ -36,8 +49,11 @@
 namespace glint::runtime {
 
 class Bus;
+class IdentityKey;
+class Permissions;
 
 inline constexpr char kSignatureMagic[4] = {'G', 'L', 'S', '1'};
+inline constexpr char kIdentitySignatureMagic[4] = {'G', 'L', 'E', '1'};
 inline constexpr std::size_t kHmacBytes = 32;
 inline constexpr std::size_t kMinSwarmKeyBytes = 32;
 inline constexpr std::size_t kMaxSenderTagBytes = 255;
@@ -72,12 +88,16 @@ class Hmac {
   std::unique_ptr<Impl> impl_;
 };
 
+enum class SignatureScheme { kSwarmKey, kIdentity };
+
 // A parsed trailer (no verification): where the payload ends, who claims to have sent it.
 struct SignatureTrailer {
+  SignatureScheme scheme = SignatureScheme::kSwarmKey;
   uint32_t payload_size = 0;
   std::string sender;
   uint64_t counter = 0;
-  const uint8_t* hmac = nullptr;
+  const uint8_t* auth = nullptr;  // the HMAC (32 B) or the Ed25519 signature (64 B)
+  uint32_t signed_size = 0;       // the bytes the HMAC or signature covers (after the channel)
 };
 enum class TrailerParse { kOk, kNone, kTruncated };
 // kNone: no trailer magic where one would be (an unsigned message); kTruncated: the message ends
@@ -87,6 +107,9 @@ TrailerParse parseTrailer(const uint8_t* data, uint32_t size, SignatureTrailer* 
 class MessageSigner {
  public:
   MessageSigner(const SwarmKey& key, std::string sender_tag, uint64_t first_counter);
+  // Signs with an identity (the key is copied in; sender_tag is the identity's name).
+  MessageSigner(IdentityKey key, std::string sender_tag, uint64_t first_counter);
+  ~MessageSigner();
   // Appends the trailer to *bytes (the LCM encoding of a message for channel).
   void sign(const std::string& channel, std::vector<uint8_t>* bytes);
   uint64_t nextCounter() const { return counter_; }
@@ -94,10 +117,19 @@ class MessageSigner {
   const std::string& senderTag() const { return tag_; }
 
  private:
-  Hmac hmac_;
+  std::unique_ptr<Hmac> hmac_;
+  std::unique_ptr<IdentityKey> identity_;
+  std::vector<uint8_t> scratch_;  // [channel length][channel][bytes]: what Ed25519 signs
   std::string tag_;
   uint64_t counter_;
   int64_t signed_ = 0;
+};
+
+// The verification budget for identities (see the top of this file).
+struct VerifyBudget {
+  double suspect_s = 2.0;            // a failed signature makes its sender a suspect this long
+  double suspect_rate_per_s = 200;   // verifications of suspects' messages per second, all suspects together
+  double suspect_burst = 50;
 };
 
 struct VerifierCounts {
@@ -107,15 +139,32 @@ struct VerifierCounts {
   int64_t bad_signature = 0;      // wrong key, altered bytes, another channel
   int64_t replayed = 0;           // counter already seen, or older than the window
   int64_t too_many_senders = 0;
-  int64_t rejected() const { return unsigned_messages + truncated + bad_signature + replayed + too_many_senders; }
+  int64_t unknown_sender = 0;  // identities: a name not in the permissions
+  int64_t not_permitted = 0;   // identities: a channel the sender may not publish
+  int64_t over_budget = 0;     // identities: a suspect's message refused unverified
+  int64_t verifications = 0;   // signatures (or HMACs) computed
+  int64_t rejected() const {
+    return unsigned_messages + truncated + bad_signature + replayed + too_many_senders + unknown_sender + not_permitted +
+           over_budget;
+  }
 };
 
 class MessageVerifier {
  public:
-  enum class Result { kAccepted, kUnsigned, kTruncated, kBadSignature, kReplayed, kTooManySenders };
+  enum class Result {
+    kAccepted, kUnsigned, kTruncated, kBadSignature, kReplayed, kTooManySenders, kUnknownSender, kNotPermitted,
+    kOverBudget, kWrongScheme
+  };
   static constexpr std::size_t kMaxSenders = 4096;
 
   explicit MessageVerifier(const SwarmKey& key);
+  // Identities: only GLE1 trailers of known identities on channels they may publish.
+  MessageVerifier(std::shared_ptr<const Permissions> permissions, VerifyBudget budget = {});
+  ~MessageVerifier();
+  // The budget's clock (monotonic us; default steady_clock); a negative function result or no
+  // budget (setBudgetEnabled(false), as on a log) verifies everything.
+  void setBudgetClock(std::function<int64_t()> clock) { budget_clock_ = std::move(clock); }
+  void setBudgetEnabled(bool enabled) { budget_enabled_ = enabled; }
   // For a bus that hands one message to several subscriptions of the same channel (a log with
   // several process objects on it): a number that changes with every message the bus receives
   // (LogBus: the input events read). The last accepted message seen again while it is unchanged
@@ -126,6 +175,7 @@ class MessageVerifier {
   Result verify(const std::string& channel, const uint8_t* data, uint32_t size, uint32_t* payload_size,
                 std::string* sender = nullptr);
   const VerifierCounts& counts() const { return counts_; }
+  bool hasSwarmKey() const { return hmac_ != nullptr; }
   // A short reason for Bus::reject (no counters in it: the bus logs each reason once).
   static std::string describe(Result result, const std::string& sender);
 
@@ -136,9 +186,27 @@ class MessageVerifier {
   };
   Result check(const std::string& channel, const uint8_t* data, uint32_t size, uint32_t* payload_size,
                std::string* sender);
+  Result checkIdentity(const std::string& channel, const uint8_t* data, const SignatureTrailer& t);
+  // Replay window: may this counter be accepted (no change), and note it as accepted.
+  static bool fresh(const Window& w, uint64_t counter);
+  static void note(Window* w, uint64_t counter);
 
-  Hmac hmac_;
+  std::unique_ptr<Hmac> hmac_;
   std::map<std::string, Window> windows_;
+  // Identities: per identity index its window and when its last signature failed.
+  std::shared_ptr<const Permissions> permissions_;
+  struct IdentityState {
+    Window window;
+    bool heard = false;
+    int64_t last_failure_us = INT64_MIN / 2;
+  };
+  std::vector<IdentityState> identity_states_;
+  std::vector<uint8_t> scratch_;
+  VerifyBudget budget_;
+  bool budget_enabled_ = true;
+  std::function<int64_t()> budget_clock_;
+  double suspect_tokens_ = 0;
+  int64_t tokens_at_us_ = INT64_MIN;
   VerifierCounts counts_;
   // The last accepted delivery, to tell one message's several subscriptions from a replay.
   std::function<int64_t()> delivery_clock_;
@@ -146,7 +214,8 @@ class MessageVerifier {
   int64_t last_delivery_ = 0;
   std::string last_channel_, last_sender_;
   uint64_t last_counter_ = 0;
-  uint8_t last_hmac_[kHmacBytes] = {};
+  std::size_t last_auth_size_ = 0;
+  uint8_t last_auth_[64] = {};  // an HMAC (32 B) or an Ed25519 signature (64 B)
 };
 
 // Installs signing on a bus: every published message signed as sender_tag, every received one
@@ -158,6 +227,10 @@ struct BusSigning {
 };
 // On a LogBus the verifier's delivery clock is the log's event count (see setDeliveryClock).
 BusSigning installSigning(Bus& bus, const SwarmKey& key, const std::string& sender_tag, uint64_t first_counter);
+// With identities: signed with key as sender_tag, verified against permissions (no budget on a
+// LogBus). key may be null for a reader that publishes nothing signed (glint-eval).
+BusSigning installSigning(Bus& bus, std::unique_ptr<IdentityKey> key, std::shared_ptr<const Permissions> permissions,
+                          const std::string& sender_tag, uint64_t first_counter, VerifyBudget budget = {});
 // For a reader without the key (glint-replay without --swarm-key): trailers are stripped without
 // being checked, so decoding sees exactly the LCM encoding; unsigned messages pass unchanged.
 void installTrailerStripping(Bus& bus);

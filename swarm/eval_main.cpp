@@ -46,6 +46,7 @@
 #include "runtime/child_process.hpp"
 #include "runtime/cli_checks.hpp"
 #include "runtime/data_dir.hpp"
+#include "runtime/identity.hpp"
 #include "runtime/log_bus.hpp"
 #include "runtime/signing.hpp"
 #include "swarm/bridge_summary.hpp"
@@ -77,6 +78,7 @@ struct Options {
   bool no_plots = false;
   bool tolerate_corrupt = false;
   std::string swarm_key_path;  // empty: every message counts
+  std::string permissions_path;  // identities: count only what permitted identities signed
   std::string phases_path;     // a run's faults.json: figures per phase
   std::string restarts_path;   // glint-launch's restarts.json (default: beside --processes)
 };
@@ -190,12 +192,17 @@ void handleRelPoses(int observer, const glint::relative_poses_t& msg, LogContent
 // The log read through the bus's log backend, the same path every process's input takes:
 // malformed messages are counted per channel by the bus, corrupt records by the log reader.
 bool readLog(const std::string& path, LogContents& log, std::string& error, const std::string& swarm_key_path,
-             bool output_times) {
+             const std::string& permissions_path, bool output_times) {
   std::unique_ptr<glint::runtime::LogBus> bus;
   try {
     bus = std::make_unique<glint::runtime::LogBus>(glint::runtime::LogBusOptions{path, "", ""});
     if (!swarm_key_path.empty())
       glint::runtime::installSigning(*bus, glint::runtime::SwarmKey::fromFile(swarm_key_path), "glint-eval", 1);
+    if (!permissions_path.empty())
+      glint::runtime::installSigning(
+          *bus, nullptr,
+          std::make_shared<const glint::runtime::Permissions>(glint::runtime::Permissions::fromFile(permissions_path)),
+          "glint-eval", 1);
   } catch (const std::exception& e) {
     error = e.what();
     return false;
@@ -762,7 +769,7 @@ std::vector<ev::PhaseFigures> addPhases(const ev::RunReport& report, LogContents
 int run(const Options& options) {
   LogContents log;
   std::string error;
-  if (!readLog(options.log_path, log, error, options.swarm_key_path, fs::exists(restartsPath(options)))) {
+  if (!readLog(options.log_path, log, error, options.swarm_key_path, options.permissions_path, fs::exists(restartsPath(options)))) {
     std::fprintf(stderr, "glint-eval: %s\n", error.c_str());
     return 1;
   }
@@ -827,7 +834,10 @@ int main(int argc, char** argv) {
                  "JSON {\"started\": N, \"crashed\": M, \"names\": [...]} from the launcher");
   app.add_option("--scenario-name", options.scenario_name, "scenario name for summary.json");
   app.add_option("--restarts", options.restarts_path, "glint-launch's restarts.json (default: beside --processes)");
-  app.add_option("--swarm-key", options.swarm_key_path, "the swarm key: count only messages signed with it");
+  auto* key = app.add_option("--swarm-key", options.swarm_key_path, "the swarm key: count only messages signed with it");
+  app.add_option("--permissions", options.permissions_path,
+                 "a glint-keys permissions file: count only messages its identities signed on channels they may publish")
+      ->excludes(key);
   app.add_option("--phases", options.phases_path, "a run's faults.json (glint-launch): figures per phase");
   app.add_flag("--no-plots", options.no_plots, "write JSON and CSV only");
   app.add_flag("--tolerate-corrupt", options.tolerate_corrupt,

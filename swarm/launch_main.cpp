@@ -132,14 +132,15 @@ std::string progressLine(const Progress& p, double duration_s, double since_s) {
   return line;
 }
 
-// The bus options of a child: its id, the URL, the swarm key (or --insecure, as the launcher was
-// told, for a LAN without one).
+// The bus options of a child: its id, the URL, the swarm key or the identities folder (each
+// child signs with its own key from it), or --insecure, as the launcher was told.
 std::vector<std::string> withBus(std::vector<std::string> argv, int id, const std::string& url,
                                  const glint::runtime::ProcessOptions& bus) {
   std::vector<std::string> head{argv.front()};
   if (id >= 0) head.insert(head.end(), {"--id", std::to_string(id)});
   head.insert(head.end(), {"--lcm-url", url});
   if (!bus.swarm_key_path.empty()) head.insert(head.end(), {"--swarm-key", bus.swarm_key_path});
+  if (!bus.identities_dir.empty()) head.insert(head.end(), {"--identities", bus.identities_dir});
   if (bus.insecure) head.push_back("--insecure");
   head.insert(head.end(), argv.begin() + 1, argv.end());
   return head;
@@ -537,6 +538,11 @@ int main(int argc, char** argv) {
     writeFaultsJson(plan, fault_base, config, opt.out_dir);  // checks every process's faults
     // The children get the key file too (--swarm-key, else the scenario's swarm_key).
     opt.process.swarm_key_path = glint::swarm::runSwarmKeyPath(opt.process.swarm_key_path, config);
+    // Each child finds its own key in the folder; one key named for all of them would not be theirs.
+    if (!opt.process.identity_key_path.empty() || !opt.process.permissions_path.empty())
+      throw std::runtime_error("glint-launch takes --identities DIR (a glint-keys folder), not --identity-key/--permissions");
+    if (!opt.process.identities_dir.empty())
+      opt.process.identities_dir = fs::absolute(opt.process.identities_dir).string();
     self = std::make_unique<glint::runtime::Process>("glint-launch", opt.process);
   } catch (const std::exception& e) {
     std::cerr << "glint-launch: error: " << e.what() << "\n";

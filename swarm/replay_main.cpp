@@ -13,7 +13,9 @@
 // A signed log (runtime/signing.hpp): with --swarm-key every input is verified (unsigned, badly
 // signed and replayed ones refused and counted) and what the replay publishes is signed as
 // "glint-replay" with a counter from 1, so LOG2 stays byte-identical run to run; without it the
-// trailers are stripped unchecked and the log is trusted.
+// trailers are stripped unchecked and the log is trusted. With --permissions (identities) the
+// inputs are verified the same way and the output is left unsigned (the replay holds no
+// identity key; its own estimates reach its controllers unchecked, never from the log).
 //
 // With --controllers the simulator in the log does not react to the commands (open loop): they
 // show what the controllers would have commanded from the replayed estimates.
@@ -44,6 +46,7 @@
 #include "estimator/estimator_process.hpp"
 #include "runtime/cli_checks.hpp"
 #include "runtime/log_bus.hpp"
+#include "runtime/identity.hpp"
 #include "runtime/signing.hpp"
 #include "runtime/process.hpp"
 #include "swarm/log_scan.hpp"
@@ -64,6 +67,7 @@ struct ReplayOptions {
   bool quiet = false;
   bool tolerate_corrupt = false;
   std::string swarm_key_path;  // empty: signature trailers stripped, not checked
+  std::string permissions_path;  // identities: inputs verified, the output unsigned
 };
 
 // A progress bar on stderr (a terminal only), shown once a replay has taken more than 0.5 s.
@@ -159,7 +163,18 @@ int replay(const ReplayOptions& opt) {
     return 2;
   }
   std::shared_ptr<glint::runtime::MessageVerifier> verifier;
-  if (opt.swarm_key_path.empty()) {
+  if (!opt.permissions_path.empty()) {
+    try {
+      verifier = glint::runtime::installSigning(*bus, nullptr,
+                                                std::make_shared<const glint::runtime::Permissions>(
+                                                    glint::runtime::Permissions::fromFile(opt.permissions_path)),
+                                                "glint-replay", 1)
+                     .verifier;
+    } catch (const std::exception& e) {
+      std::cerr << "glint-replay: error: " << e.what() << "\n";
+      return 2;
+    }
+  } else if (opt.swarm_key_path.empty()) {
     glint::runtime::installTrailerStripping(*bus);
   } else {
     try {
@@ -214,10 +229,14 @@ int replay(const ReplayOptions& opt) {
                  static_cast<long long>(c.rejected), cameras, wall_s, log_s / std::max(wall_s, 1e-6), log_s);
     if (verifier) {
       const auto& v = verifier->counts();
-      std::fprintf(stderr, "glint-replay: swarm key: %lld accepted; refused %lld unsigned, %lld bad signature, %lld replayed, %lld truncated\n",
-                   static_cast<long long>(v.accepted), static_cast<long long>(v.unsigned_messages),
-                   static_cast<long long>(v.bad_signature), static_cast<long long>(v.replayed),
-                   static_cast<long long>(v.truncated));
+      std::fprintf(stderr, "glint-replay: %s: %lld accepted; refused %lld unsigned, %lld bad signature, %lld replayed, %lld truncated",
+                   opt.permissions_path.empty() ? "swarm key" : "identities", static_cast<long long>(v.accepted),
+                   static_cast<long long>(v.unsigned_messages), static_cast<long long>(v.bad_signature),
+                   static_cast<long long>(v.replayed), static_cast<long long>(v.truncated));
+      if (!opt.permissions_path.empty())
+        std::fprintf(stderr, ", %lld unknown sender, %lld not permitted", static_cast<long long>(v.unknown_sender),
+                     static_cast<long long>(v.not_permitted));
+      std::fprintf(stderr, "\n");
     }
   }
   // A last record cut off (a logger stopped mid-write) loses only that record: a warning, exit 0.
@@ -262,6 +281,10 @@ int main(int argc, char** argv) {
   app.add_option("--swarm-key", opt.swarm_key_path,
                  "the swarm key: verify the log's signed messages (refusing unsigned, badly signed and replayed ones) "
                  "and sign the output; without it signatures are stripped unchecked");
+  app.add_option("--permissions", opt.permissions_path,
+                 "a glint-keys permissions file: verify the log's messages against its identities (refusing unsigned, "
+                 "unknown, unpermitted, badly signed and replayed ones); the output is unsigned")
+      ->excludes("--swarm-key");
   app.add_flag("--quiet", opt.quiet, "no progress bar, no summary line, no warnings");
   app.add_flag("--tolerate-corrupt", opt.tolerate_corrupt,
                "exit 0 even when corrupt records or undecodable messages were skipped (default: exit 3)");
