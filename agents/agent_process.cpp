@@ -62,7 +62,8 @@ AgentProcess::AgentProcess(runtime::Bus& bus, AgentSettings settings, std::uniqu
                              [this](const odometry_t& odom, const std::string& channel) { onOdometry(odom, channel); },
                              500);
   bus_.subscribe<uwb_range_t>(
-      "UWB_RANGE", [this](const uwb_range_t& range, const std::string& channel) { onRange(range, channel); }, 5000);
+      "UWB_RANGE", [this](const uwb_range_t& range, const std::string& channel) { onRange(range, channel); }, 5000,
+      [this](const uwb_range_t& range) { return isOurs(range); });
 }
 
 bool AgentProcess::timeOk(const std::string& channel, int sender_id, int64_t utime, bool* rebased) {
@@ -75,11 +76,14 @@ bool AgentProcess::timeOk(const std::string& channel, int sender_id, int64_t uti
   return c.ok();
 }
 
-void AgentProcess::onRange(const uwb_range_t& range, const std::string& channel) {
-  if (range.initiator_id != settings_.id && range.responder_id != settings_.id) return;  // not ours
+bool AgentProcess::isOurs(const uwb_range_t& range) const {
+  if (range.initiator_id != settings_.id && range.responder_id != settings_.id) return false;
   // Our own radio's report (or the simulator's, sender -1): the other end's driver reports the
   // same exchange for its own aircraft.
-  if (range.sender_id >= 0 && range.sender_id != settings_.id) return;
+  return range.sender_id < 0 || range.sender_id == settings_.id;
+}
+
+void AgentProcess::onRange(const uwb_range_t& range, const std::string& channel) {
   if (const char* why = sanity::check(range); *why) return bus_.reject(channel, why);
   bool rebased = false;
   if (!timeOk(channel, range.sender_id, range.utime, &rebased)) return;

@@ -63,6 +63,9 @@ class AgentProcess {
 
  private:
   void onOdometry(const odometry_t& odom, const std::string& channel);
+  // A range of this aircraft's exchanges, as its own radio (or the simulator) reported it: the
+  // rest of UWB_RANGE is dropped before its signature is checked.
+  bool isOurs(const uwb_range_t& range) const;
   void onRange(const uwb_range_t& range, const std::string& channel);
   void onFrame(const CameraImage& frame);
   // Checks msg's time against its source's (channel + sender); false: refused and counted.

@@ -82,6 +82,14 @@ class Bus {
   // channel_regex is anchored (^...$). queue_capacity is mandatory by design.
   template <class Msg>
   void subscribe(const std::string& channel_regex, Handler<Msg> handler, int queue_capacity);
+  // With a relevance test: a message it turns down is dropped before its signature is verified
+  // (decoded first, by the checked decoder), neither received nor rejected. For a channel most of
+  // whose messages are someone else's (an agent hears every UWB_RANGE, uses its own): with
+  // identities a signature costs ~70 us, the test a few ns.
+  template <class Msg>
+  using Relevance = std::function<bool(const Msg& msg)>;
+  template <class Msg>
+  void subscribe(const std::string& channel_regex, Handler<Msg> handler, int queue_capacity, Relevance<Msg> relevant);
 
   template <class Msg>
   void publish(const std::string& channel, const Msg& msg) {
@@ -103,6 +111,10 @@ class Bus {
       std::function<bool(const std::string& channel, const uint8_t** data, uint32_t* size, std::string* why)>;
   void setOutboundFilter(OutboundFilter filter) { outbound_ = std::move(filter); }
   void setInboundFilter(InboundFilter filter) { inbound_ = std::move(filter); }
+  // Where the message's own bytes end, unchecked (before a signature trailer): what a relevance
+  // test decodes. None set: the whole message.
+  using PayloadView = std::function<uint32_t(const uint8_t* data, uint32_t size)>;
+  void setPayloadView(PayloadView view) { payload_view_ = std::move(view); }
   // Injected faults (nullptr: none, the default); not owned, must outlive the bus's dispatching.
   void setFaults(BusFaults* faults) { faults_ = faults; }
 
@@ -145,7 +157,8 @@ class Bus {
 
  private:
   template <class Msg>
-  void deliver(const Handler<Msg>& handler, const void* data, uint32_t size, const std::string& channel);
+  void deliver(const Handler<Msg>& handler, const Relevance<Msg>& relevant, const void* data, uint32_t size,
+               const std::string& channel);
   void countDecodeError(const std::string& channel, const std::string& why);
   void countHandlerError(const std::string& channel, const char* what);
 
@@ -155,6 +168,7 @@ class Bus {
   std::vector<uint8_t> encode_buffer_, outbound_buffer_;
   OutboundFilter outbound_;
   InboundFilter inbound_;
+  PayloadView payload_view_;
   BusFaults* faults_ = nullptr;
   std::atomic<bool> stop_requested_{false};
 };
@@ -202,10 +216,15 @@ std::unique_ptr<Bus> openBus(const std::string& url);
 
 template <class Msg>
 void Bus::subscribe(const std::string& channel_regex, Handler<Msg> handler, int queue_capacity) {
+  subscribe<Msg>(channel_regex, std::move(handler), queue_capacity, Relevance<Msg>());
+}
+
+template <class Msg>
+void Bus::subscribe(const std::string& channel_regex, Handler<Msg> handler, int queue_capacity, Relevance<Msg> relevant) {
   if (queue_capacity <= 0) throw BusError("queue capacity for " + channel_regex + " must be positive");
   auto direct = std::make_shared<const BusFaults::Delivery>(
-      [this, h = std::move(handler)](const void* data, uint32_t size, const std::string& channel) {
-        deliver<Msg>(h, data, size, channel);
+      [this, h = std::move(handler), r = std::move(relevant)](const void* data, uint32_t size, const std::string& channel) {
+        deliver<Msg>(h, r, data, size, channel);
       });
   subscribeBytes(
       channel_regex,
@@ -217,16 +236,25 @@ void Bus::subscribe(const std::string& channel_regex, Handler<Msg> handler, int 
 }
 
 template <class Msg>
-void Bus::deliver(const Handler<Msg>& handler, const void* data, uint32_t size, const std::string& channel) {
+void Bus::deliver(const Handler<Msg>& handler, const Relevance<Msg>& relevant, const void* data, uint32_t size,
+                  const std::string& channel) {
   const auto* bytes = static_cast<const uint8_t*>(data);
-  if (inbound_) {
-    std::string why;
-    if (!inbound_(channel, &bytes, &size, &why)) return reject(channel, why);
-  }
   Msg msg;
   std::string why;
-  // Checked before decoding: an inflated count is refused before the decoder allocates for it.
-  if (!lcmtypes::decodeChecked(bytes, size, &msg, &why)) return countDecodeError(channel, why);
+  if (relevant && inbound_) {
+    // Decoded from its own bytes, asked, and only then verified (the checked decode is the same
+    // the verified message gets; the verification still sees every byte).
+    const uint32_t payload = payload_view_ ? payload_view_(bytes, size) : size;
+    if (!lcmtypes::decodeChecked(bytes, payload, &msg, &why)) return countDecodeError(channel, why);
+    if (!relevant(msg)) return;
+    if (!inbound_(channel, &bytes, &size, &why)) return reject(channel, why);
+    if (size != payload) return reject(channel, "the signed payload is not the message decoded");
+  } else {
+    if (inbound_ && !inbound_(channel, &bytes, &size, &why)) return reject(channel, why);
+    // Checked before decoding: an inflated count is refused before the decoder allocates for it.
+    if (!lcmtypes::decodeChecked(bytes, size, &msg, &why)) return countDecodeError(channel, why);
+    if (relevant && !relevant(msg)) return;
+  }
   if (faults_ != nullptr && faults_->skewsClock()) msg.utime = faults_->stamp(channel, msg.utime);
   if (msg.utime > counters_.last_message_utime) counters_.last_message_utime = msg.utime;
   try {

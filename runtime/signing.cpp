@@ -383,8 +383,15 @@ std::string MessageVerifier::describe(Result result, const std::string& sender) 
 
 namespace {
 
+// The bytes before a trailer (unchecked), for a relevance test's decode.
+uint32_t trailerPayloadSize(const uint8_t* data, uint32_t size) {
+  SignatureTrailer t;
+  return parseTrailer(data, size, &t) == TrailerParse::kOk ? t.payload_size : size;
+}
+
 // own: a log whose own loopback deliveries pass as they are (a replay that publishes unsigned).
 void installFilters(Bus& bus, const BusSigning& s, const LogBus* own = nullptr) {
+  bus.setPayloadView(trailerPayloadSize);
   if (s.signer)
     bus.setOutboundFilter([signer = s.signer](const std::string& channel, std::vector<uint8_t>* bytes) {
       signer->sign(channel, bytes);
@@ -434,6 +441,7 @@ BusSigning installSigning(Bus& bus, std::unique_ptr<IdentityKey> key, std::share
 }
 
 void installTrailerStripping(Bus& bus) {
+  bus.setPayloadView(trailerPayloadSize);
   bus.setInboundFilter([](const std::string&, const uint8_t** data, uint32_t* size, std::string*) {
     SignatureTrailer t;
     if (parseTrailer(*data, *size, &t) == TrailerParse::kOk) *size = t.payload_size;
