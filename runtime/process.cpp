@@ -1,5 +1,6 @@
 #include "runtime/process.hpp"
 
+#include <sys/resource.h>
 #include <sys/time.h>
 #include <unistd.h>
 
@@ -219,8 +220,14 @@ int Process::run() {
   ::setitimer(ITIMER_REAL, &off, nullptr);
   publishHeartbeat(status_t::STATE_STOPPING);
   const auto& c = bus_->counters();
-  spdlog::info("stopped: received {}, published {}, decode errors {}, rejected {}, dropped {}, handler errors {}",
-               c.received, c.published, c.decode_errors, c.rejected, c.dropped, c.handler_errors);
+  rusage usage{};
+  ::getrusage(RUSAGE_SELF, &usage);
+  const double cpu_s = usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  const double uptime_s = (wallClockMicros() - start_wall_us_) * 1e-6;
+  spdlog::info("stopped: received {}, published {}, decode errors {}, rejected {}, dropped {}, handler errors {}; "
+               "cpu {:.2f} s in {:.1f} s ({:.1f} % of a core)",
+               c.received, c.published, c.decode_errors, c.rejected, c.dropped, c.handler_errors, cpu_s, uptime_s,
+               100.0 * cpu_s / std::max(uptime_s, 1e-3));
   if (faults_) spdlog::info("{}", faults_->summary());
   if (const VerifierCounts* v = signingCounts())
     spdlog::info("signing: {} signed, {} accepted, {} verified; refused {} unsigned, {} bad signature, {} replayed, {} "
