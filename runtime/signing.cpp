@@ -368,7 +368,7 @@ std::string MessageVerifier::describe(Result result, const std::string& sender) 
     case Result::kAccepted: return "accepted";
     case Result::kUnsigned: return "unsigned (no swarm signature)";
     case Result::kTruncated: return "truncated swarm signature";
-    case Result::kBadSignature: return "bad swarm signature (another key, or altered)";
+    case Result::kBadSignature: return "bad signature (another key, or altered)";
     case Result::kReplayed: return "replayed or too old (counter already seen from " + sender + ")";
     case Result::kTooManySenders: return "too many signed senders";
     case Result::kUnknownSender: return "signed by an unknown identity (" + sender + ")";

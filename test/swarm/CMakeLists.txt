@@ -60,6 +60,11 @@ endif()
 # the signed log.
 glint_process_test(test_signed_swarm TIMEOUT 240 TOOLS glint-eval glint-replay)
 
+# Identities (multi-process, in a private network namespace): a compromised aircraft's own keys on
+# other aircraft's channels change nothing (live, and exactly in eval and replay of the log); a
+# flood of forged signatures does not starve a controller.
+glint_process_test(test_identity_swarm TIMEOUT 240 TOOLS glint-eval glint-replay glint-keys)
+
 # The devices scenario with --capture (multi-process, in a private network namespace): every drawn
 # range reaches UWB_RANGE through the drivers, and glint-uwb on the captured bytes gives it back;
 # a killed glint-uwb is restarted.
