@@ -18,6 +18,11 @@ function(glint_systemd_units out_dir bin_dir)
     get_filename_component(name ${t} NAME)
     string(REGEX REPLACE "\\.in$" "" name ${name})
     configure_file(${t} ${out_dir}/${name} @ONLY)
+    # Its drop-in for identities (not active until copied to /etc/systemd/system/NAME.d/).
+    string(REGEX REPLACE "@\\.service$" "" PROCESS ${name})
+    string(REGEX REPLACE "^glint-" "" kind ${PROCESS})
+    string(TOUPPER "GLINT_${kind}_ARGS" ARGS_VAR)
+    configure_file(${PROJECT_SOURCE_DIR}/config/systemd/identities.conf.in ${out_dir}-identities/${name}.d/identities.conf @ONLY)
   endforeach()
   file(GLOB targets ${PROJECT_SOURCE_DIR}/config/systemd/*.target)
   foreach(t ${targets})
@@ -38,6 +43,8 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/ DESTINATION ${CMAKE_INSTALL_DATA
 # folder, into PREFIX/lib/systemd/system (/usr/lib/systemd/system from the .deb).
 glint_systemd_units(${CMAKE_BINARY_DIR}/systemd ${CMAKE_INSTALL_FULL_BINDIR})
 install(DIRECTORY ${CMAKE_BINARY_DIR}/systemd/ DESTINATION lib/systemd/system COMPONENT runtime)
+install(DIRECTORY ${CMAKE_BINARY_DIR}/systemd-identities/ DESTINATION ${CMAKE_INSTALL_DATADIR}/glint/systemd-identities
+        COMPONENT runtime)
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/plot_run.py ${PROJECT_SOURCE_DIR}/scripts/print_summary.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/glint/scripts COMPONENT runtime)
 install(FILES ${PROJECT_SOURCE_DIR}/LICENSE ${PROJECT_SOURCE_DIR}/README.md

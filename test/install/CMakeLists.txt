@@ -10,8 +10,9 @@ add_test(NAME install.DebRootRunsInstalled COMMAND bash ${CMAKE_CURRENT_SOURCE_D
 set_tests_properties(install.DebRootRunsInstalled PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 LABELS deb)
 
 # The systemd units (config/systemd): systemd-analyze verify on each, its ExecStart pointing at
-# this build's binaries (skipped without systemd).
+# this build's binaries, alone and with its identities drop-in (skipped without systemd).
 glint_systemd_units(${CMAKE_CURRENT_BINARY_DIR}/systemd-units ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
 add_test(NAME install.SystemdUnitsVerify
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_systemd_units.sh ${CMAKE_CURRENT_BINARY_DIR}/systemd-units)
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_systemd_units.sh ${CMAKE_CURRENT_BINARY_DIR}/systemd-units
+                 ${CMAKE_CURRENT_BINARY_DIR}/systemd-units-identities)
 set_tests_properties(install.SystemdUnitsVerify PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)

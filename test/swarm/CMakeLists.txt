@@ -71,7 +71,7 @@ glint_process_test(test_identity_swarm TIMEOUT 240 TOOLS glint-eval glint-replay
 glint_process_test(test_devices_capture TIMEOUT 240 TOOLS glint-uwb glint-mavlink DEFINITIONS GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Every process's and tool's command-line checks (bad options: exit code 2 and a reason).
-glint_process_test(test_options TIMEOUT 120 TOOLS glint-replay glint-status)
+glint_process_test(test_options TIMEOUT 120 TOOLS glint-replay glint-status glint-keys)
 
 # Per-host launch: the aircraft list, the TTL, the multicast route, the watch of another host's
 # simulator.

@@ -3,6 +3,7 @@
 // gains of the wrong sign, a swarm too large, a run folder under a file. Inside a private network
 // namespace, so that a regression that starts a process anyway reaches nothing.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <chrono>
@@ -124,5 +125,54 @@ TEST_F(InNamespace, UnsignedOnALanNeedsInsecure) {
     const int ran = std::system(("timeout -s TERM 1 " + base + " --insecure > /dev/null 2>&1").c_str());
     EXPECT_TRUE(WIFEXITED(ran) && WEXITSTATUS(ran) == 124) << process << " with --insecure";
   }
+  std::remove(err.c_str());
+}
+
+// Identities on the command line: a LAN with them needs no --insecure; a key that is not the
+// process's own, half of the pair, an unknown identity, a world-readable key or --swarm-key
+// beside them is refused at start with one line naming the problem.
+TEST_F(InNamespace, IdentitiesAreCheckedAtStart) {
+  const std::string dir = ::testing::TempDir() + "/glint_identities_" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(std::system((glint::testing::binDir() + "/glint-keys make --aircraft 2 --out " + dir + " > /dev/null").c_str()), 0);
+  const std::string lan = "'udpm://239.255.76.67:7667?ttl=1&recv_buf_size=4194304'";
+  const std::string controller = glint::testing::binDir() + "/glint-controller --id 1 --lcm-url " + lan;
+  const std::string err = dir + ".err";
+  auto run = [&](const std::string& args, int* code) {
+    const int status = std::system(("timeout -s TERM 1 " + controller + " " + args + " < /dev/null > /dev/null 2> " + err).c_str());
+    *code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::ifstream in(err);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  };
+  int code = 0;
+  run("--identities " + dir, &code);
+  EXPECT_EQ(code, 124);  // ran until stopped: signed with its own key, on a LAN
+  const std::string keys = dir + "/keys/";
+  const std::vector<std::pair<std::string, std::string>> refused{
+      {"--identities " + dir + " --identity-key " + keys + "glint-controller-0.key", "is not glint-controller/1's"},
+      {"--identity-key " + keys + "glint-controller-1.key", "need both the key and the permissions"},
+      {"--identities " + dir + " --swarm-key " + keys + "glint-controller-1.key", "excludes"},
+      {"--identities /nonexistent", "cannot read"},
+  };
+  for (const auto& [args, why] : refused) {
+    const std::string text = run(args, &code);
+    EXPECT_EQ(code, 2) << args << ": " << text;
+    EXPECT_NE(text.find(why), std::string::npos) << args << ": " << text;
+  }
+  // An identity the permissions do not know: controller 1 against a one-aircraft swarm's.
+  const std::string one = dir + "-one";
+  std::filesystem::remove_all(one);
+  ASSERT_EQ(std::system((glint::testing::binDir() + "/glint-keys make --aircraft 1 --out " + one + " > /dev/null").c_str()), 0);
+  std::string text = run("--identity-key " + keys + "glint-controller-1.key --permissions " + one + "/permissions.yaml", &code);
+  EXPECT_EQ(code, 2) << text;
+  EXPECT_NE(text.find("has no identity glint-controller/1"), std::string::npos) << text;
+  std::filesystem::remove_all(one);
+  ::chmod((keys + "glint-controller-1.key").c_str(), 0644);
+  text = run("--identities " + dir, &code);
+  EXPECT_EQ(code, 2) << text;
+  EXPECT_NE(text.find("chmod 600"), std::string::npos) << text;
+  std::filesystem::remove_all(dir);
   std::remove(err.c_str());
 }
