@@ -31,16 +31,24 @@ void writeText(const fs::path& path, const std::string& text) {
   fs::rename(tmp, path);  // a reader never sees half a file
 }
 
-// New keys for identities (their public keys filled in), written into dir/keys.
-void makeKeys(const fs::path& dir, std::vector<Permissions::Identity>* identities) {
-  const fs::path keys = dir / "keys";
-  fs::create_directories(keys);
-  ::chmod(keys.c_str(), 0700);
+// New keys for identities (their public keys filled in); written into dir/keys only once the
+// permissions they make are valid (a bad pattern leaves no key behind).
+std::vector<IdentityKey> newKeys(std::vector<Permissions::Identity>* identities) {
+  std::vector<IdentityKey> keys;
   for (auto& id : *identities) {
-    const IdentityKey key = IdentityKey::generate();
-    key.writeFile((keys / glint::runtime::identityKeyFileName(id.name)).string());
-    id.public_key = key.publicKey();
+    keys.push_back(IdentityKey::generate());
+    id.public_key = keys.back().publicKey();
   }
+  return keys;
+}
+
+void writeKeys(const fs::path& dir, const std::vector<Permissions::Identity>& identities,
+               const std::vector<IdentityKey>& keys) {
+  const fs::path folder = dir / "keys";
+  fs::create_directories(folder);
+  ::chmod(folder.c_str(), 0700);
+  for (std::size_t k = 0; k < keys.size(); ++k)
+    keys[k].writeFile((folder / glint::runtime::identityKeyFileName(identities[k].name)).string());
 }
 
 int make(int aircraft, const std::string& out) {
@@ -48,8 +56,9 @@ int make(int aircraft, const std::string& out) {
   if (fs::exists(dir / "permissions.yaml") || fs::exists(dir / "keys"))
     throw std::runtime_error(out + " already holds identities (keys are never overwritten)");
   auto identities = glint::runtime::swarmIdentities(aircraft);
-  makeKeys(dir, &identities);
-  const Permissions permissions(std::move(identities));
+  const auto keys = newKeys(&identities);
+  const Permissions permissions(identities);
+  writeKeys(dir, identities, keys);
   writeText(dir / "permissions.yaml", permissions.toYaml());
   std::printf("glint-keys: %zu identities for %d aircraft in %s (keys/ is secret: give each aircraft only its own)\n",
               permissions.size(), aircraft, out.c_str());
@@ -63,9 +72,10 @@ int add(const std::string& out, const std::string& name, const std::vector<std::
   std::vector<Permissions::Identity> identities;
   for (std::size_t k = 0; k < old.size(); ++k) identities.push_back(old.identity(k));
   std::vector<Permissions::Identity> added{{name, {}, publish}};
-  makeKeys(dir, &added);
+  const auto keys = newKeys(&added);
   identities.push_back(added.front());
-  const Permissions permissions(std::move(identities));  // checks the new patterns
+  const Permissions permissions(std::move(identities));  // checks the new name and patterns
+  writeKeys(dir, added, keys);
   writeText(dir / "permissions.yaml", permissions.toYaml());
   std::printf("glint-keys: added %s (%zu identities)\n", name.c_str(), permissions.size());
   return 0;

@@ -10,6 +10,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <cstring>
 #include <random>
 
 #include "runtime/bus.hpp"
@@ -356,4 +357,45 @@ TEST(IdentityBus, MemqRefusesWhatTheCompromisedIdentityMayNotPublish) {
   EXPECT_EQ(heard, 0);
   EXPECT_EQ(odometry, 1);
   EXPECT_EQ(bus.counters().rejected, 1);
+}
+
+// Mutated and random trailers (both schemes, any length): never accepted, never a crash, each
+// refusal counted; the budget keeps the verifier's cost bounded through it all.
+TEST(IdentityVerifier, FuzzedTrailersAreCountedAndNeverAccepted) {
+  Swarm swarm(2);
+  MessageVerifier verifier(swarm.permissions);
+  auto agent = swarm.signer("glint-agent/1");
+  std::vector<std::vector<uint8_t>> seeds;
+  for (int k = 0; k < 8; ++k) seeds.push_back(signedBy(agent, "AGENT_STATE_1", payload(20 + 30 * k)));
+  std::mt19937_64 rng(42);
+  int64_t accepted = 0, tries = 0;
+  for (int k = 0; k < 200'000; ++k, ++tries) {
+    std::vector<uint8_t> m;
+    if (k % 4 == 0) {  // random bytes, sometimes ending in a plausible trailer shape
+      m.resize(rng() % 200);
+      for (auto& b : m) b = static_cast<uint8_t>(rng());
+      if (m.size() > 100 && rng() % 2 == 0) std::memcpy(m.data() + m.size() - 64 - 8 - 1 - 13 - 4, "GLE1", 4);
+    } else {
+      m = seeds[rng() % seeds.size()];
+      const int edits = 1 + static_cast<int>(rng() % 4);
+      for (int e = 0; e < edits; ++e) {
+        switch (rng() % 3) {
+          case 0: m[rng() % m.size()] ^= static_cast<uint8_t>(1 + rng() % 255); break;
+          case 1: m.resize(rng() % (m.size() + 1)); break;
+          case 2: m.insert(m.begin() + static_cast<long>(rng() % (m.size() + 1)), static_cast<uint8_t>(rng())); break;
+        }
+        if (m.empty()) m.push_back(0);
+      }
+    }
+    accepted += verify(verifier, "AGENT_STATE_1", m) == Result::kAccepted ? 1 : 0;
+  }
+  EXPECT_EQ(accepted, 0);
+  const auto& c = verifier.counts();
+  EXPECT_EQ(c.rejected(), tries);
+  std::printf("%lld fuzzed: %lld unsigned, %lld truncated, %lld bad, %lld replayed, %lld unknown, %lld over budget; "
+              "%lld signatures verified\n",
+              static_cast<long long>(tries), static_cast<long long>(c.unsigned_messages), static_cast<long long>(c.truncated),
+              static_cast<long long>(c.bad_signature), static_cast<long long>(c.replayed),
+              static_cast<long long>(c.unknown_sender), static_cast<long long>(c.over_budget),
+              static_cast<long long>(c.verifications));
 }

@@ -176,3 +176,42 @@ TEST_F(InNamespace, IdentitiesAreCheckedAtStart) {
   std::filesystem::remove_all(dir);
   std::remove(err.c_str());
 }
+
+// glint-keys: make (keys 0600 in a 0700 folder, never overwritten), add, and check finding a key
+// that is not its identity's.
+TEST(GlintKeys, MakesAddsAndChecks) {
+  const std::string dir = ::testing::TempDir() + "/glint_keys_" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  const std::string keys_tool = glint::testing::binDir() + "/glint-keys";
+  auto run = [&](const std::string& args, std::string* out) {
+    const std::string path = dir + ".out";
+    const int status = std::system((keys_tool + " " + args + " > " + path + " 2>&1").c_str());
+    std::ifstream in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    *out = text.str();
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  std::string out;
+  ASSERT_EQ(run("make --aircraft 2 --out " + dir, &out), 0) << out;
+  EXPECT_NE(out.find("16 identities for 2 aircraft"), std::string::npos) << out;  // 4 swarm-wide + 6 per aircraft
+  struct stat st {};
+  ASSERT_EQ(::stat((dir + "/keys").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0700u);
+  ASSERT_EQ(::stat((dir + "/keys/glint-estimator-1.key").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  EXPECT_EQ(run("make --aircraft 2 --out " + dir, &out), 2) << out;  // never over existing keys
+  EXPECT_NE(out.find("never overwritten"), std::string::npos) << out;
+  ASSERT_EQ(run("add " + dir + " --name ground-station --publish FORMATION --publish 'STATUS_GROUND_.*'", &out), 0) << out;
+  ASSERT_EQ(run("check " + dir, &out), 0) << out;
+  EXPECT_NE(out.find("17 identities, 0 without a key here, 0 wrong"), std::string::npos) << out;
+  EXPECT_NE(out.find("ground-station"), std::string::npos) << out;
+  EXPECT_EQ(run("add " + dir + " --name x --publish '('", &out), 2) << out;  // not a regex: no key left behind
+  EXPECT_FALSE(std::filesystem::exists(dir + "/keys/x.key"));
+  // One key swapped for another's: check names it.
+  std::filesystem::copy_file(dir + "/keys/glint-agent-0.key", dir + "/keys/glint-agent-1.key",
+                             std::filesystem::copy_options::overwrite_existing);
+  EXPECT_EQ(run("check " + dir, &out), 1) << out;
+  EXPECT_NE(out.find("KEY MISMATCH"), std::string::npos) << out;
+  std::filesystem::remove_all(dir);
+}
