@@ -1,0 +1,10 @@
+# glint-export mcap: the writer and the conversion, read back by @mcap/core (test/export/node,
+# installed by scripts/setup from its lock file; the tests skip without it).
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(test_mcap_export test_mcap_export.cpp)
+target_include_directories(test_mcap_export PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../runtime)  # process_harness.hpp
+target_link_libraries(test_mcap_export PRIVATE glint_export glint_runtime nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(test_mcap_export PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+                           GLINT_MCAP_PEER_DIR="${CMAKE_CURRENT_SOURCE_DIR}/node")
+add_dependencies(test_mcap_export glint-export glint-launch glint-sim glint-agent glint-estimator glint-controller glint-record)
+gtest_discover_tests(test_mcap_export DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS multiprocess)
