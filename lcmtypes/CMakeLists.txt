@@ -35,6 +35,36 @@ add_custom_command(
   VERBATIM)
 add_custom_target(glint_lcmtypes_cpp DEPENDS ${GLINT_LCM_HEADERS} ${GLINT_LCM_CHECKS})
 
+# Python classes (lcm-gen -p: they import nothing but struct, so decode() needs no LCM Python
+# module) for python/glint_log, with the .lcm files and limits.yaml beside them in
+# glint/definitions/: glint_log's pre-decode check walks the same layouts and maxima as
+# check.hpp. The folder is wiped first because lcm-gen -p appends to an existing __init__.py.
+set(GLINT_LCM_PY_DIR ${CMAKE_CURRENT_BINARY_DIR}/python)
+set(GLINT_LCM_PY_DEFS ${GLINT_LCM_PY_DIR}/glint/definitions)
+set(GLINT_LCM_PY_FILES ${GLINT_LCM_PY_DIR}/glint/__init__.py ${GLINT_LCM_PY_DEFS}/limits.yaml)
+foreach(lcm_file ${GLINT_LCM_FILES})
+  get_filename_component(type_name ${lcm_file} NAME_WE)
+  list(APPEND GLINT_LCM_PY_FILES ${GLINT_LCM_PY_DIR}/glint/${type_name}.py ${GLINT_LCM_PY_DEFS}/${type_name}.lcm)
+endforeach()
+add_custom_command(
+  OUTPUT ${GLINT_LCM_PY_FILES}
+  COMMAND ${CMAKE_COMMAND} -E remove_directory ${GLINT_LCM_PY_DIR}/glint
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${GLINT_LCM_PY_DEFS}
+  COMMAND ${LCM_GEN_EXECUTABLE} --python --ppath ${GLINT_LCM_PY_DIR} ${GLINT_LCM_FILES}
+  COMMAND ${CMAKE_COMMAND} -E copy ${GLINT_LCM_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/limits.yaml ${GLINT_LCM_PY_DEFS}
+  DEPENDS ${GLINT_LCM_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/limits.yaml
+  COMMENT "lcm-gen: Python classes"
+  VERBATIM)
+add_custom_target(glint_lcmtypes_python ALL DEPENDS ${GLINT_LCM_PY_FILES})
+set(GLINT_LCM_PYTHON_DIR ${GLINT_LCM_PY_DIR} CACHE INTERNAL "generated Python message classes (package glint)")
+
+# Installed side by side: share/glint/python/{glint,glint_log}, one folder for PYTHONPATH.
+include(GNUInstallDirs)
+install(DIRECTORY ${GLINT_LCM_PY_DIR}/glint DESTINATION ${CMAKE_INSTALL_DATADIR}/glint/python COMPONENT runtime
+        PATTERN __pycache__ EXCLUDE)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/python/glint_log DESTINATION ${CMAKE_INSTALL_DATADIR}/glint/python
+        COMPONENT runtime PATTERN __pycache__ EXCLUDE)
+
 add_library(glint_lcmtypes INTERFACE)
 add_dependencies(glint_lcmtypes glint_lcmtypes_cpp)
 target_include_directories(glint_lcmtypes INTERFACE $<BUILD_INTERFACE:${GLINT_LCM_CPP_DIR}> $<INSTALL_INTERFACE:include>)

@@ -8,12 +8,12 @@ GLINT_BIN=$GLINT_BUILD/bin
 GLINT_PACKAGES=(
   cmake g++ make pkg-config
   liblcm-dev liblcm-bin liblcm-java
-  libeigen3-dev libopencv-dev libspdlog-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libssl-dev
+  libeigen3-dev libopencv-dev libspdlog-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libssl-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   openjdk-17-jdk-headless libjchart2d-java
   iproute2 util-linux procps
   dpkg-dev
-  python3 python3-matplotlib python3-numpy
+  python3 python3-matplotlib python3-numpy python3-pandas
   xvfb
   nodejs
   systemd
@@ -46,21 +46,29 @@ glint_setup() {
   glint_setup_node
 }
 
-# The MAVLink conformance tests' peer (test/autopilot/node: node-mavlink from the npm registry, a
-# test tool only, never vendored), installed from the committed lock file when node_modules is
-# missing or older than it. Debian's nodejs comes without npm (a package of its own; some nodejs
-# builds bundle it, and then conflict with that package): npm is installed only when missing.
-# Quiet when all is there; without npm or the registry it warns and goes on (those tests then
-# skip, saying why), and leaves no half-installed node_modules behind.
+# The test tools from the npm registry (test tools only, never vendored), each folder installed
+# from its committed lock file when node_modules is missing or older than it: node-mavlink, the
+# MAVLink conformance tests' peer (test/autopilot/node), and @mcap/core, the MCAP export's reader
+# (test/export/node). Debian's nodejs comes without npm (a package of its own; some nodejs builds
+# bundle it, and then conflict with that package): npm is installed only when missing. Quiet when
+# all is there; without npm or the registry it warns and goes on (those tests then skip, saying
+# why), and leaves no half-installed node_modules behind.
 glint_setup_node() {
-  local dir=$GLINT_ROOT/test/autopilot/node log
+  local dir
+  for dir in "$GLINT_ROOT/test/autopilot/node" "$GLINT_ROOT/test/export/node"; do
+    glint_setup_node_dir "$dir"
+  done
+}
+
+glint_setup_node_dir() {
+  local dir=$1 log
   [[ -f $dir/package-lock.json ]] || return 0
   [[ -d $dir/node_modules && ! $dir/package-lock.json -nt $dir/node_modules ]] && return 0
   if ! command -v npm >/dev/null 2>&1 && [[ $(id -u) -eq 0 ]]; then
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends npm >/dev/null 2>&1 || true
   fi
   if ! command -v npm >/dev/null 2>&1; then
-    glint_log "warning: npm not found: the MAVLink conformance tests will skip (install nodejs and npm)"
+    glint_log "warning: npm not found: the tests using ${dir#"$GLINT_ROOT"/} will skip (install nodejs and npm)"
     return 0
   fi
   if log=$(cd "$dir" && npm ci --no-audit --no-fund --loglevel=error 2>&1); then
@@ -68,7 +76,7 @@ glint_setup_node() {
     return 0
   fi
   rm -rf "$dir/node_modules"
-  glint_log "warning: npm ci in test/autopilot/node failed (registry unreachable?): the MAVLink conformance tests will skip"
+  glint_log "warning: npm ci in ${dir#"$GLINT_ROOT"/} failed (registry unreachable?): the tests using it will skip"
   printf '%s\n' "$log" | grep -m 2 -E 'npm (error|ERR!) code |reason: ' | sed 's/^/[glint]   /' >&2 || true
   return 0
 }
