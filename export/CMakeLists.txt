@@ -1,11 +1,13 @@
-# export/: glint logs in other formats. glint_mcap: the MCAP writer (plain C++, zlib's CRC32);
+# export/: glint logs in other formats. glint_mcap: the MCAP writer (plain C++, zlib's CRC32,
+# libzstd's compression);
 # glint_export: the JSON codecs generated from lcmtypes/*.lcm (export/gen_json.py, as the
 # pre-decode checkers are) and the log -> MCAP conversion; glint-export the tool.
 find_package(ZLIB REQUIRED)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_library(glint_mcap STATIC mcap_writer.cpp)
 glint_room(glint_mcap export)
-target_link_libraries(glint_mcap PRIVATE ZLIB::ZLIB)
+find_library(GLINT_ZSTD_LIBRARY zstd REQUIRED)  # libzstd-dev: no CMake package in bookworm
+target_link_libraries(glint_mcap PRIVATE ZLIB::ZLIB ${GLINT_ZSTD_LIBRARY})
 
 file(GLOB GLINT_EXPORT_LCM_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lcmtypes/*.lcm)
 set(GLINT_JSON_CODEC ${CMAKE_CURRENT_BINARY_DIR}/generated/export/json_codec.hpp)
@@ -18,7 +20,7 @@ add_custom_command(
   VERBATIM)
 add_custom_target(glint_json_codec DEPENDS ${GLINT_JSON_CODEC})
 
-add_library(glint_export STATIC mcap_export.cpp ${GLINT_JSON_CODEC})
+add_library(glint_export STATIC mcap_export.cpp foxglove_scene.cpp ${GLINT_JSON_CODEC})
 glint_room(glint_export export)
 target_include_directories(glint_export PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
 add_dependencies(glint_export glint_json_codec)

@@ -6,6 +6,7 @@
 #include <tuple>
 #include <type_traits>
 
+#include "export/foxglove_scene.hpp"
 #include "export/json_codec.hpp"
 #include "export/mcap_writer.hpp"
 #include "lcmtypes/check.hpp"
@@ -55,23 +56,42 @@ class Converter {
     }
     json_.clear();
     JsonCodec<T>::write(json_, msg);
-    writer_.write(channelId<T>(channel), sequence_++, static_cast<uint64_t>(utime) * 1000,
-                  static_cast<uint64_t>(std::max<int64_t>(0, recv_utime)) * 1000, json_);
+    const uint64_t log_ns = static_cast<uint64_t>(utime) * 1000;
+    const uint64_t publish_ns = static_cast<uint64_t>(std::max<int64_t>(0, recv_utime)) * 1000;
+    writer_.write(channelId(channel, JsonCodec<T>::kName, JsonCodec<T>::schema(), true), sequence_++, log_ns, publish_ns,
+                  json_);
     *result = Result::kWritten;
+    // The 3D scene beside it (export/foxglove_scene.hpp).
+    std::string scene;
+    if constexpr (std::is_same_v<T, glint::truth_t>) {
+      if (!(scene = frameTransformsJson(msg)).empty())
+        writer_.write(channelId("/tf", "foxglove.FrameTransforms", frameTransformsSchema(), false), sequence_++, log_ns,
+                      publish_ns, scene);
+    } else if constexpr (std::is_same_v<T, glint::relative_poses_t>) {
+      writer_.write(channelId("/scene/" + channel, "foxglove.SceneUpdate", sceneUpdateSchema(), false), sequence_++,
+                    log_ns, publish_ns, sceneUpdateJson(msg));
+    }
+    if (!scene.empty() || std::is_same_v<T, glint::relative_poses_t>) ++derived_;
     return true;
   }
 
-  template <class T>
-  uint16_t channelId(const std::string& channel) {
-    const std::string name = JsonCodec<T>::kName;
-    auto it = channels_.find({channel, name});
+  uint16_t channelId(const std::string& topic, const std::string& schema_name, const char* schema_text, bool lcm) {
+    auto it = channels_.find({topic, schema_name});
     if (it != channels_.end()) return it->second;
-    auto schema = schemas_.find(name);
-    if (schema == schemas_.end()) schema = schemas_.emplace(name, writer_.addSchema(name, "jsonschema", JsonCodec<T>::schema())).first;
-    const uint16_t id = writer_.addChannel(schema->second, channel, "json", {{"lcm_type", name}});
-    channels_.emplace(std::make_pair(channel, name), id);
+    auto schema = schemas_.find(schema_name);
+    if (schema == schemas_.end())
+      schema = schemas_.emplace(schema_name, writer_.addSchema(schema_name, "jsonschema", schema_text)).first;
+    std::map<std::string, std::string> metadata;
+    if (lcm) metadata["lcm_type"] = schema_name;
+    const uint16_t id = writer_.addChannel(schema->second, topic, "json", metadata);
+    channels_.emplace(std::make_pair(topic, schema_name), id);
     return id;
   }
+
+ public:
+  int64_t derived() const { return derived_; }
+
+ private:
 
   McapWriter& writer_;
   std::map<std::string, uint16_t> schemas_;
@@ -79,15 +99,16 @@ class Converter {
   std::string json_;
   uint32_t sequence_ = 0;
   int64_t message_clock_us_ = 0;
+  int64_t derived_ = 0;
 };
 
 }  // namespace
 
-ExportCounts exportMcap(const std::string& log_path, const std::string& mcap_path) {
+ExportCounts exportMcap(const std::string& log_path, const std::string& mcap_path, bool compress) {
   runtime::LogReader reader(log_path);
   if (!reader.good()) throw std::runtime_error("cannot read the log " + log_path);
   ExportCounts counts;
-  McapWriter writer(mcap_path, "", "glint-export");
+  McapWriter writer(mcap_path, "", "glint-export", 1 << 20, compress ? McapCompression::kZstd : McapCompression::kNone);
   Converter converter(writer);
   runtime::LogRecord record;
   while (reader.next(&record)) {
@@ -103,6 +124,7 @@ ExportCounts exportMcap(const std::string& log_path, const std::string& mcap_pat
     }
   }
   writer.close();
+  counts.scene_messages = converter.derived();
   counts.corrupt_records = reader.corruptRecords();
   counts.truncated_tail_bytes = reader.truncatedTailBytes();
   counts.lcm_bytes = std::filesystem::file_size(log_path);

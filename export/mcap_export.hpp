@@ -7,7 +7,8 @@
 //
 // Time: log_time is message time (the message's utime, in ns). A heartbeat (status_t) carries
 // the wall clock instead, so it is placed at the newest message time seen before it; publish_time
-// is when the recorder received the record.
+// is when the recorder received the record. Beside the channels, the 3D scene Foxglove draws
+// (export/foxglove_scene.hpp): frame transforms from TRUTH and each observer's estimates.
 #pragma once
 
 #include <cstdint>
@@ -18,7 +19,8 @@ namespace glint::exporter {
 
 struct ExportCounts {
   int64_t records = 0;       // log records read
-  int64_t messages = 0;      // written to the MCAP file
+  int64_t messages = 0;      // written to the MCAP file, each on its channel's topic
+  int64_t scene_messages = 0;  // besides: Foxglove's 3D scene (/tf, /scene/...; export/foxglove_scene.hpp)
   int64_t unknown_type = 0;  // no message type of glint's has the record's fingerprint
   int64_t decode_errors = 0;
   int64_t corrupt_records = 0, truncated_tail_bytes = 0;  // the log reader's
@@ -28,6 +30,7 @@ struct ExportCounts {
 };
 
 // Throws std::runtime_error when the log cannot be read or the file written.
-ExportCounts exportMcap(const std::string& log_path, const std::string& mcap_path);
+// Chunks zstd-compressed unless compress is false.
+ExportCounts exportMcap(const std::string& log_path, const std::string& mcap_path, bool compress = true);
 
 }  // namespace glint::exporter

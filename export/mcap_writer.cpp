@@ -1,6 +1,7 @@
 #include "export/mcap_writer.hpp"
 
 #include <zlib.h>
+#include <zstd.h>
 
 #include <algorithm>
 
@@ -43,8 +44,11 @@ unsigned long crc32Of(unsigned long crc, const std::string& bytes) {
 
 }  // namespace
 
-McapWriter::McapWriter(const std::string& path, std::string profile, std::string library, std::size_t chunk_bytes)
-    : file_(path, std::ios::binary | std::ios::trunc), chunk_bytes_(std::max<std::size_t>(chunk_bytes, 1024)) {
+McapWriter::McapWriter(const std::string& path, std::string profile, std::string library, std::size_t chunk_bytes,
+                       McapCompression compression)
+    : file_(path, std::ios::binary | std::ios::trunc),
+      chunk_bytes_(std::max<std::size_t>(chunk_bytes, 1024)),
+      compression_(compression) {
   if (!file_) throw McapError("cannot create " + path);
   crc_ = ::crc32(0L, Z_NULL, 0);
   std::string header;
@@ -141,12 +145,20 @@ void McapWriter::flushChunk() {
   u64(c, chunk_has_messages_ ? chunk_start_ns_ : 0);
   u64(c, chunk_has_messages_ ? chunk_end_ns_ : 0);
   u64(c, chunk_.size());
-  u32(c, static_cast<uint32_t>(crc32Of(::crc32(0L, Z_NULL, 0), chunk_)));
-  str(c, "");  // uncompressed
-  u64(c, chunk_.size());
-  c += chunk_;
+  u32(c, static_cast<uint32_t>(crc32Of(::crc32(0L, Z_NULL, 0), chunk_)));  // of the uncompressed records
+  std::string packed;
+  if (compression_ == McapCompression::kZstd) {
+    packed.resize(ZSTD_compressBound(chunk_.size()));
+    const std::size_t n = ZSTD_compress(packed.data(), packed.size(), chunk_.data(), chunk_.size(), 3);
+    if (ZSTD_isError(n)) throw McapError(std::string("zstd: ") + ZSTD_getErrorName(n));
+    packed.resize(n);
+  }
+  const std::string& stored = compression_ == McapCompression::kZstd ? packed : chunk_;
+  str(c, compression_ == McapCompression::kZstd ? "zstd" : "");
+  u64(c, stored.size());
+  c += stored;
   ChunkIndex index{chunk_has_messages_ ? chunk_start_ns_ : 0, chunk_has_messages_ ? chunk_end_ns_ : 0, offset_, 0, 0,
-                   chunk_.size(), {}};
+                   chunk_.size(), stored.size(), {}};
   const std::string chunk_record = record(kChunk, c);
   emit(chunk_record);
   index.length = chunk_record.size();
@@ -220,8 +232,8 @@ void McapWriter::close() {
     for (const auto& [channel, off] : ci.index_offsets) u16(offsets, channel), u64(offsets, off);
     str(c, offsets);
     u64(c, ci.index_length);
-    str(c, "");
-    u64(c, ci.size);  // compressed = uncompressed
+    str(c, compression_ == McapCompression::kZstd ? "zstd" : "");
+    u64(c, ci.compressed_size);
     u64(c, ci.size);
     records.push_back(record(kChunkIndex, c));
   }

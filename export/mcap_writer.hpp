@@ -1,8 +1,9 @@
 // An MCAP file writer, written from the MCAP specification (mcap.dev/spec, major version 0):
-// magic, Header, a data section of uncompressed Chunks each followed by its Message Index records,
+// magic, Header, a data section of Chunks (zstd-compressed or not) each followed by its Message
+// Index records,
 // Data End with the data section's CRC32, a summary section (Schemas, Channels, Statistics,
 // Chunk Indexes, grouped by opcode), Summary Offset records, the Footer with the summary CRC32,
-// and the magic again. Plain C++ (zlib's CRC32), no LCM.
+// and the magic again. Plain C++ (zlib's CRC32, libzstd), no LCM.
 #pragma once
 
 #include <cstdint>
@@ -25,12 +26,14 @@ struct McapCounts {
   uint64_t bytes = 0;  // the file's size once closed
 };
 
+enum class McapCompression { kNone, kZstd };
+
 class McapWriter {
  public:
   // Throws McapError when the file cannot be created. chunk_bytes: a chunk is closed once its
   // records reach this size.
   explicit McapWriter(const std::string& path, std::string profile = "", std::string library = "glint",
-                      std::size_t chunk_bytes = 1 << 20);
+                      std::size_t chunk_bytes = 1 << 20, McapCompression compression = McapCompression::kZstd);
   ~McapWriter();
   McapWriter(const McapWriter&) = delete;
   McapWriter& operator=(const McapWriter&) = delete;
@@ -59,7 +62,7 @@ class McapWriter {
     bool in_chunk = false;
   };
   struct ChunkIndex {
-    uint64_t start_ns, end_ns, offset, length, index_length, size;
+    uint64_t start_ns, end_ns, offset, length, index_length, size, compressed_size;
     std::map<uint16_t, uint64_t> index_offsets;
   };
   void flushChunk();
@@ -69,6 +72,7 @@ class McapWriter {
 
   std::ofstream file_;
   std::size_t chunk_bytes_;
+  McapCompression compression_;
   std::vector<Schema> schemas_;
   std::vector<Channel> channels_;
   // The open chunk: its records, its time span, and per channel (log time, offset) pairs.

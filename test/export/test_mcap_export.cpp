@@ -100,6 +100,8 @@ TEST(McapExport, AHandMadeLogReadsBackInMcapCoreWithItsValues) {
         pose.target_id = 0;
         pose.valid = true;
         pose.position_m[0] = -1.25;
+        pose.covariance[0] = 0.04;  // xx: 2-sigma semi-axis 0.4 m along x
+        pose.covariance[5] = 0.01;  // yy: 0.2 m along y
         pose.covariance[15] = 0.5;
         p.poses.push_back(pose);
         writeMessage(w, 1'700'000'000'000'000 + k, "REL_POSE_1", p, &signer);
@@ -130,8 +132,9 @@ TEST(McapExport, AHandMadeLogReadsBackInMcapCoreWithItsValues) {
     std::ofstream tail(log, std::ios::app | std::ios::binary);  // a last record cut off
     tail.write("\xED\xA1\xDA\x01\x00\x00", 6);
   }
-  const auto counts = glint::exporter::exportMcap(log, mcap);
+  const auto counts = glint::exporter::exportMcap(log, mcap, /*compress=*/false);
   EXPECT_EQ(counts.messages, kTruth + kRanges + kPoses + 2);
+  EXPECT_EQ(counts.scene_messages, kTruth + kPoses);
   EXPECT_EQ(counts.unknown_type, 1);
   EXPECT_EQ(counts.decode_errors, 1);
   EXPECT_EQ(counts.truncated_tail_bytes, 6);
@@ -139,17 +142,20 @@ TEST(McapExport, AHandMadeLogReadsBackInMcapCoreWithItsValues) {
   const auto r = readWithMcapCore(mcap);
   ASSERT_TRUE(r["errors"].empty()) << r["errors"].dump();
   EXPECT_TRUE(r["stream"]["done"].get<bool>());
-  EXPECT_EQ(r["stream"]["messages"].get<int64_t>(), counts.messages);
+  EXPECT_EQ(r["stream"]["messages"].get<int64_t>(), counts.messages + counts.scene_messages);
   const auto& ix = r["indexed"];
-  EXPECT_EQ(ix["messages"].get<int64_t>(), counts.messages);
+  EXPECT_EQ(ix["messages"].get<int64_t>(), counts.messages + counts.scene_messages);
   EXPECT_EQ(ix["per_topic"]["TRUTH"].get<int>(), kTruth);
   EXPECT_EQ(ix["per_topic"]["UWB_RANGE"].get<int>(), kRanges);
   EXPECT_EQ(ix["per_topic"]["REL_POSE_1"].get<int>(), kPoses);
   EXPECT_EQ(ix["per_topic"]["CAMERA_0"].get<int>(), 1);
   EXPECT_TRUE(ix["monotone"].get<bool>());
   EXPECT_EQ(ix["bad_json"].get<int>(), 0);
-  for (const auto& s : ix["schemas"]) EXPECT_EQ(s.get<std::string>().rfind("glint.", 0), 0u) << s;
-  EXPECT_EQ(ix["statistics"]["message_count"].get<int64_t>(), counts.messages);
+  for (const auto& s : ix["schemas"]) {  // every schema parsed in @mcap/core as a JSON Schema object
+    const auto name = s.get<std::string>();
+    EXPECT_TRUE(name.rfind("glint.", 0) == 0 || name.rfind("foxglove.", 0) == 0) << name;
+  }
+  EXPECT_EQ(ix["statistics"]["message_count"].get<int64_t>(), counts.messages + counts.scene_messages);
   EXPECT_EQ(ix["statistics"]["start_ns"].get<std::string>(), "1000000000");  // message time, in ns
   EXPECT_NE(ix["data_section_crc"].get<int64_t>(), 0);
 
@@ -165,6 +171,21 @@ TEST(McapExport, AHandMadeLogReadsBackInMcapCoreWithItsValues) {
   EXPECT_EQ(first["STATUS_X_ALL"]["data"]["process"].get<std::string>(), "glint-\"quoted\"\n");
   EXPECT_EQ(first["STATUS_X_ALL"]["log_time"].get<std::string>(), "3990003000");  // the newest message time (a range)
   EXPECT_EQ(first["UWB_RANGE"]["publish_time"].get<std::string>(), "1700000000000000000");
+
+  // The 3D scene: frame transforms from TRUTH, an ellipsoid per estimate in the observer's frame.
+  EXPECT_EQ(ix["per_topic"]["/tf"].get<int>(), kTruth);
+  EXPECT_EQ(ix["per_topic"]["/scene/REL_POSE_1"].get<int>(), kPoses);
+  const auto& tf = first["/tf"]["data"]["transforms"];
+  ASSERT_EQ(tf.size(), 4u);  // aircraft_0, observer_0, aircraft_1, observer_1
+  EXPECT_EQ(tf[2]["child_frame_id"].get<std::string>(), "aircraft_1");
+  EXPECT_EQ(tf[2]["translation"]["z"].get<double>(), 1.5);
+  EXPECT_NEAR(tf[3]["rotation"]["z"].get<double>(), 0.0, 1e-12);  // observer_1: frame_yaw 0
+  const auto& entity = first["/scene/REL_POSE_1"]["data"]["entities"][0];
+  EXPECT_EQ(entity["frame_id"].get<std::string>(), "observer_1");
+  EXPECT_NEAR(entity["spheres"][0]["size"]["x"].get<double>(), 0.8, 1e-12);
+  EXPECT_NEAR(entity["spheres"][0]["size"]["y"].get<double>(), 0.4, 1e-12);
+  EXPECT_EQ(entity["spheres"][0]["pose"]["position"]["x"].get<double>(), -1.25);
+  EXPECT_EQ(entity["texts"][0]["text"].get<std::string>(), "1\u21920");
 }
 
 TEST_F(InNamespace, McapExportOfASwarmLogHasEveryRecordOnItsChannel) {
@@ -192,7 +213,10 @@ TEST_F(InNamespace, McapExportOfASwarmLogHasEveryRecordOnItsChannel) {
   EXPECT_TRUE(ix["monotone"].get<bool>());
   ASSERT_GT(per_channel.size(), 20u);
   for (const auto& [channel, n] : per_channel) EXPECT_EQ(ix["per_topic"].value(channel, int64_t{-1}), n) << channel;
-  EXPECT_EQ(ix["per_topic"].size(), per_channel.size());
+  std::size_t scene_topics = 0;
+  for (const auto& [topic, n] : ix["per_topic"].items()) scene_topics += topic.rfind("/", 0) == 0 ? 1 : 0;
+  EXPECT_EQ(ix["per_topic"].size(), per_channel.size() + scene_topics);
+  EXPECT_EQ(scene_topics, 6u);  // /tf and five observers' estimates
   std::printf("%lld messages on %zu channels, %u chunks, %.1f MB of MCAP from %.1f MB of LCM log\n",
               static_cast<long long>(counts.messages), per_channel.size(), counts.chunks, counts.mcap_bytes / 1e6,
               counts.lcm_bytes / 1e6);

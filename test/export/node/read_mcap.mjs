@@ -4,13 +4,23 @@
 // Usage: node read_mcap.mjs FILE.mcap
 import { open } from "node:fs/promises";
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
+import { decompress } from "fzstd";
+
+// zstd chunks (glint-export's default) through fzstd, a decoder that is not glint's either.
+const decompressHandlers = {
+  zstd: (buffer, decompressedSize) => {
+    const out = decompress(buffer);
+    if (BigInt(out.byteLength) !== decompressedSize) throw new Error("zstd chunk: wrong uncompressed size");
+    return out;
+  },
+};
 
 const path = process.argv[2];
 const out = { stream: {}, indexed: {}, errors: [] };
 const handle = await open(path, "r");
 try {
   // 1. Every record, front to back, CRCs (chunks, data section, summary) validated.
-  const stream = new McapStreamReader({ validateCrcs: true });
+  const stream = new McapStreamReader({ validateCrcs: true, decompressHandlers });
   const buffer = new Uint8Array(1 << 20);
   let position = 0;
   const opcodes = {};
@@ -38,7 +48,7 @@ try {
       return b;
     },
   };
-  const reader = await McapIndexedReader.Initialize({ readable });
+  const reader = await McapIndexedReader.Initialize({ readable, decompressHandlers });
   const schemasOk = [];
   for (const schema of reader.schemasById.values()) {
     try {
@@ -72,6 +82,7 @@ try {
     schemas: schemasOk,
     channels: reader.channelsById.size,
     chunk_indexes: reader.chunkIndexes.length,
+    compression: [...new Set(reader.chunkIndexes.map((c) => c.compression))],
     statistics: stats && {
       message_count: Number(stats.messageCount),
       chunk_count: stats.chunkCount,
