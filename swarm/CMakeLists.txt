@@ -19,7 +19,7 @@ glint_room(glint_swarm swarm)
 target_link_libraries(glint_swarm PUBLIC glint_sim glint_sim_uwb glint_agent glint_estimator_process glint_controller_process glint_runtime
                       nlohmann_json::nlohmann_json)
 
-add_executable(glint-eval eval_main.cpp eval_dataset.cpp restarts_summary.cpp)
+add_executable(glint-eval eval_main.cpp eval_log.cpp eval_output.cpp eval_summary.cpp eval_dataset.cpp restarts_summary.cpp)
 target_link_libraries(glint-eval PRIVATE glint_eval glint_device_summary glint_runtime nlohmann_json::nlohmann_json CLI11::CLI11)
 # Where scripts/plot_run.py lives; $GLINT_SCRIPTS_DIR overrides it at run time.
 target_compile_definitions(glint-eval PRIVATE GLINT_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")

@@ -132,6 +132,22 @@ std::string progressLine(const Progress& p, double duration_s, double since_s) {
   return line;
 }
 
+// runs/<scenario>-<local time>.
+std::string defaultRunFolder(const std::string& scenario) {
+  char stamp[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(stamp, sizeof(stamp), "%Y%m%d-%H%M%S", std::localtime(&now));
+  return "runs/" + scenario + "-" + stamp;
+}
+
+// The identities folder as every child needs it: absolute. Each child finds its own key in it; one
+// key named for all of them (--identity-key) would not be theirs.
+void absoluteIdentities(glint::runtime::ProcessOptions& options) {
+  if (!options.identity_key_path.empty() || !options.permissions_path.empty())
+    throw std::runtime_error("glint-launch takes --identities DIR (a glint-keys folder), not --identity-key/--permissions");
+  if (!options.identities_dir.empty()) options.identities_dir = fs::absolute(options.identities_dir).string();
+}
+
 // The bus options of a child: its id, the URL, the swarm key or the identities folder (each
 // child signs with its own key from it), or --insecure, as the launcher was told.
 std::vector<std::string> withBus(std::vector<std::string> argv, int id, const std::string& url,
@@ -502,12 +518,7 @@ int main(int argc, char** argv) {
     config = glint::swarm::configureSwarm(opt.scenario, opt.overrides);
     config.sim_speed = opt.speed;
     url = opt.process.lcm_url = configureHost(opt, config.scenario.numAgents(), url);
-    if (opt.out_dir.empty()) {
-      char stamp[32];
-      const std::time_t now = std::time(nullptr);
-      std::strftime(stamp, sizeof(stamp), "%Y%m%d-%H%M%S", std::localtime(&now));
-      opt.out_dir = "runs/" + config.scenario.name + "-" + stamp;
-    }
+    if (opt.out_dir.empty()) opt.out_dir = defaultRunFolder(config.scenario.name);
     if (opt.no_sim && glint::swarm::usesLinkTrack(config))
       throw std::runtime_error("--no-sim: scenario " + config.scenario.name +
                                " has uwb device linktrack, whose emulated radios are terminals on the simulator's host");
@@ -538,11 +549,7 @@ int main(int argc, char** argv) {
     writeFaultsJson(plan, fault_base, config, opt.out_dir);  // checks every process's faults
     // The children get the key file too (--swarm-key, else the scenario's swarm_key).
     opt.process.swarm_key_path = glint::swarm::runSwarmKeyPath(opt.process.swarm_key_path, config);
-    // Each child finds its own key in the folder; one key named for all of them would not be theirs.
-    if (!opt.process.identity_key_path.empty() || !opt.process.permissions_path.empty())
-      throw std::runtime_error("glint-launch takes --identities DIR (a glint-keys folder), not --identity-key/--permissions");
-    if (!opt.process.identities_dir.empty())
-      opt.process.identities_dir = fs::absolute(opt.process.identities_dir).string();
+    absoluteIdentities(opt.process);
     self = std::make_unique<glint::runtime::Process>("glint-launch", opt.process);
   } catch (const std::exception& e) {
     std::cerr << "glint-launch: error: " << e.what() << "\n";

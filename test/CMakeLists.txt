@@ -10,6 +10,6 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME style.FunctionLengths
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/function_lengths.py --max 120
-                   agents estimator vision controller sim swarm runtime geometry importers autopilot uwb
+                   agents estimator vision controller sim swarm runtime geometry importers autopilot uwb export
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()
