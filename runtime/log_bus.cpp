@@ -66,6 +66,7 @@ int LogBus::spinOnce(int /*timeout_ms*/) {
   while (reader_.next(&record_)) {
     ++stats_.events_in;
     ++stats_.events_per_channel[record_.channel];
+    stats_.bytes_per_channel[record_.channel] += static_cast<int64_t>(record_.data.size());
     stats_.corrupt_records = reader_.corruptRecords();
     if (drop_) {
       auto [it, fresh] = dropped_channels_.emplace(record_.channel, false);

@@ -32,6 +32,7 @@ struct LogBusStats {
   int64_t truncated_tail_bytes = 0;  // a last record cut off at the end (not corruption)
   int64_t first_timestamp_us = -1, last_timestamp_us = -1;
   std::map<std::string, int64_t> events_per_channel;  // intact input records, dropped ones too
+  std::map<std::string, int64_t> bytes_per_channel;   // their message bytes (signature trailers included)
 };
 
 class LogBus final : public Bus {

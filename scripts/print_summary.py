@@ -61,6 +61,12 @@ def main(path):
         rows.append(("recording", f"{rec.get('recorded')} messages, not recorded {rec.get('not_recorded')} "
                      f"(queue full {rec.get('dropped_queue_full')}, after a stop {rec.get('dropped_stopped')}, "
                      f"kernel {rec.get('socket_drops')}){why}"))
+    t = s.get("traffic") or {}
+    if t.get("bytes_per_s"):  # what the bus carried, by the recorder's clock
+        kinds = sorted((t.get("per_kind") or {}).items(), key=lambda kv: -(kv[1].get("bytes_per_s") or 0))[:3]
+        top = ", ".join(f"{k} {v['bytes_per_s'] / 1e3:.1f}" for k, v in kinds if v.get("bytes_per_s"))
+        rows.append(("bus traffic", f"{t['bytes_per_s'] / 1e3:.1f} kB/s, {t['bytes_per_s_per_aircraft'] / 1e3:.1f} "
+                     f"kB/s per aircraft (most: {top} kB/s)"))
     r = s.get("restarts") or {}
     if r.get("total"):
         hangs = r.get("hangs_per_process") or {}

@@ -187,6 +187,9 @@ bool readLog(const std::string& path, LogContents& log, std::string& error, cons
   bus->run();
   log.events = bus->stats().events_in;
   log.messages = bus->stats().events_per_channel;
+  log.bytes = bus->stats().bytes_per_channel;
+  log.first_record_us = bus->stats().first_timestamp_us;
+  log.last_record_us = bus->stats().last_timestamp_us;
   log.decode_errors = bus->decodeErrorsPerChannel();
   log.corrupt_records = bus->stats().corrupt_records;
   log.truncated_tail_bytes = bus->stats().truncated_tail_bytes;

@@ -29,6 +29,8 @@ struct LogContents {
   glint::swarm::BridgeSummary bridges;                  // STATUS_MAVLINK_*: the autopilot bridges
   glint::swarm::RadioSummary radios;                    // STATUS_UWB_*, the simulator's modules, UWB_RANGE
   std::map<std::string, int64_t> messages;             // per channel
+  std::map<std::string, int64_t> bytes;                // per channel: the messages' bytes as recorded
+  int64_t first_record_us = -1, last_record_us = -1;   // the recorder's clock (the wire's time)
   std::map<std::string, int64_t> decode_errors;        // per channel
   int64_t events = 0, corrupt_records = 0;
   int64_t truncated_tail_bytes = 0;  // a last record cut off (not corruption)

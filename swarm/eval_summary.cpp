@@ -1,6 +1,7 @@
 #include "swarm/eval_summary.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -51,6 +52,37 @@ namespace ev = glint::eval;
 namespace glint::eval {
 
 namespace {
+
+// What the bus carried, as recorded (the recorder's clock: bytes per second of the wire, not of
+// message time): per channel, per kind of channel (the name without its aircraft id:
+// REL_POSE_3 -> REL_POSE), in all and per aircraft. Trailers included, LCM's own headers not.
+json trafficJson(const LogContents& log, std::size_t aircraft) {
+  const double span_s = log.last_record_us > log.first_record_us ? (log.last_record_us - log.first_record_us) * 1e-6 : 0;
+  const auto rate = [&](int64_t bytes) { return span_s > 0 ? json(bytes / span_s) : json(nullptr); };
+  json per_channel = json::object(), per_kind = json::object();
+  std::map<std::string, std::pair<int64_t, int64_t>> kinds;  // bytes, messages
+  int64_t total = 0;
+  for (const auto& [channel, bytes] : log.bytes) {
+    const auto n = log.messages.count(channel) ? log.messages.at(channel) : 0;
+    per_channel[channel] = {{"bytes", bytes}, {"messages", n}, {"bytes_per_s", rate(bytes)}};
+    std::string kind = channel;
+    while (!kind.empty() && std::isdigit(static_cast<unsigned char>(kind.back()))) kind.pop_back();
+    if (kind.size() < channel.size() && !kind.empty() && kind.back() == '_') kind.pop_back();
+    kinds[kind].first += bytes, kinds[kind].second += n;
+    total += bytes;
+  }
+  for (const auto& [kind, bn] : kinds)
+    per_kind[kind] = {{"bytes", bn.first},
+                      {"messages", bn.second},
+                      {"bytes_per_s", rate(bn.first)},
+                      {"bytes_per_message", bn.second > 0 ? json(static_cast<double>(bn.first) / bn.second) : json(nullptr)}};
+  return {{"span_s", span_s},
+          {"bytes", total},
+          {"bytes_per_s", rate(total)},
+          {"bytes_per_s_per_aircraft", aircraft > 0 && span_s > 0 ? json(total / span_s / aircraft) : json(nullptr)},
+          {"per_kind", per_kind},
+          {"per_channel", per_channel}};
+}
 
 
 // glint-record's final counts (recorder.json beside the log, as glint-launch writes it): the
@@ -263,6 +295,7 @@ void addLogFacts(const ev::RunReport& report, const LogContents& log, const Summ
   summary["truncated_tail_bytes"] = log.truncated_tail_bytes;
   summary["fused_sources"] = log.fused_sources;  // what the valid fused poses rested on (relative_pose_t.sources)
   summary["messages"] = log.messages;
+  summary["traffic"] = trafficJson(log, summary["agent_ids"].size());
   json heartbeats = json::object();
   for (const auto& [channel, s] : log.last_status) heartbeats[channel] = statusJson(s);
   summary["heartbeats"] = heartbeats;
