@@ -266,6 +266,24 @@ TEST(EvalTool, KnownErrorsEndToEnd) {
   std::getline(rel, header);
   EXPECT_EQ(header, "t_s,observer,target,source,err_x,err_y,err_z,err_norm_m,heading_err_deg");
   EXPECT_FALSE(fs::exists(out / "trajectories.png"));
+
+  // Traffic: every record's bytes, summed per channel and per kind, against the log file itself
+  // (a record is a 28-byte header, the channel and the message).
+  const json& t = s["traffic"];
+  int64_t channel_bytes = 0, header_bytes = 0;
+  for (const auto& [channel, c] : t["per_channel"].items()) {
+    channel_bytes += c["bytes"].get<int64_t>();
+    header_bytes += c["messages"].get<int64_t>() * (28 + static_cast<int64_t>(channel.size()));
+  }
+  EXPECT_EQ(t["bytes"].get<int64_t>(), channel_bytes);
+  EXPECT_EQ(channel_bytes + header_bytes, static_cast<int64_t>(fs::file_size(dir / "run.lcmlog")));
+  int64_t kind_bytes = 0;
+  for (const auto& [kind, k] : t["per_kind"].items()) kind_bytes += k["bytes"].get<int64_t>();
+  EXPECT_EQ(kind_bytes, channel_bytes);
+  EXPECT_TRUE(t["per_kind"].contains("REL_POSE"));
+  EXPECT_EQ(t["per_kind"]["REL_POSE"]["messages"].get<int64_t>(), t["per_channel"]["REL_POSE_0"]["messages"].get<int64_t>() +
+                                                                  t["per_channel"]["REL_POSE_1"]["messages"].get<int64_t>() +
+                                                                  t["per_channel"]["REL_POSE_2"]["messages"].get<int64_t>());
 }
 
 TEST(EvalTool, NeverConvergingGivesNullsAndDefaultsToTheLogFolder) {
