@@ -2,7 +2,8 @@
 // benchmark (bench_fuzz_decode.cpp, 10^6 per type): random valid messages of every type, and the
 // hostile inputs made from them — random bytes, the right fingerprint followed by garbage, every
 // truncation of a valid encoding, each count member inflated to huge or negative values, random
-// bit flips. Everything is seeded: a failure reproduces.
+// bit flips. Everything is seeded: a failure reproduces. The random messages' makers are generated
+// from the .lcm files, as the checkers are: a new field or type is fuzzed by the next build.
 #pragma once
 
 #include <glint/agent_state_t.hpp>
@@ -59,170 +60,16 @@ inline std::string anyString(Rng& rng, int64_t max_bytes) {
   return s;
 }
 
-inline void randomize(glint::uwb_range_t& m, Rng& rng) {
-  m.utime = anyInt64(rng);
-  m.sender_id = anyInt32(rng);
-  m.initiator_id = anyInt32(rng);
-  m.responder_id = anyInt32(rng);
-  m.range_m = anyDouble(rng);
-  m.initiator_tag = anyInt32(rng);
-  m.responder_tag = anyInt32(rng);
+inline float anyFloat(Rng& rng) {
+  const auto bits = static_cast<uint32_t>(rng());
+  float f;
+  std::memcpy(&f, &bits, sizeof f);
+  return f;
 }
-inline void randomize(glint::odometry_t& m, Rng& rng) {
-  m.utime = anyInt64(rng);
-  m.sender_id = anyInt32(rng);
-  for (double& v : m.vel_mps) v = anyDouble(rng);
-  m.height_m = anyDouble(rng);
-  m.roll_rad = anyDouble(rng);
-  m.pitch_rad = anyDouble(rng);
-  m.yaw_rad = anyDouble(rng);
-  m.yaw_rate_radps = anyDouble(rng);
-}
-inline void randomize(glint::agent_state_t& m, Rng& rng) {
-  m.utime = anyInt64(rng);
-  m.sender_id = anyInt32(rng);
-  for (double& v : m.vel_mps) v = anyDouble(rng);
-  m.height_m = anyDouble(rng);
-  m.yaw_rad = anyDouble(rng);
-  m.yaw_rate_radps = anyDouble(rng);
-  m.num_ranges = anyCount(rng, lim::agent_state_t_num_ranges);
-  m.ranges.resize(static_cast<std::size_t>(m.num_ranges));
-  for (auto& r : m.ranges) randomize(r, rng);
-  m.num_tags = anyCount(rng, lim::agent_state_t_num_tags);
-  m.tag_id.resize(static_cast<std::size_t>(m.num_tags));
-  // The encoder reads three numbers per tag whatever the inner vector holds: size them.
-  m.tag_offset_m.assign(static_cast<std::size_t>(m.num_tags), std::vector<double>(3));
-  for (auto& t : m.tag_id) t = anyInt32(rng);
-  for (auto& o : m.tag_offset_m)
-    for (double& x : o) x = anyDouble(rng);
-}
-inline void randomize(glint::dataset_info_t& m, Rng& rng) {
-  m.utime = anyInt64(rng);
-  m.sender_id = anyInt32(rng);
-  m.format = anyString(rng, lim::dataset_info_t_format);
-  m.source = anyString(rng, lim::dataset_info_t_source);
-  m.odometry_kind = anyInt8(rng);
-  m.odometry = anyString(rng, lim::dataset_info_t_odometry);
-  m.odometry_noise_mps = anyDouble(rng);
-  m.height_kind = anyInt8(rng);
-  m.height = anyString(rng, lim::dataset_info_t_height);
-  m.note = anyString(rng, lim::dataset_info_t_note);
-}
-inline void randomize(glint::blob_t& m, Rng& rng) {
-  m.row_px = anyDouble(rng);
-  m.col_px = anyDouble(rng);
-  m.area_px = anyInt32(rng);
-  m.box_row_px = anyInt32(rng);
-  m.box_col_px = anyInt32(rng);
-  m.box_height_px = anyInt32(rng);
-  m.box_width_px = anyInt32(rng);
-  m.blob_class = anyInt8(rng);
-  m.transmitter_id = anyInt32(rng);
-  m.extent_v_px = anyDouble(rng);
-  m.extent_h_px = anyDouble(rng);
-}
-inline void randomize(glint::blob_observation_t& m, Rng& rng) {
-  m.utime = anyInt64(rng);
-  m.sender_id = anyInt32(rng);
-  m.camera_id = anyInt32(rng);
-  m.image_height_px = anyInt32(rng);
-  m.image_width_px = anyInt32(rng);
-  m.threshold = anyInt32(rng);
-  m.height_m = anyDouble(rng);
-  m.roll_rad = anyDouble(rng);
-  m.pitch_rad = anyDouble(rng);
-  m.num_blobs = anyCount(rng, lim::blob_observation_t_num_blobs);
-  m.blobs.resize(static_cast<std::size_t>(m.num_blobs));
-  for (auto& b : m.blobs) randomize(b, rng);
-}
-inline void randomize(glint::formation_t& m, Rng& rng) {
-  m.utime = anyInt64(rng);
-  m.sender_id = anyInt32(rng);
-  m.leader_id = anyInt32(rng);
-  m.num_agents = anyCount(rng, lim::formation_t_num_agents);
-  m.agent_id.resize(static_cast<std::size_t>(m.num_agents));
-  m.offset_m.assign(static_cast<std::size_t>(m.num_agents), std::vector<double>(3));
-  for (auto& id : m.agent_id) id = anyInt32(rng);
-  for (auto& o : m.offset_m)
-    for (double& v : o) v = anyDouble(rng);
-}
-inline void randomize(glint::image_t& m, Rng& rng) {
-  m.utime = anyInt64(rng);
-  m.sender_id = anyInt32(rng);
-  m.camera_id = anyInt32(rng);
-  m.width_px = anyInt32(rng);
-  m.height_px = anyInt32(rng);
-  m.row_stride_bytes = anyInt32(rng);
-  m.pixel_format = anyInt8(rng);
-  m.size_bytes = anyCount(rng, lim::image_t_size_bytes, 65536);
-  m.data.resize(static_cast<std::size_t>(m.size_bytes));
-  for (auto& b : m.data) b = static_cast<uint8_t>(rng());
-}
-inline void randomize(glint::relative_pose_t& m, Rng& rng) {
-  m.utime = anyInt64(rng);
-  m.sender_id = anyInt32(rng);
-  m.target_id = anyInt32(rng);
-  m.source = anyInt8(rng);
-  m.valid = anyInt8(rng);
-  m.stale = anyInt8(rng);
-  for (double& v : m.position_m) v = anyDouble(rng);
-  m.yaw_rad = anyDouble(rng);
-  for (double& v : m.covariance) v = anyDouble(rng);
-  m.cost = anyDouble(rng);
-  m.heading_margin = anyDouble(rng);
-  m.num_measurements = anyInt32(rng);
-  m.age_s = anyDouble(rng);
-  m.sources = static_cast<int16_t>(rng());
-}
-inline void randomize(glint::relative_poses_t& m, Rng& rng) {
-  m.utime = anyInt64(rng);
-  m.sender_id = anyInt32(rng);
-  m.num_poses = anyCount(rng, lim::relative_poses_t_num_poses);
-  m.poses.resize(static_cast<std::size_t>(m.num_poses));
-  for (auto& p : m.poses) randomize(p, rng);
-}
-inline void randomize(glint::status_t& m, Rng& rng) {
-  m.utime = anyInt64(rng);
-  m.sender_id = anyInt32(rng);
-  m.process = anyString(rng, lim::status_t_process);
-  m.state = anyInt8(rng);
-  m.uptime_s = anyDouble(rng);
-  m.last_message_utime = anyInt64(rng);
-  m.messages_received = anyInt64(rng);
-  m.messages_published = anyInt64(rng);
-  m.decode_errors = anyInt64(rng);
-  m.rejected_inputs = anyInt64(rng);
-  m.dropped = anyInt64(rng);
-  m.receive_rate_hz = anyDouble(rng);
-  m.publish_rate_hz = anyDouble(rng);
-  m.detail = anyString(rng, lim::status_t_detail);
-}
-inline void randomize(glint::truth_t& m, Rng& rng) {
-  m.utime = anyInt64(rng);
-  m.sender_id = anyInt32(rng);
-  m.num_agents = anyCount(rng, lim::truth_t_num_agents);
-  const auto n = static_cast<std::size_t>(m.num_agents);
-  m.agent_id.resize(n);
-  m.position_m.assign(n, std::vector<double>(3));
-  m.vel_mps.assign(n, std::vector<double>(3));
-  m.yaw_rad.resize(n);
-  m.frame_yaw_rad.resize(n);
-  for (auto& id : m.agent_id) id = anyInt32(rng);
-  for (auto& p : m.position_m)
-    for (double& v : p) v = anyDouble(rng);
-  for (auto& p : m.vel_mps)
-    for (double& v : p) v = anyDouble(rng);
-  for (double& v : m.yaw_rad) v = anyDouble(rng);
-  for (double& v : m.frame_yaw_rad) v = anyDouble(rng);
-}
-inline void randomize(glint::velocity_cmd_t& m, Rng& rng) {
-  m.utime = anyInt64(rng);
-  m.sender_id = anyInt32(rng);
-  m.target_id = anyInt32(rng);
-  m.mode = anyInt8(rng);
-  for (double& v : m.vel_mps) v = anyDouble(rng);
-  m.yaw_rate_radps = anyDouble(rng);
-}
+
+// randomize(T&, Rng&) for every message type, generated from lcmtypes/*.lcm
+// (test/lcmtypes/gen_fuzz_makers.py): every field, counts and strings within their maxima.
+#include <glint/fuzz_makers.hpp>
 
 template <class Msg>
 std::vector<uint8_t> encode(const Msg& msg) {
