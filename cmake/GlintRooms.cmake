@@ -21,3 +21,23 @@ function(glint_room target room)
     target_include_directories(${target} PRIVATE ${root})  # an executable: its own room only
   endif()
 endfunction()
+
+# The layers inside one room, lowest first (e.g. estimator: algorithms -> localizer -> node ->
+# process): a library may include its own headers and those of the layers below, never one above.
+# All of a room's libraries share its include root, so the compiler cannot refuse it; the
+# configuration does (cmake/check_layers.py), naming each upward include.
+function(glint_layers room)
+  set(manifest ${CMAKE_BINARY_DIR}/layers/${room}.txt)
+  set(text "")
+  foreach(target ${ARGN})
+    get_target_property(sources ${target} SOURCES)
+    string(APPEND text "${target}\t${sources}\n")
+  endforeach()
+  file(WRITE ${manifest} "${text}")
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  execute_process(COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/cmake/check_layers.py ${PROJECT_SOURCE_DIR} ${room} ${manifest}
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${out}")
+  endif()
+endfunction()

@@ -56,3 +56,7 @@ target_link_libraries(glint-pose PRIVATE glint_cli glint_estimator CLI11::CLI11)
 
 add_executable(glint-reflect tools/reflect_main.cpp)
 target_link_libraries(glint-reflect PRIVATE glint_cli glint_estimator glint_vision CLI11::CLI11)
+
+# The four layers, lowest first: the algorithms (Eigen only) must not see the localizer, the
+# localizer not the node, the node not the process.
+glint_layers(estimator glint_estimator glint_localizer glint_estimator_node glint_estimator_process)

@@ -17,3 +17,16 @@ target_compile_definitions(glint_test_support INTERFACE
 add_executable(test_support test_test_data.cpp)
 target_link_libraries(test_support PRIVATE glint_test_support GTest::gtest_main)
 gtest_discover_tests(test_support TEST_PREFIX "support." DISCOVERY_TIMEOUT 30)
+
+# The layers inside a room (cmake/check_layers.py, run by glint_layers() at configuration): the
+# estimator's four libraries checked again at test time (an include edited after configuring),
+# and a fixture whose lower layer includes the upper one refused, naming the include.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME style.EstimatorLayers
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/cmake/check_layers.py ${PROJECT_SOURCE_DIR} estimator
+                 ${CMAKE_BINARY_DIR}/layers/estimator.txt)
+add_test(NAME style.LayersRefuseAnUpwardInclude
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/cmake/check_layers.py ${CMAKE_CURRENT_SOURCE_DIR}/layers fixture
+                 ${CMAKE_CURRENT_SOURCE_DIR}/layers/manifest.txt)
+set_tests_properties(style.LayersRefuseAnUpwardInclude PROPERTIES
+                     PASS_REGULAR_EXPRESSION "fixture/low.hpp \\(layer fixture_low\\) includes fixture/high.hpp")
