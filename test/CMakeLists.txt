@@ -1,5 +1,5 @@
 # Tests: one folder per module, each with its own CMakeLists.txt.
-foreach(module support lcmtypes runtime sanity estimator vision controller autopilot uwb recorder export sim agents importers swarm wiring install python)
+foreach(module support lcmtypes runtime sanity geometry estimator vision controller autopilot uwb recorder export sim agents importers swarm wiring install python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
