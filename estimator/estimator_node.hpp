@@ -23,22 +23,12 @@
 #include <vector>
 
 #include "estimator/localizer.hpp"
+#include "estimator/node_messages.hpp"
 #include "estimator/rejoin_policy.hpp"
 #include "sanity/time_gate.hpp"
 #include "vision/ocam_model.hpp"
 
 namespace glint::estimator {
-
-AgentStateSample toSample(const glint::agent_state_t& msg);
-BlobFrame toBlobFrame(const glint::blob_observation_t& msg);
-// The one place a relative_pose_t is filled.
-glint::relative_pose_t toMessage(int self_id, const LocalizedPose& pose);
-glint::relative_poses_t toMessage(int self_id, const LocalizerOutput& out);
-// Why a pose is not worth publishing as valid ("" when it is): non-finite numbers, or farther
-// than any neighbour a swarm's radios reach (sanity/bounds.hpp: 1 km).
-const char* implausiblePose(const glint::relative_pose_t& pose);
-// Every valid but implausible pose becomes valid = false (numbers zeroed), a reason each.
-void markImplausibleInvalid(glint::relative_poses_t* poses, std::vector<std::string>* reasons);
 
 // What arrives is checked first (sanity/): bounds on every field, and each sender's message time
 // against what it said before (a far-future broadcast would otherwise make every later one "out
