@@ -46,6 +46,7 @@ add_subdirectory(sim)
 add_subdirectory(agents)
 add_subdirectory(importers)
 add_subdirectory(swarm)
+add_subdirectory(view)
 
 # cmake --install, the exported CMake package (find_package(glint)) and the .deb (CPack).
 include(cmake/GlintInstall.cmake)

@@ -34,7 +34,7 @@ set(GLINT_INSTALL_PROGRAMS
   glint-sim glint-sim-agent glint-agent glint-estimator glint-controller
   glint-launch glint-replay glint-eval glint-status
   glint-trilaterate glint-pose glint-reflect glint-ocam glint-detect glint-import
-  glint-mavlink glint-uwb glint-uwb-calibrate glint-camera glint-record glint-keys glint-export)
+  glint-mavlink glint-uwb glint-uwb-calibrate glint-camera glint-record glint-keys glint-export glint-view)
 install(TARGETS ${GLINT_INSTALL_PROGRAMS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/glint/config COMPONENT runtime
         PATTERN systemd EXCLUDE)
@@ -45,6 +45,7 @@ glint_systemd_units(${CMAKE_BINARY_DIR}/systemd ${CMAKE_INSTALL_FULL_BINDIR})
 install(DIRECTORY ${CMAKE_BINARY_DIR}/systemd/ DESTINATION lib/systemd/system COMPONENT runtime)
 install(DIRECTORY ${CMAKE_BINARY_DIR}/systemd-identities/ DESTINATION ${CMAKE_INSTALL_DATADIR}/glint/systemd-identities
         COMPONENT runtime)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/view/page/ DESTINATION ${CMAKE_INSTALL_DATADIR}/glint/view COMPONENT runtime)
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/plot_run.py ${PROJECT_SOURCE_DIR}/scripts/print_summary.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/glint/scripts COMPONENT runtime)
 install(FILES ${PROJECT_SOURCE_DIR}/LICENSE ${PROJECT_SOURCE_DIR}/README.md

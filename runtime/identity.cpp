@@ -290,6 +290,7 @@ std::vector<Permissions::Identity> swarmIdentities(int aircraft) {
   add("glint-launch", {"STATUS_LAUNCH_ALL"});
   add("glint-record", {"STATUS_RECORD_ALL"});
   add("glint-status", {"STATUS_STATUS_ALL"});
+  add("glint-view", {"STATUS_VIEW_ALL"});
   for (int i = 0; i < aircraft; ++i) {
     const std::string n = std::to_string(i);
     add("glint-agent/" + n, {"AGENT_STATE_" + n, "BLOBS_" + n, "IMAGE_" + n, "STATUS_AGENT_" + n});

@@ -102,7 +102,7 @@ class Permissions {
 };
 
 // The channels each process kind publishes, for `aircraft` aircraft: what glint-keys writes. The
-// swarm-wide processes (the simulator, the launcher, the recorder) and per aircraft i the agent,
+// swarm-wide processes (the simulator, the launcher, the recorder, glint-status, glint-view) and per aircraft i the agent,
 // estimator, controller, autopilot bridge, UWB driver, camera driver and simulated camera.
 std::vector<Permissions::Identity> swarmIdentities(int aircraft);
 

@@ -8,7 +8,7 @@ GLINT_BIN=$GLINT_BUILD/bin
 GLINT_PACKAGES=(
   cmake g++ make pkg-config
   liblcm-dev liblcm-bin liblcm-java
-  libeigen3-dev libopencv-dev libspdlog-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libssl-dev zlib1g-dev libzstd-dev
+  libeigen3-dev libopencv-dev libspdlog-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libssl-dev zlib1g-dev libzstd-dev libcpp-httplib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   openjdk-17-jdk-headless libjchart2d-java
   iproute2 util-linux procps
@@ -16,6 +16,7 @@ GLINT_PACKAGES=(
   python3 python3-matplotlib python3-numpy python3-pandas
   xvfb
   nodejs
+  chromium
   systemd
 )
 

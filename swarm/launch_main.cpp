@@ -63,6 +63,7 @@ struct LaunchOptions {
   double speed = 1.0;
   std::string out_dir;
   bool capture = false;  // the emulated devices' bytes into RUN/capture
+  int view_port = 0;     // > 0: glint-view on 127.0.0.1:view_port beside the swarm
   std::string recorder = "glint-record";  // or lcm-logger
   double hang_timeout_s = 2.0;  // a supervised process silent on its watchdog this long is restarted
   double tau_s = 0.0;  // > 0: override the swarm's forgetting time
@@ -162,6 +163,8 @@ std::vector<std::string> withBus(std::vector<std::string> argv, int id, const st
   return head;
 }
 
+constexpr const char* kViewProcessName = "glint-view";
+
 class Launcher {
  public:
   Launcher(const LaunchOptions& opt, glint::swarm::SwarmConfig config, std::string url)
@@ -180,7 +183,9 @@ class Launcher {
   // Every aircraft's process is supervised; the simulator is the swarm's clock: its end (exit 0)
   // ends the run, its death fails it.
   void start(const std::string& label, std::vector<std::string> argv) {
-    for (auto& a : glint::runtime::faultArgs(glint::swarm::faultsForProcess(plan_, label, base_))) argv.push_back(a);
+    // The view watches the swarm under test: no injected faults of its own.
+    if (label != kViewProcessName)
+      for (auto& a : glint::runtime::faultArgs(glint::swarm::faultsForProcess(plan_, label, base_))) argv.push_back(a);
     const bool sim = label == glint::swarm::kSimProcessName;
     set_.start(label, std::move(argv), /*supervised=*/!sim, /*ends_run=*/sim);
   }
@@ -200,6 +205,7 @@ class Launcher {
     std::vector<std::string> binaries;
     if (!opt_.no_sim) binaries.push_back(bin_dir_ + "/glint-sim");
     if (opt_.record && opt_.recorder == "glint-record") binaries.push_back(bin_dir_ + "/glint-record");
+    if (opt_.view_port > 0) binaries.push_back(bin_dir_ + "/glint-view");
     for (const auto& a : config_.aircraft) {
       if (opt_.local_ids.count(a.id) == 0) continue;
       for (const auto& p : glint::swarm::aircraftProcesses(config_, a, bin_dir_, opt_.out_dir)) binaries.push_back(p.argv.front());
@@ -208,6 +214,14 @@ class Launcher {
     for (const auto& b : binaries)
       if (::access(b.c_str(), X_OK) != 0) return b;
     return "";
+  }
+
+  // glint-view beside the swarm, supervised like an aircraft's process (docs/view.md).
+  void startView() {
+    if (opt_.view_port <= 0) return;
+    start(kViewProcessName, withBus({bin_dir_ + "/glint-view", "--port", std::to_string(opt_.view_port), "--bind", "127.0.0.1"},
+                                -1, url_, opt_.process));
+    spdlog::info("live view: http://127.0.0.1:{}/ (glint-view)", opt_.view_port);
   }
 
   void startSim() {
@@ -329,6 +343,11 @@ void parse(CLI::App& app, LaunchOptions& opt) {
                  "what records the run: glint-record (counts every message it could not record; RUN/recorder.json) "
                  "or lcm-logger (LCM's own, which drops silently when its 30-message queue overflows)")
       ->check(CLI::IsMember({"glint-record", "lcm-logger"}));
+  app.add_option("--view", opt.view_port,
+                 "start glint-view, the live view in the browser, on http://127.0.0.1:PORT/ (read-only; docs/view.md)")
+      ->expected(0, 1)
+      ->default_str("8080")
+      ->check(CLI::Range(1, 65535));
   app.add_flag("--capture", opt.capture,
                "write what the emulated devices send into RUN/capture: each LinkTrack radio's bytes "
                "(linktrack_<i>.bin) and each simulated camera's frames (camera_<i>.mkv, lossless, with camera_<i>.csv)");
@@ -572,6 +591,7 @@ int main(int argc, char** argv) {
   if (!kills.empty()) p.recovery = std::make_unique<glint::swarm::LiveRecovery>();
   launcher.setKills(std::move(kills));
   launcher.startAircraft();
+  launcher.startView();
 
   bus.subscribe<glint::truth_t>("TRUTH", [&](const glint::truth_t& t, const std::string&) { onTruth(t, &p); }, 200);
   bus.subscribe<glint::formation_t>("FORMATION", [&](const glint::formation_t& f, const std::string&) { onFormation(f, &p); }, 10);

@@ -1,5 +1,5 @@
 # Tests: one folder per module, each with its own CMakeLists.txt.
-foreach(module support lcmtypes runtime sanity geometry estimator vision controller autopilot uwb recorder export sim agents importers swarm wiring install python)
+foreach(module support lcmtypes runtime sanity geometry estimator vision controller autopilot uwb recorder export sim agents importers swarm view wiring install python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
@@ -10,6 +10,6 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME style.FunctionLengths
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/function_lengths.py --max 120
-                   agents estimator vision controller sim swarm runtime geometry importers autopilot uwb export
+                   agents estimator vision controller sim swarm runtime geometry importers autopilot uwb export view
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()

@@ -194,7 +194,7 @@ TEST(GlintKeys, MakesAddsAndChecks) {
   };
   std::string out;
   ASSERT_EQ(run("make --aircraft 2 --out " + dir, &out), 0) << out;
-  EXPECT_NE(out.find("16 identities for 2 aircraft"), std::string::npos) << out;  // 4 swarm-wide + 6 per aircraft
+  EXPECT_NE(out.find("17 identities for 2 aircraft"), std::string::npos) << out;  // 5 swarm-wide + 6 per aircraft
   struct stat st {};
   ASSERT_EQ(::stat((dir + "/keys").c_str(), &st), 0);
   EXPECT_EQ(st.st_mode & 0777, 0700u);
@@ -204,7 +204,7 @@ TEST(GlintKeys, MakesAddsAndChecks) {
   EXPECT_NE(out.find("never overwritten"), std::string::npos) << out;
   ASSERT_EQ(run("add " + dir + " --name ground-station --publish FORMATION --publish 'STATUS_GROUND_.*'", &out), 0) << out;
   ASSERT_EQ(run("check " + dir, &out), 0) << out;
-  EXPECT_NE(out.find("17 identities, 0 without a key here, 0 wrong"), std::string::npos) << out;
+  EXPECT_NE(out.find("18 identities, 0 without a key here, 0 wrong"), std::string::npos) << out;
   EXPECT_NE(out.find("ground-station"), std::string::npos) << out;
   EXPECT_EQ(run("add " + dir + " --name x --publish '('", &out), 2) << out;  // not a regex: no key left behind
   EXPECT_FALSE(std::filesystem::exists(dir + "/keys/x.key"));

@@ -1,0 +1,287 @@
+// glint-view as a process, in a private network namespace (test/runtime/process_harness.hpp):
+//  - a flood of malformed and absurd messages on every channel it hears keeps it serving, and it
+//    counts them (its heartbeat's decode errors and rejected inputs);
+//  - the page in Debian's headless Chromium against a live five-aircraft swarm (glint-launch):
+//    five aircraft drawn, another observer (?observer=2) draws other estimates, the page's message
+//    time follows the bus within 200 ms, a screenshot kept; the server's CPU measured.
+// Chromium or glint-launch missing: those tests skip, saying so.
+#include <gtest/gtest.h>
+
+#include <glint/agent_state_t.hpp>
+#include <glint/formation_t.hpp>
+#include <glint/odometry_t.hpp>
+#include <glint/relative_poses_t.hpp>
+#include <glint/status_t.hpp>
+#include <glint/truth_t.hpp>
+#include <glint/velocity_cmd_t.hpp>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <random>
+#include <regex>
+#include <thread>
+
+#include "http_client.hpp"
+#include "process_harness.hpp"
+#include "runtime/bus.hpp"
+
+using glint::runtime::LcmBus;
+using glint::testing::Child;
+using glint::testing::InNamespace;
+using glint::testing::kTestLcmUrl;
+using namespace glint::view::testing;
+using namespace std::chrono_literals;
+
+namespace {
+
+constexpr int kPort = 18480;
+
+template <class Msg>
+std::vector<uint8_t> encode(const Msg& m) {
+  std::vector<uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
+  m.encode(b.data(), 0, static_cast<int>(b.size()));
+  return b;
+}
+
+glint::truth_t truth(int64_t utime, int n, double x_m) {
+  glint::truth_t t{};
+  t.utime = utime;
+  t.sender_id = -1;
+  t.num_agents = n;
+  for (int k = 0; k < n; ++k) {
+    t.agent_id.push_back(k);
+    t.position_m.push_back({x_m + k, 0.0, 1.0});
+    t.vel_mps.push_back({0.0, 0.0, 0.0});
+    t.yaw_rad.push_back(0.0);
+    t.frame_yaw_rad.push_back(0.1 * k);
+  }
+  return t;
+}
+
+nlohmann::json state(int port) {
+  const std::string answer = rawRequest(port, get("/state"), 2000);
+  if (statusOf(answer) != 200) return nullptr;
+  return nlohmann::json::parse(body(answer), nullptr, false);
+}
+
+std::string viewBinary() { return GLINT_VIEW_BIN; }
+
+bool chromiumPresent() { return std::system("command -v chromium > /dev/null 2>&1") == 0; }
+
+// Chromium's output for the page after hold_ms of live updates: the page's ?hold=N holds its load
+// event on a delayed /state for N ms (the page keeps its event stream open, so neither the load
+// event alone nor --virtual-time-budget, which waits for the stream to end, would do).
+std::string chromium(const std::string& args, const std::string& url, int hold_ms, const std::string& out_file) {
+  const std::string profile = ::testing::TempDir() + "/glint_view_chromium_" + std::to_string(getpid());
+  const std::string cmd = "timeout 60 chromium --headless --no-sandbox --disable-gpu --no-first-run --user-data-dir=" +
+                          profile + " --timeout=" + std::to_string(hold_ms + 15000) + " " + args + " '" + url +
+                          "&hold=" + std::to_string(hold_ms) + "' > " + out_file + " 2> " + out_file + ".err";
+  if (std::system(cmd.c_str()) != 0) return "";
+  return glint::testing::readFile(out_file);
+}
+
+// Times the test itself heard each message time on the bus (wall clock, ms).
+class BusClock {
+ public:
+  BusClock() : bus_(kTestLcmUrl) {
+    listen<glint::truth_t>("TRUTH");
+    listen<glint::relative_poses_t>("REL_POSE_[0-9]+");
+    listen<glint::formation_t>("FORMATION");
+    listen<glint::agent_state_t>("AGENT_STATE_[0-9]+");
+    listen<glint::odometry_t>("ODOM_[0-9]+");
+    listen<glint::velocity_cmd_t>("CMD_VEL_[0-9]+");
+    thread_ = std::thread([this] {
+      while (!stop_) bus_.spinOnce(5);
+    });
+  }
+  ~BusClock() {
+    stop_ = true;
+    thread_.join();
+  }
+  // When the test first heard a message time >= utime (ms), or NaN.
+  double heardMs(int64_t utime) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = heard_.lower_bound(utime);
+    return it == heard_.end() ? NAN : it->second;
+  }
+
+ private:
+  template <class Msg>
+  void listen(const std::string& regex) {
+    bus_.subscribe<Msg>(regex, [this](const Msg& m, const std::string&) {
+      const double now_ms = std::chrono::duration<double, std::milli>(std::chrono::system_clock::now().time_since_epoch()).count();
+      std::lock_guard<std::mutex> lock(mutex_);
+      heard_.emplace(m.utime, now_ms);  // the first time this message time was heard
+    }, 5000);
+  }
+  LcmBus bus_;
+  std::mutex mutex_;
+  std::map<int64_t, double> heard_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+// /proc/<pid>/stat: user + system CPU time of a process, s.
+double cpuSeconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto close = all.rfind(')');
+  if (close == std::string::npos) return NAN;
+  std::istringstream rest(all.substr(close + 2));
+  std::string field;
+  double utime = 0, stime = 0;
+  for (int k = 3; rest >> field; ++k) {
+    if (k == 14) utime = std::stod(field);
+    if (k == 15) {
+      stime = std::stod(field);
+      break;
+    }
+  }
+  return (utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
+}  // namespace
+
+TEST_F(InNamespace, ViewSurvivesAFloodOfMalformedMessages) {
+  Child view({viewBinary(), "--lcm-url", kTestLcmUrl, "--port", std::to_string(kPort)}, logPath("view_flood"));
+  LcmBus bus(kTestLcmUrl);
+  glint::testing::Heartbeats beats(bus, "STATUS_VIEW_ALL", "glint-view");
+  ASSERT_TRUE(beats.awaitCount(1, 5s)) << view.output();
+  std::mt19937 rng(7);
+  const std::vector<std::string> channels = {"TRUTH", "REL_POSE_1", "FORMATION", "STATUS_ESTIMATOR_1",
+                                             "ODOM_1", "AGENT_STATE_1", "CMD_VEL_1", "REL_POSE_99999"};
+  const auto valid_truth = encode(truth(1'000'000, 2, 0.0));
+  int64_t sent = 0, served_during = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const std::string& ch = channels[k % channels.size()];
+    std::vector<uint8_t> bytes;
+    switch (k % 5) {
+      case 0: bytes.resize(rng() % 300); for (auto& b : bytes) b = static_cast<uint8_t>(rng()); break;
+      case 1: bytes = valid_truth; bytes.resize(rng() % bytes.size()); break;  // truncated
+      case 2: {  // the right fingerprint, an inflated count
+        bytes = valid_truth;
+        bytes[20] = 0x7f;
+        break;
+      }
+      case 3: {  // decodes, absurd values
+        auto t = truth(static_cast<int64_t>(rng()) * 1000, 2, std::numeric_limits<double>::quiet_NaN());
+        if (k % 2) t.position_m[0][0] = 1e308, t.utime = std::numeric_limits<int64_t>::max();
+        bytes = encode(t);
+        break;
+      }
+      default: {
+        glint::relative_poses_t p{};
+        p.utime = 1'000'000;
+        p.sender_id = 7;  // not the channel's aircraft
+        bytes = encode(p);
+      }
+    }
+    bus.publishBytes(ch, bytes.data(), static_cast<uint32_t>(bytes.size()));
+    ++sent;
+    if (k % 2000 == 0 && statusOf(rawRequest(kPort, get("/state"), 2000)) == 200) ++served_during;
+  }
+  // Honest messages after the flood are shown.
+  for (int k = 0; k < 10; ++k) {
+    bus.publish("TRUTH", truth(2'000'000 + k * 20'000, 3, 5.0));
+    std::this_thread::sleep_for(20ms);
+  }
+  std::this_thread::sleep_for(300ms);
+  ASSERT_TRUE(view.alive()) << view.describeExit() << view.output();
+  const auto s = state(kPort);
+  ASSERT_FALSE(s.is_null());
+  EXPECT_EQ(s["aircraft"].size(), 3u) << s.dump().substr(0, 500);
+  EXPECT_GE(served_during, 9);
+  EXPECT_EQ(statusOf(rawRequest(kPort, get("/"))), 200);
+  ASSERT_TRUE(beats.awaitNext(3s));
+  ASSERT_TRUE(beats.awaitNext(3s));
+  std::printf("flood: %lld messages; glint-view counted %lld decode errors, %lld rejected; served /state %lld of 10 "
+              "times during it\n", static_cast<long long>(sent), static_cast<long long>(beats.last.decode_errors),
+              static_cast<long long>(beats.last.rejected_inputs), static_cast<long long>(served_during));
+  EXPECT_GT(beats.last.decode_errors, 1000);
+  EXPECT_GE(beats.last.rejected_inputs, 500);  // absurd values on the right channel (the rest: foreign types)
+  view.signal(SIGINT);
+  EXPECT_EQ(view.waitExit(3s), 0) << view.output();
+}
+
+TEST_F(InNamespace, PageShowsALiveSwarmInChromium) {
+  if (!chromiumPresent()) GTEST_SKIP() << "chromium missing (apt-get install -y chromium): page test skipped";
+  const std::string launch = glint::testing::binDir() + "/glint-launch";
+  if (access(launch.c_str(), X_OK) != 0) GTEST_SKIP() << launch << " missing (build it, or set GLINT_BIN_DIR)";
+  const std::string run_dir = ::testing::TempDir() + "/glint_view_run_" + std::to_string(getpid());
+  BusClock clock;
+  Child view({viewBinary(), "--lcm-url", kTestLcmUrl, "--port", std::to_string(kPort)}, logPath("view_page"));
+  Child swarm({launch, "--scenario", "formation-converge", "--duration", "20", "--speed", "1", "--out", run_dir,
+               "--lcm-url", kTestLcmUrl},
+              logPath("view_launch"));
+  // The swarm is up when all five aircraft and their estimates are in the view.
+  nlohmann::json s;
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    s = state(kPort);
+    if (!s.is_null() && s["aircraft"].size() == 5 && s["observers"].size() == 5) break;
+    std::this_thread::sleep_for(200ms);
+  }
+  ASSERT_FALSE(s.is_null()) << view.output();
+  ASSERT_EQ(s["aircraft"].size(), 5u) << swarm.output();
+  const std::string url = "http://127.0.0.1:" + std::to_string(kPort) + "/";
+  const std::string dom_file = ::testing::TempDir() + "/glint_view_dom_" + std::to_string(getpid());
+
+  // Observer 0, for 6 s: the server's CPU while it serves the page live.
+  const double cpu0 = cpuSeconds(view.pid());
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string dom0 = chromium("--dump-dom", url + "?observer=0", 6000, dom_file + "_0.html");
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu_percent = 100.0 * (cpuSeconds(view.pid()) - cpu0) / wall_s;
+  ASSERT_FALSE(dom0.empty()) << glint::testing::readFile(dom_file + "_0.html.err").substr(0, 2000);
+  EXPECT_EQ(glint::testing::countOccurrences(dom0, "class=\"aircraft\""), 5);
+
+  // Bus to page: when each message time reached the page (its latency log) against when this test
+  // heard it on the bus.
+  std::vector<double> latency_ms;
+  const std::regex line("(\\d+) ([0-9.]+)");
+  const auto pre = dom0.find("id=\"latency-log\"");
+  ASSERT_NE(pre, std::string::npos);
+  const std::string log = dom0.substr(pre, dom0.find("</pre>", pre) - pre);
+  for (std::sregex_iterator it(log.begin(), log.end(), line), end; it != end; ++it) {
+    const double heard = clock.heardMs(std::stoll((*it)[1]));
+    if (std::isfinite(heard)) latency_ms.push_back(std::stod((*it)[2]) - heard);
+  }
+  ASSERT_GE(latency_ms.size(), 20u) << "the page received too few snapshots";
+  std::sort(latency_ms.begin(), latency_ms.end());
+  const double median = latency_ms[latency_ms.size() / 2], p95 = latency_ms[latency_ms.size() * 95 / 100];
+  const double worst = latency_ms.back();
+
+  // Observer 2 draws its own estimates.
+  const std::string dom2 = chromium("--dump-dom", url + "?observer=2", 2500, dom_file + "_2.html");
+  ASSERT_FALSE(dom2.empty());
+  EXPECT_EQ(glint::testing::countOccurrences(dom2, "class=\"aircraft\""), 5);
+  EXPECT_GE(glint::testing::countOccurrences(dom0, "class=\"estimate\" data-observer=\"0\""), 3);
+  EXPECT_GE(glint::testing::countOccurrences(dom2, "class=\"estimate\" data-observer=\"2\""), 3);
+  EXPECT_EQ(glint::testing::countOccurrences(dom2, "data-observer=\"0\""), 0);
+  EXPECT_EQ(glint::testing::countOccurrences(dom2, "class=\"estimate\" data-observer=\"2\" data-target=\"2\""), 0);
+
+  const std::string png = (std::filesystem::current_path() / "glint_view_page.png").string();
+  chromium("--screenshot=" + png + " --window-size=1400,900", url + "?observer=0", 2500, dom_file + "_shot.txt");
+  EXPECT_TRUE(std::filesystem::exists(png));
+  std::printf("glint-view page: %zu snapshots; bus -> page latency median %.0f ms, 95%% %.0f ms, worst %.0f ms; "
+              "server CPU %.1f %% of a core over %.1f s with the page live; screenshot %s\n",
+              latency_ms.size(), median, p95, worst, cpu_percent, wall_s, png.c_str());
+  RecordProperty("latency_median_ms", static_cast<int>(median));
+  RecordProperty("latency_worst_ms", static_cast<int>(worst));
+  RecordProperty("server_cpu_percent_x10", static_cast<int>(cpu_percent * 10));
+  RecordProperty("screenshot", png);
+  EXPECT_LT(p95, 200.0);
+  EXPECT_LT(median, 200.0);
+  EXPECT_TRUE(view.alive());
+  swarm.stop(5s, SIGINT);
+  view.signal(SIGINT);
+  EXPECT_EQ(view.waitExit(3s), 0) << view.output();
+}

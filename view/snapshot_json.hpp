@@ -1,0 +1,15 @@
+// The snapshot as the JSON the page reads (GET /state, GET /events). Plain C++ on the model's
+// structs; non-finite numbers become null, so the output is always valid JSON.
+#pragma once
+
+#include <string>
+
+#include "view/swarm_view.hpp"
+
+namespace glint::view {
+
+// extra: a JSON object merged at the top level (the replay's position, the server's counters);
+// empty for none.
+std::string snapshotJson(const Snapshot& s, const std::string& extra_json = "");
+
+}  // namespace glint::view
