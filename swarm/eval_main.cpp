@@ -17,55 +17,23 @@
 // scores only what is left; --tolerate-corrupt accepts that with exit 0). A last record cut off (a
 // logger stopped mid-write) is a truncated tail, not corruption: a warning, summary.json's
 // truncated_tail_bytes, exit 0.
-#include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <map>
 #include <optional>
 #include <set>
 #include <string>
-#include <tuple>
 #include <vector>
 
 #include <CLI/CLI.hpp>
-#include <glint/velocity_cmd_t.hpp>
 #include <nlohmann/json.hpp>
 
-#include <glint/agent_state_t.hpp>
-#include <glint/formation_t.hpp>
-#include <glint/velocity_cmd_t.hpp>
-#include <glint/relative_poses_t.hpp>
-#include <glint/status_t.hpp>
-#include <glint/truth_t.hpp>
-
-#include "geometry/line_of_sight.hpp"
-#include "runtime/child_process.hpp"
 #include "runtime/cli_checks.hpp"
-#include "runtime/data_dir.hpp"
-#include "runtime/identity.hpp"
-#include "runtime/log_bus.hpp"
-#include "runtime/signing.hpp"
-#include "swarm/bridge_summary.hpp"
-#include "swarm/radio_summary.hpp"
-#include "swarm/camera_match.hpp"
-#include "swarm/consistency.hpp"
 #include "swarm/eval.hpp"
-#include "swarm/eval_dataset.hpp"
 #include "swarm/eval_log.hpp"
 #include "swarm/eval_output.hpp"
 #include "swarm/eval_summary.hpp"
 #include "swarm/phase_report.hpp"
-#include "swarm/formation_message.hpp"
-#include "swarm/truth_message.hpp"
-#include "swarm/restarts_summary.hpp"
-
-#ifndef GLINT_SCRIPTS_DIR
-#define GLINT_SCRIPTS_DIR "scripts"
-#endif
 
 namespace fs = std::filesystem;
 using nlohmann::json;

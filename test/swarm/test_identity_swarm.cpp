@@ -32,6 +32,7 @@
 #include <thread>
 
 #include "process_harness.hpp"
+#include "signed_run_harness.hpp"
 #include "runtime/bus.hpp"
 #include "runtime/identity.hpp"
 #include "runtime/process.hpp"
@@ -45,6 +46,9 @@ using glint::runtime::Permissions;
 using glint::testing::Child;
 using glint::testing::InNamespace;
 using glint::testing::readJson;
+using glint::testing::SwarmRun;
+using glint::testing::formationMean;
+using glint::testing::rejectedOn;
 using namespace std::chrono_literals;
 
 namespace {
@@ -74,19 +78,7 @@ std::unique_ptr<LcmBus> busAs(const std::string& dir, const std::string& identit
   return bus;
 }
 
-struct SwarmRun {
-  int exit_code = -1;
-  std::string output, dir;
-  double formation_error_m = NAN;
-  std::map<std::string, int64_t> rejected;  // per STATUS_ channel: the largest rejected_inputs heard
-  int64_t attacks = 0;
-};
 
-double formationMean(const std::string& output) {
-  std::smatch m;
-  static const std::regex re("formation error over the run: mean ([0-9.]+) m");
-  return std::regex_search(output, m, re) ? std::stod(m[1]) : NAN;
-}
 
 // 3 aircraft, 10 s at speed 2, seed 5, with identities; with attack, aircraft 2's stolen keys.
 SwarmRun launch(const std::string& name, const std::string& keys, bool attack) {
@@ -139,60 +131,28 @@ SwarmRun launch(const std::string& name, const std::string& keys, bool attack) {
 
 // The log without the records the permissions refuse (the attacker's), and how many were cut.
 int64_t withoutRefused(const std::string& in, const std::string& out, const Permissions& permissions) {
-  glint::runtime::LogReader reader(in);
-  glint::runtime::LogWriter writer(out);
-  glint::runtime::LogRecord record;
-  int64_t cut = 0;
-  while (reader.next(&record)) {
-    glint::runtime::SignatureTrailer t;
-    if (glint::runtime::parseTrailer(record.data.data(), static_cast<uint32_t>(record.data.size()), &t) ==
-        glint::runtime::TrailerParse::kOk) {
-      const int k = permissions.find(t.sender);
-      if (k < 0 || !permissions.mayPublish(static_cast<std::size_t>(k), record.channel)) {
-        ++cut;
-        continue;
-      }
-    }
-    writer.write(record.timestamp_us, record.channel, record.data.data(), static_cast<uint32_t>(record.data.size()));
-  }
-  writer.flush();
-  return cut;
+  glint::runtime::SignatureTrailer t;
+  return glint::testing::copyLogWithout(in, out, [&](const glint::runtime::LogRecord& r) {
+    if (glint::testing::trailerOf(r, &t) != glint::runtime::TrailerParse::kOk) return false;
+    const int k = permissions.find(t.sender);
+    return k < 0 || !permissions.mayPublish(static_cast<std::size_t>(k), r.channel);
+  });
 }
 
 // What glint-replay published (its records are the unsigned ones), channel and bytes in order.
 std::string replayOutput(const std::string& path) {
-  glint::runtime::LogReader reader(path);
-  glint::runtime::LogRecord record;
-  std::string out;
-  while (reader.next(&record)) {
-    glint::runtime::SignatureTrailer t;
-    if (glint::runtime::parseTrailer(record.data.data(), static_cast<uint32_t>(record.data.size()), &t) !=
-            glint::runtime::TrailerParse::kNone ||
-        record.channel.rfind("STATUS_", 0) == 0 || record.channel == "LCM_SELF_TEST")
-      continue;
-    out += record.channel + '\n' + std::to_string(record.data.size()) + '\n';
-    out.append(record.data.begin(), record.data.end());
-  }
-  return out;
+  glint::runtime::SignatureTrailer t;
+  return glint::testing::recordsWhere(path, [&](const glint::runtime::LogRecord& r) {
+    return glint::testing::trailerOf(r, &t) == glint::runtime::TrailerParse::kNone && r.channel.rfind("STATUS_", 0) != 0 &&
+           r.channel != "LCM_SELF_TEST";
+  });
 }
 
 std::optional<double> evalFormationMean(const std::string& log, const std::string& permissions, const std::string& out) {
-  std::vector<std::string> argv{glint::testing::binDir() + "/glint-eval", log, "--out", out, "--no-plots"};
-  if (!permissions.empty()) argv.insert(argv.end(), {"--permissions", permissions});
-  Child eval(argv, out + ".log");
-  if (eval.waitExit(60000ms) != 0) return std::nullopt;
-  const auto summary = readJson(out + "/summary.json");
-  const auto& mean = summary["formation_error_m"]["mean"];
-  if (!mean.is_number()) return std::nullopt;
-  return mean.get<double>();
+  return glint::testing::evalFormationMean(
+      log, permissions.empty() ? std::vector<std::string>{} : std::vector<std::string>{"--permissions", permissions}, out);
 }
 
-int64_t rejectedOn(const SwarmRun& run, const std::string& prefix) {
-  int64_t n = 0;
-  for (const auto& [channel, count] : run.rejected)
-    if (channel.rfind(prefix, 0) == 0) n += count;
-  return n;
-}
 
 // A number from a heartbeat's "key=value" detail (-1 when absent).
 int64_t detailValue(const std::string& detail, const std::string& key) {

@@ -30,6 +30,7 @@
 #include "runtime/log_file.hpp"
 #include "runtime/signing.hpp"
 #include "process_harness.hpp"
+#include "signed_run_harness.hpp"
 
 namespace fs = std::filesystem;
 using glint::runtime::LcmBus;
@@ -41,14 +42,10 @@ namespace {
 
 using glint::testing::readFile;  // process_harness.hpp
 using glint::testing::readJson;
+using glint::testing::SwarmRun;
+using glint::testing::formationMean;
+using glint::testing::rejectedOn;
 
-struct SwarmRun {
-  int exit_code = -1;
-  std::string output, dir;
-  double formation_error_m = NAN;          // the launcher's mean over the run
-  std::map<std::string, int64_t> rejected;  // per STATUS_ channel: the largest rejected_inputs heard
-  int64_t spoofed = 0;                      // messages the keyless process sent
-};
 
 std::string keyFile() {
   const std::string path = ::testing::TempDir() + "/glint_swarm_key_" + std::to_string(getpid());
@@ -63,11 +60,6 @@ std::string keyFile() {
   return path;
 }
 
-double formationMean(const std::string& output) {
-  std::smatch m;
-  static const std::regex re("formation error over the run: mean ([0-9.]+) m");
-  return std::regex_search(output, m, re) ? std::stod(m[1]) : NAN;
-}
 
 // One glint-launch run (3 aircraft, 10 s at speed 2, seed 5); with spoof, this keyless process
 // publishes a fake command to aircraft 1, a fake range 0-1 and a fake formation shape at ~100 Hz
@@ -112,7 +104,7 @@ SwarmRun launch(const std::string& name, const std::string& key, bool spoof) {
     f.agent_id = {0, 1, 2};
     f.offset_m = {{0, 0, 0}, {25, 0, 0}, {0, 25, 0}};
     bus.publish("FORMATION", f);
-    run.spoofed += 3;
+    run.attacks += 3;
   }
   run.exit_code = child.waitExit(10000ms);
   run.output = child.output();
@@ -123,59 +115,26 @@ SwarmRun launch(const std::string& name, const std::string& key, bool spoof) {
 // Copies the log without its unsigned records (what the keyless process sent); returns how many
 // were cut.
 int64_t withoutUnsigned(const std::string& in, const std::string& out) {
-  glint::runtime::LogReader reader(in);
-  glint::runtime::LogWriter writer(out);
-  glint::runtime::LogRecord record;
-  int64_t cut = 0;
-  while (reader.next(&record)) {
-    glint::runtime::SignatureTrailer trailer;
-    if (glint::runtime::parseTrailer(record.data.data(), static_cast<uint32_t>(record.data.size()), &trailer) ==
-        glint::runtime::TrailerParse::kNone) {
-      ++cut;
-      continue;
-    }
-    writer.write(record.timestamp_us, record.channel, record.data.data(), static_cast<uint32_t>(record.data.size()));
-  }
-  writer.flush();
-  return cut;
+  glint::runtime::SignatureTrailer t;
+  return glint::testing::copyLogWithout(in, out, [&](const glint::runtime::LogRecord& r) {
+    return glint::testing::trailerOf(r, &t) == glint::runtime::TrailerParse::kNone;
+  });
 }
 
 // The signed records of a log, in order: channel and bytes of each; the status reports left out
 // (they count the refusals, so they are meant to differ).
 std::string signedRecords(const std::string& path) {
-  glint::runtime::LogReader reader(path);
-  glint::runtime::LogRecord record;
-  std::string out;
-  while (reader.next(&record)) {
-    glint::runtime::SignatureTrailer trailer;
-    if (glint::runtime::parseTrailer(record.data.data(), static_cast<uint32_t>(record.data.size()), &trailer) ==
-            glint::runtime::TrailerParse::kNone ||
-        record.channel.rfind("STATUS_", 0) == 0)
-      continue;
-    out += record.channel + '\n' + std::to_string(record.data.size()) + '\n';
-    out.append(record.data.begin(), record.data.end());
-  }
-  return out;
+  glint::runtime::SignatureTrailer t;
+  return glint::testing::recordsWhere(path, [&](const glint::runtime::LogRecord& r) {
+    return glint::testing::trailerOf(r, &t) != glint::runtime::TrailerParse::kNone && r.channel.rfind("STATUS_", 0) != 0;
+  });
 }
 
-int64_t rejectedOn(const SwarmRun& run, const std::string& prefix) {
-  int64_t n = 0;
-  for (const auto& [channel, count] : run.rejected)
-    if (channel.rfind(prefix, 0) == 0) n += count;
-  return n;
-}
 
 std::optional<double> evalFormationMean(const std::string& dir, const std::string& key, const std::string& out,
                                         std::string log = "") {
   if (log.empty()) log = dir + "/swarm.lcmlog";
-  std::vector<std::string> argv{glint::testing::binDir() + "/glint-eval", log, "--out", out, "--no-plots"};
-  if (!key.empty()) argv.insert(argv.end(), {"--swarm-key", key});
-  Child eval(argv, out + ".log");
-  if (eval.waitExit(60000ms) != 0) return std::nullopt;
-  const auto summary = readJson(out + "/summary.json");
-  const auto& mean = summary["formation_error_m"]["mean"];
-  if (!mean.is_number()) return std::nullopt;
-  return mean.get<double>();
+  return glint::testing::evalFormationMean(log, key.empty() ? std::vector<std::string>{} : std::vector<std::string>{"--swarm-key", key}, out);
 }
 
 }  // namespace
@@ -191,9 +150,9 @@ TEST_F(InNamespace, SwarmKeyMakesSpoofedCommandRangesAndFormationChangeNothing) 
   std::printf("formation error over the run: clean (key) %.3f m, attacked (key) %.3f m, attacked (no key) %.3f m; "
               "%lld spoofed messages\n",
               clean.formation_error_m, attacked.formation_error_m, open.formation_error_m,
-              static_cast<long long>(attacked.spoofed));
+              static_cast<long long>(attacked.attacks));
   ASSERT_TRUE(std::isfinite(clean.formation_error_m)) << clean.output;
-  ASSERT_GT(attacked.spoofed, 1000);
+  ASSERT_GT(attacked.attacks, 1000);
 
   // Without the key the spoofing works: the run is scored against the fake 25 m shape.
   EXPECT_GT(open.formation_error_m, clean.formation_error_m + 5.0);
