@@ -24,7 +24,7 @@ add_library(glint_export STATIC mcap_export.cpp foxglove_scene.cpp ${GLINT_JSON_
 glint_room(glint_export export)
 target_include_directories(glint_export PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
 add_dependencies(glint_export glint_json_codec)
-target_link_libraries(glint_export PUBLIC glint_mcap glint_runtime glint_lcmtypes)
+target_link_libraries(glint_export PUBLIC glint_mcap glint_runtime glint_lcmtypes Eigen3::Eigen)
 
 add_executable(glint-export export_main.cpp)
 target_link_libraries(glint-export PRIVATE glint_export glint_cli)

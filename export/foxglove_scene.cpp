@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 #include "export/json_out.hpp"
 
@@ -114,6 +115,59 @@ std::string sceneUpdateJson(const glint::relative_poses_t& m) {
          "\",\"lifetime\":{\"sec\":0,\"nsec\":0},\"frame_locked\":true,\"metadata\":[],\"arrows\":[],\"cubes\":[],"
          "\"spheres\":[" + spheres + "],\"cylinders\":[],\"lines\":[],\"triangles\":[],\"texts\":[" + texts +
          "],\"models\":[]}]}";
+  return out;
+}
+
+double fitFormationYaw(const std::vector<Eigen::Vector2d>& offsets_m, const std::vector<Eigen::Vector2d>& relative_m) {
+  double cross = 0, dot = 0;
+  for (std::size_t k = 0; k < offsets_m.size() && k < relative_m.size(); ++k) {
+    cross += offsets_m[k].x() * relative_m[k].y() - offsets_m[k].y() * relative_m[k].x();
+    dot += offsets_m[k].dot(relative_m[k]);
+  }
+  return std::atan2(cross, dot);
+}
+
+std::string formationSceneJson(const glint::formation_t& f, const glint::truth_t& t) {
+  const auto n_truth = static_cast<std::size_t>(std::max(0, t.num_agents));
+  const auto n_shape = static_cast<std::size_t>(std::max(0, f.num_agents));
+  if (t.agent_id.size() < n_truth || t.position_m.size() < n_truth || f.agent_id.size() < n_shape ||
+      f.offset_m.size() < n_shape)
+    return "";
+  std::map<int, std::vector<double>> truth;
+  for (std::size_t k = 0; k < n_truth; ++k)
+    if (t.position_m[k].size() >= 3) truth[t.agent_id[k]] = t.position_m[k];
+  const auto leader = truth.find(f.leader_id);
+  if (leader == truth.end()) return "";
+  std::vector<Eigen::Vector2d> offsets, relative;
+  for (std::size_t k = 0; k < n_shape; ++k) {
+    const auto it = truth.find(f.agent_id[k]);
+    if (it == truth.end() || it == leader || f.offset_m[k].size() < 3) continue;
+    offsets.emplace_back(f.offset_m[k][0], f.offset_m[k][1]);
+    relative.emplace_back(it->second[0] - leader->second[0], it->second[1] - leader->second[1]);
+  }
+  const double yaw = fitFormationYaw(offsets, relative);
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  std::string spheres, texts;
+  for (std::size_t k = 0; k < n_shape; ++k) {
+    if (f.offset_m[k].size() < 3) continue;
+    const double x = leader->second[0] + c * f.offset_m[k][0] - s * f.offset_m[k][1];
+    const double y = leader->second[1] + s * f.offset_m[k][0] + c * f.offset_m[k][1];
+    const double z = leader->second[2] + f.offset_m[k][2];
+    if (!spheres.empty()) spheres += ',', texts += ',';
+    spheres += "{\"pose\":{\"position\":";
+    vector3(spheres, x, y, z);
+    spheres += R"(,"orientation":{"x":0,"y":0,"z":0,"w":1}},"size":{"x":0.3,"y":0.3,"z":0.05},"color":{"r":0.2,"g":0.4,"b":1,"a":0.35}})";
+    texts += "{\"pose\":{\"position\":";
+    vector3(texts, x, y, z - 0.2);
+    texts += R"(,"orientation":{"x":0,"y":0,"z":0,"w":1}},"billboard":true,"font_size":12,"scale_invariant":true,"color":{"r":0.2,"g":0.4,"b":1,"a":1},"text":"target )" +
+             std::to_string(f.agent_id[k]) + "\"}";
+  }
+  std::string out = "{\"deletions\":[],\"entities\":[{\"timestamp\":";
+  time(out, t.utime);
+  out += ",\"frame_id\":\"world\",\"id\":\"formation\",\"lifetime\":{\"sec\":0,\"nsec\":0},\"frame_locked\":false,"
+         "\"metadata\":[{\"key\":\"leader\",\"value\":\"" + std::to_string(f.leader_id) +
+         "\"}],\"arrows\":[],\"cubes\":[],\"spheres\":[" + spheres +
+         "],\"cylinders\":[],\"lines\":[],\"triangles\":[],\"texts\":[" + texts + "],\"models\":[]}]}";
   return out;
 }
 

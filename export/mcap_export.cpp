@@ -1,7 +1,9 @@
 #include "export/mcap_export.hpp"
 
 #include <algorithm>
+#include <climits>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <tuple>
 #include <type_traits>
@@ -62,17 +64,31 @@ class Converter {
                   json_);
     *result = Result::kWritten;
     // The 3D scene beside it (export/foxglove_scene.hpp).
-    std::string scene;
     if constexpr (std::is_same_v<T, glint::truth_t>) {
-      if (!(scene = frameTransformsJson(msg)).empty())
-        writer_.write(channelId("/tf", "foxglove.FrameTransforms", frameTransformsSchema(), false), sequence_++, log_ns,
-                      publish_ns, scene);
+      writeScene("/tf", "foxglove.FrameTransforms", frameTransformsSchema(), frameTransformsJson(msg), log_ns, publish_ns);
+      truth_ = msg;
+      // The targets move with the leader: redrawn at 5 Hz of message time.
+      if (formation_ && msg.utime - formation_scene_utime_ >= 200'000) writeFormation(log_ns, publish_ns);
     } else if constexpr (std::is_same_v<T, glint::relative_poses_t>) {
-      writer_.write(channelId("/scene/" + channel, "foxglove.SceneUpdate", sceneUpdateSchema(), false), sequence_++,
-                    log_ns, publish_ns, sceneUpdateJson(msg));
+      writeScene("/scene/" + channel, "foxglove.SceneUpdate", sceneUpdateSchema(), sceneUpdateJson(msg), log_ns, publish_ns);
+    } else if constexpr (std::is_same_v<T, glint::formation_t>) {
+      formation_ = msg;
+      if (truth_) writeFormation(log_ns, publish_ns);
     }
-    if (!scene.empty() || std::is_same_v<T, glint::relative_poses_t>) ++derived_;
     return true;
+  }
+
+  void writeScene(const std::string& topic, const char* schema_name, const char* schema, const std::string& json,
+                  uint64_t log_ns, uint64_t publish_ns) {
+    if (json.empty()) return;
+    writer_.write(channelId(topic, schema_name, schema, false), sequence_++, log_ns, publish_ns, json);
+    ++derived_;
+  }
+
+  void writeFormation(uint64_t log_ns, uint64_t publish_ns) {
+    formation_scene_utime_ = truth_->utime;
+    writeScene("/scene/formation", "foxglove.SceneUpdate", sceneUpdateSchema(), formationSceneJson(*formation_, *truth_),
+               log_ns, publish_ns);
   }
 
   uint16_t channelId(const std::string& topic, const std::string& schema_name, const char* schema_text, bool lcm) {
@@ -100,6 +116,9 @@ class Converter {
   uint32_t sequence_ = 0;
   int64_t message_clock_us_ = 0;
   int64_t derived_ = 0;
+  std::optional<glint::truth_t> truth_;          // the latest, for the formation's targets
+  std::optional<glint::formation_t> formation_;  // the latest shape
+  int64_t formation_scene_utime_ = INT64_MIN / 2;
 };
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <glint/formation_t.hpp>
 #include <glint/image_t.hpp>
 #include <glint/relative_poses_t.hpp>
 #include <glint/status_t.hpp>
@@ -21,6 +22,7 @@
 #include <memory>
 #include <sstream>
 
+#include "export/foxglove_scene.hpp"
 #include "export/mcap_export.hpp"
 #include "process_harness.hpp"
 #include "export/mcap_writer.hpp"
@@ -216,8 +218,52 @@ TEST_F(InNamespace, McapExportOfASwarmLogHasEveryRecordOnItsChannel) {
   std::size_t scene_topics = 0;
   for (const auto& [topic, n] : ix["per_topic"].items()) scene_topics += topic.rfind("/", 0) == 0 ? 1 : 0;
   EXPECT_EQ(ix["per_topic"].size(), per_channel.size() + scene_topics);
-  EXPECT_EQ(scene_topics, 6u);  // /tf and five observers' estimates
+  EXPECT_EQ(scene_topics, 7u);  // /tf, five observers' estimates, the formation
   std::printf("%lld messages on %zu channels, %u chunks, %.1f MB of MCAP from %.1f MB of LCM log\n",
               static_cast<long long>(counts.messages), per_channel.size(), counts.chunks, counts.mcap_bytes / 1e6,
               counts.lcm_bytes / 1e6);
+}
+
+// The 3D scene's geometry on its own: the covariance ellipse of a rotated covariance, and the
+// formation's targets placed on the truth by the fitted yaw.
+TEST(FoxgloveScene, EllipseAndFormationTargets) {
+  // diag(0.09, 0.01) turned by 0.6 rad: 2-sigma semi-axes 0.6 and 0.2 m, the major axis at 0.6 rad.
+  const double a = 0.6, c = std::cos(a), s = std::sin(a);
+  const double xx = 0.09 * c * c + 0.01 * s * s, yy = 0.09 * s * s + 0.01 * c * c, xy = (0.09 - 0.01) * c * s;
+  const auto e = glint::exporter::covarianceEllipse(xx, xy, yy, 2.0);
+  EXPECT_NEAR(e.major_m, 0.6, 1e-12);
+  EXPECT_NEAR(e.minor_m, 0.2, 1e-12);
+  EXPECT_NEAR(e.angle_rad, 0.6, 1e-12);
+
+  // Three aircraft exactly in the shape, turned by 0.7 rad about the leader (aircraft 5 at (2, 3)).
+  const double yaw = 0.7;
+  glint::formation_t f{};
+  f.leader_id = 5;
+  f.num_agents = 3;
+  f.agent_id = {5, 6, 7};
+  f.offset_m = {{0, 0, 0}, {2, 0, 0}, {0, -1.5, 0.5}};
+  glint::truth_t t{};
+  t.utime = 1'000'000;
+  t.num_agents = 3;
+  t.agent_id = {7, 5, 6};  // any order
+  const auto place = [&](const std::vector<double>& o) {
+    return std::vector<double>{2 + std::cos(yaw) * o[0] - std::sin(yaw) * o[1], 3 + std::sin(yaw) * o[0] + std::cos(yaw) * o[1],
+                               1 + o[2]};
+  };
+  t.position_m = {place(f.offset_m[2]), {2, 3, 1}, place(f.offset_m[1])};
+  t.vel_mps = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  t.yaw_rad = {0, 0, 0};
+  t.frame_yaw_rad = {0, 0, 0};
+  const auto scene = nlohmann::json::parse(glint::exporter::formationSceneJson(f, t));
+  const auto& spheres = scene["entities"][0]["spheres"];
+  ASSERT_EQ(spheres.size(), 3u);
+  for (int k = 0; k < 3; ++k) {  // each target on its aircraft
+    const auto want = place(f.offset_m[k]);
+    EXPECT_NEAR(spheres[k]["pose"]["position"]["x"].get<double>(), want[0], 1e-12) << k;
+    EXPECT_NEAR(spheres[k]["pose"]["position"]["y"].get<double>(), want[1], 1e-12) << k;
+    EXPECT_NEAR(spheres[k]["pose"]["position"]["z"].get<double>(), want[2], 1e-12) << k;
+  }
+  EXPECT_EQ(scene["entities"][0]["frame_id"], "world");
+  f.leader_id = 9;  // a leader the truth does not hold: nothing to draw
+  EXPECT_TRUE(glint::exporter::formationSceneJson(f, t).empty());
 }
