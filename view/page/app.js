@@ -73,7 +73,11 @@ function drawEllipse(parent, box, centre, ellipse, colour, flipSecond) {
     cx: box.x(centre[0]), cy: box.y(centre[1]),
     rx: Math.max(ellipse.a * box.scale, 1), ry: Math.max(ellipse.b * box.scale, 1),
     transform: `rotate(${deg} ${box.x(centre[0])} ${box.y(centre[1])})`,
-    fill: colour, 'fill-opacity': 0.12, stroke: colour, 'stroke-width': 1,
+    // A wide ellipse (a young or lost estimate) only as a faint dashed outline: twenty of them
+    // filled would hide the swarm.
+    ...(ellipse.a > 3
+      ? {fill: 'none', stroke: colour, 'stroke-width': 1, 'stroke-opacity': 0.35, 'stroke-dasharray': '4 3'}
+      : {fill: colour, 'fill-opacity': 0.12, stroke: colour, 'stroke-width': 1}),
   }, parent);
 }
 
