@@ -11,6 +11,15 @@
 namespace glint::view {
 
 namespace {
+
+// ?observer=N: the page's observer, whose estimates alone are sent (-1, the default, or anything
+// that is not an id in [0, 1023]: all).
+int observerParam(const httplib::Request& req) {
+  if (!req.has_param("observer")) return -1;
+  const std::string v = req.get_param_value("observer");
+  if (v.empty() || v.size() > 4 || v.find_first_not_of("0123456789") != std::string::npos) return -1;
+  return std::stoi(v);
+}
 // The page's files: the only paths served besides /state, /events (and /control in a replay).
 struct PageFile {
   const char* path;
@@ -143,7 +152,7 @@ void ViewServer::addRoutes() {
       for (long waited = 0; waited < ms && !stopping_; waited += 10) std::this_thread::sleep_for(std::chrono::milliseconds(10));
       --delayed_;
     }
-    const auto snap = snapshot_();
+    const auto snap = snapshot_(observerParam(req));
     res.set_content(snap ? *snap : std::string("{}"), "application/json");
   });
 
@@ -177,7 +186,8 @@ void ViewServer::addRoutes() {
 
 void ViewServer::addEventsRoute() {
   httplib::Server& s = *server_;
-  s.Get("/events", [this](const httplib::Request&, httplib::Response& res) {
+  s.Get("/events", [this](const httplib::Request& req, httplib::Response& res) {
+    const int observer = observerParam(req);
     if (events_open_.fetch_add(1) >= options_.max_event_clients) {
       --events_open_;
       plain(res, 503, "too many event streams");
@@ -187,9 +197,9 @@ void ViewServer::addEventsRoute() {
     auto idle_pushes = std::make_shared<int>(0);
     res.set_chunked_content_provider(
         "text/event-stream",
-        [this, last, idle_pushes](size_t, httplib::DataSink& sink) {
+        [this, last, idle_pushes, observer](size_t, httplib::DataSink& sink) {
           if (stopping_) return false;
-          auto snap = snapshot_();
+          auto snap = snapshot_(observer);
           bool ok = true;
           if (snap && snap != *last) {
             const std::string event = "data: " + *snap + "\n\n";  // the JSON has no newline

@@ -40,7 +40,8 @@ struct HttpCounters {
 class ViewServer {
  public:
   // The snapshot as JSON, cheap to call often (the caller caches it per model revision).
-  using SnapshotSource = std::function<std::shared_ptr<const std::string>()>;
+  // The snapshot for one observer's page (-1: every observer's estimates).
+  using SnapshotSource = std::function<std::shared_ptr<const std::string>(int observer)>;
   // POST /control's query parameters -> the JSON reply; *status 200 or 400.
   using ControlHandler = std::function<std::string(const std::map<std::string, std::string>& params, int* status)>;
 

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -32,34 +33,45 @@ class SharedView {
     extra_ = std::move(extra);
   }
 
-  // The latest snapshot as JSON (the server's threads).
-  std::shared_ptr<const std::string> json() {
+  // The latest snapshot as JSON (the server's threads), with one observer's estimates (-1: all;
+  // anything outside [-1, 1023] is taken as -1). Built at most once per min_period per observer.
+  std::shared_ptr<const std::string> json(int observer = -1) {
+    if (observer < -1 || observer > 1023) observer = -1;
     std::lock_guard<std::mutex> json_lock(json_mutex_);  // one builder at a time; others wait and share
     const auto now = std::chrono::steady_clock::now();
     Snapshot snap;
+    Cached& c = cache_[observer];
     {
       std::lock_guard<std::mutex> lock(model_mutex_);
-      if (json_ && (model_.revision() == revision_ || now - built_ < min_period_)) return json_;
-      revision_ = model_.revision();
+      if (c.json && (model_.revision() == c.revision || now - c.built < min_period_)) return c.json;
+      c.revision = model_.revision();
       snap = model_.snapshot();
     }
-    json_ = std::make_shared<const std::string>(snapshotJson(snap, extra_ ? extra_() : std::string()));
-    built_ = now;
-    return json_;
+    c.json = std::make_shared<const std::string>(snapshotJson(snap, extra_ ? extra_() : std::string(), observer));
+    c.built = now;
+    if (cache_.size() > 64) {  // pages asking for many observers: keep the one just built
+      const Cached keep = c;
+      cache_.clear();
+      cache_[observer] = keep;
+    }
+    return cache_[observer].json;
   }
   // Forces the next json() to rebuild (the extra changed: paused, new speed).
   void touch() {
     std::lock_guard<std::mutex> lock(json_mutex_);
-    json_.reset();
+    cache_.clear();
   }
 
  private:
   std::mutex model_mutex_;
   SwarmView model_;
   std::mutex json_mutex_;
-  std::shared_ptr<const std::string> json_;
-  int64_t revision_ = -1;
-  std::chrono::steady_clock::time_point built_{};
+  struct Cached {
+    std::shared_ptr<const std::string> json;
+    int64_t revision = -1;
+    std::chrono::steady_clock::time_point built{};
+  };
+  std::map<int, Cached> cache_;  // per observer asked for (-1: all)
   std::chrono::milliseconds min_period_;
   std::function<std::string()> extra_;
 };

@@ -46,7 +46,7 @@ json estimateJson(const EstimateView& e) {
 }
 }  // namespace
 
-std::string snapshotJson(const Snapshot& s, const std::string& extra_json) {
+std::string snapshotJson(const Snapshot& s, const std::string& extra_json, int observer) {
   json j;
   j["revision"] = s.revision;
   j["now_utime"] = s.now_utime;
@@ -74,7 +74,8 @@ std::string snapshotJson(const Snapshot& s, const std::string& extra_json) {
   json observers = json::array();
   for (const auto& o : s.observers) {
     json est = json::array();
-    for (const auto& e : o.estimates) est.push_back(estimateJson(e));
+    if (observer < 0 || o.id == observer)
+      for (const auto& e : o.estimates) est.push_back(estimateJson(e));
     observers.push_back({{"id", o.id},
                          {"utime", o.utime},
                          {"age_s", num(o.age_s)},

@@ -24,7 +24,7 @@ class ViewHttp : public ::testing::Test {
     o.max_event_clients = 2;
     snapshot_ = std::make_shared<const std::string>(R"({"now_utime":42,"mode":"live"})");
     server_ = std::make_unique<ViewServer>(
-        o, [this] { return std::atomic_load(&snapshot_); },
+        o, [this](int) { return std::atomic_load(&snapshot_); },
         [](const std::map<std::string, std::string>& p, int* status) {
           *status = p.count("play") ? 200 : 400;
           return std::string(R"({"ok":true})");
@@ -148,13 +148,13 @@ TEST_F(ViewHttp, EventsStreamAndAreCapped) {
 TEST(ViewHttpSetup, MissingPageAndBusyPortAreClearErrors) {
   HttpOptions o;
   o.page_dir = "/nonexistent";
-  EXPECT_THROW(ViewServer(o, [] { return std::shared_ptr<const std::string>(); }), std::runtime_error);
+  EXPECT_THROW(ViewServer(o, [](int) { return std::shared_ptr<const std::string>(); }), std::runtime_error);
   o.page_dir = GLINT_VIEW_PAGE_DIR;
   o.port = 0;
-  ViewServer one(o, [] { return std::shared_ptr<const std::string>(); });
+  ViewServer one(o, [](int) { return std::shared_ptr<const std::string>(); });
   one.start();
   o.port = one.port();
-  ViewServer two(o, [] { return std::shared_ptr<const std::string>(); });
+  ViewServer two(o, [](int) { return std::shared_ptr<const std::string>(); });
   EXPECT_THROW(two.start(), std::runtime_error);
   EXPECT_EQ(statusOf(rawRequest(one.port(), get("/state"))), 200);  // an empty snapshot: "{}"
 }

@@ -274,6 +274,7 @@ function render(snap) {
   latest = snap;
   lastUpdateMs = performance.now();
   const obs = chosen(snap);
+  follow(obs);
   const t = document.getElementById('msg-time');
   t.textContent = snap.now_utime >= 0 ? fmt(snap.now_utime / 1e6, 3) : '–';
   t.dataset.utime = snap.now_utime;
@@ -302,14 +303,24 @@ setInterval(() => {
   }
 }, 500);
 
-function connect() {
-  if (!window.EventSource) return poll();
-  const source = new EventSource('/events');
+// The stream carries only the drawn observer's estimates (?observer=N: a twentieth of the text for
+// twenty aircraft); it is opened again when the drawn observer changes. null: every observer's.
+let streamObserver = null, source = null;
+function connect(observer) {
+  streamObserver = observer;
+  if (!window.EventSource) return;
+  if (source) source.close();
+  source = new EventSource(observer === null ? '/events' : `/events?observer=${observer}`);
   source.onmessage = ev => { try { render(JSON.parse(ev.data)); } catch (e) { console.error(e); } };
   source.onerror = () => { /* EventSource reconnects by itself */ };
 }
+function follow(obs) {
+  const id = obs ? obs.id : null;
+  if (id !== streamObserver) connect(id);
+}
 function poll() {
-  fetch('/state', {cache: 'no-store'}).then(r => r.json()).then(render).catch(() => {}).finally(() => setTimeout(poll, 200));
+  const query = streamObserver === null ? '' : `?observer=${streamObserver}`;
+  fetch('/state' + query, {cache: 'no-store'}).then(r => r.json()).then(render).catch(() => {}).finally(() => setTimeout(poll, 200));
 }
 
 function control(query) {
@@ -332,4 +343,5 @@ document.getElementById('seek').addEventListener('change', ev => control(`seek=$
 // ?hold=N (headless tests): an image on a delayed /state keeps the page "loading" for N ms, so a
 // headless browser dumps its DOM after N ms of live updates, not at the first paint.
 if (params.has('hold')) el('img', {src: `/state?delay_ms=${Number(params.get('hold')) | 0}`, alt: '', hidden: ''}, document.body);
-connect();
+connect(chosenObserver);
+if (!window.EventSource) poll();
