@@ -11,6 +11,7 @@ add_library(glint_estimator STATIC
   csv_io.cpp
   swarm_estimator.cpp
   swarm_estimator_warm.cpp
+  velocity_history.cpp pairwise_bank.cpp joint_window.cpp heading_prior_book.cpp joint_scheduler.cpp
   joint_refiner.cpp block_cholesky.cpp
   reflection.cpp reflection_depth.cpp
   marker_baseline.cpp

@@ -337,10 +337,25 @@ Eigen::Matrix4d AmlPoseEstimator::headingCovariance(const RangeQcqpSolution& sol
   return es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
 }
 
-std::unique_ptr<PairwiseEstimator> makePairwiseEstimator(const std::string& kind,
-                                                         const PairwiseParams& params) {
-  if (kind == "aml") return std::make_unique<AmlPoseEstimator>(params);
-  if (kind == "ekf") return std::make_unique<EkfPoseEstimator>(params);
+const char* toString(EstimatorKind kind) {
+  switch (kind) {
+    case EstimatorKind::kAml: return "aml";
+    case EstimatorKind::kEkf: return "ekf";
+  }
+  return "?";
+}
+
+std::optional<EstimatorKind> parseEstimatorKind(const std::string& name) {
+  for (const EstimatorKind k : {EstimatorKind::kAml, EstimatorKind::kEkf})
+    if (name == toString(k)) return k;
+  return std::nullopt;
+}
+
+std::unique_ptr<PairwiseEstimator> makePairwiseEstimator(EstimatorKind kind, const PairwiseParams& params) {
+  switch (kind) {
+    case EstimatorKind::kAml: return std::make_unique<AmlPoseEstimator>(params);
+    case EstimatorKind::kEkf: return std::make_unique<EkfPoseEstimator>(params);
+  }
   return nullptr;
 }
 

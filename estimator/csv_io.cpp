@@ -216,7 +216,8 @@ std::vector<RangeStep> readPoseCsv(std::istream& in) {
 
 int runPoseCsv(std::istream& in, std::ostream& out, std::ostream& err, const std::string& kind,
                const PairwiseParams& params, int every) {
-  std::unique_ptr<PairwiseEstimator> est = makePairwiseEstimator(kind, params);
+  const std::optional<EstimatorKind> known_kind = parseEstimatorKind(kind);
+  std::unique_ptr<PairwiseEstimator> est = known_kind ? makePairwiseEstimator(*known_kind, params) : nullptr;
   if (!est) {
     err << "unknown estimator '" << kind << "' (aml|ekf)\n";
     return 2;
@@ -272,7 +273,7 @@ int runPoseCsv(std::istream& in, std::ostream& out, std::ostream& err, const std
     } else if (tc.rebased() && last_t_s && !(s.t_s > *last_t_s)) {
       err << "row " << row + 1 << " (line " << lineno << ", t=" << t_text << "): time jumped back and stayed: "
           << "the estimator starts over\n";
-      est = makePairwiseEstimator(kind, params);
+      est = makePairwiseEstimator(*known_kind, params);
       if (!est->update(s, &reason)) {
         err << "row " << row + 1 << ": rejected: " << reason << "\n";
         ++rejected;

@@ -61,6 +61,8 @@ class EstimatorNode {
   const LocalizerOutput& lastOutput() const { return last_output_; }
   const Localizer& localizer() const { return *localizer_; }
   Localizer& localizer() { return *localizer_; }  // warm restart
+  // The NLOS accounting of the UWB estimators (estimator/robust_ranges.hpp).
+  const RobustRangeCounts& robustCounts() const { return localizer_->uwbRobustCounts(); }
   // The receiver's wall clock for the time gate's optional wall check (live buses only).
   void setWallClock(std::function<int64_t()> wall_clock_us) { wall_clock_us_ = std::move(wall_clock_us); }
   const sanity::TimeGate<int>& timeGate() const { return time_gate_; }

@@ -12,7 +12,7 @@ namespace glint::estimator {
 
 SwarmEstimatorParams EstimatorSettings::resolvedSwarmParams() const {
   SwarmEstimatorParams p = swarm;
-  p.joint = joint_mode == "on" || (joint_mode == "auto" && p.kind == "aml");
+  p.joint.enabled = joint_mode == "on" || (joint_mode == "auto" && p.kind == EstimatorKind::kAml);
   return p;
 }
 
@@ -30,8 +30,10 @@ CameraEstimationParams EstimatorSettings::cameraParams(int self_id) const {
 void addEstimatorOptions(CLI::App& app, EstimatorSettings& s) {
   using runtime::cli::InRange;
   using runtime::cli::Positive;
-  app.add_option("--estimator", s.swarm.kind, "UWB pose estimator: aml (paper 001) or ekf (baseline)")
-      ->check(CLI::IsMember({"aml", "ekf"}));
+  app.add_option_function<std::string>(
+         "--estimator", [&s](const std::string& name) { s.swarm.kind = *parseEstimatorKind(name); },
+         "UWB pose estimator: aml (paper 001) or ekf (baseline)")
+      ->check(CLI::IsMember({toString(EstimatorKind::kAml), toString(EstimatorKind::kEkf)}));
   app.add_option("--tau", s.swarm.pairwise.tau_s, "forgetting time constant, s")->check(Positive(3600.0));
   app.add_option("--joint", s.joint_mode,
                  "joint refinement over the whole swarm's ranges: on, off (pairwise only, as paper 001), "
@@ -65,7 +67,7 @@ void addEstimatorOptions(CLI::App& app, EstimatorSettings& s) {
 }
 
 std::vector<std::string> estimatorArgs(const EstimatorSettings& s) {
-  std::vector<std::string> a{"--estimator", s.swarm.kind,       "--tau",         runtime::exactArg(s.swarm.pairwise.tau_s),
+  std::vector<std::string> a{"--estimator", toString(s.swarm.kind),       "--tau",         runtime::exactArg(s.swarm.pairwise.tau_s),
                              "--joint",     s.joint_mode,       "--stale-after", runtime::exactArg(s.swarm.stale_after_s)};
   if (!s.swarm.lever_arms) a.push_back("--ignore-lever-arms");
   // Only when not the defaults: the argv of existing runs stays as it was.
@@ -93,7 +95,7 @@ EstimatorProcess::EstimatorProcess(runtime::Bus& bus, int self_id, const Estimat
   if (!bus_.isLog()) node_.setWallClock(sanity::wallClockUs);  // used only when max_wall_skew_us > 0
   bus_.subscribe<glint::agent_state_t>(
       "AGENT_STATE_[0-9]+", [this](const glint::agent_state_t& m, const std::string& c) { onAgentState(m, c); }, 2000);
-  std::string detail = "estimator " + settings.swarm.kind;
+  std::string detail = std::string("estimator ") + toString(settings.swarm.kind);
   if (!settings.calibration_path.empty()) {
     node_.enableCamera(vision::OcamModel::fromFile(settings.calibration_path), settings.cameraParams(self_id));
     bus_.subscribe<glint::blob_observation_t>(
@@ -118,7 +120,7 @@ void EstimatorProcess::onAgentState(const glint::agent_state_t& msg, const std::
   for (const auto& why : node_.onAgentState(msg, &out)) bus_.reject(channel, why);
   for (const auto& poses : out) bus_.publish(out_channel_, poses);
   if (!out.empty()) logFusedSources(msg.utime);
-  if (process_ != nullptr && msg.sender_id == node_.selfId()) process_->setDetail(detail_ + "; " + robustCountsText(robustCounts()));
+  if (process_ != nullptr && msg.sender_id == node_.selfId()) process_->setDetail(detail_ + "; " + robustCountsText(node_.robustCounts()));
   if (!out.empty() && !settings_.checkpoint_dir.empty()) maybeCheckpoint(msg.utime);
 }
 

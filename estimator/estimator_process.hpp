@@ -60,7 +60,7 @@ class EstimatorProcess {
 
   const EstimatorNode& node() const { return node_; }
   // The NLOS accounting of the UWB estimators (estimator/robust_ranges.hpp).
-  const RobustRangeCounts& robustCounts() const { return node_.localizer().uwb().swarm().robustCounts(); }
+  const RobustRangeCounts& robustCounts() const { return node_.robustCounts(); }
 
  private:
   void onAgentState(const glint::agent_state_t& msg, const std::string& channel);

@@ -120,6 +120,7 @@ class Localizer {
   const std::map<int, FusedPose>& lastFusion() const { return last_fusion_; }
   const UwbSource& uwb() const { return uwb_; }
   UwbSource& uwb() { return uwb_; }  // warm restart
+  const RobustRangeCounts& uwbRobustCounts() const { return uwb_.swarm().robustCounts(); }
   const RangeSource& range() const { return range_; }
 
  private:

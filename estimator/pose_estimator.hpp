@@ -76,9 +76,15 @@ class PairwiseEstimator {
   virtual PoseEstimate estimate() = 0;  // may be costly (full heading solve for AML)
 };
 
-// kind: "aml" (paper 001, recursive approximate ML) or "ekf" (range-only EKF baseline); nullptr otherwise.
-std::unique_ptr<PairwiseEstimator> makePairwiseEstimator(const std::string& kind,
-                                                         const PairwiseParams& params);
+// The pairwise estimator's kind: the paper's recursive approximate ML (001) or the range-only EKF
+// baseline.
+enum class EstimatorKind { kAml, kEkf };
+// "aml" | "ekf": the command-line value, and the name in logs and status details.
+const char* toString(EstimatorKind kind);
+// The kind named by toString's value; nullopt for any other.
+std::optional<EstimatorKind> parseEstimatorKind(const std::string& name);
+
+std::unique_ptr<PairwiseEstimator> makePairwiseEstimator(EstimatorKind kind, const PairwiseParams& params);
 
 // Shared input check of both estimators: empty string when usable.
 std::string checkRangeStep(const RangeStep& s, std::optional<double> t_last_s);

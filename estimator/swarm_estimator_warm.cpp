@@ -14,6 +14,7 @@
 // broadcast missed while the process was down).
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "estimator/swarm_estimator.hpp"
 
@@ -23,26 +24,27 @@ WarmState SwarmEstimator::warmState() const {
   WarmState w;
   w.self_id = self_id_;
   w.utime = latest_utime_;
-  if (!params_.joint) return w;
+  if (!params_.joint.enabled) return w;
   // What the next solve can use: the window before the latest time, and the stale margin.
-  const int64_t from = latest_utime_ - static_cast<int64_t>((jointWindowS() + params_.stale_after_s + 1.0) * 1e6);
-  for (const auto& [id, track] : tracks_) {
+  const int64_t from = latest_utime_ - jointKeepUs();
+  for (const auto& [id, track] : history_.tracks()) {
     WarmTrack t{id, {}};
     for (const auto& s : track.segments)
       if (s.end_utime >= from) t.segments.push_back(WarmSegment{s.start_utime, s.end_utime, s.vel_mps, s.height_m});
     if (!t.segments.empty()) w.tracks.push_back(std::move(t));
   }
-  for (const auto& [key, q] : pair_ranges_)
+  for (const auto& [key, q] : window_.pairRanges())
     for (const auto& rec : q)
       if (rec.utime >= from) w.ranges.push_back(WarmRange{rec.utime, key.first, key.second, rec.tag_lo, rec.tag_hi, rec.range_m});
   // The checkpoint's order: (utime, lo, hi, antennas), whatever the storage's.
   std::sort(w.ranges.begin(), w.ranges.end(), [](const WarmRange& x, const WarmRange& y) {
     return std::make_tuple(x.utime, x.id_lo, x.id_hi, x.tag_lo, x.tag_hi) < std::make_tuple(y.utime, y.id_lo, y.id_hi, y.tag_lo, y.tag_hi);
   });
-  for (const auto& [id, jm] : joint_memory_) {
+  const auto& headings = headings_.entries();
+  for (const auto& [id, jm] : scheduler_.memory()) {
     WarmNeighbour n{id, jm.t_utime, jm.p_m, jm.yaw_rad, jm.bias_mps};
-    const auto hm = heading_memory_.find(id);
-    if (hm != heading_memory_.end() && hm->second.utime >= 0) {
+    const auto hm = headings.find(id);
+    if (hm != headings.end() && hm->second.utime >= 0) {
       n.heading_prior_yaw_rad = hm->second.prior.yaw_rad;
       n.heading_prior_info_per_rad2 = hm->second.prior.info_per_rad2;
       n.heading_prior_utime = hm->second.utime;
@@ -57,63 +59,32 @@ bool SwarmEstimator::warmStart(const WarmState& state, std::string* why) {
     if (why) *why = reason;
     return false;
   };
-  if (!params_.joint) return refuse("the joint refinement is off: the pairwise estimators restart cold");
+  if (!params_.joint.enabled) return refuse("the joint refinement is off: the pairwise estimators restart cold");
   if (state.self_id != self_id_) return refuse("the state of aircraft " + std::to_string(state.self_id));
-  if (!tracks_.empty() || !pair_ranges_.empty()) return refuse("the estimator has started already");
-  for (const auto& t : state.tracks) {
-    AgentTrack& track = tracks_[t.id];
-    Eigen::Vector3d cum = Eigen::Vector3d::Zero();  // from the first restored segment's start
-    for (const auto& s : t.segments) {
-      if (!track.segments.empty() && s.start_utime != track.covered_utime) break;  // contiguous only
-      if (s.end_utime <= s.start_utime) break;
-      track.segments.push_back(Segment{s.start_utime, s.end_utime, s.vel_mps, s.height_m, cum});
-      cum += s.vel_mps * ((s.end_utime - s.start_utime) * 1e-6);
-      track.covered_utime = s.end_utime;
-    }
-    track.bridge_gap = true;
-    if (track.segments.empty()) tracks_.erase(t.id);
-  }
+  if (!history_.empty() || !window_.empty()) return refuse("the estimator has started already");
+  for (const auto& t : state.tracks) history_.restore(t);
   for (const auto& r : state.ranges) {
     if (r.id_lo < r.id_hi && r.range_m > 0 && std::isfinite(r.range_m)) {
-      storeJointRange(RangeSample{r.utime, r.id_lo, r.id_hi, r.range_m, r.tag_lo, r.tag_hi});
-      for (const int id : {r.id_lo, r.id_hi}) {  // freshness: who was ranged when
-        int64_t& newest = newest_range_utime_.try_emplace(id, r.utime).first->second;
-        newest = std::max(newest, r.utime);
-      }
+      window_.store(RangeSample{r.utime, r.id_lo, r.id_hi, r.range_m, r.tag_lo, r.tag_hi});
+      for (const int id : {r.id_lo, r.id_hi}) bank_.noteRanged(id, r.utime);  // freshness: who was ranged when
     }
   }
-  const auto self = tracks_.find(self_id_);
+  const AgentTrack* self = history_.find(self_id_);
   for (const auto& n : state.neighbours) {
-    const auto other = tracks_.find(n.id);
+    const AgentTrack* other = history_.find(n.id);
     Eigen::Vector3d cum_self, cum_other;
-    if (self == tracks_.end() || other == tracks_.end() || n.id == self_id_ ||
-        !cumulativeAt(self->second, n.utime, &cum_self) || !cumulativeAt(other->second, n.utime, &cum_other))
+    if (self == nullptr || other == nullptr || n.id == self_id_ || !VelocityHistory::cumulativeAt(*self, n.utime, &cum_self) ||
+        !VelocityHistory::cumulativeAt(*other, n.utime, &cum_other))
       continue;  // its solution is not inside the restored window: that neighbour starts cold
-    joint_memory_[n.id] = JointMemory{n.p_m, n.yaw_rad, n.bias_mps, n.utime, cum_self, cum_other, Eigen::Matrix4d::Identity()};
+    scheduler_.restore(n.id, JointScheduler::Memory{n.p_m, n.yaw_rad, n.bias_mps, n.utime, cum_self, cum_other,
+                                                    Eigen::Matrix4d::Identity()});
     if (n.heading_prior_info_per_rad2 > 0)
-      heading_memory_[n.id] = HeadingMemory{JointHeadingPrior{n.heading_prior_yaw_rad, n.heading_prior_info_per_rad2},
-                                            n.heading_prior_utime};
+      headings_.restore(n.id, HeadingPriorBook::Entry{JointHeadingPrior{n.heading_prior_yaw_rad, n.heading_prior_info_per_rad2},
+                                                      n.heading_prior_utime});
     ++warm_applied_;
   }
   latest_utime_ = std::max(latest_utime_, state.utime);
   return true;
-}
-
-void SwarmEstimator::bridgeGap(AgentTrack& track, const AgentStateSample& state) {
-  track.bridge_gap = false;
-  constexpr int64_t kPeriodUs = 100000, kStepUs = 100000;  // the broadcasts' nominal period
-  if (track.segments.empty() || state.utime - track.covered_utime <= kPeriodUs + kPeriodUs / 2) return;
-  const Eigen::Vector3d v0 = track.segments.back().vel_mps;
-  const int64_t from = track.covered_utime, to = state.utime - kPeriodUs;
-  // Piecewise constant in steps of one period, each the ramp's mean over its step.
-  for (int64_t a = from; a < to; a += kStepUs) {
-    const int64_t b = std::min(to, a + kStepUs);
-    const double mid = (0.5 * (a + b) - from) / static_cast<double>(to - from + kPeriodUs);
-    const Segment& last = track.segments.back();
-    const Eigen::Vector3d cum = last.cum_start_m + last.vel_mps * ((last.end_utime - last.start_utime) * 1e-6);
-    track.segments.push_back(Segment{a, b, v0 + mid * (state.vel_mps - v0), state.height_m, cum});
-    track.covered_utime = b;
-  }
 }
 
 void SwarmEstimator::markRestarted(double trust_after_s) {

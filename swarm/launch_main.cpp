@@ -329,7 +329,9 @@ void parse(CLI::App& app, LaunchOptions& opt) {
   app.add_option("--speed", opt.speed, "real-time factor of the simulator")->check(InRange(0.01, glint::sim::kMaxSpeed));
   app.add_option("--seed", opt.overrides.seed, "random seed (default: the scenario's)")->check(CLI::NonNegativeNumber);
   app.add_option("--out", opt.out_dir, "run folder (default runs/<scenario>-<time>)");
-  app.add_option("--estimator", opt.overrides.estimator, "UWB estimator of every agent: aml or ekf")
+  app.add_option_function<std::string>(
+         "--estimator", [&opt](const std::string& name) { opt.overrides.estimator = *glint::estimator::parseEstimatorKind(name); },
+         "UWB estimator of every agent: aml or ekf")
       ->check(CLI::IsMember({"aml", "ekf"}));
   app.add_option("--tau", opt.tau_s, "forgetting time constant of every UWB estimator, s (default: the swarm's)")
       ->check(Positive(3600.0));

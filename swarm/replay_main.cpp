@@ -222,7 +222,7 @@ int replay(const ReplayOptions& opt) {
                  "refused; %d cameras; %.2f s (%.0fx the log's %.1f s)\n",
                  static_cast<long long>(s.events_in), static_cast<long long>(bus->eventsWritten()),
                  static_cast<long long>(s.dropped_inputs), static_cast<long long>(s.corrupt_records), estimators.size(),
-                 aircraft.begin()->second.estimator.swarm.kind.c_str(),
+                 glint::estimator::toString(aircraft.begin()->second.estimator.swarm.kind),
                  aircraft.begin()->second.estimator.swarm.pairwise.tau_s,
                  opt.controllers ? (", controllers, leader " + std::to_string(leader_id)).c_str() : "",
                  static_cast<long long>(c.published), static_cast<long long>(c.decode_errors),
@@ -261,7 +261,9 @@ int main(int argc, char** argv) {
   CLI::App app{"glint-replay: the estimators (and controllers) offline over a recorded log, deterministically"};
   app.add_option("log", opt.in_path, "recorded log (lcm-logger)")->required()->check(CLI::ExistingFile);
   app.add_option("--out", opt.out_path, "output log (overwritten)")->required();
-  app.add_option("--estimator", opt.overrides.estimator, "UWB pose estimator of every aircraft: aml (paper 001) or ekf")
+  app.add_option_function<std::string>(
+         "--estimator", [&opt](const std::string& name) { opt.overrides.estimator = *glint::estimator::parseEstimatorKind(name); },
+         "UWB pose estimator of every aircraft: aml (paper 001) or ekf")
       ->check(CLI::IsMember({"aml", "ekf"}));
   app.add_option("--joint", opt.overrides.joint, "joint refinement: auto (on for aml), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}));

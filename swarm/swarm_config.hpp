@@ -22,7 +22,7 @@ struct SwarmOverrides {
   int agents = 0;                    // > 0: resize the scenario
   double duration_s = 0.0;           // > 0
   int64_t seed = -1;                 // >= 0
-  std::string estimator = "aml";     // aml | ekf
+  estimator::EstimatorKind estimator = estimator::EstimatorKind::kAml;
   std::string joint = "auto";        // auto | on | off
   std::optional<double> tau_s;       // forgetting time of every UWB estimator
   bool lever_arms = true;            // false: every estimator ignores the antennas' offsets

@@ -29,7 +29,7 @@ const std::vector<NeighbourPose>& UwbSource::update(int64_t now_utime) {
 std::optional<UwbInput> UwbSource::input(const NeighbourPose& n) const {
   if (!n.pose.valid || n.stale) return std::nullopt;
   UwbInput u;
-  u.utime = n.utime >= 0 ? n.utime : now_utime_;  // a joint pose refers to t_N, up to joint_max_lag_s back
+  u.utime = n.utime >= 0 ? n.utime : now_utime_;  // a joint pose refers to t_N, up to joint.max_lag_s back
   u.p_m = n.pose.p_m;
   u.yaw_rad = n.pose.yaw_rad;
   u.cov = covariance(n);

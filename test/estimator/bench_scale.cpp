@@ -119,19 +119,19 @@ ge::SwarmEstimatorParams benchParams() {
   ge::SwarmEstimatorParams p;
   const char* env = std::getenv("BENCH_SCALE_SET");
   std::string spec = env ? env : "";
-  std::map<std::string, int*> ints{{"joint_max_iterations", &p.joint_max_iterations},
-                                   {"joint_max_pair_ranges_own", &p.joint_max_pair_ranges_own},
-                                   {"joint_max_pair_ranges", &p.joint_max_pair_ranges},
-                                   {"joint_min_pair_ranges", &p.joint_min_pair_ranges},
-                                   {"joint_max_ranges", &p.joint_max_ranges},
-                                   {"joint_max_heights", &p.joint_max_heights},
-                                   {"joint_neighbours_per_solve", &p.joint_neighbours_per_solve},
-                                   {"joint_restart_iterations", &p.joint_restart_iterations}};
-  std::map<std::string, double*> doubles{{"joint_window_s", &p.joint_window_s},
-                                         {"joint_tau_s", &p.joint_tau_s},
-                                         {"joint_restart_period_s", &p.joint_restart_period_s},
-                                         {"joint_restart_settle_s", &p.joint_restart_settle_s},
-                                         {"joint_bias_sigma_mps", &p.joint_bias_sigma_mps},
+  std::map<std::string, int*> ints{{"joint_max_iterations", &p.joint.max_iterations},
+                                   {"joint_max_pair_ranges_own", &p.joint.budget.max_pair_ranges_own},
+                                   {"joint_max_pair_ranges", &p.joint.budget.max_pair_ranges},
+                                   {"joint_min_pair_ranges", &p.joint.budget.min_pair_ranges},
+                                   {"joint_max_ranges", &p.joint.budget.max_ranges},
+                                   {"joint_max_heights", &p.joint.budget.max_heights},
+                                   {"joint_neighbours_per_solve", &p.joint.neighbours_per_solve},
+                                   {"joint_restart_iterations", &p.joint.restarts.iterations}};
+  std::map<std::string, double*> doubles{{"joint_window_s", &p.joint.window_s},
+                                         {"joint_tau_s", &p.joint.tau_s},
+                                         {"joint_restart_period_s", &p.joint.restarts.period_s},
+                                         {"joint_restart_settle_s", &p.joint.restarts.settle_s},
+                                         {"joint_bias_sigma_mps", &p.joint.bias_sigma_mps},
                                          {"tau_s", &p.pairwise.tau_s}};
   size_t at = 0;
   while (at < spec.size()) {

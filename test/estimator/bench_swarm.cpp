@@ -43,7 +43,7 @@ void BM_Estimates(benchmark::State& state) {
   const auto& batches = streams[hold ? 1 : 0];
   const size_t warmup = 150;  // 15 s: the window is full and the joint solve warm
   glint::estimator::SwarmEstimatorParams params;
-  params.joint = joint;
+  params.joint.enabled = joint;
   std::unique_ptr<glint::estimator::SwarmEstimator> est;
   size_t next = batches.size();
   int64_t now = 0;

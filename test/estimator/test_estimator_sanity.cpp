@@ -242,7 +242,7 @@ int countWith(const std::vector<std::string>& reasons, const std::string& needle
 // the jumped one is re-acquired once its clock is back.
 TEST(EstimatorSanity, JumpedNeighbourIsForgottenAloneOthersBitIdentical) {
   SwarmEstimatorParams params;
-  params.joint = false;
+  params.joint.enabled = false;
   const JumpRun clean = flyWithJump(params, false);
   const JumpRun jumped = flyWithJump(params, true);
   EXPECT_EQ(jumped.forgotten, 2);  // when it jumped ahead, when it came back

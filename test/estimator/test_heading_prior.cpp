@@ -1,7 +1,7 @@
 // The joint refinement's heading prior on a simulated flight like formation-converge's: the
 // followers move for a few seconds, then the swarm hovers with drifting odometry biases for most
 // of a minute. Once the gathering has left the joint window, an estimator that keeps what the
-// window said of each heading (SwarmEstimatorParams::joint_heading_prior) holds the headings;
+// window said of each heading (SwarmEstimatorParams::joint.heading_prior.enabled) holds the headings;
 // without it they wander (the biases absorb most of a hover's motion).
 #include <gtest/gtest.h>
 
@@ -30,7 +30,7 @@ HoverErrors fly(bool heading_prior, uint64_t seed, double move_s, double from_s,
   glint::sim::World& world = sensors.world();
   const int n = sensors.numAgents();
   SwarmEstimatorParams params;
-  params.joint_heading_prior = heading_prior;
+  params.joint.heading_prior.enabled = heading_prior;
   SwarmEstimator est(self, params);
   double heading_sum = 0.0, position_sum = 0.0;
   int count = 0;

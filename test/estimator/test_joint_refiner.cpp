@@ -84,8 +84,8 @@ TEST(JointRefinement, RandomFlightIsNotWorse) {
 TEST(JointRefinement, NoiseFreeSwarmIsRecovered) {
   KinematicSwarm swarm;
   glint::estimator::SwarmEstimatorParams params;
-  params.joint_bias_sigma_mps = 0.0;  // no odometry bias here: keep the model exact
-  params.joint_window_s = 20.0;       // all 15 s of the flight in the window
+  params.joint.bias_sigma_mps = 0.0;  // no odometry bias here: keep the model exact
+  params.joint.window_s = 20.0;       // all 15 s of the flight in the window
   glint::estimator::SwarmEstimator est(0, params);
   std::vector<glint::estimator::NeighbourPose> poses;
   for (int k = 0; k < 150; ++k) {  // 15 s at 10 Hz
@@ -114,8 +114,8 @@ TEST(JointRefinement, FallsBackToPairwiseAndSaysWhy) {
   for (const std::string mode : {"off", "few ranges"}) {
     KinematicSwarm swarm;
     glint::estimator::SwarmEstimatorParams params;
-    if (mode == "off") params.joint = false;
-    else params.joint_min_ranges = 100000;
+    if (mode == "off") params.joint.enabled = false;
+    else params.joint.min_ranges = 100000;
     glint::estimator::SwarmEstimator est(0, params);
     std::vector<glint::estimator::NeighbourPose> poses;
     for (int k = 0; k < 100; ++k) {

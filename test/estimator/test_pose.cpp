@@ -311,9 +311,15 @@ TEST(PoseQuality, CovarianceAndMarginAreSane) {
 }
 
 TEST(PoseFactory, SelectsByName) {
-  EXPECT_NE(ge::makePairwiseEstimator("aml", {}), nullptr);
-  EXPECT_NE(ge::makePairwiseEstimator("ekf", {}), nullptr);
-  EXPECT_EQ(ge::makePairwiseEstimator("nope", {}), nullptr);
+  EXPECT_NE(ge::makePairwiseEstimator(ge::EstimatorKind::kAml, {}), nullptr);
+  EXPECT_NE(ge::makePairwiseEstimator(ge::EstimatorKind::kEkf, {}), nullptr);
+  // The command line's names, both ways.
+  EXPECT_EQ(ge::parseEstimatorKind("aml"), ge::EstimatorKind::kAml);
+  EXPECT_EQ(ge::parseEstimatorKind("ekf"), ge::EstimatorKind::kEkf);
+  EXPECT_EQ(ge::parseEstimatorKind("nope"), std::nullopt);
+  EXPECT_EQ(ge::parseEstimatorKind("AML"), std::nullopt);
+  EXPECT_STREQ(ge::toString(ge::EstimatorKind::kAml), "aml");
+  EXPECT_STREQ(ge::toString(ge::EstimatorKind::kEkf), "ekf");
 }
 
 // The EKF started 1.5 m and 90° off, side by side with the AML estimator (no initial value at all).
@@ -323,7 +329,7 @@ TEST(PoseEkfBaseline, SideBySideFromBadStartAmlNeedsNoInitialValue) {
     FlightConfig cfg = noisyConfig(seed);
     cfg.heights = true;
     const auto fl = simulateFlight(cfg);
-    auto a = ge::makePairwiseEstimator("aml", {});
+    auto a = ge::makePairwiseEstimator(ge::EstimatorKind::kAml, {});
     const RunResult ra = run(*a, fl);
     aml.push_back(ra.pos_err_m);
     aml_yaw.push_back(ra.yaw_err_deg);
@@ -331,7 +337,7 @@ TEST(PoseEkfBaseline, SideBySideFromBadStartAmlNeedsNoInitialValue) {
     const Eigen::Vector3d off = Eigen::Vector3d(1.0, -1.0, 0.5).normalized() * 1.5;
     bad.ekf_initial_p_m = fl.p_true_m.front() + off;
     bad.ekf_initial_yaw_rad = cfg.yaw_true_rad + M_PI / 2;
-    auto e = ge::makePairwiseEstimator("ekf", bad);
+    auto e = ge::makePairwiseEstimator(ge::EstimatorKind::kEkf, bad);
     const RunResult rb = run(*e, fl);
     ekf_bad.push_back(rb.pos_err_m);
     ekf_bad_yaw.push_back(rb.yaw_err_deg);
@@ -340,7 +346,7 @@ TEST(PoseEkfBaseline, SideBySideFromBadStartAmlNeedsNoInitialValue) {
     good.ekf_initial_yaw_rad = cfg.yaw_true_rad;
     good.ekf_initial_sigma_p_m = 0.2;
     good.ekf_initial_sigma_yaw_rad = 0.1;
-    auto eg = ge::makePairwiseEstimator("ekf", good);
+    auto eg = ge::makePairwiseEstimator(ge::EstimatorKind::kEkf, good);
     ekf_good.push_back(run(*eg, fl).pos_err_m);
   }
   std::cout << "median position error: AML " << quantile(aml, 0.5) << " m, EKF from 1.5 m/90 deg off "

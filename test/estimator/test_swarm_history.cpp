@@ -55,7 +55,7 @@ TEST(SwarmEstimator, VelocityHistoryStaysBoundedWhenAPairIsNoLongerRanged) {
   fly(est, w, 30, 3030, [](double) { return false; });
   // History: the joint window's (window + stale timeout + 1 s) per track once 2's last range is
   // more than 60 s old, not the 300 s since then.
-  const double keep_s = params.joint_window_s + params.stale_after_s + 1.0;  // 18 s: 180 broadcasts
+  const double keep_s = params.joint.window_s + params.stale_after_s + 1.0;  // 18 s: 180 broadcasts
   const size_t held = est.velocitySegmentsHeld();
   EXPECT_LT(held, static_cast<size_t>(3 * (10 * keep_s + 20)));
   EXPECT_GT(held, static_cast<size_t>(3 * (10 * keep_s - 10)));

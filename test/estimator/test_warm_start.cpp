@@ -154,11 +154,11 @@ TEST(WarmStart, ForeignLateOrUnanchoredStateIsNotApplied) {
   started.addAgentState(s);
   EXPECT_FALSE(started.warmStart(w, &why));
   EXPECT_NE(why.find("started already"), std::string::npos);
-  params.joint = false;
+  params.joint.enabled = false;
   SwarmEstimator pairwise(2, params);
   EXPECT_FALSE(pairwise.warmStart(w, &why));
   EXPECT_NE(why.find("joint refinement is off"), std::string::npos);
-  params.joint = true;
+  params.joint.enabled = true;
   SwarmEstimator fresh(2, params);
   ASSERT_TRUE(fresh.warmStart(w, &why)) << why;
   EXPECT_EQ(fresh.warmStartsApplied(), 1);  // neighbour 3's solution has no track to anchor it

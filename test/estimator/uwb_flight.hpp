@@ -36,7 +36,7 @@ struct FlyOptions {
   bool hold = false;         // zero commands: only the gusts move the aircraft
   double eval_last_s = 10.0; // errors over the last this many seconds
   bool lever_arms = true;    // SwarmEstimatorParams::lever_arms
-  double restart_settle_s = -1.0;  // SwarmEstimatorParams::joint_restart_settle_s (< 0: its default)
+  double restart_settle_s = -1.0;  // SwarmEstimatorParams::joint.restarts.settle_s (< 0: its default)
 };
 
 // Flies the scenario with random velocity commands (so that relative motion makes the pose
@@ -51,11 +51,11 @@ inline PipelineResult fly(const std::string& kind, uint64_t seed, double duratio
   glint::sim::World& world = sensors.world();
   const int n = sensors.numAgents();
   glint::estimator::SwarmEstimatorParams params;
-  params.kind = kind;
+  params.kind = *glint::estimator::parseEstimatorKind(kind);
   params.pairwise.tau_s = tau_s;
-  params.joint = opt.joint;
+  params.joint.enabled = opt.joint;
   params.lever_arms = opt.lever_arms;
-  if (opt.restart_settle_s >= 0) params.joint_restart_settle_s = opt.restart_settle_s;
+  if (opt.restart_settle_s >= 0) params.joint.restarts.settle_s = opt.restart_settle_s;
   glint::estimator::SwarmEstimator estimator(0, params);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> gauss(0.0, 0.25);

@@ -37,16 +37,16 @@ Settings parsed(const std::vector<std::string>& args, AddOptions add_options) {
 TEST(SwarmConfig, ScenarioAndOverridesGiveEveryProcessItsSettings) {
   glint::swarm::SwarmOverrides o;
   o.agents = 5;
-  o.estimator = "ekf";
+  o.estimator = glint::estimator::EstimatorKind::kEkf;
   o.joint = "off";
   const auto config = glint::swarm::configureSwarm("fusion", o);
   ASSERT_EQ(config.aircraft.size(), 5u);
   EXPECT_EQ(config.scenario.numAgents(), 5);
   int cameras = 0;
   for (const auto& a : config.aircraft) {
-    EXPECT_EQ(a.estimator.swarm.kind, "ekf");
+    EXPECT_EQ(a.estimator.swarm.kind, glint::estimator::EstimatorKind::kEkf);
     EXPECT_EQ(a.estimator.joint_mode, "off");
-    EXPECT_FALSE(a.estimator.resolvedSwarmParams().joint);
+    EXPECT_FALSE(a.estimator.resolvedSwarmParams().joint.enabled);
     EXPECT_EQ(a.estimator.swarm.pairwise.tau_s, glint::swarm::kSwarmTauS);  // the swarm's, not the estimator's 15 s
     EXPECT_EQ(a.controller.leader, a.id == config.scenario.leader_id);
     EXPECT_EQ(a.agent.camera, a.camera);
@@ -75,7 +75,7 @@ TEST(SwarmConfig, TauOverrideAndBadScenario) {
 // Numbers travel as numbers: settings that are no round decimal come back bit for bit.
 TEST(SwarmConfig, ArgumentsCarryTheSettingsExactly) {
   glint::estimator::EstimatorSettings e;
-  e.swarm.kind = "aml";
+  e.swarm.kind = glint::estimator::EstimatorKind::kAml;
   e.swarm.pairwise.tau_s = 8.0 / 3.0;
   e.swarm.stale_after_s = 0.1 + 0.2;
   e.joint_mode = "on";

@@ -1,0 +1,297 @@
+#include "estimator/joint_scheduler.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "geometry/rotation.hpp"
+
+namespace glint::estimator {
+
+namespace {
+// A restart that turns a heading by more than this has found another basin (the mirror image, a
+// neighbour turned round): its heading prior goes. Smaller moves are the same basin's optimum.
+constexpr double kHeadingBasinRad = 0.2;
+}  // namespace
+
+void JointScheduler::refine(const JointContext& ctx, std::vector<NeighbourPose>* out) {
+  if (ctx.history.find(self_id_) == nullptr) return;
+  JointProblem jp;
+  selectCandidates(ctx, out, &jp);
+  if (carry(ctx, &jp, out)) return;
+  const int64_t window_us = static_cast<int64_t>(ctx.window_s * 1e6);
+  ctx.window.gatherRanges(ctx.history, window_us, out, &jp);
+  if (jp.ids.empty()) return;
+  ctx.window.gatherHeights(ctx.history, window_us, &jp);
+
+  // Once per check period (message time) the solution is compared with the pairwise estimates
+  // and with other starting points; in between it is only warm-started.
+  const int64_t period_us = std::max<int64_t>(1, static_cast<int64_t>(params_.check_period_s * 1e6));
+  const bool check = jp.t_n / period_us != last_check_utime_ / period_us || last_check_utime_ < 0;
+  if (check) last_check_utime_ = jp.t_n;
+
+  bool cold = false;
+  std::vector<JointAgentState> solution = start(ctx, jp, out, &cold);
+  JointRefinerParams rp;
+  rp.range_sigma_m = range_sigma_m_;
+  rp.height_sigma_m = params_.heights.sigma_m > 0 ? params_.heights.sigma_m : 1.0;
+  rp.robust_k_sigma = params_.robust_k_sigma;
+  rp.bias_sigma_mps = params_.bias_sigma_mps;
+  rp.max_iterations = cold ? params_.cold_iterations : params_.max_iterations;
+  if (restartDue(jp.t_n, check) && !cold && params_.restarts.enabled) {
+    const std::vector<JointAgentState> before = solution;
+    // Another basin: what the old one said of a heading it moved no longer holds.
+    if (restart(ctx, jp, out, &rp, &solution))
+      for (size_t a = 0; a < solution.size(); ++a)
+        if (std::abs(std::remainder(solution[a].yaw_rad - before[a].yaw_rad, 2 * M_PI)) > kHeadingBasinRad)
+          ctx.headings.forget(jp.ids[a]);
+  }
+  bool need_cov = check || cold;
+  for (int id : jp.ids) need_cov = need_cov || !memory_.count(id);
+  rp.covariance = need_cov;
+
+  const JointRefiner refiner(rp);
+  const JointResult res = refiner.solve(ctx.window.ranges(), jp.heights, &solution, ctx.headings.priors(jp.ids));
+  ctx.window.countDownweighted(solution, rp.robust_k_sigma * rp.range_sigma_m, &ctx.counts);
+  last_solve_utime_ = jp.t_n;
+  last_joint_ids_.clear();
+  publish(ctx, jp, refiner, res, solution, check || cold, out);
+  ctx.headings.update(jp, res, solution, *out, ctx.window_s);
+}
+
+bool JointScheduler::restartDue(int64_t t_n, bool check) {
+  // The restarts (other basins) at a lower rate than the checks: each is a few full solves.
+  const int64_t restart_us = std::max<int64_t>(1, static_cast<int64_t>(params_.restarts.period_s * 1e6));
+  if (first_solve_utime_ < 0) first_solve_utime_ = t_n;
+  // Early on, a restart at every check (the first solves often start in a wrong basin).
+  const bool settling = t_n - first_solve_utime_ < static_cast<int64_t>(params_.restarts.settle_s * 1e6);
+  const bool restart =
+      check && (settling || t_n / restart_us != last_restart_utime_ / restart_us || last_restart_utime_ < 0);
+  if (restart) last_restart_utime_ = t_n;
+  return restart;
+}
+
+void JointScheduler::selectCandidates(const JointContext& ctx, std::vector<NeighbourPose>* out, JointProblem* jp) {
+  const AgentTrack& self_track = ctx.history.at(self_id_);
+  const int64_t max_lag_us = static_cast<int64_t>(params_.max_lag_s * 1e6);
+  // Candidates: fresh neighbours with velocity up to near the observer's and a starting point
+  // (the last joint solution or a valid pairwise estimate).
+  for (size_t k = 0; k < out->size(); ++k) {
+    NeighbourPose& n = (*out)[k];
+    jp->out_index[n.id] = k;
+    if (n.stale) {
+      n.origin = PoseOrigin::kStale;
+      // A restarted estimator's resumed solution waits for the pair's first range after the restart.
+      if (!(ctx.resuming && ctx.bank.lastRangeUtime(n.id) < 0)) {
+        memory_.erase(n.id);
+        ctx.headings.forget(n.id);
+      }
+      continue;
+    }
+    if (ctx.history.at(n.id).covered_utime < self_track.covered_utime - max_lag_us) {
+      n.origin = PoseOrigin::kNeighbourVelocityLate;
+      continue;
+    }
+    if (!memory_.count(n.id)) {
+      if (ctx.resuming) {  // a restarted estimator's young pairwise estimate is no start
+        n.origin = PoseOrigin::kRestartedNoJointStart;
+        continue;
+      }
+      ctx.ensure_pairwise(k);
+      if (!n.pose.valid) {
+        n.origin = PoseOrigin::kNoPairwiseStart;
+        continue;
+      }
+    }
+    jp->ids.push_back(n.id);
+  }
+}
+
+bool JointScheduler::carry(const JointContext& ctx, JointProblem* jp, std::vector<NeighbourPose>* out) {
+  const int m = static_cast<int>(jp->ids.size());
+  // Not when a neighbour left the solve's set for a while (its velocity late): the others are
+  // carried (with broadcasts late, the set changed at nearly every call and so forced a solve).
+  if (m == 0 || last_solve_utime_ < 0 ||
+      !std::includes(last_joint_ids_.begin(), last_joint_ids_.end(), jp->ids.begin(), jp->ids.end()))
+    return false;
+  int64_t t_n = ctx.history.at(self_id_).covered_utime;
+  for (int id : jp->ids) t_n = std::min(t_n, ctx.history.at(id).covered_utime);
+  const double period_s = 0.1 * std::max(1.0, static_cast<double>(m) / std::max(1, params_.neighbours_per_solve));
+  const int64_t check_us = std::max<int64_t>(1, static_cast<int64_t>(params_.check_period_s * 1e6));
+  // 5 ms of slack: broadcasts are 100 ms apart but not exactly.
+  if (t_n - last_solve_utime_ >= static_cast<int64_t>(period_s * 1e6) - 5000 || t_n < last_solve_utime_ ||
+      t_n / check_us != last_check_utime_ / check_us)
+    return false;
+  Eigen::Vector3d cum_self;
+  if (!VelocityHistory::cumulativeAt(ctx.history.at(self_id_), t_n, &cum_self)) return false;
+  std::vector<JointAgentState> states(m);
+  for (int a = 0; a < m; ++a) {
+    Eigen::Vector3d cum_other;
+    const auto mem = memory_.find(jp->ids[a]);
+    if (mem == memory_.end() || !VelocityHistory::cumulativeAt(ctx.history.at(jp->ids[a]), t_n, &cum_other))
+      return false;
+    states[a] = carried(mem->second, cum_self, cum_other, t_n);
+  }
+  for (int a = 0; a < m; ++a) {
+    const Memory& jm = memory_.at(jp->ids[a]);
+    NeighbourPose& n = (*out)[jp->out_index.at(jp->ids[a])];
+    n.joint = true;
+    n.utime = t_n;
+    n.origin = PoseOrigin::kJoint;
+    n.pose.valid = true;
+    n.pose.p_m = states[a].p_m;
+    n.pose.yaw_rad = std::fmod(states[a].yaw_rad + 2 * M_PI, 2 * M_PI);
+    n.pose.cov = jm.cov;
+    n.pose.cost = jm.cost;
+    n.pose.num_ranges = jm.num_ranges;
+    n.pose.heading_margin = 0.0;
+  }
+  return true;
+}
+
+std::vector<JointAgentState> JointScheduler::start(const JointContext& ctx, const JointProblem& jp,
+                                                   std::vector<NeighbourPose>* out, bool* cold) const {
+  // Starting point: the last joint solution carried to t_N (with its bias), else pairwise.
+  const int64_t window_us = static_cast<int64_t>(ctx.window_s * 1e6);
+  const int64_t t_n = jp.t_n;
+  const int m = static_cast<int>(jp.ids.size());
+  std::vector<JointAgentState> solution(m);
+  *cold = false;
+  for (int a = 0; a < m; ++a) {
+    const auto mem = memory_.find(jp.ids[a]);
+    if (mem != memory_.end() && mem->second.t_utime <= t_n && mem->second.t_utime > t_n - window_us) {
+      solution[a] = carried(mem->second, jp.cum_now[0], jp.cum_now[a + 1], t_n);
+    } else {
+      solution[a] = pairwiseAtTn(ctx, jp, a, out);
+      *cold = true;
+    }
+  }
+  return solution;
+}
+
+bool JointScheduler::restart(const JointContext& ctx, const JointProblem& jp, std::vector<NeighbourPose>* out,
+                             JointRefinerParams* rp, std::vector<JointAgentState>* solution) const {
+  // Basin check: with little motion the cost has other minima (a mirrored swarm, a neighbour
+  // turned round). Solve from the pairwise estimates and from the mirror image of the current
+  // solution on a thinned set of ranges and move there if its cost is clearly lower.
+  const std::vector<JointRange>& ranges = ctx.window.ranges();
+  const int m = static_cast<int>(jp.ids.size());
+  std::vector<JointRange> thin;
+  for (size_t k = 0; k < ranges.size(); k += static_cast<size_t>(std::max(1, params_.restarts.thinning)))
+    thin.push_back(ranges[k]);
+  JointRefinerParams tp = *rp;
+  tp.max_iterations = params_.restarts.iterations;
+  const JointRefiner thin_refiner(tp);
+  std::vector<std::vector<JointAgentState>> starts;
+  std::vector<JointAgentState> pw(m), mirror = *solution;
+  for (int a = 0; a < m; ++a) {
+    pw[a] = pairwiseAtTn(ctx, jp, a, out);
+    mirror[a].p_m.y() = -mirror[a].p_m.y();
+    mirror[a].yaw_rad = -mirror[a].yaw_rad;
+    mirror[a].bias_mps.y() = -mirror[a].bias_mps.y();
+  }
+  starts.push_back(pw);
+  starts.push_back(mirror);
+  // The current solution gets the same treatment on the thinned set: a fair comparison.
+  std::vector<JointAgentState> current = *solution;
+  const double current_cost = thin_refiner.solve(thin, jp.heights, &current).cost;
+  double best_cost = current_cost - params_.restarts.margin;
+  bool moved = false;
+  for (auto& s : starts) {
+    const double c = thin_refiner.solve(thin, jp.heights, &s).cost;
+    if (c < best_cost) {
+      best_cost = c;
+      *solution = s;
+      rp->max_iterations = params_.cold_iterations;
+      moved = true;
+    }
+  }
+  return moved;
+}
+
+void JointScheduler::publish(const JointContext& ctx, const JointProblem& jp, const JointRefiner& refiner,
+                             const JointResult& res, const std::vector<JointAgentState>& solution, bool compare,
+                             std::vector<NeighbourPose>* out) {
+  const int m = static_cast<int>(jp.ids.size());
+  // The observer's own ranges per neighbour (what the pairwise estimate saw).
+  std::vector<std::vector<JointRange>> own(m + 1);
+  for (const auto& r : ctx.window.ranges()) {
+    if (r.a == 0) own[r.b].push_back(r);
+    else if (r.b == 0) own[r.a].push_back(r);
+  }
+  for (int a = 0; a < m; ++a) {
+    const int id = jp.ids[a];
+    NeighbourPose& n = (*out)[jp.out_index.at(id)];
+    const std::vector<JointRange>& ranges = own[a + 1];
+    const double cost_joint = refiner.observerPairCost(ranges, solution, a + 1);
+    if (compare && static_cast<int>(ranges.size()) >= params_.fallback.min_own_ranges) {
+      std::vector<JointAgentState> pw = solution;
+      pw[a] = pairwiseAtTn(ctx, jp, a, out);
+      const double cost_pairwise = n.pose.valid ? refiner.observerPairCost(ranges, pw, a + 1)
+                                                : std::numeric_limits<double>::infinity();
+      if (cost_joint > params_.fallback.cost_ratio * cost_pairwise + params_.fallback.cost_slack) {
+        n.origin = PoseOrigin::kJointCostWorse;
+        // The next solve starts this neighbour from its pairwise estimate and the others from
+        // their solution (dropping its memory would make the next solve cold for the whole swarm).
+        memory_[id] = Memory{pw[a].p_m, pw[a].yaw_rad, Eigen::Vector2d::Zero(), jp.t_n, jp.cum_now[0],
+                             jp.cum_now[a + 1], n.pose.cov, cost_pairwise, jp.counts[a + 1]};
+        continue;
+      }
+    }
+    // The covariance is computed at checks and for new neighbours (sparse solves of H⁻¹'s
+    // columns), kept in between: the information changes slowly.
+    const auto old_mem = memory_.find(id);
+    const Eigen::Matrix4d cov = !res.cov.empty()           ? res.cov[a]
+                                : old_mem != memory_.end() ? old_mem->second.cov
+                                                           : Eigen::Matrix4d::Identity();
+    memory_[id] = Memory{solution[a].p_m, solution[a].yaw_rad, solution[a].bias_mps, jp.t_n,
+                         jp.cum_now[0],   jp.cum_now[a + 1],   cov,                  cost_joint, jp.counts[a + 1]};
+    // A warm-started solve runs a few iterations per call and so tracks the optimum over calls:
+    // only a large last step means it is still far from it.
+    if (!res.converged && res.last_step > params_.tracking_step) {
+      n.origin = PoseOrigin::kJointNotConverged;
+      continue;
+    }
+    n.joint = true;
+    last_joint_ids_.push_back(id);
+    n.utime = jp.t_n;
+    n.origin = PoseOrigin::kJoint;
+    n.pose.valid = true;
+    n.pose.p_m = solution[a].p_m;
+    n.pose.yaw_rad = std::fmod(solution[a].yaw_rad + 2 * M_PI, 2 * M_PI);
+    n.pose.cov = cov;
+    n.pose.cost = cost_joint;
+    n.pose.num_ranges = jp.counts[a + 1];
+    n.pose.heading_margin = 0.0;  // not computed by the joint solve
+  }
+}
+
+JointAgentState JointScheduler::pairwiseAtTn(const JointContext& ctx, const JointProblem& jp, int a,
+                                             std::vector<NeighbourPose>* out) const {
+  // The pairwise estimate of a neighbour carried from its latest range to t_N by both odometries.
+  const int id = jp.ids[a];
+  NeighbourPose& n = (*out)[jp.out_index.at(id)];
+  ctx.ensure_pairwise(jp.out_index.at(id));
+  JointAgentState st;
+  st.p_m = n.pose.p_m;
+  st.yaw_rad = n.pose.yaw_rad;
+  Eigen::Vector3d cum_self_then, cum_then;
+  const int64_t t_pw = ctx.bank.lastRangeUtime(id);
+  if (VelocityHistory::cumulativeAt(ctx.history.at(self_id_), t_pw, &cum_self_then) &&
+      VelocityHistory::cumulativeAt(ctx.history.at(id), t_pw, &cum_then))
+    st.p_m += geometry::rotZ(n.pose.yaw_rad, jp.cum_now[a + 1] - cum_then) - (jp.cum_now[0] - cum_self_then);
+  return st;
+}
+
+JointAgentState JointScheduler::carried(const Memory& jm, const Eigen::Vector3d& cum_self_now,
+                                        const Eigen::Vector3d& cum_other_now, int64_t t_n) {
+  JointAgentState st;
+  const Eigen::Vector3d bias(jm.bias_mps.x(), jm.bias_mps.y(), 0.0);
+  const Eigen::Vector3d d = cum_other_now - jm.cum_other_m - bias * ((t_n - jm.t_utime) * 1e-6);
+  st.p_m = jm.p_m + geometry::rotZ(jm.yaw_rad, d) - (cum_self_now - jm.cum_self_m);
+  st.yaw_rad = jm.yaw_rad;
+  st.bias_mps = jm.bias_mps;
+  return st;
+}
+
+}  // namespace glint::estimator
