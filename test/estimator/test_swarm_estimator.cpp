@@ -56,7 +56,8 @@ TEST(SwarmEstimator, RejectsBadInputWithAReason) {
   s.utime = 200000;
   s.vel_mps.x() = std::nan("");
   EXPECT_FALSE(est.addAgentState(s).empty());
-  EXPECT_THROW(glint::estimator::SwarmEstimator(0, {"nope", {}, 2.0, true}), std::invalid_argument);
+  // An unknown kind is refused where it is named (the command line), never reaches an estimator.
+  EXPECT_FALSE(glint::estimator::parseEstimatorKind("nope").has_value());
 }
 
 TEST(SwarmEstimator, SilentNeighbourGoesStale) {
