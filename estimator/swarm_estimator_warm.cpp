@@ -4,8 +4,8 @@
 // heading, relative odometry bias) is what takes the swarm many seconds of motion to find; the
 // window — every agent's velocity history and the swarm's ranges over the last jointWindowS() —
 // is what makes the next solve as good as the last one: resumed with the solution alone, a
-// restarted estimator solved on half a second of ranges and its error was about twice the
-// others' for many seconds (a short window pins the headings poorly). Both are small: for five
+// restarted estimator solves on half a second of ranges, which pins the headings poorly for many
+// seconds (docs/estimator-tuning.md). Both are small: for five
 // aircraft about 1 200 velocity segments and 5 000 ranges.
 // Not kept: the pairwise estimators' recursions (their state is not meant to be exported; they
 // restart cold and are not trusted until they have run a while, see markRestarted), the
