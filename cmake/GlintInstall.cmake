@@ -34,7 +34,7 @@ set(GLINT_INSTALL_PROGRAMS
   glint-sim glint-sim-agent glint-agent glint-estimator glint-controller
   glint-launch glint-replay glint-eval glint-status
   glint-trilaterate glint-pose glint-reflect glint-ocam glint-detect glint-import
-  glint-mavlink glint-uwb glint-uwb-calibrate glint-camera glint-record glint-keys glint-export glint-view)
+  glint-mavlink glint-uwb glint-uwb-calibrate glint-camera glint-record glint-log-join glint-keys glint-export glint-view)
 install(TARGETS ${GLINT_INSTALL_PROGRAMS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/glint/config COMPONENT runtime
         PATTERN systemd EXCLUDE)

@@ -38,7 +38,7 @@ add_library(glint_localizer STATIC
 target_link_libraries(glint_localizer PUBLIC glint_estimator glint_vision)
 
 # The node: glint messages to the localizer's plain structs and its estimates to relative_poses_t.
-add_library(glint_estimator_node STATIC estimator_node.cpp node_messages.cpp rejoin_policy.cpp)
+add_library(glint_estimator_node STATIC estimator_node.cpp node_messages.cpp rejoin_policy.cpp pose_summary.cpp)
 target_link_libraries(glint_estimator_node PUBLIC glint_localizer glint_lcmtypes glint_sanity_messages)
 
 # The process object: the node on a bus (live or log), with its settings and options.

@@ -90,6 +90,7 @@ EstimatorProcess::EstimatorProcess(runtime::Bus& bus, int self_id, const Estimat
     : bus_(bus),
       node_(self_id, settings.resolvedSwarmParams(), settings.time_gate),
       out_channel_(runtime::channel("REL_POSE", self_id)),
+      summary_channel_(runtime::channel("POSE_SUMMARY", self_id)),
       settings_(settings) {
   node_.setRejoin(settings.rejoin);
   if (!bus_.isLog()) node_.setWallClock(sanity::wallClockUs);  // used only when max_wall_skew_us > 0
@@ -118,7 +119,10 @@ void EstimatorProcess::onAgentState(const glint::agent_state_t& msg, const std::
   if (!judged_checkpoint_) resumeOrBootstrap(msg.utime);
   std::vector<glint::relative_poses_t> out;
   for (const auto& why : node_.onAgentState(msg, &out)) bus_.reject(channel, why);
-  for (const auto& poses : out) bus_.publish(out_channel_, poses);
+  for (const auto& poses : out) {
+    bus_.publish(out_channel_, poses);
+    if (auto summary = summarizer_.offer(poses)) bus_.publish(summary_channel_, *summary);
+  }
   if (!out.empty()) logFusedSources(msg.utime);
   if (process_ != nullptr && msg.sender_id == node_.selfId()) process_->setDetail(detail_ + "; " + robustCountsText(node_.robustCounts()));
   if (!out.empty() && !settings_.checkpoint_dir.empty()) maybeCheckpoint(msg.utime);

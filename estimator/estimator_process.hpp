@@ -1,5 +1,6 @@
 // The estimator process of one aircraft as an object on a bus: subscribes every AGENT_STATE_<j>
-// (and, with a camera, BLOBS_<id>), runs EstimatorNode, publishes REL_POSE_<id>. The same object
+// (and, with a camera, BLOBS_<id>), runs EstimatorNode, publishes REL_POSE_<id>
+// (and its digest POSE_SUMMARY_<id> at 2 Hz). The same object
 // runs live (glint-estimator on an LcmBus) and offline (glint-replay on a LogBus).
 #pragma once
 
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "estimator/estimator_node.hpp"
+#include "estimator/pose_summary.hpp"
 #include "runtime/bus.hpp"
 
 namespace glint::runtime {
@@ -73,6 +75,9 @@ class EstimatorProcess {
   runtime::Bus& bus_;
   EstimatorNode node_;
   std::string out_channel_;
+  // The ground station's digest on the swarm bus (POSE_SUMMARY_<id>; docs/buses.md).
+  PoseSummarizer summarizer_;
+  std::string summary_channel_;
   std::map<int, std::map<std::string, int>> fused_sources_;  // per neighbour: broadcasts per source set
   int64_t fused_log_utime_ = -1;
   runtime::Process* process_ = nullptr;

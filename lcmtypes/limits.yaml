@@ -34,3 +34,5 @@ dataset_info_t:
   odometry: 256
   height: 256
   note: 4096
+pose_summary_t:
+  num_poses: 64         # neighbours a summary carries (they take turns beyond)

@@ -12,6 +12,7 @@ glint_room(glint_serial runtime)
 
 add_library(glint_runtime STATIC
   bus.cpp
+  bus_placement.cpp
   process.cpp
   multicast_route.cpp
   log_file.cpp

@@ -61,37 +61,63 @@ void Bus::countHandlerError(const std::string& channel, const char* what) {
 struct LcmBus::Subscription {
   RawHandler handler;
   RecordHandler record;  // a recorder's instead
-  lcm::Subscription* lcm_subscription = nullptr;
+  std::vector<std::pair<lcm::LCM*, lcm::Subscription*>> lcm_subscriptions;  // one per bus it listens on
   void onRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
     if (record) return record(rbuf->recv_utime, rbuf->data, rbuf->data_size, channel);
     handler(rbuf->data, rbuf->data_size, channel);
   }
 };
 
-LcmBus::LcmBus(const std::string& url) : url_(url) {
-  const bool is_udpm = url_.rfind("udpm://", 0) == 0;
+namespace {
+std::unique_ptr<lcm::LCM> openLcm(const std::string& url) {
+  const bool is_udpm = url.rfind("udpm://", 0) == 0;
   if (is_udpm && !hasMulticastRoute()) {
-    throw BusError("LCM cannot use " + url_ + ": this host has no multicast route. Fix (as root): " +
+    throw BusError("LCM cannot use " + url + ": this host has no multicast route. Fix (as root): " +
                    std::string(kMulticastRouteFix) + "  (or pass --lcm-url memq:// for one process)");
   }
-  lcm_ = std::make_unique<lcm::LCM>(url_);
-  if (!lcm_->good()) {
+  auto lcm = std::make_unique<lcm::LCM>(url);
+  if (!lcm->good()) {
     std::string hint = is_udpm ? std::string(" Check the multicast route: ") + kMulticastRouteFix
                                : std::string(" Check the URL.");
-    throw BusError("LCM failed to start with " + url_ + "." + hint);
+    throw BusError("LCM failed to start with " + url + "." + hint);
   }
+  return lcm;
+}
+}  // namespace
+
+LcmBus::LcmBus(const std::string& url) : LcmBus(BusUrls{url, {}, "", BusPlacement()}) {}
+
+LcmBus::LcmBus(const BusUrls& urls) : url_(urls.swarm), placement_(urls.placement) {
+  endpoints_.push_back(Endpoint{BusPlace::kSwarm, urls.swarm, openLcm(urls.swarm)});
+  for (const auto& url : urls.onboard) endpoints_.push_back(Endpoint{BusPlace::kOnboard, url, openLcm(url)});
+  if (!urls.sim.empty()) endpoints_.push_back(Endpoint{BusPlace::kSim, urls.sim, openLcm(urls.sim)});
 }
 
 LcmBus::~LcmBus() {
-  for (auto& sub : subscriptions_) {
-    if (sub->lcm_subscription != nullptr) lcm_->unsubscribe(sub->lcm_subscription);
-  }
+  for (auto& sub : subscriptions_)
+    for (auto& [lcm, s] : sub->lcm_subscriptions) lcm->unsubscribe(s);
+}
+
+std::vector<LcmBus::Endpoint*> LcmBus::endpointsFor(BusPlace place) {
+  std::vector<Endpoint*> out;
+  for (auto& e : endpoints_)
+    if (e.place == place) out.push_back(&e);
+  if (out.empty()) out.push_back(&endpoints_.front());  // no bus of its own here: the swarm bus
+  return out;
 }
 
 void LcmBus::addSubscription(const std::string& channel_regex, std::unique_ptr<Subscription> sub, int queue_capacity) {
-  sub->lcm_subscription = lcm_->subscribe(channel_regex, &Subscription::onRaw, sub.get());
-  if (sub->lcm_subscription == nullptr) throw BusError("LCM refused the subscription to " + channel_regex);
-  sub->lcm_subscription->setQueueCapacity(queue_capacity);
+  std::vector<Endpoint*> targets;
+  for (const BusPlace place : placement_.placesFor(channel_regex))
+    for (Endpoint* e : endpointsFor(place))
+      if (std::find(targets.begin(), targets.end(), e) == targets.end()) targets.push_back(e);
+  for (Endpoint* e : targets) {
+    lcm::Subscription* s = e->lcm->subscribe(channel_regex, &Subscription::onRaw, sub.get());
+    if (s == nullptr) throw BusError("LCM refused the subscription to " + channel_regex + " on " + e->url);
+    s->setQueueCapacity(queue_capacity);
+    sub->lcm_subscriptions.emplace_back(e->lcm.get(), s);
+    e->listening = true;
+  }
   subscriptions_.push_back(std::move(sub));
 }
 
@@ -113,7 +139,9 @@ void LcmBus::subscribeRecording(const std::string& channel_regex, RecordHandler 
 }
 
 bool LcmBus::sendBytes(const std::string& channel, const void* data, uint32_t size) {
-  return lcm_->publish(channel, data, size) == 0;
+  bool sent = true;
+  for (Endpoint* e : endpointsFor(placement_.placeOf(channel))) sent = e->lcm->publish(channel, data, size) == 0 && sent;
+  return sent;
 }
 
 void LcmBus::addTimer(std::chrono::milliseconds period, std::function<void()> callback) {
@@ -152,21 +180,37 @@ void LcmBus::addReadable(int fd, std::function<void()> on_readable) {
 }
 
 int LcmBus::spinOnce(int timeout_ms) {
-  if (readables_.empty()) {
-    const int status = lcm_->handleTimeout(std::max(timeout_ms, 0));
+  if (readables_.empty() && endpoints_.size() == 1) {
+    const int status = endpoints_.front().lcm->handleTimeout(std::max(timeout_ms, 0));
     fireDueTimers();
     return status;
   }
-  // The bus and the devices in one poll: whichever has bytes is served first.
+  return spinEndpoints(timeout_ms);
+}
+
+// The buses that listen and the devices in one poll: whichever has bytes is served first. (A bus
+// nobody subscribed on is not polled: asking LCM for its socket would join its group.)
+int LcmBus::spinEndpoints(int timeout_ms) {
   std::vector<pollfd> fds;
-  fds.push_back(pollfd{lcm_->getFileno(), POLLIN, 0});
+  std::vector<lcm::LCM*> polled;
+  for (auto& e : endpoints_) {
+    if (!e.listening) continue;
+    fds.push_back(pollfd{e.lcm->getFileno(), POLLIN, 0});
+    polled.push_back(e.lcm.get());
+  }
   for (const auto& r : readables_) fds.push_back(pollfd{r.first, POLLIN, 0});
   const int ready = ::poll(fds.data(), fds.size(), std::max(timeout_ms, 0));
   if (ready < 0) return errno == EINTR ? 0 : -1;
   int status = 0;
-  if (fds[0].fd < 0 || (fds[0].revents & POLLIN)) status = lcm_->handleTimeout(0);
-  for (std::size_t k = 1; k < fds.size(); ++k)
-    if (fds[k].revents & (POLLIN | POLLERR | POLLHUP)) readables_[k - 1].second();
+  for (std::size_t k = 0; k < polled.size(); ++k) {
+    if (fds[k].fd < 0 || (fds[k].revents & POLLIN)) {
+      const int handled = polled[k]->handleTimeout(0);
+      if (handled < 0) return handled;
+      status += handled;
+    }
+  }
+  for (std::size_t k = polled.size(); k < fds.size(); ++k)
+    if (fds[k].revents & (POLLIN | POLLERR | POLLHUP)) readables_[k - polled.size()].second();
   fireDueTimers();
   return status;
 }

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "lcmtypes/check.hpp"
+#include "runtime/bus_placement.hpp"
 
 namespace lcm {
 class LCM;
@@ -173,11 +174,23 @@ class Bus {
   std::atomic<bool> stop_requested_{false};
 };
 
-// Live LCM: udpm:// or memq://. Throws BusError with the fix when LCM cannot start (for udpm:
-// the missing multicast route).
+// The buses of one process (runtime/bus_placement.hpp): the swarm bus always; an aircraft's
+// process its onboard bus, a ground tool on the aircraft's host possibly several; the simulator's.
+struct BusUrls {
+  std::string swarm;
+  std::vector<std::string> onboard;
+  std::string sim;  // empty: none
+  BusPlacement placement;
+};
+
+// Live LCM: udpm:// or memq://, on one bus or several (BusUrls): a message is published on the
+// bus its channel's place names (the swarm bus when this process has none there), a
+// subscription listens on every bus its regex can hear. Throws BusError with the fix when LCM
+// cannot start (for udpm: the missing multicast route).
 class LcmBus final : public Bus {
  public:
   explicit LcmBus(const std::string& url);
+  explicit LcmBus(const BusUrls& urls);
   ~LcmBus() override;
 
   const std::string& url() const override { return url_; }
@@ -194,6 +207,12 @@ class LcmBus final : public Bus {
 
  private:
   struct Subscription;
+  struct Endpoint {
+    BusPlace place;
+    std::string url;
+    std::unique_ptr<lcm::LCM> lcm;
+    bool listening = false;  // has a subscription: its socket is polled
+  };
   struct Timer {
     std::chrono::milliseconds period;
     std::chrono::steady_clock::time_point next;
@@ -202,9 +221,12 @@ class LcmBus final : public Bus {
   void fireDueTimers();
   int millisecondsToNextTimer() const;
   void addSubscription(const std::string& channel_regex, std::unique_ptr<Subscription> sub, int queue_capacity);
+  std::vector<Endpoint*> endpointsFor(BusPlace place);
+  int spinEndpoints(int timeout_ms);
 
   std::string url_;
-  std::unique_ptr<lcm::LCM> lcm_;
+  std::vector<Endpoint> endpoints_;  // [0]: the swarm bus
+  BusPlacement placement_;
   std::vector<std::unique_ptr<Subscription>> subscriptions_;
   std::vector<Timer> timers_;
   std::vector<std::pair<int, std::function<void()>>> readables_;

@@ -36,4 +36,41 @@ std::string withTtl(const std::string& url, int ttl) {
   return url + (url.find('?') == std::string::npos ? "?" : "&") + param;
 }
 
+namespace {
+// "udpm://GROUP:PORT?..." -> the positions of PORT (begin, end); no port: begin == end.
+std::pair<std::size_t, std::size_t> portSpan(const std::string& url) {
+  requireUdpm(url);
+  const std::size_t host_end = url.find('?');
+  const std::size_t end = host_end == std::string::npos ? url.size() : host_end;
+  const std::size_t colon = url.find(':', 7);
+  if (colon == std::string::npos || colon > end) return {end, end};
+  return {colon + 1, end};
+}
+}  // namespace
+
+int udpmPort(const std::string& url) {
+  const auto [begin, end] = portSpan(url);
+  if (begin == end) return 7667;
+  const std::string v = url.substr(begin, end - begin);
+  if (v.empty() || v.size() > 5 || v.find_first_not_of("0123456789") != std::string::npos || std::stoi(v) < 1 ||
+      std::stoi(v) > 65535)
+    throw std::invalid_argument("port '" + v + "' in '" + url + "' is not a UDP port (1..65535)");
+  return std::stoi(v);
+}
+
+std::string withPort(const std::string& url, int port) {
+  if (port < 1 || port > 65535) throw std::invalid_argument("port " + std::to_string(port) + " is not in 1..65535");
+  udpmPort(url);  // checks the one there
+  const auto [begin, end] = portSpan(url);
+  if (begin == end) return url.substr(0, end) + ":" + std::to_string(port) + url.substr(end);
+  return url.substr(0, begin) + std::to_string(port) + url.substr(end);
+}
+
+std::string simBusUrl(const std::string& swarm_url) { return withPort(swarm_url, udpmPort(swarm_url) + 1); }
+
+std::string onboardBusUrl(const std::string& swarm_url, int aircraft_id) {
+  if (aircraft_id < 0) throw std::invalid_argument("an onboard bus belongs to an aircraft (id >= 0)");
+  return withTtl(withPort(swarm_url, udpmPort(swarm_url) + 2 + aircraft_id), 0);
+}
+
 }  // namespace glint::runtime

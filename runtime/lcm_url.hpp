@@ -13,4 +13,14 @@ int udpmTtl(const std::string& url);
 // not udpm:// (memq:// and file:// have no network to cross).
 std::string withTtl(const std::string& url, int ttl);
 
+// The URL's port (LCM's 7667 when absent) and the URL on another port; throws
+// std::invalid_argument for a URL that is not udpm:// or a port outside 1..65535.
+int udpmPort(const std::string& url);
+std::string withPort(const std::string& url, int port);
+
+// The buses beside a swarm bus on one group (docs/buses.md): the simulator's on the next port,
+// aircraft i's onboard bus on port + 2 + i, always ttl=0 (it never leaves the aircraft).
+std::string simBusUrl(const std::string& swarm_url);
+std::string onboardBusUrl(const std::string& swarm_url, int aircraft_id);
+
 }  // namespace glint::runtime

@@ -61,6 +61,20 @@ int64_t wallClockMicros() {
 void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
   app.add_option("--lcm-url", options.lcm_url,
                  "LCM URL (default: $LCM_DEFAULT_URL, else " + std::string(kDefaultLcmUrl) + ")");
+  app.add_option("--onboard-url", options.onboard_urls,
+                 "this aircraft's onboard bus (odometry, commands, blobs, images, relative poses, ranges; "
+                 "docs/buses.md); none: everything on --lcm-url");
+  app.add_option("--sim-url", options.sim_url, "the simulator's bus (truth; a directly simulated aircraft's sensors)");
+  app.add_option("--bus-placement", options.bus_placement,
+                 "which bus a channel base lives on, over the default table, e.g. ODOM=sim,CMD_VEL=sim")
+      ->check([](const std::string& text) {
+        try {
+          BusPlacement::parse(text);
+          return std::string();
+        } catch (const std::exception& e) {
+          return std::string(e.what());
+        }
+      });
   app.add_option("--log-level", options.log_level, "trace|debug|info|warn|error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   app.add_option("--swarm-key", options.swarm_key_path,
@@ -78,6 +92,11 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
                "run without a swarm key on a LAN (udpm ttl >= 1): anyone on it can then command and spoof");
   addFaultOptions(app, options.faults);
   if (with_id) app.add_option("--id", options.id, "agent id (>= 0)")->required()->check(cli::InRange(0, kMaxAgentId));
+}
+
+BusUrls busUrls(const ProcessOptions& options) {
+  return BusUrls{resolveLcmUrl(options.lcm_url), options.onboard_urls, options.sim_url,
+                 BusPlacement::parse(options.bus_placement)};
 }
 
 std::string channel(const std::string& base, int id) { return base + "_" + std::to_string(id); }
@@ -121,15 +140,21 @@ Process::Process(std::string name, const ProcessOptions& options)
   std::signal(SIGTERM, onSignal);
   std::signal(SIGALRM, onStopWatchdog);
 
-  const std::string url = resolveLcmUrl(options_.lcm_url);
+  const BusUrls urls = busUrls(options_);
+  const std::string& url = urls.swarm;
   // Beyond this host nobody may command or spoof the swarm unless the operator said so.
   const std::string tag = senderTag(name_, options_.id);
   const IdentityFiles identity = identityFiles(options_, tag);
-  if (options_.swarm_key_path.empty() && !identity.any() && !options_.insecure && url.rfind("udpm://", 0) == 0 &&
-      udpmTtl(url) >= 1)
-    throw std::runtime_error("unsigned messages on a LAN (ttl >= 1 in " + url +
-                             "): give --swarm-key FILE or --identities DIR, or --insecure to run without them");
-  bus_ = openBus(url);
+  std::vector<std::string> all{url, urls.sim};
+  all.insert(all.end(), urls.onboard.begin(), urls.onboard.end());
+  for (const auto& u : all)
+    if (options_.swarm_key_path.empty() && !identity.any() && !options_.insecure && u.rfind("udpm://", 0) == 0 &&
+        udpmTtl(u) >= 1)
+      throw std::runtime_error("unsigned messages on a LAN (ttl >= 1 in " + u +
+                               "): give --swarm-key FILE or --identities DIR, or --insecure to run without them");
+  // A log is one bus (a recording holds every bus's channels); live, the buses the options name.
+  const bool several = !urls.onboard.empty() || !urls.sim.empty();
+  bus_ = several && url.rfind("file://", 0) != 0 ? std::make_unique<LcmBus>(urls) : openBus(url);
   // Live: the counter starts at the wall clock's microseconds, so a restarted process goes on
   // above its last message; on a log it counts from 1, so a replay is the same every time.
   const uint64_t first_counter = bus_->isLog() ? 1 : static_cast<uint64_t>(wallClockMicros());

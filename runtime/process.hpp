@@ -13,6 +13,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "runtime/bus.hpp"
 #include "runtime/fault_injector.hpp"
@@ -26,7 +27,11 @@ namespace glint::runtime {
 inline constexpr int kMaxAgentId = 1023;
 
 struct ProcessOptions {
-  std::string lcm_url;           // empty: $LCM_DEFAULT_URL, else kDefaultLcmUrl
+  std::string lcm_url;           // the swarm bus; empty: $LCM_DEFAULT_URL, else kDefaultLcmUrl
+  // The other buses (runtime/bus_placement.hpp); none given: one bus, the swarm's, for everything.
+  std::vector<std::string> onboard_urls;  // an aircraft's process: its own; a ground tool: several
+  std::string sim_url;
+  std::string bus_placement;     // --bus-placement overrides of the default table
   int id = -1;                   // agent id; -1 for swarm-wide processes
   std::string log_level = "info";
   std::string swarm_key_path;    // empty: no signing (messages as LCM encodes them)
@@ -51,6 +56,10 @@ IdentityFiles identityFiles(const ProcessOptions& options, const std::string& se
 // Adds --lcm-url, --log-level, --swarm-key, --identities/--identity-key/--permissions, the testing faults (--fault-*, --clock-*) and (when
 // with_id) --id to app.
 void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id = true);
+
+// The buses the options name: the swarm bus (resolveLcmUrl), the onboard and simulator buses,
+// the placement. Throws std::invalid_argument for a bad placement.
+BusUrls busUrls(const ProcessOptions& options);
 
 // "glint-estimator", 3 -> "STATUS_ESTIMATOR_3"; id -1 -> "STATUS_ESTIMATOR_ALL".
 std::string statusChannel(const std::string& process_name, int id);

@@ -9,6 +9,7 @@
 #include <glint/formation_t.hpp>
 #include <glint/image_t.hpp>
 #include <glint/odometry_t.hpp>
+#include <glint/pose_summary_t.hpp>
 #include <glint/relative_poses_t.hpp>
 #include <glint/truth_t.hpp>
 #include <glint/uwb_range_t.hpp>
@@ -106,6 +107,23 @@ inline const char* check(const glint::relative_poses_t& m) {
     }
     if (!(n2 <= bounds::kEstimateMaxM * bounds::kEstimateMaxM)) return "relative pose position beyond 1 km";
     if (!bounds::kYawRad.holds(p.yaw_rad)) return "relative pose yaw not finite or out of bounds";
+  }
+  return "";
+}
+
+inline const char* check(const glint::pose_summary_t& m) {
+  if (!utimeHolds(m.utime)) return "pose summary time out of bounds";
+  if (!agentIdHolds(m.sender_id)) return "pose summary sender id out of bounds";
+  const std::size_t n = static_cast<std::size_t>(std::max<int32_t>(m.num_poses, 0));
+  if (m.num_poses < 0 || m.num_poses > m.num_neighbours || m.num_neighbours > bounds::kMaxPoses ||
+      m.target_id.size() != n || m.flags.size() != n || m.sources.size() != n || m.position_cm.size() != n ||
+      m.yaw_mrad.size() != n || m.sigma_code.size() != n || m.xy_correlation_pct.size() != n)
+    return "pose summary count out of bounds or inconsistent";
+  for (std::size_t k = 0; k < n; ++k) {
+    if (m.position_cm[k].size() != 3 || m.sigma_code[k].size() != 4) return "pose summary row of the wrong size";
+    if (!agentIdHolds(m.target_id[k])) return "pose summary target id out of bounds";
+    if (m.yaw_mrad[k] < -3142 || m.yaw_mrad[k] > 3142) return "pose summary yaw out of [-pi, pi]";
+    if (m.xy_correlation_pct[k] < -100 || m.xy_correlation_pct[k] > 100) return "pose summary correlation out of [-100, 100] %";
   }
   return "";
 }

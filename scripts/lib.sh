@@ -11,7 +11,7 @@ GLINT_PACKAGES=(
   libeigen3-dev libopencv-dev libspdlog-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libssl-dev zlib1g-dev libzstd-dev libcpp-httplib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   openjdk-17-jdk-headless libjchart2d-java
-  iproute2 util-linux procps
+  iproute2 util-linux procps tcpdump
   dpkg-dev
   python3 python3-matplotlib python3-numpy python3-pandas
   xvfb

@@ -17,6 +17,7 @@
 #include "swarm/camera_match.hpp"
 #include "swarm/consistency.hpp"
 #include "swarm/eval.hpp"
+#include "runtime/bus_placement.hpp"
 #include "swarm/eval_dataset.hpp"
 #include "swarm/eval_output.hpp"
 #include "swarm/phase_report.hpp"
@@ -33,7 +34,52 @@ namespace {
 // What the bus carried, as recorded (the recorder's clock: bytes per second of the wire, not of
 // message time): per channel, per kind of channel (the name without its aircraft id:
 // REL_POSE_3 -> REL_POSE), in all and per aircraft. Trailers included, LCM's own headers not.
-json trafficJson(const LogContents& log, std::size_t aircraft) {
+// The run's buses (buses.json beside the log, as glint-launch writes it): which bus each channel
+// was on. Without one, or with a bad one, nothing (the run was on one bus).
+std::optional<runtime::BusPlacement> readBusPlacement(const std::string& log_path) {
+  std::ifstream in(fs::path(log_path).parent_path() / "buses.json");
+  if (!in) return std::nullopt;
+  const json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || j.value("mode", "") != "split" || !j.contains("placement") || !j["placement"].is_string())
+    return std::nullopt;
+  try {
+    return runtime::BusPlacement::parse(j["placement"].get<std::string>());
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
+  }
+}
+
+// Per bus: bytes per second in all and per aircraft, and per kind of channel. Each aircraft's
+// onboard bus carries its own channels (ODOM_3 on aircraft 3's); one without an id (UWB_RANGE
+// from the radios' drivers) counts for the onboard buses in all.
+json perBusJson(const LogContents& log, const runtime::BusPlacement& placement, std::size_t aircraft, double span_s) {
+  std::map<std::string, int64_t> bus_bytes;
+  std::map<std::string, std::map<std::string, int64_t>> kind_bytes;
+  std::map<std::string, int64_t> onboard_bytes;  // per aircraft id
+  for (const auto& [channel, bytes] : log.bytes) {
+    const std::string bus = runtime::toString(placement.placeOf(channel));
+    bus_bytes[bus] += bytes;
+    kind_bytes[bus][runtime::channelBase(channel)] += bytes;
+    if (bus == std::string("onboard") && runtime::channelBase(channel) != channel)
+      onboard_bytes[channel.substr(runtime::channelBase(channel).size() + 1)] += bytes;
+  }
+  json out = json::object();
+  for (const auto& [bus, bytes] : bus_bytes) {
+    json kinds = json::object();
+    for (const auto& [kind, b] : kind_bytes[bus]) kinds[kind] = span_s > 0 ? json(b / span_s) : json(nullptr);
+    out[bus] = {{"bytes_per_s", span_s > 0 ? json(bytes / span_s) : json(nullptr)},
+                {"bytes_per_s_per_aircraft", span_s > 0 && aircraft > 0 ? json(bytes / span_s / aircraft) : json(nullptr)},
+                {"per_kind_bytes_per_s", kinds}};
+  }
+  if (out.contains("onboard")) {
+    json each = json::object();
+    for (const auto& [id, b] : onboard_bytes) each[id] = span_s > 0 ? json(b / span_s) : json(nullptr);
+    out["onboard"]["per_aircraft_bytes_per_s"] = each;
+  }
+  return out;
+}
+
+json trafficJson(const LogContents& log, std::size_t aircraft, const std::optional<runtime::BusPlacement>& placement) {
   const double span_s = log.last_record_us > log.first_record_us ? (log.last_record_us - log.first_record_us) * 1e-6 : 0;
   const auto rate = [&](int64_t bytes) { return span_s > 0 ? json(bytes / span_s) : json(nullptr); };
   json per_channel = json::object(), per_kind = json::object();
@@ -53,12 +99,14 @@ json trafficJson(const LogContents& log, std::size_t aircraft) {
                       {"messages", bn.second},
                       {"bytes_per_s", rate(bn.first)},
                       {"bytes_per_message", bn.second > 0 ? json(static_cast<double>(bn.first) / bn.second) : json(nullptr)}};
-  return {{"span_s", span_s},
+  json out = {{"span_s", span_s},
           {"bytes", total},
           {"bytes_per_s", rate(total)},
           {"bytes_per_s_per_aircraft", aircraft > 0 && span_s > 0 ? json(total / span_s / aircraft) : json(nullptr)},
           {"per_kind", per_kind},
           {"per_channel", per_channel}};
+  if (placement) out["per_bus"] = perBusJson(log, *placement, aircraft, span_s);
+  return out;
 }
 
 
@@ -272,7 +320,7 @@ void addLogFacts(const ev::RunReport& report, const LogContents& log, const Summ
   summary["truncated_tail_bytes"] = log.truncated_tail_bytes;
   summary["fused_sources"] = log.fused_sources;  // what the valid fused poses rested on (relative_pose_t.sources)
   summary["messages"] = log.messages;
-  summary["traffic"] = trafficJson(log, summary["agent_ids"].size());
+  summary["traffic"] = trafficJson(log, summary["agent_ids"].size(), readBusPlacement(options.log_path));
   json heartbeats = json::object();
   for (const auto& [channel, s] : log.last_status) heartbeats[channel] = statusJson(s);
   summary["heartbeats"] = heartbeats;

@@ -69,6 +69,7 @@ struct LaunchOptions {
   double tau_s = 0.0;  // > 0: override the swarm's forgetting time
   double rejoin_after_s = -1.0;  // >= 0: override every estimator's rejoin silence
   bool record = true;
+  std::string buses = "split";  // "split": swarm + onboard + simulator buses; "one": everything on the URL
   // Per host (host_launch.hpp): the aircraft this host runs ("" = all), without the simulator,
   // the multicast TTL (-1: as the URL says), and the wall-clock waits.
   std::string aircraft;
@@ -118,6 +119,25 @@ void subscribeRecovery(glint::runtime::Bus& bus, Progress& p) {
   }, 1000);
 }
 
+// What the progress line (and, with kills, the recovery figures) needs from the bus.
+void subscribeProgress(glint::runtime::Bus& bus, Progress& p) {
+  bus.subscribe<glint::truth_t>("TRUTH", [&](const glint::truth_t& t, const std::string&) { onTruth(t, &p); }, 200);
+  bus.subscribe<glint::formation_t>("FORMATION", [&](const glint::formation_t& f, const std::string&) { onFormation(f, &p); }, 10);
+  // Exchanges: the simulator publishes each once; radio drivers (a scenario's uwb device) report
+  // each from both ends: the lower id's report counts.
+  bus.subscribe<glint::uwb_range_t>("UWB_RANGE", [&](const glint::uwb_range_t& r, const std::string&) {
+    if (r.sender_id < 0 || r.sender_id == std::min(r.initiator_id, r.responder_id)) ++p.ranges;
+  }, 5000);
+  bus.subscribe<glint::relative_poses_t>("REL_POSE_[0-9]+", [&](const glint::relative_poses_t& m, const std::string& c) {
+    ++p.poses;
+    if (p.recovery && c == "REL_POSE_" + std::to_string(m.sender_id)) p.recovery->onRelPoses(m.sender_id, m, c);
+  }, 500);
+  if (p.recovery) subscribeRecovery(bus, p);
+  bus.subscribe<glint::status_t>("STATUS_.*", [&](const glint::status_t& s, const std::string& c) {
+    if (s.process != "glint-launch") p.heard.insert(c);
+  }, 1000);
+}
+
 std::string progressLine(const Progress& p, double duration_s, double since_s) {
   auto show = [](std::optional<double> v) {
     char b[16];
@@ -149,13 +169,72 @@ void absoluteIdentities(glint::runtime::ProcessOptions& options) {
   if (!options.identities_dir.empty()) options.identities_dir = fs::absolute(options.identities_dir).string();
 }
 
-// The bus options of a child: its id, the URL, the swarm key or the identities folder (each
+// The swarm's buses (docs/buses.md): with --buses split on udpm, the swarm bus (the URL), the
+// simulator's on the next port (the URL's TTL: it reaches the aircraft of other hosts) and each
+// aircraft's onboard bus (ttl=0); otherwise the URL alone.
+struct SwarmBuses {
+  bool split = false;
+  std::string swarm, sim, placement;  // placement: --bus-placement's overrides
+  std::string onboard(int id) const { return glint::runtime::onboardBusUrl(swarm, id); }
+  // A regex of every channel on the onboard buses: "(BLOBS|CAMERA|REL_POSE)(_[0-9]+)?".
+  std::string onboardChannels() const {
+    std::string bases;
+    const auto parsed = glint::runtime::BusPlacement::parse(placement);
+    for (const auto& [base, place] : parsed.table())
+      if (place == glint::runtime::BusPlace::kOnboard) bases += (bases.empty() ? "" : "|") + base;
+    return "(" + bases + ")(_[0-9]+)?";
+  }
+  // A child's bus arguments after its --lcm-url: an aircraft's process (id >= 0) its onboard bus,
+  // the simulator (id -1, no ground_ids) none, a ground tool every onboard bus in ground_ids.
+  std::vector<std::string> args(int id, const std::set<int>& ground_ids = {}) const {
+    if (!split) return {};
+    std::vector<std::string> out{"--sim-url", sim};
+    if (id >= 0) out.insert(out.end(), {"--onboard-url", onboard(id)});
+    for (const int g : ground_ids) out.insert(out.end(), {"--onboard-url", onboard(g)});
+    if (!placement.empty()) out.insert(out.end(), {"--bus-placement", placement});
+    return out;
+  }
+  // RUN/buses.json: which bus carried what (glint-eval splits summary.json's traffic by it).
+  void write(const std::string& out_dir, const std::set<int>& ids) const {
+    nlohmann::json j{{"mode", split ? "split" : "one"}, {"swarm", swarm}};
+    if (split) {
+      j["sim"] = sim;
+      for (const int id : ids) j["onboard"][std::to_string(id)] = onboard(id);
+      j["placement"] = placement;
+      nlohmann::json table = nlohmann::json::object();
+      const auto parsed = glint::runtime::BusPlacement::parse(placement);
+      for (const auto& [base, place] : parsed.table()) table[base] = glint::runtime::toString(place);
+      j["table"] = table;
+    }
+    std::ofstream(fs::path(out_dir) / "buses.json") << j.dump(2) << "\n";
+  }
+  void apply(glint::runtime::ProcessOptions& options, const std::set<int>& ground_ids) const {
+    if (!split) return;
+    options.sim_url = sim;
+    for (const int g : ground_ids) options.onboard_urls.push_back(onboard(g));
+    options.bus_placement = placement;
+  }
+};
+
+SwarmBuses swarmBuses(const std::string& mode, const std::string& url, const glint::swarm::SwarmConfig& config) {
+  SwarmBuses b;
+  b.swarm = url;
+  b.split = mode == "split" && url.rfind("udpm://", 0) == 0;
+  if (!b.split) return b;
+  b.sim = glint::runtime::simBusUrl(url);
+  b.placement = glint::swarm::busPlacement(config).overrides();
+  glint::runtime::onboardBusUrl(url, config.scenario.numAgents() - 1);  // every aircraft's port exists (throws)
+  return b;
+}
+
+// The bus options of a child: its id, the URLs, the swarm key or the identities folder (each
 // child signs with its own key from it), or --insecure, as the launcher was told.
 std::vector<std::string> withBus(std::vector<std::string> argv, int id, const std::string& url,
-                                 const glint::runtime::ProcessOptions& bus) {
+                                 const glint::runtime::ProcessOptions& bus, const std::vector<std::string>& buses = {}) {
   std::vector<std::string> head{argv.front()};
   if (id >= 0) head.insert(head.end(), {"--id", std::to_string(id)});
   head.insert(head.end(), {"--lcm-url", url});
+  head.insert(head.end(), buses.begin(), buses.end());
   if (!bus.swarm_key_path.empty()) head.insert(head.end(), {"--swarm-key", bus.swarm_key_path});
   if (!bus.identities_dir.empty()) head.insert(head.end(), {"--identities", bus.identities_dir});
   if (bus.insecure) head.push_back("--insecure");
@@ -167,8 +246,8 @@ constexpr const char* kViewProcessName = "glint-view";
 
 class Launcher {
  public:
-  Launcher(const LaunchOptions& opt, glint::swarm::SwarmConfig config, std::string url)
-      : opt_(opt), config_(std::move(config)), url_(std::move(url)),
+  Launcher(const LaunchOptions& opt, glint::swarm::SwarmConfig config, std::string url, SwarmBuses buses)
+      : opt_(opt), config_(std::move(config)), url_(std::move(url)), buses_(std::move(buses)),
         bin_dir_(fs::canonical("/proc/self/exe").parent_path().string()),
         set_(opt.restart, (fs::path(opt.out_dir) / "logs").string()) {
     set_.setHangTimeout(opt.hang_timeout_s);
@@ -196,7 +275,7 @@ class Launcher {
     for (const auto& a : config_.aircraft) {
       if (opt_.local_ids.count(a.id) == 0) continue;  // another host's aircraft
       for (auto& p : glint::swarm::aircraftProcesses(config_, a, bin_dir_, opt_.out_dir))
-        start(p.name, withBus(std::move(p.argv), a.id, url_, opt_.process));
+        start(p.name, withBus(std::move(p.argv), a.id, url_, opt_.process, buses_.args(a.id)));
     }
   }
 
@@ -220,7 +299,7 @@ class Launcher {
   void startView() {
     if (opt_.view_port <= 0) return;
     start(kViewProcessName, withBus({bin_dir_ + "/glint-view", "--port", std::to_string(opt_.view_port), "--bind", "127.0.0.1"},
-                                -1, url_, opt_.process));
+                                -1, url_, opt_.process, buses_.args(-1, opt_.local_ids)));
     spdlog::info("live view: http://127.0.0.1:{}/ (glint-view)", opt_.view_port);
   }
 
@@ -232,7 +311,7 @@ class Launcher {
     }
     std::vector<std::string> sim{bin_dir_ + "/glint-sim"};
     for (auto& s : glint::swarm::simArgs(config_, opt_.speed, run_dir)) sim.push_back(s);
-    start(glint::swarm::kSimProcessName, withBus(sim, -1, url_, opt_.process));
+    start(glint::swarm::kSimProcessName, withBus(sim, -1, url_, opt_.process, buses_.args(-1)));
   }
 
   // With the scenario's uwb device: once the simulator named every radio's terminal
@@ -259,7 +338,7 @@ class Launcher {
     for (const auto& a : config_.aircraft) {
       if (devices.count(a.id) == 0) continue;
       for (auto& p : glint::swarm::uwbProcesses(config_, a, bin_dir_, devices[a.id]))
-        start(p.name, withBus(std::move(p.argv), a.id, url_, opt_.process));
+        start(p.name, withBus(std::move(p.argv), a.id, url_, opt_.process, buses_.args(a.id)));
     }
     spdlog::info("{} glint-uwb drivers on the emulated LinkTracks' terminals ({}..{})", devices.size(), devices.begin()->second,
                  devices.rbegin()->second);
@@ -309,7 +388,9 @@ class Launcher {
  private:
   const LaunchOptions& opt_;
   glint::swarm::SwarmConfig config_;
-  std::string url_, bin_dir_;
+  std::string url_;
+  SwarmBuses buses_;
+  std::string bin_dir_;
   glint::swarm::SupervisedSet set_;
   std::vector<glint::swarm::ScheduledKill> kills_;
   size_t next_kill_ = 0;
@@ -341,6 +422,10 @@ void parse(CLI::App& app, LaunchOptions& opt) {
                  "every estimator: a neighbour silent for longer, s, starts afresh, invalid until re-acquired (0, default: off)")
       ->check(InRange(0.0, 600.0));
   app.add_flag("!--no-record", opt.record, "do not record the run");
+  app.add_option("--buses", opt.buses,
+                 "split (default): the swarm bus on the URL, the simulator's bus on its next port, each aircraft's "
+                 "onboard bus on port + 2 + id (ttl=0; docs/buses.md); one: every channel on the URL")
+      ->check(CLI::IsMember({"split", "one"}));
   app.add_option("--recorder", opt.recorder,
                  "what records the run: glint-record (counts every message it could not record; RUN/recorder.json) "
                  "or lcm-logger (LCM's own, which drops silently when its 30-message queue overflows)")
@@ -496,15 +581,18 @@ std::unique_ptr<glint::swarm::SimulatorWatch> startSimulator(const LaunchOptions
 // The run's recorder (not supervised: it outlives every other process): glint-record or
 // lcm-logger; nullptr without --record.
 std::unique_ptr<ChildProcess> startRecorder(const LaunchOptions& opt, const std::string& bin_dir, const std::string& url,
-                                            const std::string& log_path) {
+                                            const SwarmBuses& buses, const std::string& log_path) {
   if (!opt.record) return nullptr;
   if (opt.recorder == "lcm-logger")
     return std::make_unique<ChildProcess>(std::vector<std::string>{"lcm-logger", "-f", "--lcm-url=" + url, log_path},
                                           (fs::path(opt.out_dir) / "logs" / "lcm-logger.log").string());
   // The bus options as every child gets them (the key signs its own heartbeat).
-  const auto argv = withBus({bin_dir + "/glint-record", "--out", log_path, "--summary",
+  auto argv = withBus({bin_dir + "/glint-record", "--out", log_path, "--summary",
                              (fs::path(opt.out_dir) / "recorder.json").string()},
-                            -1, url, opt.process);
+                            -1, url, opt.process, buses.args(-1, opt.local_ids));
+  // A host without the simulator (another host's aircraft and ground station beside): its share
+  // of the run is what only it hears, its aircraft's onboard buses; glint-log-join joins them.
+  if (buses.split && opt.no_sim) argv.insert(argv.end(), {"--channels", buses.onboardChannels()});
   return std::make_unique<ChildProcess>(argv, (fs::path(opt.out_dir) / "logs" / "glint-record.log").string());
 }
 
@@ -535,6 +623,7 @@ int main(int argc, char** argv) {
   std::vector<glint::swarm::ScheduledKill> kills;
   std::unique_ptr<glint::runtime::Process> self;
   std::string url = glint::runtime::resolveLcmUrl(opt.process.lcm_url);
+  SwarmBuses buses;
   try {
     config = glint::swarm::configureSwarm(opt.scenario, opt.overrides);
     config.sim_speed = opt.speed;
@@ -571,6 +660,10 @@ int main(int argc, char** argv) {
     // The children get the key file too (--swarm-key, else the scenario's swarm_key).
     opt.process.swarm_key_path = glint::swarm::runSwarmKeyPath(opt.process.swarm_key_path, config);
     absoluteIdentities(opt.process);
+    if (opt.buses == "split" && opt.recorder == "lcm-logger")
+      throw std::runtime_error("--recorder lcm-logger records one bus: give --buses one with it");
+    buses = swarmBuses(opt.buses, url, config);
+    buses.apply(opt.process, opt.local_ids);  // the launcher hears what the recorder records
     self = std::make_unique<glint::runtime::Process>("glint-launch", opt.process);
   } catch (const std::exception& e) {
     std::cerr << "glint-launch: error: " << e.what() << "\n";
@@ -580,12 +673,13 @@ int main(int argc, char** argv) {
   const double duration_s = config.scenario.duration_s;
   auto& bus = self->bus();
   const std::string log_path = (fs::path(opt.out_dir) / "swarm.lcmlog").string();
-  Launcher launcher(opt, std::move(config), url);
+  buses.write(opt.out_dir, opt.local_ids);
+  Launcher launcher(opt, std::move(config), url, buses);
   if (const std::string missing = launcher.missingBinary(); !missing.empty()) {
     std::cerr << "glint-launch: error: " << missing << " is missing or not executable (build it: cmake --build build)\n";
     return 2;
   }
-  std::unique_ptr<ChildProcess> logger = startRecorder(opt, launcher.binDir(), url, log_path);
+  std::unique_ptr<ChildProcess> logger = startRecorder(opt, launcher.binDir(), url, buses, log_path);
   spdlog::info("this host: aircraft {}{}; binaries {}, scenario {}", opt.aircraft.empty() ? "all" : opt.aircraft,
                opt.no_sim ? ", no simulator" : "", launcher.binDir(), launcher.scenarioPath());
   launcher.setFaults(plan, fault_base);
@@ -595,21 +689,7 @@ int main(int argc, char** argv) {
   launcher.startAircraft();
   launcher.startView();
 
-  bus.subscribe<glint::truth_t>("TRUTH", [&](const glint::truth_t& t, const std::string&) { onTruth(t, &p); }, 200);
-  bus.subscribe<glint::formation_t>("FORMATION", [&](const glint::formation_t& f, const std::string&) { onFormation(f, &p); }, 10);
-  // Exchanges: the simulator publishes each once; radio drivers (a scenario's uwb device) report
-  // each from both ends: the lower id's report counts.
-  bus.subscribe<glint::uwb_range_t>("UWB_RANGE", [&](const glint::uwb_range_t& r, const std::string&) {
-    if (r.sender_id < 0 || r.sender_id == std::min(r.initiator_id, r.responder_id)) ++p.ranges;
-  }, 5000);
-  bus.subscribe<glint::relative_poses_t>("REL_POSE_[0-9]+", [&](const glint::relative_poses_t& m, const std::string& c) {
-    ++p.poses;
-    if (p.recovery && c == "REL_POSE_" + std::to_string(m.sender_id)) p.recovery->onRelPoses(m.sender_id, m, c);
-  }, 500);
-  if (p.recovery) subscribeRecovery(bus, p);
-  bus.subscribe<glint::status_t>("STATUS_.*", [&](const glint::status_t& s, const std::string& c) {
-    if (s.process != "glint-launch") p.heard.insert(c);
-  }, 1000);
+  subscribeProgress(bus, p);
 
   const std::unique_ptr<glint::swarm::SimulatorWatch> remote_sim = startSimulator(opt, bus, launcher, p, n, duration_s);
 

@@ -5,8 +5,8 @@
 // EstimatorProcess per aircraft (and, with --controllers, one ControllerProcess) — run on a
 // LogBus over LOG, configured by the same swarm configuration glint-launch uses (swarm_config.hpp:
 // the run's --scenario gives the cameras, the leader and its anchor delay; without it the swarm
-// defaults). LOG2 holds every input event, except the recorded REL_POSE_* (and, with
-// --controllers, CMD_VEL_*), plus what the processes publish, each right after the event that
+// defaults). LOG2 holds every input event, except the recorded estimates REL_POSE_* and their
+// digests POSE_SUMMARY_* (and, with --controllers, CMD_VEL_*), plus what the processes publish, each right after the event that
 // caused it and with its timestamp. Nothing reads the wall clock, so the same LOG gives a
 // byte-identical LOG2; glint-eval reads LOG2 like a live recording.
 //
@@ -157,7 +157,8 @@ int replay(const ReplayOptions& opt) {
   std::unique_ptr<glint::runtime::LogBus> bus;
   try {
     bus = std::make_unique<glint::runtime::LogBus>(glint::runtime::LogBusOptions{
-        opt.in_path, opt.out_path, opt.controllers ? "REL_POSE_.*|CMD_VEL_.*" : "REL_POSE_.*"});
+        opt.in_path, opt.out_path,
+        opt.controllers ? "REL_POSE_.*|POSE_SUMMARY_.*|CMD_VEL_.*" : "REL_POSE_.*|POSE_SUMMARY_.*"});
   } catch (const std::exception& e) {
     std::cerr << "glint-replay: error: " << e.what() << "\n";
     return 2;

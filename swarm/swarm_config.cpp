@@ -108,6 +108,16 @@ std::vector<std::string> bridgeArgs(const SwarmConfig& config, int id) {
           "--clock", "autopilot", "--time-scale", runtime::exactArg(config.sim_speed)};
 }
 
+runtime::BusPlacement busPlacement(const SwarmConfig& config) {
+  runtime::BusPlacement placement;
+  if (!config.scenario.autopilot.enabled) {
+    placement.set("ODOM", runtime::BusPlace::kSim);
+    placement.set("CMD_VEL", runtime::BusPlace::kSim);
+  }
+  if (!usesLinkTrack(config)) placement.set("UWB_RANGE", runtime::BusPlace::kSim);
+  return placement;
+}
+
 std::vector<ProcessLaunch> aircraftProcesses(const SwarmConfig& config, const AircraftConfig& a,
                                              const std::string& bin_dir, const std::string& run_dir) {
   namespace fs = std::filesystem;

@@ -13,6 +13,7 @@
 #include "agents/agent_process.hpp"
 #include "controller/controller_node.hpp"
 #include "estimator/estimator_process.hpp"
+#include "runtime/bus_placement.hpp"
 #include "sim/scenario.hpp"
 
 namespace glint::swarm {
@@ -77,6 +78,12 @@ std::vector<std::string> bridgeArgs(const SwarmConfig& config, int id);
 
 // Whether the scenario's aircraft range through emulated LinkTrack radios (uwb: {device: linktrack}).
 bool usesLinkTrack(const SwarmConfig& config);
+
+// Which bus each channel lives on in this swarm (runtime/bus_placement.hpp, docs/buses.md): the
+// default table, but where the simulator stands in for an aircraft's hardware directly (no
+// emulated autopilot: odometry and commands; no emulated radio: ranges) those channels are on
+// the simulator's bus, where it publishes and listens.
+runtime::BusPlacement busPlacement(const SwarmConfig& config);
 
 // The arguments of aircraft id's glint-uwb on its radio's terminal `device` (the slave's path the
 // simulator wrote to linktrack_<id>.pty): the module's system time is simulation time in ms, so

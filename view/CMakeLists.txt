@@ -14,7 +14,7 @@ glint_room(glint_view view)
 target_link_libraries(glint_view PUBLIC glint_sanity PRIVATE nlohmann_json::nlohmann_json)
 
 add_library(glint_view_inputs STATIC view_inputs.cpp replay.cpp)
-target_link_libraries(glint_view_inputs PUBLIC glint_view glint_sanity_messages glint_runtime
+target_link_libraries(glint_view_inputs PUBLIC glint_view glint_geometry glint_sanity_messages glint_runtime
                       PRIVATE nlohmann_json::nlohmann_json)
 
 add_library(glint_view_http STATIC http_server.cpp)

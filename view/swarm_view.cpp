@@ -210,6 +210,27 @@ void SwarmView::onEstimates(const EstimatesInput& m) {
   if (m.utime < kept.utime) return;  // out of order: keep the newer
   kept = m;
   if (kept.poses.size() > static_cast<std::size_t>(kMaxAircraft)) kept.poses.resize(kMaxAircraft);
+  full_estimates_utime_[m.observer_id] = m.utime;
+}
+
+void SwarmView::onSummary(const EstimatesInput& m) {
+  if (m.observer_id < 0 || (!estimates_.count(m.observer_id) && static_cast<int>(estimates_.size()) >= kMaxAircraft)) {
+    ++ignored_;
+    return;
+  }
+  if (!acceptTime(m.utime)) return;
+  noteRate("POSE_SUMMARY_" + std::to_string(m.observer_id), m.utime);
+  const auto full = full_estimates_utime_.find(m.observer_id);
+  if (full != full_estimates_utime_.end() && m.utime - full->second < 2'000'000 && m.utime >= full->second) return;
+  auto& kept = estimates_[m.observer_id];
+  if (m.utime < kept.utime) return;
+  kept.utime = m.utime;
+  kept.observer_id = m.observer_id;
+  for (const auto& e : m.poses) {
+    auto it = std::find_if(kept.poses.begin(), kept.poses.end(), [&](const EstimateInput& k) { return k.target_id == e.target_id; });
+    if (it != kept.poses.end()) *it = e;
+    else if (kept.poses.size() < static_cast<std::size_t>(kMaxAircraft)) kept.poses.push_back(e);
+  }
 }
 
 void SwarmView::onFormation(const FormationInput& m) {

@@ -194,6 +194,10 @@ class SwarmView {
 
   void onTruth(const TruthInput& m);
   void onEstimates(const EstimatesInput& m);
+  // A ground station's digest (POSE_SUMMARY_<i>: some of the observer's neighbours, compacted):
+  // merged into the observer's estimates by neighbour, unless its full REL_POSE_<i> was heard
+  // within the last 2 s of message time (then the full estimates are drawn, not the digest).
+  void onSummary(const EstimatesInput& m);
   void onFormation(const FormationInput& m);
   void onStatus(const StatusInput& m);
   // Any other message worth a rate (AGENT_STATE_<i>, ODOM_<i>, CMD_VEL_<i>): its channel and time.
@@ -226,6 +230,7 @@ class SwarmView {
   std::map<int, std::deque<Vec3>> trails_;
   std::map<int, int64_t> trail_last_utime_;
   std::map<int, EstimatesInput> estimates_;
+  std::map<int, int64_t> full_estimates_utime_;  // per observer: its latest REL_POSE's time
   std::optional<FormationInput> formation_;
   double formation_yaw_rad_ = 0;
   std::map<std::string, StatusInput> status_;

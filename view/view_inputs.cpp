@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "geometry/compact_covariance.hpp"
 #include "sanity/message_checks.hpp"
 
 namespace glint::view {
@@ -60,6 +61,34 @@ const char* toInput(const glint::relative_poses_t& m, const std::string& channel
     }
     e.num_measurements = p.num_measurements < 0 ? 0 : p.num_measurements;
     e.age_s = (std::isfinite(p.age_s) && p.age_s >= 0 && p.age_s <= 1e6) ? p.age_s : 0;
+    out->poses.push_back(e);
+  }
+  return "";
+}
+
+const char* toInput(const glint::pose_summary_t& m, const std::string& channel, EstimatesInput* out) {
+  if (const char* why = sanity::check(m); *why) return why;
+  if (channelId(channel) != m.sender_id) return "pose summary sender is not the channel's aircraft";
+  out->utime = m.utime;
+  out->observer_id = m.sender_id;
+  out->poses.clear();
+  for (int k = 0; k < m.num_poses; ++k) {
+    EstimateInput e;
+    e.target_id = m.target_id[k];
+    e.sources = m.sources[k];
+    e.valid = (m.flags[k] & glint::pose_summary_t::FLAG_VALID) != 0;
+    e.stale = (m.flags[k] & glint::pose_summary_t::FLAG_STALE) != 0;
+    if (e.valid) {
+      for (int i = 0; i < 3; ++i) e.position_m[i] = 0.01 * m.position_cm[k][i];
+      e.yaw_rad = 1e-3 * m.yaw_mrad[k];
+      for (double& c : e.covariance) c = 0;
+      double sigma[4];
+      for (int i = 0; i < 4; ++i) {
+        sigma[i] = geometry::sigmaFromCode(m.sigma_code[k][i]);
+        e.covariance[5 * i] = sigma[i] * sigma[i];
+      }
+      e.covariance[1] = e.covariance[4] = 0.01 * m.xy_correlation_pct[k] * sigma[0] * sigma[1];
+    }
     out->poses.push_back(e);
   }
   return "";

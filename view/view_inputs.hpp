@@ -6,6 +6,7 @@
 #pragma once
 
 #include <glint/formation_t.hpp>
+#include <glint/pose_summary_t.hpp>
 #include <glint/relative_poses_t.hpp>
 #include <glint/status_t.hpp>
 #include <glint/truth_t.hpp>
@@ -18,6 +19,9 @@ namespace glint::view {
 
 const char* toInput(const glint::truth_t& m, TruthInput* out);
 const char* toInput(const glint::relative_poses_t& m, const std::string& channel, EstimatesInput* out);
+// A pose summary's compact fields back to estimates (the covariance from its standard deviations
+// and x-y correlation; the other correlations zero).
+const char* toInput(const glint::pose_summary_t& m, const std::string& channel, EstimatesInput* out);
 const char* toInput(const glint::formation_t& m, FormationInput* out);
 const char* toInput(const glint::status_t& m, const std::string& channel, StatusInput* out);
 

@@ -63,7 +63,8 @@ void feed(glint::runtime::Bus& bus, view::SharedView& shared, const std::string&
   bus.subscribe<Msg>(regex, [&bus, &shared, f](const Msg& m, const std::string& channel) {
     In in;
     const char* why = "";
-    if constexpr (std::is_same_v<In, view::EstimatesInput> || std::is_same_v<In, view::StatusInput>)
+    if constexpr (std::is_same_v<In, view::EstimatesInput> || std::is_same_v<In, view::StatusInput> ||
+                  std::is_same_v<Msg, glint::pose_summary_t>)
       why = view::toInput(m, channel, &in);
     else
       why = view::toInput(m, &in);
@@ -97,6 +98,8 @@ int runLive(int argc, char** argv) {
                                                         [](auto& m, const auto& in) { m.onFormation(in); });
         feed<glint::relative_poses_t, view::EstimatesInput>(bus, shared, "REL_POSE_[0-9]{1,4}",
                                                              [](auto& m, const auto& in) { m.onEstimates(in); });
+        feed<glint::pose_summary_t, view::EstimatesInput>(bus, shared, "POSE_SUMMARY_[0-9]{1,4}",
+                                                           [](auto& m, const auto& in) { m.onSummary(in); });
         feed<glint::status_t, view::StatusInput>(bus, shared, "STATUS_[A-Z0-9_]{1,100}",
                                                   [](auto& m, const auto& in) { m.onStatus(in); });
         rate<glint::agent_state_t>(bus, shared, "AGENT_STATE_[0-9]{1,4}");

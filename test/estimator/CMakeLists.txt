@@ -57,6 +57,11 @@ add_executable(test_rejoin test_rejoin.cpp)
 target_link_libraries(test_rejoin PRIVATE glint_estimator_node glint_agent glint_sim GTest::gtest_main)
 gtest_discover_tests(test_rejoin DISCOVERY_TIMEOUT 60)
 
+# The swarm bus's digest of an observer's relative poses.
+add_executable(test_pose_summary test_pose_summary.cpp)
+target_link_libraries(test_pose_summary PRIVATE glint_estimator_node GTest::gtest_main)
+gtest_discover_tests(test_pose_summary DISCOVERY_TIMEOUT 60)
+
 if(GLINT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(glint_bench_estimator bench_estimator.cpp)

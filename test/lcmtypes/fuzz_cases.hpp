@@ -13,6 +13,7 @@
 #include <glint/formation_t.hpp>
 #include <glint/image_t.hpp>
 #include <glint/odometry_t.hpp>
+#include <glint/pose_summary_t.hpp>
 #include <glint/relative_pose_t.hpp>
 #include <glint/relative_poses_t.hpp>
 #include <glint/status_t.hpp>

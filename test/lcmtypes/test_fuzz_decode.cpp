@@ -107,7 +107,7 @@ void validRoundTrips(uint64_t seed, int n) {
 
 template <class Msg>
 class FuzzDecode : public ::testing::Test {};
-using AllTypes = ::testing::Types<agent_state_t, blob_observation_t, blob_t, dataset_info_t, formation_t, image_t, odometry_t,
+using AllTypes = ::testing::Types<agent_state_t, blob_observation_t, blob_t, dataset_info_t, formation_t, image_t, odometry_t, pose_summary_t,
                                   relative_pose_t, relative_poses_t, status_t, truth_t, uwb_range_t, velocity_cmd_t>;
 TYPED_TEST_SUITE(FuzzDecode, AllTypes);
 

@@ -1,7 +1,7 @@
 # The recorder: its writer and the kernel drop count (unit), glint-record under a flood beside
 # lcm-logger and with the disk full (multi-process, in a private network namespace).
 find_package(nlohmann_json 3 REQUIRED)
-add_executable(test_record_writer test_record_writer.cpp)
+add_executable(test_record_writer test_record_writer.cpp test_log_join.cpp)
 target_link_libraries(test_record_writer PRIVATE glint_recorder GTest::gtest_main)
 gtest_discover_tests(test_record_writer DISCOVERY_TIMEOUT 30)
 

@@ -1,5 +1,5 @@
 # The bus over memq and file://, and the processes over udpm inside a private network namespace.
-add_executable(test_runtime test_bus.cpp test_log_bus.cpp test_hostile_decode.cpp test_signing.cpp test_identity.cpp test_stop_watchdog.cpp
+add_executable(test_runtime test_bus.cpp test_bus_placement.cpp test_log_bus.cpp test_hostile_decode.cpp test_signing.cpp test_identity.cpp test_stop_watchdog.cpp
   test_fault_injector.cpp)
 target_link_libraries(test_runtime PRIVATE glint_runtime GTest::gtest_main)
 gtest_discover_tests(test_runtime DISCOVERY_TIMEOUT 30)

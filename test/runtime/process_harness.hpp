@@ -22,10 +22,52 @@
 
 #include "runtime/bus.hpp"
 #include "runtime/child_process.hpp"
+#include "runtime/lcm_url.hpp"
 
 namespace glint::testing {
 
 inline constexpr const char* kTestLcmUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
+
+// The placement glint-launch gives a scenario whose simulator drives the aircraft directly (no
+// emulated autopilot or radio; swarm::busPlacement): odometry, commands and ranges on the
+// simulator's bus.
+inline constexpr const char* kDirectSimPlacement = "CMD_VEL=sim,ODOM=sim,UWB_RANGE=sim";
+
+// Every bus glint-launch --buses split gives a swarm of `aircraft` on kTestLcmUrl (docs/buses.md),
+// for a test process that must reach them all from the aircraft's host: a probe, an attacker.
+inline glint::runtime::BusUrls launchedBuses(int aircraft, const std::string& placement = kDirectSimPlacement) {
+  glint::runtime::BusUrls urls{kTestLcmUrl, {}, glint::runtime::simBusUrl(kTestLcmUrl),
+                               glint::runtime::BusPlacement::parse(placement)};
+  for (int id = 0; id < aircraft; ++id) urls.onboard.push_back(glint::runtime::onboardBusUrl(kTestLcmUrl, id));
+  return urls;
+}
+// The buses of a run glint-launch is starting in run_dir, from its buses.json (written before any
+// child starts; waited for up to 5 s): every one of them, placed as the run places its channels.
+// A run on one bus (or no buses.json in time): kTestLcmUrl alone.
+inline glint::runtime::BusUrls busesOfRun(const std::string& run_dir) {
+  nlohmann::json j;
+  for (int k = 0; k < 250; ++k) {
+    std::ifstream in(run_dir + "/buses.json");
+    if (in) j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_object()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  glint::runtime::BusUrls urls{kTestLcmUrl, {}, "", {}};
+  if (!j.is_object() || j.value("mode", "") != "split") return urls;
+  urls.swarm = j.value("swarm", std::string(kTestLcmUrl));
+  urls.sim = j.value("sim", std::string());
+  if (j.contains("onboard") && j["onboard"].is_object())
+    for (const auto& [id, url] : j["onboard"].items()) urls.onboard.push_back(url.get<std::string>());
+  urls.placement = glint::runtime::BusPlacement::parse(j.value("placement", std::string()));
+  return urls;
+}
+
+// The same as a ground tool's command-line options (after --lcm-url kTestLcmUrl).
+inline std::vector<std::string> launchedBusArgs(int aircraft, const std::string& placement = kDirectSimPlacement) {
+  std::vector<std::string> args{"--sim-url", glint::runtime::simBusUrl(kTestLcmUrl), "--bus-placement", placement};
+  for (int id = 0; id < aircraft; ++id) args.insert(args.end(), {"--onboard-url", glint::runtime::onboardBusUrl(kTestLcmUrl, id)});
+  return args;
+}
 
 // Moves this process into a new network namespace with lo up and 224.0.0.0/4 routed to lo.
 // Returns an empty string on success, else why it could not (not root, no unshare).

@@ -74,7 +74,7 @@ TEST_F(InNamespace, DevicesRunEveryDrawnRangeReachesUwbRangeAndTheCaptureGivesIt
   fs::remove_all(dir);
   RangesBySender live;
   std::map<std::string, std::string> sim_detail;
-  LcmBus bus(glint::testing::kTestLcmUrl);
+  LcmBus bus(glint::testing::launchedBuses(3, ""));  // every aircraft's onboard bus: the radios report there
   RangesBySender* sink = &live;
   bus.subscribe<glint::uwb_range_t>("UWB_RANGE", [&](const glint::uwb_range_t& m, const std::string&) {
     if (m.sender_id >= 0) (*sink)[m.sender_id].push_back({m.utime, m.initiator_id, m.responder_id, m.range_m});
@@ -163,7 +163,7 @@ TEST_F(InNamespace, AKilledRadioDriverIsRestartedAndItsRangesResume) {
     std::ofstream(scenario) << s << "\nkills:\n  - {at_s: 4, process: glint-uwb-1, signal: KILL}\n";
   }
   std::vector<int64_t> utimes_from_1;
-  LcmBus bus(glint::testing::kTestLcmUrl);
+  LcmBus bus(glint::testing::launchedBuses(3, ""));  // every aircraft's onboard bus: the radios report there
   bus.subscribe<glint::uwb_range_t>("UWB_RANGE", [&](const glint::uwb_range_t& m, const std::string&) {
     if (m.sender_id == 1) utimes_from_1.push_back(m.utime);
   }, 100000);

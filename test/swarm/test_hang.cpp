@@ -56,7 +56,11 @@ TEST_P(HungProcess, IsRestartedWithinTheHangTimeoutAndItsOutputComesBack) {
   double stop_wall_s = -1;
   const auto t0 = std::chrono::steady_clock::now();
   auto now_s = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  LcmBus bus(glint::testing::kTestLcmUrl);
+  // Every bus of the run, placed as glint-launch places the scenario's channels.
+  const std::string scenario_name(c.scenario);
+  LcmBus bus(glint::testing::launchedBuses(3, scenario_name == "devices"   ? ""
+                                              : scenario_name == "mavlink" ? "UWB_RANGE=sim"
+                                                                           : glint::testing::kDirectSimPlacement));
   const std::string out(c.output);
   const std::string channel = out == "UWB_RANGE" ? out : out + "_1";
   if (out == "REL_POSE")
@@ -127,7 +131,7 @@ INSTANTIATE_TEST_SUITE_P(EveryKind, HungProcess,
 TEST_F(InNamespace, NoProcessIsTakenForHungUnderAnElevenThousandPerSecondFlood) {
   const std::string dir = ::testing::TempDir() + "/glint_hang_flood_" + std::to_string(getpid());
   fs::remove_all(dir);
-  LcmBus bus(glint::testing::kTestLcmUrl);
+  LcmBus bus(glint::testing::launchedBuses(3));  // the flood reaches every bus its readers listen on
   int64_t sim_utime = 0;
   bus.subscribe<glint::truth_t>("TRUTH", [&](const glint::truth_t& t, const std::string&) { sim_utime = t.utime; }, 1000);
   Child launch({glint::testing::binDir() + "/glint-launch", "--lcm-url", glint::testing::kTestLcmUrl, "--agents", "3",

@@ -67,9 +67,11 @@ std::string makeKeys(int aircraft) {
   return dir;
 }
 
-// A bus that signs as one identity with its key from the folder (what holding that key allows).
-std::unique_ptr<LcmBus> busAs(const std::string& dir, const std::string& identity) {
-  auto bus = std::make_unique<LcmBus>(glint::testing::kTestLcmUrl);
+// A bus that signs as one identity with its key from the folder (what holding that key allows),
+// on the given buses (a launched swarm's every bus; a lone process's one).
+std::unique_ptr<LcmBus> busAs(const std::string& dir, const std::string& identity,
+                              const glint::runtime::BusUrls& urls = glint::testing::launchedBuses(3)) {
+  auto bus = std::make_unique<LcmBus>(urls);
   auto permissions = std::make_shared<const Permissions>(Permissions::fromFile(dir + "/permissions.yaml"));
   auto key = std::make_unique<IdentityKey>(
       IdentityKey::fromFile(dir + "/keys/" + glint::runtime::identityKeyFileName(identity)));
@@ -234,7 +236,7 @@ TEST_F(InNamespace, AFloodOfForgedSignaturesDoesNotStarveAController) {
   Child controller({glint::testing::binDir() + "/glint-controller", "--id", "0", "--leader", "--lcm-url",
                     glint::testing::kTestLcmUrl, "--identities", keys},
                    scratch("controller.log"));
-  auto sim = busAs(keys, "glint-sim");
+  auto sim = busAs(keys, "glint-sim", glint::runtime::BusUrls{glint::testing::kTestLcmUrl, {}, "", {}});
   int64_t commands = 0;
   std::string detail;
   int beats = 0;

@@ -45,6 +45,7 @@ namespace {
 
 // The settings both runs share: the scenario's 5 aircraft, seed 7, a shortened run for CI.
 const std::vector<std::string> kRun{"--seed", "7", "--duration", "60", "--speed", "2"};
+constexpr double kRunSeconds = 60.0;  // kRun's simulated seconds: traffic per second of flight
 const char* kLanUrl = "udpm://239.255.76.67:7667?ttl=1&recv_buf_size=4194304";
 
 std::string shell(const std::string& cmd, int* status = nullptr) {
@@ -170,7 +171,10 @@ class Lan : public InNamespace {
       std::istringstream fields(line.substr(colon + 1));
       uint64_t v[16] = {};
       for (auto& x : v) fields >> x;
-      return std::string(which) == "rx_packets" ? v[1] : v[9];  // receive: bytes packets ...; transmit from field 8
+      // receive: bytes packets ...; transmit from field 8. The bridge's port receives what its
+      // host sends.
+      const std::string w = which;
+      return w == "rx_packets" ? v[1] : w == "tx_packets" ? v[9] : w == "rx_bytes" ? v[0] : v[8];
     }
     return 0;
   }
@@ -183,6 +187,7 @@ class Lan : public InNamespace {
   // but the test LAN exists.
   void checkRecordingAndIsolation(const std::string& base, uint64_t tx_before, const std::vector<const char*>& channels);
 
+  std::map<std::string, std::pair<uint64_t, uint64_t>> bytes_before_;  // per bridge port: rx, tx bytes
   std::string tag_, log_;
   std::string bin_[3];
   std::string scenario_ = "formation-converge";
@@ -195,10 +200,13 @@ class Lan : public InNamespace {
 void Lan::runPair(const std::string& dir, Figures* ref, Figures* lan) {
   std::string error;
   fs::create_directories(dir);
+  for (const char* port : {"lan-b", "lan-c"}) bytes_before_[port] = {counter(port, "rx_bytes"), counter(port, "tx_bytes")};
   // B and C first (they wait for the simulator), then A, which waits for all 15 processes'
   // heartbeats before its simulator starts; the reference in the fourth namespace (lo, ttl=0).
-  auto b = launchOn("b", 1, {"--aircraft", "1,2", "--no-sim", "--no-record"}, dir + "/host-b");
-  auto c = launchOn("c", 2, {"--aircraft", "3,4", "--no-sim", "--no-record"}, dir + "/host-c");
+  // B and C record their aircraft's onboard buses (their share of the run: nothing else hears
+  // them); A the swarm bus, the simulator's and its own aircraft's.
+  auto b = launchOn("b", 1, {"--aircraft", "1,2", "--no-sim"}, dir + "/host-b");
+  auto c = launchOn("c", 2, {"--aircraft", "3,4", "--no-sim"}, dir + "/host-c");
   auto a = launchOn("a", 0, {"--aircraft", "0"}, dir + "/host-a");
   auto one = launchOn("ref", 0, {}, dir + "/one-host", glint::testing::kTestLcmUrl);
   ASSERT_EQ(one->waitExit(120000ms), 0) << one->output();
@@ -211,7 +219,19 @@ void Lan::runPair(const std::string& dir, Figures* ref, Figures* lan) {
   const std::string all = std::to_string(processes_);
   EXPECT_NE(a->output().find(all + " of the swarm's " + all + " heartbeats before the simulator"), std::string::npos)
       << a->output();
-  *lan = evaluate(bin_[0], dir + "/host-a", &error);
+  // The run as one log: host A's recording joined with B's and C's onboard ones.
+  fs::create_directories(dir + "/lan");
+  fs::copy_file(dir + "/host-a/buses.json", dir + "/lan/buses.json", fs::copy_options::overwrite_existing);
+  Child join({bin_[0] + "/glint-log-join", "--out", dir + "/lan/swarm.lcmlog", dir + "/host-a/swarm.lcmlog",
+              dir + "/host-b/swarm.lcmlog", dir + "/host-c/swarm.lcmlog"},
+             dir + "/join.log");
+  ASSERT_EQ(join.waitExit(60000ms), 0) << join.output();
+  *lan = evaluate(bin_[0], dir + "/lan", &error);
+  // What crossed the LAN: every byte B's and C's ports sent and received, per second of the run.
+  for (const char* port : {"lan-b", "lan-c"})
+    std::printf("%s: %.1f kB/s out, %.1f kB/s in over the LAN for its 2 aircraft\n", port,
+                (counter(port, "rx_bytes") - bytes_before_[port].first) / 1e3 / kRunSeconds,
+                (counter(port, "tx_bytes") - bytes_before_[port].second) / 1e3 / kRunSeconds);
   ASSERT_TRUE(error.empty()) << error;
   std::printf("one host (ttl=0): convergence %.2f s, relative error after %.3f m, formation error after %.3f m\n",
               ref->convergence_s, ref->relative_after_m, ref->formation_after_m);
@@ -274,13 +294,21 @@ std::string Lan::compareWithOneHost(const std::string& base) {
 }
 
 void Lan::checkRecordingAndIsolation(const std::string& base, uint64_t tx_before, const std::vector<const char*>& wanted) {
-  // Host A's recorder heard every host: every aircraft's poses and every process's heartbeat.
-  const auto channels = channelsIn(base + "/1/host-a/swarm.lcmlog");
+  // The joined recording holds every host's traffic: every aircraft's poses and every process's
+  // heartbeat. Host A's alone holds the swarm bus of all (their states, pose summaries and
+  // heartbeats) but not B's and C's aircraft's full poses: their onboard buses never left them.
+  const auto channels = channelsIn(base + "/1/lan/swarm.lcmlog");
+  const auto ground = channelsIn(base + "/1/host-a/swarm.lcmlog");
   for (int id = 0; id < 5; ++id) {
     for (const char* ch : wanted) {
       const std::string name = ch + std::to_string(id);
-      EXPECT_GT(channels.count(name) ? channels.at(name) : 0, 10) << name << " missing from host A's recording";
+      EXPECT_GT(channels.count(name) ? channels.at(name) : 0, 10) << name << " missing from the joined recording";
     }
+    for (const char* ch : {"AGENT_STATE_", "POSE_SUMMARY_", "STATUS_ESTIMATOR_"}) {
+      const std::string name = ch + std::to_string(id);
+      EXPECT_GT(ground.count(name) ? ground.at(name) : 0, 10) << name << " missing from host A's recording";
+    }
+    if (id > 0) EXPECT_EQ(ground.count("REL_POSE_" + std::to_string(id)), 0u) << "REL_POSE_" << id << " crossed the LAN";
   }
 
   // The traffic went over the test LAN: every host's bridge port carried thousands of packets.

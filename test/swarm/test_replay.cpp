@@ -173,12 +173,13 @@ TEST_F(Replay, TwoOfflineReplaysAreByteIdentical) {
   const auto recorded = posesIn(run().log, &in_channels);
   const auto replayed = posesIn(r1, &out_channels);
   for (const auto& [channel, count] : in_channels) {
-    if (channel.rfind("REL_POSE_", 0) == 0) continue;
+    if (channel.rfind("REL_POSE_", 0) == 0 || channel.rfind("POSE_SUMMARY_", 0) == 0) continue;  // replaced
     EXPECT_EQ(out_channels[channel], count) << channel << " not copied one to one";
   }
   for (int i = 0; i < 3; ++i) {  // one REL_POSE_<i> per own AGENT_STATE_<i>
     const std::string id = std::to_string(i);
     EXPECT_EQ(out_channels["REL_POSE_" + id], in_channels["AGENT_STATE_" + id]) << "observer " << i;
+    EXPECT_EQ(out_channels["POSE_SUMMARY_" + id], in_channels["POSE_SUMMARY_" + id]) << "observer " << i;  // 2 Hz of message time
   }
   EXPECT_GT(replayed.size(), 400u);  // 3 observers x 2 neighbours x 10 Hz x ~8 s
 

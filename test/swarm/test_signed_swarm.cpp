@@ -72,7 +72,7 @@ SwarmRun launch(const std::string& name, const std::string& key, bool spoof) {
                                 "--agents", "3", "--duration", "10", "--speed", "2", "--seed", "5", "--out", run.dir};
   if (!key.empty()) argv.insert(argv.end(), {"--swarm-key", key});
   Child child(argv, ::testing::TempDir() + "/glint_signed_" + name + "_" + std::to_string(getpid()) + ".log");
-  LcmBus bus(glint::testing::kTestLcmUrl);  // no key: what any host on the LAN can do
+  LcmBus bus(glint::testing::launchedBuses(3));  // no key: what anyone on the aircraft's host can do
   int64_t sim_utime = 0;
   bus.subscribe<glint::truth_t>("TRUTH", [&](const glint::truth_t& t, const std::string&) { sim_utime = t.utime; }, 100);
   bus.subscribe<glint::status_t>("STATUS_.*", [&](const glint::status_t& s, const std::string& channel) {

@@ -91,7 +91,8 @@ std::string chromium(const std::string& args, const std::string& url, int hold_m
 // Times the test itself heard each message time on the bus (wall clock, ms).
 class BusClock {
  public:
-  BusClock() : bus_(kTestLcmUrl) {
+  // Every bus of a launched five-aircraft swarm (the view under test hears only the ground's).
+  BusClock() : bus_(glint::testing::launchedBuses(5)) {
     listen<glint::truth_t>("TRUTH");
     listen<glint::relative_poses_t>("REL_POSE_[0-9]+");
     listen<glint::formation_t>("FORMATION");
@@ -217,7 +218,11 @@ TEST_F(InNamespace, PageShowsALiveSwarmInChromium) {
   if (access(launch.c_str(), X_OK) != 0) GTEST_SKIP() << launch << " missing (build it, or set GLINT_BIN_DIR)";
   const std::string run_dir = ::testing::TempDir() + "/glint_view_run_" + std::to_string(getpid());
   BusClock clock;
-  Child view({viewBinary(), "--lcm-url", kTestLcmUrl, "--port", std::to_string(kPort)}, logPath("view_page"));
+  // A ground station's view: the swarm bus (states, the estimators' pose summaries, heartbeats)
+  // and the simulator's truth; no aircraft's onboard bus.
+  Child view({viewBinary(), "--lcm-url", kTestLcmUrl, "--sim-url", glint::runtime::simBusUrl(kTestLcmUrl), "--port",
+              std::to_string(kPort)},
+             logPath("view_page"));
   Child swarm({launch, "--scenario", "formation-converge", "--duration", "20", "--speed", "1", "--out", run_dir,
                "--lcm-url", kTestLcmUrl},
               logPath("view_launch"));

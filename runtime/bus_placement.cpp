@@ -1,0 +1,97 @@
+#include "runtime/bus_placement.hpp"
+
+#include <cctype>
+#include <sstream>
+#include <stdexcept>
+
+namespace glint::runtime {
+
+const char* toString(BusPlace place) {
+  switch (place) {
+    case BusPlace::kSwarm: return "swarm";
+    case BusPlace::kOnboard: return "onboard";
+    case BusPlace::kSim: return "sim";
+  }
+  return "swarm";
+}
+
+BusPlace parseBusPlace(const std::string& text) {
+  if (text == "swarm") return BusPlace::kSwarm;
+  if (text == "onboard") return BusPlace::kOnboard;
+  if (text == "sim") return BusPlace::kSim;
+  throw std::invalid_argument("unknown bus '" + text + "' (swarm, onboard or sim)");
+}
+
+BusPlacement::BusPlacement() {
+  for (const char* base : {"ODOM", "CMD_VEL", "BLOBS", "CAMERA", "REL_POSE", "UWB_RANGE"}) table_[base] = BusPlace::kOnboard;
+  table_["TRUTH"] = BusPlace::kSim;
+}
+
+std::string channelBase(const std::string& channel) {
+  const std::size_t underscore = channel.rfind('_');
+  if (underscore == std::string::npos || underscore + 1 == channel.size()) return channel;
+  for (std::size_t k = underscore + 1; k < channel.size(); ++k)
+    if (!std::isdigit(static_cast<unsigned char>(channel[k]))) return channel;
+  return channel.substr(0, underscore);
+}
+
+BusPlace BusPlacement::placeOfBase(const std::string& base) const {
+  const auto it = table_.find(base);
+  return it == table_.end() ? BusPlace::kSwarm : it->second;
+}
+
+BusPlace BusPlacement::placeOf(const std::string& channel) const { return placeOfBase(channelBase(channel)); }
+
+std::vector<BusPlace> BusPlacement::placesFor(const std::string& channel_regex) const {
+  // The literal head: up to the first character with a meaning in a regex.
+  std::string head;
+  for (const char c : channel_regex) {
+    if (std::string(".[]()*+?{}|^$\\").find(c) != std::string::npos) break;
+    head.push_back(c);
+  }
+  const bool whole = head.size() == channel_regex.size();
+  if (whole) return {placeOf(head)};
+  // "CMD_VEL_[0-9]+": the head ends at the id's underscore and names the base.
+  if (!head.empty() && head.back() == '_') {
+    const std::string base = head.substr(0, head.size() - 1);
+    if (table_.count(base)) return {table_.at(base)};
+  }
+  // Could the regex match a table entry's channels? Then it must listen wherever those live.
+  std::vector<BusPlace> places{BusPlace::kSwarm};
+  for (const auto& [base, place] : table_) {
+    if (base.rfind(head, 0) != 0 && (base + "_").rfind(head, 0) != 0) continue;
+    bool seen = false;
+    for (const BusPlace p : places) seen = seen || p == place;
+    if (!seen) places.push_back(place);
+  }
+  return places;
+}
+
+BusPlacement BusPlacement::parse(const std::string& overrides) {
+  BusPlacement placement;
+  std::stringstream items(overrides);
+  for (std::string item; std::getline(items, item, ',');) {
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw std::invalid_argument("bus placement item '" + item + "' is not BASE=swarm|onboard|sim");
+    const std::string base = item.substr(0, eq);
+    for (const char c : base)
+      if (!(std::isupper(static_cast<unsigned char>(c)) || std::isdigit(static_cast<unsigned char>(c)) || c == '_'))
+        throw std::invalid_argument("bus placement item '" + item + "': a channel base is A-Z, 0-9 and _");
+    placement.set(base, parseBusPlace(item.substr(eq + 1)));
+  }
+  return placement;
+}
+
+std::string BusPlacement::overrides() const {
+  const BusPlacement defaults;
+  std::string out;
+  for (const auto& [base, place] : table_) {
+    if (defaults.table_.count(base) && defaults.table_.at(base) == place) continue;
+    if (!defaults.table_.count(base) && place == BusPlace::kSwarm) continue;
+    out += (out.empty() ? "" : ",") + base + "=" + toString(place);
+  }
+  return out;
+}
+
+}  // namespace glint::runtime

@@ -1,0 +1,61 @@
+// Which bus a channel lives on (docs/buses.md). An aircraft's processes talk on up to three LCM
+// buses:
+//  - swarm: what crosses between aircraft and to the ground (agent states, the formation,
+//    heartbeats, the compact pose summaries); the only one on a LAN's radio;
+//  - onboard: one per aircraft, never leaves it (ttl=0): odometry, commands, blobs, images, the
+//    full relative poses, the radio's ranges;
+//  - sim: the simulator's world, where a simulated aircraft's hardware is the simulator (truth;
+//    and odometry, commands, ranges when the simulator drives an aircraft directly instead of
+//    through emulated devices).
+// One table (the swarm configuration's, `--bus-placement`) says which base name lives where; a
+// channel whose place a process has no bus for goes on the swarm bus, so a process given one URL
+// runs on one bus as before.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace glint::runtime {
+
+enum class BusPlace { kSwarm, kOnboard, kSim };
+
+const char* toString(BusPlace place);
+// "swarm" | "onboard" | "sim"; throws std::invalid_argument otherwise.
+BusPlace parseBusPlace(const std::string& text);
+
+class BusPlacement {
+ public:
+  // A real aircraft's: odometry, commands, blobs, images, relative poses and ranges onboard (its
+  // drivers publish them there), truth on the simulator's bus, everything else on the swarm bus.
+  BusPlacement();
+
+  // The base's place: "ODOM" -> kOnboard; a base not in the table -> kSwarm.
+  BusPlace placeOfBase(const std::string& base) const;
+  // A concrete channel's: "ODOM_3" -> placeOfBase("ODOM").
+  BusPlace placeOf(const std::string& channel) const;
+  // The places a subscription's (anchored) regex can hear: its literal head names the base
+  // ("CMD_VEL_[0-9]+" -> CMD_VEL's place); a head that could start several bases (".*", "") ->
+  // every place.
+  std::vector<BusPlace> placesFor(const std::string& channel_regex) const;
+
+  void set(const std::string& base, BusPlace place) { table_[base] = place; }
+  const std::map<std::string, BusPlace>& table() const { return table_; }
+
+  // "ODOM=sim,CMD_VEL=sim": entries over the default table. Base names are upper-case letters,
+  // digits and '_'; throws std::invalid_argument naming the bad item.
+  static BusPlacement parse(const std::string& overrides);
+  // The entries that differ from the default table, as parse() reads them ("" for none).
+  std::string overrides() const;
+
+  bool operator==(const BusPlacement& other) const { return table_ == other.table_; }
+
+ private:
+  std::map<std::string, BusPlace> table_;
+};
+
+// "ODOM_3" -> "ODOM", "STATUS_ESTIMATOR_3" -> "STATUS_ESTIMATOR", "TRUTH" -> "TRUTH": the name
+// without a trailing _<digits> (an aircraft or process id).
+std::string channelBase(const std::string& channel);
+
+}  // namespace glint::runtime
