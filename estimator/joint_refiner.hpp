@@ -42,11 +42,10 @@ struct JointRefinerParams {
   double robust_k_sigma = 3.0;    // Cauchy scale c = k·σ_d (NLOS outliers are +0.5..3 m)
   double bias_sigma_mps = 0.02;   // prior of each neighbour's relative odometry bias; ≤ 0: no bias unknowns
   int max_iterations = 5;
-  // Levenberg–Marquardt damping at the first iteration (× the diagonal). A hovering swarm's
-  // headings and odometry biases lie along a long narrow valley of the cost: at 1e-3 the few
-  // warm-started iterations per call crawled along it without reaching the optimum (a recorded
-  // five-aircraft formation-converge run: relative error after convergence 0.318 m, heading
-  // 12.2°, against 0.296 m and 11.5° at 1e-5).
+  // Levenberg–Marquardt damping at the first iteration (× the diagonal), small: a hovering
+  // swarm's headings and odometry biases lie along a long narrow valley of the cost, and with
+  // heavier damping the few warm-started iterations per call crawl along it without reaching the
+  // optimum (figures: docs/estimator-tuning.md).
   double initial_damping = 1e-5;
   double converged_step = 1e-3;   // max |Δx| (m, rad) of the last accepted step, or
   double converged_cost_decrease = 1e-6;  // its cost decrease relative to the cost

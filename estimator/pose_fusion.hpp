@@ -48,8 +48,8 @@
 // alone (their variances), not of the 3-D fusion. Over water the reflection's covariance is its
 // particle cloud stretched 200 times along the long axis (reflection_covariance.hpp): the
 // height-depth correlation that stretching makes is not reliable enough to move the height by
-// (the UWB's, from the range finders, is within 4-6 cm); the 3-D fusion moved the fused height
-// 6 % past the UWB's, the per-axis one keeps it within 2 % (reflection-water seeds 11-13).
+// (the UWB's, from the range finders, is within centimetres); the 3-D fusion moves the fused
+// height past the UWB's, the per-axis one keeps it close (figures: docs/estimator-tuning.md).
 // One source missing (no reflection in view / too old, UWB invalid or stale): the other passes
 // through unchanged; the result says which sources it used (FusionSources). Deterministic.
 #pragma once

@@ -2,9 +2,9 @@
 //
 // Why: the particle filter of reflection.hpp keeps a fraction of its particles redrawn from each
 // frame's cone intersection (sensor resetting; without it the cloud collapses along the line of
-// sight and drifts). That makes its range follow the frame's intersection almost frame by frame:
-// over calm water at 30-36 m its x error was 4.0 % of the range against 4.2 % for the per-frame
-// intersection alone (test_reflection_range). Its bearing is precise (a direct measurement each
+// sight and drifts). That makes its range follow the frame's intersection almost frame by frame,
+// hardly better than the per-frame intersection alone (test_reflection_range; figures:
+// docs/estimator-tuning.md). Its bearing is precise (a direct measurement each
 // frame), its depth is not: the cones meet at an angular gap of about 2 z_o / R, so an angular
 // error e of the reflected ray (a surface slope s tilts it by ~2 s, and slopes wander over
 // seconds) moves the range by R^2 / (2 z_o) * e. This filter smooths only the depth, with a
@@ -15,9 +15,9 @@
 // excess over pass_sigma_m is filtered: R_meas = max(0, sd^2 - pass_sigma^2). Below it (indoors,
 // a few metres out: sd a few cm to decimetres) the filter passes the range through unchanged, and
 // the gain falls continuously as the range grows (no switch, no jump). The variance is taken at
-// the measured range: on white noise that weighs short measurements more (-0.4 m at 33 m with
-// 1.5 m of noise); at the predicted range, or with the state in 1/R, the filter was unbiased there
-// but lost 0.04-0.15 m of x MAE on the slope-driven tracks of test_reflection_range.
+// the measured range: on white noise that weighs short measurements more (a bias short of the
+// truth); at the predicted range, or with the state in 1/R, the filter is unbiased there but less
+// accurate on the slope-driven tracks of test_reflection_range, which matter more.
 #pragma once
 
 #include <Eigen/Core>

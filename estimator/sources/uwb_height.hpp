@@ -1,7 +1,7 @@
 // The UWB pose's height variance from what the observer measures: the range-finder heights.
 // The pose's z (frame L_i, up) rests on the heights h_j - h_i the agents broadcast; a fixed floor
-// (it was 0.1 m) says nothing of how good it is at a given time, and was twice the error it had in
-// the scenario runs, so the fusion under-weighted the UWB height against the camera's.
+// says nothing of how good it is at a given time, and one large enough to be safe makes the
+// fusion under-weight the UWB height against the camera's (figures: docs/estimator-tuning.md).
 // Here, per neighbour, the pose's z is compared with the direct height difference at the pose's
 // time, d(t) = h_j(t) - h_i(t) (each agent's latest broadcast height at or before t, moved to t
 // along its vertical velocity). The mean of the squared residual r = z - d over the recent poses
