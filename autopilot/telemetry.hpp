@@ -1,7 +1,7 @@
 // An autopilot's telemetry as glint's odometry: one sample per LOCAL_POSITION_NED (or, when the
 // autopilot streams it, per ODOMETRY), with the latest ATTITUDE and the latest downward
 // DISTANCE_SENSOR (else −z of the local position), converted from NED/FRD to L_i/FLU
-// (autopilot/frames.hpp), stamped on the bus clock (autopilot/clock_mapper.hpp), every value
+// (autopilot/frames.hpp), stamped on the bus clock (sanity/clock_mapper.hpp), every value
 // checked against the physical bounds (sanity/bounds.hpp) before it is used. The live bridge and
 // glint-import's telemetry logs share it, so both publish the same ODOM_<i>.
 #pragma once
