@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "geometry/rotation.hpp"
 #include "sanity/bounds.hpp"
 
 namespace glint::autopilot {
@@ -12,7 +13,7 @@ namespace b = glint::sanity::bounds;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using geometry::kPi;
 
 bool finiteAll(std::initializer_list<double> values) {
   for (double v : values)

@@ -10,11 +10,12 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "geometry/rotation.hpp"
 namespace glint::sim {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using geometry::kPi;
 constexpr double kDegToRad = kPi / 180.0;
 
 // Error reporting that always names the source and the field, plus the line when known.

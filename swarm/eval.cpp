@@ -12,8 +12,7 @@ namespace glint::eval {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kRadToDeg = 180.0 / kPi;
+constexpr double kRadToDeg = 180.0 / geometry::kPi;
 
 bool finite(const AgentTruth& a) {
   return a.position_m.allFinite() && std::isfinite(a.yaw_rad) && std::isfinite(a.frame_yaw_rad);
