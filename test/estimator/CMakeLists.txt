@@ -1,5 +1,6 @@
 # Tests of the estimator room, one file per module: trilateration, the AML pose estimator and the
-# EKF baseline, the CSV tools, the fusion, SwarmEstimator's pieces (glint_estimator_tests); the reflection estimator and
+# EKF baseline, the CSV tools, the fusion, SwarmEstimator's pieces, the UWB covariance, the lever
+# arms, the NLOS accounting, the rejoin policy (glint_estimator_tests); the reflection estimator and
 # the marker-spacing baseline (test_reflection); the localizer's sources, the swarm estimator and
 # the joint refinement on simulated sensors (test_localizer).
 add_executable(glint_estimator_tests
@@ -11,8 +12,10 @@ add_executable(glint_estimator_tests
   test_pose_fusion.cpp test_covariance_checks.cpp test_uwb_height.cpp
   test_block_cholesky.cpp test_swarm_history.cpp
   test_velocity_history.cpp test_pairwise_bank.cpp test_joint_window.cpp test_heading_prior_book.cpp
-  test_joint_scheduler.cpp)
-target_link_libraries(glint_estimator_tests PRIVATE glint_estimator glint_localizer glint_test_support GTest::gtest_main)
+  test_joint_scheduler.cpp
+  test_uwb_covariance.cpp test_lever_arm.cpp test_robust_ranges.cpp test_rejoin_policy.cpp)
+target_link_libraries(glint_estimator_tests PRIVATE glint_estimator glint_localizer glint_estimator_node glint_test_support
+  GTest::gtest_main)
 target_compile_definitions(glint_estimator_tests PRIVATE
   GLINT_TRILATERATE_EXE="$<TARGET_FILE:glint-trilaterate>"
   GLINT_POSE_EXE="$<TARGET_FILE:glint-pose>")
