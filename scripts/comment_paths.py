@@ -3,7 +3,7 @@
 
 usage: comment_paths.py [ROOT]
 
-For every comment (// ... or # ...) of a tracked source file, every token that looks like a path
+For every comment (// ... or # ...) of a source file (tracked by git, or every one below ROOT), every token that looks like a path
 of this tree (room/file.ext, room/sub/file.ext, docs/x.md, ...) is looked up under ROOT (relative
 to ROOT, or to the commenting file's folder). A token that is neither is printed as
 "file:line: token"; the exit code is 1 when there is one. Placeholders (NAME.yaml, x.hpp) are
@@ -21,7 +21,12 @@ PATH = re.compile(r"(?<![\w./-])((?:[A-Za-z_][\w.-]*/)+[\w.-]+\.(?:cpp|hpp|h|py|
 
 def main():
     root = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else ".")
-    files = subprocess.run(["git", "-C", root, "ls-files"], capture_output=True, text=True, check=True).stdout.split()
+    listed = subprocess.run(["git", "-C", root, "ls-files"], capture_output=True, text=True)
+    if listed.returncode == 0:
+        files = listed.stdout.split()
+    else:  # not a checkout (a source archive): every file below ROOT but the build folders
+        files = [os.path.relpath(os.path.join(d, f), root) for d, subdirs, names in os.walk(root)
+                 for f in names if not os.path.relpath(d, root).split(os.sep)[0].startswith("build")]
     tops = {p.split("/", 1)[0] for p in files if "/" in p}
     missing = []
     for rel in files:

@@ -12,4 +12,7 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/function_lengths.py --max 120
                    agents estimator vision controller sim swarm runtime geometry importers autopilot uwb export view
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  # Every path a source comment names (room/file.ext) exists: comments follow moves.
+  add_test(NAME style.CommentPathsExist
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/comment_paths.py ${PROJECT_SOURCE_DIR})
 endif()
