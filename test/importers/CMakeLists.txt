@@ -16,7 +16,7 @@ endif()
 
 # MAVLink telemetry (tlog and raw) as the live bridge's ODOM_<i>.
 if(TARGET glint_import_mavlink)
-  add_executable(test_mavlink_import test_mavlink_import.cpp)
-  target_link_libraries(test_mavlink_import PRIVATE glint_import_mavlink GTest::gtest_main)
-  gtest_discover_tests(test_mavlink_import TEST_PREFIX "importers.")
+  add_executable(test_mavlink_log test_mavlink_log.cpp)
+  target_link_libraries(test_mavlink_log PRIVATE glint_import_mavlink GTest::gtest_main)
+  gtest_discover_tests(test_mavlink_log TEST_PREFIX "importers.")
 endif()
