@@ -19,9 +19,9 @@
 // valid, fresh (not stale) and settled — position spread sqrt(trace of its position covariance)
 // at most reacquire_max_sd_m — at every output for the last reacquire_hold_s. A fresh solve's
 // first poses rest on a fraction of a second of ranges and may sit metres off with a spread of
-// 5–10 m; once the joint refinement has the neighbour its spread drops below 2–3 m (on the
-// offline flights of test_rejoin the spread, not the time, decides: 4.8 s and 10.7 s, as long as
-// the UWB covariance's consistency checks keep it grown after the fresh poses' jumps). Until then the neighbour's UWB and fused poses are
+// 5–10 m; once the joint refinement has the neighbour its spread drops below 2–3 m. The spread,
+// not the time, decides, as long as the UWB covariance's consistency checks keep it grown after
+// the fresh poses' jumps (figures: docs/faults.md). Until then the neighbour's UWB and fused poses are
 // published valid = false with the numbers zeroed. No state outside this object changes in a run
 // where no broadcast gap exceeds the thresholds, so fault-free runs are
 // bit-identical with and without the policy.
