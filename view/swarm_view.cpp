@@ -100,6 +100,7 @@ double nominalRateHz(const std::string& channel) {
   if (base == "ODOM") return 50;
   if (base == "AGENT_STATE") return 10;
   if (base == "REL_POSE") return 10;
+  if (base == "POSE_SUMMARY") return 2;  // estimator/pose_summary.hpp
   if (base == "CMD_VEL") return 10;  // the controller runs on each estimate
   return 0;
 }

@@ -28,6 +28,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -153,6 +154,9 @@ class Lan : public InNamespace {
     std::vector<std::string> argv{"ip", "netns", "exec", ns(host), bin_[h] + "/glint-launch", "--lcm-url", url,
                                   "--insecure", "--out", dir, "--scenario", scenario_};
     argv.insert(argv.end(), kRun.begin(), kRun.end());
+    // GLINT_LAN_BUSES=one: every channel on one bus, as before the onboard buses (to compare
+    // what crosses the LAN).
+    if (const char* buses = std::getenv("GLINT_LAN_BUSES")) argv.insert(argv.end(), {"--buses", buses});
     // The emulated autopilots listen on host A's LAN address; the one-host run keeps 127.0.0.1.
     if (scenario_ == "mavlink" && host != "ref") argv.insert(argv.end(), {"--autopilot-address", "10.77.0.1"});
     argv.insert(argv.end(), args.begin(), args.end());
