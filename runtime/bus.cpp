@@ -91,6 +91,7 @@ LcmBus::LcmBus(const BusUrls& urls) : url_(urls.swarm), placement_(urls.placemen
   endpoints_.push_back(Endpoint{BusPlace::kSwarm, urls.swarm, openLcm(urls.swarm)});
   for (const auto& url : urls.onboard) endpoints_.push_back(Endpoint{BusPlace::kOnboard, url, openLcm(url)});
   if (!urls.sim.empty()) endpoints_.push_back(Endpoint{BusPlace::kSim, urls.sim, openLcm(urls.sim)});
+  for (const auto& [id, url] : urls.links) endpoints_.push_back(Endpoint{BusPlace::kLink, url, openLcm(url), id});
 }
 
 LcmBus::~LcmBus() {
@@ -98,8 +99,11 @@ LcmBus::~LcmBus() {
     for (auto& [lcm, s] : sub->lcm_subscriptions) lcm->unsubscribe(s);
 }
 
-std::vector<LcmBus::Endpoint*> LcmBus::endpointsFor(BusPlace place) {
+std::vector<LcmBus::Endpoint*> LcmBus::endpointsFor(BusPlace place, int id) {
   std::vector<Endpoint*> out;
+  if (place == BusPlace::kLink && id >= 0)
+    for (auto& e : endpoints_)
+      if (e.place == place && e.aircraft_id == id) return {&e};
   for (auto& e : endpoints_)
     if (e.place == place) out.push_back(&e);
   if (out.empty()) out.push_back(&endpoints_.front());  // no bus of its own here: the swarm bus
@@ -108,8 +112,11 @@ std::vector<LcmBus::Endpoint*> LcmBus::endpointsFor(BusPlace place) {
 
 void LcmBus::addSubscription(const std::string& channel_regex, std::unique_ptr<Subscription> sub, int queue_capacity) {
   std::vector<Endpoint*> targets;
+  // A regex that names one channel ("ODOM_3") listens on that aircraft's link only.
+  const bool literal = channel_regex.find_first_of(".[]()*+?{}|^$\\") == std::string::npos;
+  const int id = literal ? channelId(channel_regex) : -1;
   for (const BusPlace place : placement_.placesFor(channel_regex))
-    for (Endpoint* e : endpointsFor(place))
+    for (Endpoint* e : endpointsFor(place, id))
       if (std::find(targets.begin(), targets.end(), e) == targets.end()) targets.push_back(e);
   for (Endpoint* e : targets) {
     lcm::Subscription* s = e->lcm->subscribe(channel_regex, &Subscription::onRaw, sub.get());
@@ -140,7 +147,8 @@ void LcmBus::subscribeRecording(const std::string& channel_regex, RecordHandler 
 
 bool LcmBus::sendBytes(const std::string& channel, const void* data, uint32_t size) {
   bool sent = true;
-  for (Endpoint* e : endpointsFor(placement_.placeOf(channel))) sent = e->lcm->publish(channel, data, size) == 0 && sent;
+  for (Endpoint* e : endpointsFor(placement_.placeOf(channel), channelId(channel)))
+    sent = e->lcm->publish(channel, data, size) == 0 && sent;
   return sent;
 }
 

@@ -181,6 +181,9 @@ struct BusUrls {
   std::vector<std::string> onboard;
   std::string sim;  // empty: none
   BusPlacement placement;
+  // Per aircraft id, its link to the simulator: an aircraft's process its own, the simulator and
+  // a ground tool every one.
+  std::map<int, std::string> links = {};
 };
 
 // Live LCM: udpm:// or memq://, on one bus or several (BusUrls): a message is published on the
@@ -211,6 +214,7 @@ class LcmBus final : public Bus {
     BusPlace place;
     std::string url;
     std::unique_ptr<lcm::LCM> lcm;
+    int aircraft_id = -1;    // a link's aircraft
     bool listening = false;  // has a subscription: its socket is polled
   };
   struct Timer {
@@ -221,7 +225,8 @@ class LcmBus final : public Bus {
   void fireDueTimers();
   int millisecondsToNextTimer() const;
   void addSubscription(const std::string& channel_regex, std::unique_ptr<Subscription> sub, int queue_capacity);
-  std::vector<Endpoint*> endpointsFor(BusPlace place);
+  // The buses of a place (a link: aircraft id's when there is one for it); none here: the swarm's.
+  std::vector<Endpoint*> endpointsFor(BusPlace place, int id = -1);
   int spinEndpoints(int timeout_ms);
 
   std::string url_;

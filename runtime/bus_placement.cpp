@@ -11,6 +11,7 @@ const char* toString(BusPlace place) {
     case BusPlace::kSwarm: return "swarm";
     case BusPlace::kOnboard: return "onboard";
     case BusPlace::kSim: return "sim";
+    case BusPlace::kLink: return "link";
   }
   return "swarm";
 }
@@ -19,7 +20,8 @@ BusPlace parseBusPlace(const std::string& text) {
   if (text == "swarm") return BusPlace::kSwarm;
   if (text == "onboard") return BusPlace::kOnboard;
   if (text == "sim") return BusPlace::kSim;
-  throw std::invalid_argument("unknown bus '" + text + "' (swarm, onboard or sim)");
+  if (text == "link") return BusPlace::kLink;
+  throw std::invalid_argument("unknown bus '" + text + "' (swarm, onboard, sim or link)");
 }
 
 BusPlacement::BusPlacement() {
@@ -33,6 +35,12 @@ std::string channelBase(const std::string& channel) {
   for (std::size_t k = underscore + 1; k < channel.size(); ++k)
     if (!std::isdigit(static_cast<unsigned char>(channel[k]))) return channel;
   return channel.substr(0, underscore);
+}
+
+int channelId(const std::string& channel) {
+  const std::string base = channelBase(channel);
+  if (base.size() == channel.size() || channel.size() - base.size() > 5) return -1;
+  return std::stoi(channel.substr(base.size() + 1));
 }
 
 BusPlace BusPlacement::placeOfBase(const std::string& base) const {

@@ -4,9 +4,10 @@
 //    heartbeats, the compact pose summaries); the only one on a LAN's radio;
 //  - onboard: one per aircraft, never leaves it (ttl=0): odometry, commands, blobs, images, the
 //    full relative poses, the radio's ranges;
-//  - sim: the simulator's world, where a simulated aircraft's hardware is the simulator (truth;
-//    and odometry, commands, ranges when the simulator drives an aircraft directly instead of
-//    through emulated devices).
+//  - sim: the simulator's world (truth; the ranges when the simulator is the radios);
+//  - link: one per aircraft, the simulator standing in for that aircraft's autopilot (its
+//    odometry and commands when it drives the aircraft directly instead of through an emulated
+//    autopilot): each aircraft's processes hear only their own aircraft's.
 // One table (the swarm configuration's, `--bus-placement`) says which base name lives where; a
 // channel whose place a process has no bus for goes on the swarm bus, so a process given one URL
 // runs on one bus as before.
@@ -18,10 +19,10 @@
 
 namespace glint::runtime {
 
-enum class BusPlace { kSwarm, kOnboard, kSim };
+enum class BusPlace { kSwarm, kOnboard, kSim, kLink };
 
 const char* toString(BusPlace place);
-// "swarm" | "onboard" | "sim"; throws std::invalid_argument otherwise.
+// "swarm" | "onboard" | "sim" | "link"; throws std::invalid_argument otherwise.
 BusPlace parseBusPlace(const std::string& text);
 
 class BusPlacement {
@@ -57,5 +58,7 @@ class BusPlacement {
 // "ODOM_3" -> "ODOM", "STATUS_ESTIMATOR_3" -> "STATUS_ESTIMATOR", "TRUTH" -> "TRUTH": the name
 // without a trailing _<digits> (an aircraft or process id).
 std::string channelBase(const std::string& channel);
+// "ODOM_3" -> 3; -1 without a trailing _<digits>.
+int channelId(const std::string& channel);
 
 }  // namespace glint::runtime

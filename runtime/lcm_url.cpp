@@ -73,4 +73,9 @@ std::string onboardBusUrl(const std::string& swarm_url, int aircraft_id) {
   return withTtl(withPort(swarm_url, udpmPort(swarm_url) + 2 + aircraft_id), 0);
 }
 
+std::string linkBusUrl(const std::string& swarm_url, int aircraft_id) {
+  if (aircraft_id < 0) throw std::invalid_argument("a link belongs to an aircraft (id >= 0)");
+  return withPort(swarm_url, udpmPort(swarm_url) + 1026 + aircraft_id);
+}
+
 }  // namespace glint::runtime

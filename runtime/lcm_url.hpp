@@ -22,5 +22,8 @@ std::string withPort(const std::string& url, int port);
 // aircraft i's onboard bus on port + 2 + i, always ttl=0 (it never leaves the aircraft).
 std::string simBusUrl(const std::string& swarm_url);
 std::string onboardBusUrl(const std::string& swarm_url, int aircraft_id);
+// Aircraft i's link to the simulator on port + 1026 + i, the swarm's TTL (the simulator may be
+// on another host).
+std::string linkBusUrl(const std::string& swarm_url, int aircraft_id);
 
 }  // namespace glint::runtime

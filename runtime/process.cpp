@@ -64,7 +64,10 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
   app.add_option("--onboard-url", options.onboard_urls,
                  "this aircraft's onboard bus (odometry, commands, blobs, images, relative poses, ranges; "
                  "docs/buses.md); none: everything on --lcm-url");
-  app.add_option("--sim-url", options.sim_url, "the simulator's bus (truth; a directly simulated aircraft's sensors)");
+  app.add_option("--sim-url", options.sim_url, "the simulator's bus (truth; the simulated radios' ranges)");
+  app.add_option("--link-url", options.link_urls,
+                 "ID=URL: aircraft ID's link to the simulator (its odometry and commands when the simulator drives it "
+                 "directly); an aircraft's process its own, the simulator every one");
   app.add_option("--bus-placement", options.bus_placement,
                  "which bus a channel base lives on, over the default table, e.g. ODOM=sim,CMD_VEL=sim")
       ->check([](const std::string& text) {
@@ -95,8 +98,17 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
 }
 
 BusUrls busUrls(const ProcessOptions& options) {
-  return BusUrls{resolveLcmUrl(options.lcm_url), options.onboard_urls, options.sim_url,
-                 BusPlacement::parse(options.bus_placement)};
+  BusUrls urls{resolveLcmUrl(options.lcm_url), options.onboard_urls, options.sim_url,
+               BusPlacement::parse(options.bus_placement)};
+  for (const auto& item : options.link_urls) {
+    const std::size_t eq = item.find('=');
+    const std::string id = eq == std::string::npos ? "" : item.substr(0, eq);
+    if (id.empty() || id.size() > 4 || id.find_first_not_of("0123456789") != std::string::npos ||
+        std::stoi(id) > kMaxAgentId)
+      throw std::invalid_argument("--link-url " + item + ": not ID=URL with an aircraft id 0.." + std::to_string(kMaxAgentId));
+    urls.links[std::stoi(id)] = item.substr(eq + 1);
+  }
+  return urls;
 }
 
 std::string channel(const std::string& base, int id) { return base + "_" + std::to_string(id); }
@@ -147,13 +159,14 @@ Process::Process(std::string name, const ProcessOptions& options)
   const IdentityFiles identity = identityFiles(options_, tag);
   std::vector<std::string> all{url, urls.sim};
   all.insert(all.end(), urls.onboard.begin(), urls.onboard.end());
+  for (const auto& [id, link] : urls.links) all.push_back(link);
   for (const auto& u : all)
     if (options_.swarm_key_path.empty() && !identity.any() && !options_.insecure && u.rfind("udpm://", 0) == 0 &&
         udpmTtl(u) >= 1)
       throw std::runtime_error("unsigned messages on a LAN (ttl >= 1 in " + u +
                                "): give --swarm-key FILE or --identities DIR, or --insecure to run without them");
   // A log is one bus (a recording holds every bus's channels); live, the buses the options name.
-  const bool several = !urls.onboard.empty() || !urls.sim.empty();
+  const bool several = !urls.onboard.empty() || !urls.sim.empty() || !urls.links.empty();
   bus_ = several && url.rfind("file://", 0) != 0 ? std::make_unique<LcmBus>(urls) : openBus(url);
   // Live: the counter starts at the wall clock's microseconds, so a restarted process goes on
   // above its last message; on a log it counts from 1, so a replay is the same every time.

@@ -31,6 +31,7 @@ struct ProcessOptions {
   // The other buses (runtime/bus_placement.hpp); none given: one bus, the swarm's, for everything.
   std::vector<std::string> onboard_urls;  // an aircraft's process: its own; a ground tool: several
   std::string sim_url;
+  std::vector<std::string> link_urls;  // "ID=URL": aircraft ID's link to the simulator
   std::string bus_placement;     // --bus-placement overrides of the default table
   int id = -1;                   // agent id; -1 for swarm-wide processes
   std::string log_level = "info";

@@ -98,6 +98,8 @@ def main():
         port_bus[port(buses["sim"])] = "sim"
         for aid, url in buses.get("onboard", {}).items():
             port_bus[port(url)] = "onboard_" + aid
+        for aid, url in buses.get("link", {}).items():
+            port_bus[port(url)] = "link_" + aid
     aircraft = args.aircraft or max(len(buses.get("onboard", {})), 1)
     per_bus = defaultdict(lambda: [0, 0])  # ip bytes, packets
     per_bus_channel = defaultdict(lambda: defaultdict(int))
@@ -126,7 +128,8 @@ def main():
     swarm = per_bus.get("swarm", [0, 0])[0] / span
     out["swarm_bytes_per_s"] = swarm
     out["swarm_bytes_per_s_per_aircraft"] = swarm / aircraft
-    out["sim_bytes_per_s"] = per_bus.get("sim", [0, 0])[0] / span
+    links = sum(v[0] for b, v in per_bus.items() if b.startswith("link_"))
+    out["sim_bytes_per_s"] = (per_bus.get("sim", [0, 0])[0] + links) / span
     out["onboard_bytes_per_s_mean"] = sum(v[0] for v in onboard.values()) / span / max(len(onboard), 1) if onboard else 0.0
     out["onboard_bytes_per_s_max"] = max((v[0] for v in onboard.values()), default=0) / span
     print("on the wire over %.1f s (IP bytes, %d aircraft):" % (span, aircraft))
@@ -134,7 +137,8 @@ def main():
     for c, v in sorted(per_bus_channel.get("swarm", {}).items(), key=lambda kv: -kv[1]):
         print("      %-20s %8.2f kB/s" % (c, v / span / 1e3))
     if "sim" in per_bus:
-        print("  sim bus     %9.1f kB/s (the simulator's world: absent on a real aircraft)" % (out["sim_bytes_per_s"] / 1e3))
+        print("  sim bus     %9.1f kB/s with the aircraft's links to it (the simulator's world: absent on a real aircraft)"
+              % (out["sim_bytes_per_s"] / 1e3))
     if onboard:
         print("  onboard bus %9.1f kB/s mean per aircraft, %.1f kB/s the largest" %
               (out["onboard_bytes_per_s_mean"] / 1e3, out["onboard_bytes_per_s_max"] / 1e3))

@@ -170,8 +170,8 @@ void absoluteIdentities(glint::runtime::ProcessOptions& options) {
 }
 
 // The swarm's buses (docs/buses.md): with --buses split on udpm, the swarm bus (the URL), the
-// simulator's on the next port (the URL's TTL: it reaches the aircraft of other hosts) and each
-// aircraft's onboard bus (ttl=0); otherwise the URL alone.
+// simulator's on the next port and each aircraft's link to it (the URL's TTL: they reach the
+// aircraft of other hosts), each aircraft's onboard bus (ttl=0); otherwise the URL alone.
 struct SwarmBuses {
   bool split = false;
   std::string swarm, sim, placement;  // placement: --bus-placement's overrides
@@ -184,13 +184,24 @@ struct SwarmBuses {
       if (place == glint::runtime::BusPlace::kOnboard) bases += (bases.empty() ? "" : "|") + base;
     return "(" + bases + ")(_[0-9]+)?";
   }
-  // A child's bus arguments after its --lcm-url: an aircraft's process (id >= 0) its onboard bus,
-  // the simulator (id -1, no ground_ids) none, a ground tool every onboard bus in ground_ids.
-  std::vector<std::string> args(int id, const std::set<int>& ground_ids = {}) const {
+  // The simulator's host hears every aircraft's link (the simulator is on all of them): its
+  // recorder keeps them all; another host only its own aircraft's.
+  std::set<int> simHostLinks(const LaunchOptions& opt) const { return opt.no_sim ? std::set<int>{} : all_ids; }
+  std::set<int> all_ids;
+  std::string link(int id) const { return std::to_string(id) + "=" + glint::runtime::linkBusUrl(swarm, id); }
+  // A child's bus arguments after its --lcm-url: an aircraft's process (id >= 0) its onboard bus
+  // and its link, the simulator (id -1, link_ids: every aircraft) the links, a ground tool every
+  // onboard bus and link in ground_ids.
+  std::vector<std::string> args(int id, const std::set<int>& ground_ids = {}, const std::set<int>& link_ids = {}) const {
     if (!split) return {};
     std::vector<std::string> out{"--sim-url", sim};
-    if (id >= 0) out.insert(out.end(), {"--onboard-url", onboard(id)});
-    for (const int g : ground_ids) out.insert(out.end(), {"--onboard-url", onboard(g)});
+    if (id >= 0) out.insert(out.end(), {"--onboard-url", onboard(id), "--link-url", link(id)});
+    std::set<int> links = link_ids;
+    for (const int g : ground_ids) {
+      out.insert(out.end(), {"--onboard-url", onboard(g)});
+      links.insert(g);
+    }
+    for (const int l : links) out.insert(out.end(), {"--link-url", link(l)});
     if (!placement.empty()) out.insert(out.end(), {"--bus-placement", placement});
     return out;
   }
@@ -200,6 +211,7 @@ struct SwarmBuses {
     if (split) {
       j["sim"] = sim;
       for (const int id : ids) j["onboard"][std::to_string(id)] = onboard(id);
+      for (const int id : ids) j["link"][std::to_string(id)] = glint::runtime::linkBusUrl(swarm, id);
       j["placement"] = placement;
       nlohmann::json table = nlohmann::json::object();
       const auto parsed = glint::runtime::BusPlacement::parse(placement);
@@ -208,10 +220,15 @@ struct SwarmBuses {
     }
     std::ofstream(fs::path(out_dir) / "buses.json") << j.dump(2) << "\n";
   }
-  void apply(glint::runtime::ProcessOptions& options, const std::set<int>& ground_ids) const {
+  void apply(glint::runtime::ProcessOptions& options, const std::set<int>& ground_ids, const std::set<int>& link_ids) const {
     if (!split) return;
     options.sim_url = sim;
-    for (const int g : ground_ids) options.onboard_urls.push_back(onboard(g));
+    std::set<int> links = link_ids;
+    for (const int g : ground_ids) {
+      options.onboard_urls.push_back(onboard(g));
+      links.insert(g);
+    }
+    for (const int l : links) options.link_urls.push_back(link(l));
     options.bus_placement = placement;
   }
 };
@@ -222,8 +239,9 @@ SwarmBuses swarmBuses(const std::string& mode, const std::string& url, const gli
   b.split = mode == "split" && url.rfind("udpm://", 0) == 0;
   if (!b.split) return b;
   b.sim = glint::runtime::simBusUrl(url);
+  for (const auto& a : config.aircraft) b.all_ids.insert(a.id);
   b.placement = glint::swarm::busPlacement(config).overrides();
-  glint::runtime::onboardBusUrl(url, config.scenario.numAgents() - 1);  // every aircraft's port exists (throws)
+  glint::runtime::linkBusUrl(url, config.scenario.numAgents() - 1);  // every aircraft's ports exist (throws)
   return b;
 }
 
@@ -311,7 +329,9 @@ class Launcher {
     }
     std::vector<std::string> sim{bin_dir_ + "/glint-sim"};
     for (auto& s : glint::swarm::simArgs(config_, opt_.speed, run_dir)) sim.push_back(s);
-    start(glint::swarm::kSimProcessName, withBus(sim, -1, url_, opt_.process, buses_.args(-1)));
+    std::set<int> every;
+    for (const auto& a : config_.aircraft) every.insert(a.id);
+    start(glint::swarm::kSimProcessName, withBus(sim, -1, url_, opt_.process, buses_.args(-1, {}, every)));
   }
 
   // With the scenario's uwb device: once the simulator named every radio's terminal
@@ -589,7 +609,7 @@ std::unique_ptr<ChildProcess> startRecorder(const LaunchOptions& opt, const std:
   // The bus options as every child gets them (the key signs its own heartbeat).
   auto argv = withBus({bin_dir + "/glint-record", "--out", log_path, "--summary",
                              (fs::path(opt.out_dir) / "recorder.json").string()},
-                            -1, url, opt.process, buses.args(-1, opt.local_ids));
+                            -1, url, opt.process, buses.args(-1, opt.local_ids, buses.simHostLinks(opt)));
   // A host without the simulator (another host's aircraft and ground station beside): its share
   // of the run is what only it hears, its aircraft's onboard buses; glint-log-join joins them.
   if (buses.split && opt.no_sim) argv.insert(argv.end(), {"--channels", buses.onboardChannels()});
@@ -663,7 +683,7 @@ int main(int argc, char** argv) {
     if (opt.buses == "split" && opt.recorder == "lcm-logger")
       throw std::runtime_error("--recorder lcm-logger records one bus: give --buses one with it");
     buses = swarmBuses(opt.buses, url, config);
-    buses.apply(opt.process, opt.local_ids);  // the launcher hears what the recorder records
+    buses.apply(opt.process, opt.local_ids, buses.simHostLinks(opt));  // the launcher hears what the recorder records
     self = std::make_unique<glint::runtime::Process>("glint-launch", opt.process);
   } catch (const std::exception& e) {
     std::cerr << "glint-launch: error: " << e.what() << "\n";

@@ -111,8 +111,8 @@ std::vector<std::string> bridgeArgs(const SwarmConfig& config, int id) {
 runtime::BusPlacement busPlacement(const SwarmConfig& config) {
   runtime::BusPlacement placement;
   if (!config.scenario.autopilot.enabled) {
-    placement.set("ODOM", runtime::BusPlace::kSim);
-    placement.set("CMD_VEL", runtime::BusPlace::kSim);
+    placement.set("ODOM", runtime::BusPlace::kLink);
+    placement.set("CMD_VEL", runtime::BusPlace::kLink);
   }
   if (!usesLinkTrack(config)) placement.set("UWB_RANGE", runtime::BusPlace::kSim);
   return placement;

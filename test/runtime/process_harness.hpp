@@ -29,16 +29,19 @@ namespace glint::testing {
 inline constexpr const char* kTestLcmUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
 
 // The placement glint-launch gives a scenario whose simulator drives the aircraft directly (no
-// emulated autopilot or radio; swarm::busPlacement): odometry, commands and ranges on the
-// simulator's bus.
-inline constexpr const char* kDirectSimPlacement = "CMD_VEL=sim,ODOM=sim,UWB_RANGE=sim";
+// emulated autopilot or radio; swarm::busPlacement): odometry and commands on each aircraft's
+// link, ranges on the simulator's bus.
+inline constexpr const char* kDirectSimPlacement = "CMD_VEL=link,ODOM=link,UWB_RANGE=sim";
 
 // Every bus glint-launch --buses split gives a swarm of `aircraft` on kTestLcmUrl (docs/buses.md),
 // for a test process that must reach them all from the aircraft's host: a probe, an attacker.
 inline glint::runtime::BusUrls launchedBuses(int aircraft, const std::string& placement = kDirectSimPlacement) {
   glint::runtime::BusUrls urls{kTestLcmUrl, {}, glint::runtime::simBusUrl(kTestLcmUrl),
                                glint::runtime::BusPlacement::parse(placement)};
-  for (int id = 0; id < aircraft; ++id) urls.onboard.push_back(glint::runtime::onboardBusUrl(kTestLcmUrl, id));
+  for (int id = 0; id < aircraft; ++id) {
+    urls.onboard.push_back(glint::runtime::onboardBusUrl(kTestLcmUrl, id));
+    urls.links[id] = glint::runtime::linkBusUrl(kTestLcmUrl, id);
+  }
   return urls;
 }
 // The buses of a run glint-launch is starting in run_dir, from its buses.json (written before any
@@ -58,6 +61,8 @@ inline glint::runtime::BusUrls busesOfRun(const std::string& run_dir) {
   urls.sim = j.value("sim", std::string());
   if (j.contains("onboard") && j["onboard"].is_object())
     for (const auto& [id, url] : j["onboard"].items()) urls.onboard.push_back(url.get<std::string>());
+  if (j.contains("link") && j["link"].is_object())
+    for (const auto& [id, url] : j["link"].items()) urls.links[std::stoi(id)] = url.get<std::string>();
   urls.placement = glint::runtime::BusPlacement::parse(j.value("placement", std::string()));
   return urls;
 }
@@ -65,7 +70,9 @@ inline glint::runtime::BusUrls busesOfRun(const std::string& run_dir) {
 // The same as a ground tool's command-line options (after --lcm-url kTestLcmUrl).
 inline std::vector<std::string> launchedBusArgs(int aircraft, const std::string& placement = kDirectSimPlacement) {
   std::vector<std::string> args{"--sim-url", glint::runtime::simBusUrl(kTestLcmUrl), "--bus-placement", placement};
-  for (int id = 0; id < aircraft; ++id) args.insert(args.end(), {"--onboard-url", glint::runtime::onboardBusUrl(kTestLcmUrl, id)});
+  for (int id = 0; id < aircraft; ++id)
+    args.insert(args.end(), {"--onboard-url", glint::runtime::onboardBusUrl(kTestLcmUrl, id), "--link-url",
+                             std::to_string(id) + "=" + glint::runtime::linkBusUrl(kTestLcmUrl, id)});
   return args;
 }
 

@@ -84,3 +84,24 @@ TEST(LcmBusRouting, EachMessageArrivesOnceOnItsBus) {
   EXPECT_EQ(status, 1);
   EXPECT_EQ(all, 2);  // the recorder listens on all three buses and hears each message once
 }
+
+TEST(BusPlacement, LinksCarryOneAircraftsChannels) {
+  const BusPlacement p = BusPlacement::parse("ODOM=link,CMD_VEL=link");
+  EXPECT_EQ(p.placeOf("ODOM_3"), BusPlace::kLink);
+  EXPECT_EQ(glint::runtime::channelId("ODOM_3"), 3);
+  EXPECT_EQ(glint::runtime::channelId("UWB_RANGE"), -1);
+  EXPECT_EQ(glint::runtime::channelId("STATUS_SIM_ALL"), -1);
+  EXPECT_EQ(glint::runtime::linkBusUrl("udpm://239.255.76.67:7667?ttl=1", 4), "udpm://239.255.76.67:8697?ttl=1");
+  // The simulator's links: ODOM_3 goes out on aircraft 3's only, and comes back once.
+  glint::runtime::BusUrls urls{"memq://", {}, "memq://", p, {{2, "memq://"}, {3, "memq://"}}};
+  glint::runtime::LcmBus bus(urls);
+  int odom3 = 0, all_odom = 0;
+  bus.subscribe<glint::odometry_t>("ODOM_3", [&](const glint::odometry_t&, const std::string&) { ++odom3; }, 10);
+  bus.subscribe<glint::odometry_t>("ODOM_[0-9]+", [&](const glint::odometry_t&, const std::string&) { ++all_odom; }, 10);
+  glint::odometry_t o{};
+  bus.publish("ODOM_3", o);
+  bus.publish("ODOM_2", o);
+  for (int k = 0; k < 10; ++k) bus.spinOnce(0);
+  EXPECT_EQ(odom3, 1);
+  EXPECT_EQ(all_odom, 2);
+}
