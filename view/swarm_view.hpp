@@ -176,8 +176,8 @@ struct Snapshot {
 };
 
 struct ViewParams {
-  double trail_s = 10.0, trail_step_s = 0.1;
-  double series_s = 60.0, series_step_s = 0.2;
+  double trail_s = 10.0, trail_step_s = 0.25;  // 41 points a trail: what a page redraws at 40 aircraft
+  double series_s = 60.0, series_step_s = 0.5;
   double silent_after_s = 1.0;   // an observer without estimates for longer is "silent"
   double rate_window_s = 2.0;
   double truth_history_s = 2.0;

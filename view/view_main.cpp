@@ -38,7 +38,7 @@ struct ServeOptions {
   std::string log_path;
   double speed = 1.0;
   bool paused = false;
-  double push_hz = 20.0;
+  double push_hz = 12.0;  // >= 10 updates a second; each costs a snapshot per page
 };
 
 void addServeOptions(CLI::App& app, ServeOptions& o) {

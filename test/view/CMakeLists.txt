@@ -6,6 +6,10 @@ add_executable(test_view_model test_swarm_view.cpp)
 target_link_libraries(test_view_model PRIVATE glint_view nlohmann_json::nlohmann_json GTest::gtest_main)
 gtest_discover_tests(test_view_model DISCOVERY_TIMEOUT 30)
 
+add_executable(test_view_inputs test_view_inputs.cpp)
+target_link_libraries(test_view_inputs PRIVATE glint_view_inputs GTest::gtest_main)
+gtest_discover_tests(test_view_inputs DISCOVERY_TIMEOUT 30)
+
 add_executable(test_view_http test_view_http.cpp)
 target_link_libraries(test_view_http PRIVATE glint_view_http GTest::gtest_main Threads::Threads)
 target_compile_definitions(test_view_http PRIVATE GLINT_VIEW_PAGE_DIR="${PROJECT_SOURCE_DIR}/view/page")

@@ -192,15 +192,15 @@ TEST(SwarmView, TrailsSeriesAndSilenceRunOnMessageTime) {
   }
   const Snapshot s = v.snapshot();
   ASSERT_EQ(s.aircraft.size(), 2u);
-  EXPECT_EQ(s.aircraft[0].trail_m.size(), 101u);  // 10 s at 0.1 s
+  EXPECT_EQ(s.aircraft[0].trail_m.size(), 41u);  // 10 s at 0.25 s
   EXPECT_NEAR(s.aircraft[0].trail_m.back()[0], 3.0, 1e-9);
   ASSERT_EQ(s.observers.size(), 1u);
   EXPECT_TRUE(s.observers[0].silent);
   EXPECT_NEAR(s.observers[0].age_s, 20.0, 1e-9);
   ASSERT_EQ(s.aircraft[0].lost.size(), 1u);
   EXPECT_EQ(s.aircraft[0].lost[0], "estimates silent");
-  // The series: 0.2 s steps over 30 s, the error while it spoke.
-  EXPECT_EQ(s.series.size(), 151u);
+  // The series: 0.5 s steps over 30 s, the error while it spoke.
+  EXPECT_EQ(s.series.size(), 61u);
   ASSERT_EQ(s.series[1].rel_error_m.count(0), 1u);  // [0]: the truth came before the first estimates
   EXPECT_NEAR(s.series[1].rel_error_m.at(0), 0.05, 1e-9);
   EXPECT_EQ(s.series.back().rel_error_m.count(0), 0u);
