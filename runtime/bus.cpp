@@ -113,7 +113,7 @@ std::vector<LcmBus::Endpoint*> LcmBus::endpointsFor(BusPlace place, int id) {
 void LcmBus::addSubscription(const std::string& channel_regex, std::unique_ptr<Subscription> sub, int queue_capacity) {
   std::vector<Endpoint*> targets;
   // A regex that names one channel ("ODOM_3") listens on that aircraft's link only.
-  const bool literal = channel_regex.find_first_of(".[]()*+?{}|^$\\") == std::string::npos;
+  const bool literal = literalHead(channel_regex).size() == channel_regex.size();
   const int id = literal ? channelId(channel_regex) : -1;
   for (const BusPlace place : placement_.placesFor(channel_regex))
     for (Endpoint* e : endpointsFor(place, id))

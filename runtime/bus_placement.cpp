@@ -43,6 +43,10 @@ int channelId(const std::string& channel) {
   return std::stoi(channel.substr(base.size() + 1));
 }
 
+std::string literalHead(const std::string& channel_regex) {
+  return channel_regex.substr(0, channel_regex.find_first_of(".[]()*+?{}|^$\\"));
+}
+
 BusPlace BusPlacement::placeOfBase(const std::string& base) const {
   const auto it = table_.find(base);
   return it == table_.end() ? BusPlace::kSwarm : it->second;
@@ -51,12 +55,7 @@ BusPlace BusPlacement::placeOfBase(const std::string& base) const {
 BusPlace BusPlacement::placeOf(const std::string& channel) const { return placeOfBase(channelBase(channel)); }
 
 std::vector<BusPlace> BusPlacement::placesFor(const std::string& channel_regex) const {
-  // The literal head: up to the first character with a meaning in a regex.
-  std::string head;
-  for (const char c : channel_regex) {
-    if (std::string(".[]()*+?{}|^$\\").find(c) != std::string::npos) break;
-    head.push_back(c);
-  }
+  const std::string head = literalHead(channel_regex);
   const bool whole = head.size() == channel_regex.size();
   if (whole) return {placeOf(head)};
   // "CMD_VEL_[0-9]+": the head ends at the id's underscore and names the base.

@@ -60,5 +60,8 @@ class BusPlacement {
 std::string channelBase(const std::string& channel);
 // "ODOM_3" -> 3; -1 without a trailing _<digits>.
 int channelId(const std::string& channel);
+// The literal head of a channel regex: up to its first character with a meaning in a regex
+// ("CMD_VEL_[0-9]+" -> "CMD_VEL_"; a plain channel name -> itself).
+std::string literalHead(const std::string& channel_regex);
 
 }  // namespace glint::runtime

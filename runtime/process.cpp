@@ -69,7 +69,7 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
                  "ID=URL: aircraft ID's link to the simulator (its odometry and commands when the simulator drives it "
                  "directly); an aircraft's process its own, the simulator every one");
   app.add_option("--bus-placement", options.bus_placement,
-                 "which bus a channel base lives on, over the default table, e.g. ODOM=sim,CMD_VEL=sim")
+                 "which bus a channel base lives on, over the default table, e.g. ODOM=link,CMD_VEL=link")
       ->check([](const std::string& text) {
         try {
           BusPlacement::parse(text);

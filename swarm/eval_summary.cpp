@@ -60,8 +60,8 @@ json perBusJson(const LogContents& log, const runtime::BusPlacement& placement, 
     const std::string bus = runtime::toString(placement.placeOf(channel));
     bus_bytes[bus] += bytes;
     kind_bytes[bus][runtime::channelBase(channel)] += bytes;
-    if (bus == std::string("onboard") && runtime::channelBase(channel) != channel)
-      onboard_bytes[channel.substr(runtime::channelBase(channel).size() + 1)] += bytes;
+    if (bus == std::string("onboard") && runtime::channelId(channel) >= 0)
+      onboard_bytes[std::to_string(runtime::channelId(channel))] += bytes;
   }
   json out = json::object();
   for (const auto& [bus, bytes] : bus_bytes) {

@@ -174,35 +174,44 @@ void absoluteIdentities(glint::runtime::ProcessOptions& options) {
 // aircraft of other hosts), each aircraft's onboard bus (ttl=0); otherwise the URL alone.
 struct SwarmBuses {
   bool split = false;
-  std::string swarm, sim, placement;  // placement: --bus-placement's overrides
+  std::string swarm, sim;
+  glint::runtime::BusPlacement placement;
+  std::set<int> all_ids;
   std::string onboard(int id) const { return glint::runtime::onboardBusUrl(swarm, id); }
+  std::string link(int id) const { return std::to_string(id) + "=" + glint::runtime::linkBusUrl(swarm, id); }
   // A regex of every channel on the onboard buses: "(BLOBS|CAMERA|REL_POSE)(_[0-9]+)?".
   std::string onboardChannels() const {
     std::string bases;
-    const auto parsed = glint::runtime::BusPlacement::parse(placement);
-    for (const auto& [base, place] : parsed.table())
+    for (const auto& [base, place] : placement.table())
       if (place == glint::runtime::BusPlace::kOnboard) bases += (bases.empty() ? "" : "|") + base;
     return "(" + bases + ")(_[0-9]+)?";
   }
   // The simulator's host hears every aircraft's link (the simulator is on all of them): its
   // recorder keeps them all; another host only its own aircraft's.
   std::set<int> simHostLinks(const LaunchOptions& opt) const { return opt.no_sim ? std::set<int>{} : all_ids; }
-  std::set<int> all_ids;
-  std::string link(int id) const { return std::to_string(id) + "=" + glint::runtime::linkBusUrl(swarm, id); }
-  // A child's bus arguments after its --lcm-url: an aircraft's process (id >= 0) its onboard bus
-  // and its link, the simulator (id -1, link_ids: every aircraft) the links, a ground tool every
-  // onboard bus and link in ground_ids.
+  // A child's buses besides its --lcm-url: an aircraft's process (id >= 0) its onboard bus and its
+  // link, the simulator (id -1, link_ids: every aircraft) the links, a ground tool every onboard
+  // bus and link in ground_ids (and the links in link_ids).
+  glint::runtime::ProcessOptions options(int id, const std::set<int>& ground_ids = {}, const std::set<int>& link_ids = {}) const {
+    glint::runtime::ProcessOptions o;
+    if (!split) return o;
+    o.sim_url = sim;
+    std::set<int> onboards = ground_ids, links = link_ids;
+    if (id >= 0) onboards.insert(id);
+    links.insert(onboards.begin(), onboards.end());
+    for (const int g : onboards) o.onboard_urls.push_back(onboard(g));
+    for (const int l : links) o.link_urls.push_back(link(l));
+    o.bus_placement = placement.overrides();
+    return o;
+  }
+  // The same as command-line arguments.
   std::vector<std::string> args(int id, const std::set<int>& ground_ids = {}, const std::set<int>& link_ids = {}) const {
     if (!split) return {};
-    std::vector<std::string> out{"--sim-url", sim};
-    if (id >= 0) out.insert(out.end(), {"--onboard-url", onboard(id), "--link-url", link(id)});
-    std::set<int> links = link_ids;
-    for (const int g : ground_ids) {
-      out.insert(out.end(), {"--onboard-url", onboard(g)});
-      links.insert(g);
-    }
-    for (const int l : links) out.insert(out.end(), {"--link-url", link(l)});
-    if (!placement.empty()) out.insert(out.end(), {"--bus-placement", placement});
+    const glint::runtime::ProcessOptions o = options(id, ground_ids, link_ids);
+    std::vector<std::string> out{"--sim-url", o.sim_url};
+    for (const auto& u : o.onboard_urls) out.insert(out.end(), {"--onboard-url", u});
+    for (const auto& l : o.link_urls) out.insert(out.end(), {"--link-url", l});
+    if (!o.bus_placement.empty()) out.insert(out.end(), {"--bus-placement", o.bus_placement});
     return out;
   }
   // RUN/buses.json: which bus carried what (glint-eval splits summary.json's traffic by it).
@@ -212,24 +221,21 @@ struct SwarmBuses {
       j["sim"] = sim;
       for (const int id : ids) j["onboard"][std::to_string(id)] = onboard(id);
       for (const int id : ids) j["link"][std::to_string(id)] = glint::runtime::linkBusUrl(swarm, id);
-      j["placement"] = placement;
+      j["placement"] = placement.overrides();
       nlohmann::json table = nlohmann::json::object();
-      const auto parsed = glint::runtime::BusPlacement::parse(placement);
-      for (const auto& [base, place] : parsed.table()) table[base] = glint::runtime::toString(place);
+      for (const auto& [base, place] : placement.table()) table[base] = glint::runtime::toString(place);
       j["table"] = table;
     }
     std::ofstream(fs::path(out_dir) / "buses.json") << j.dump(2) << "\n";
   }
-  void apply(glint::runtime::ProcessOptions& options, const std::set<int>& ground_ids, const std::set<int>& link_ids) const {
+  // The launcher's own buses: what its recorder records.
+  void apply(glint::runtime::ProcessOptions& into, const std::set<int>& ground_ids, const std::set<int>& link_ids) const {
     if (!split) return;
-    options.sim_url = sim;
-    std::set<int> links = link_ids;
-    for (const int g : ground_ids) {
-      options.onboard_urls.push_back(onboard(g));
-      links.insert(g);
-    }
-    for (const int l : links) options.link_urls.push_back(link(l));
-    options.bus_placement = placement;
+    const glint::runtime::ProcessOptions o = options(-1, ground_ids, link_ids);
+    into.sim_url = o.sim_url;
+    into.onboard_urls = o.onboard_urls;
+    into.link_urls = o.link_urls;
+    into.bus_placement = o.bus_placement;
   }
 };
 
@@ -240,7 +246,7 @@ SwarmBuses swarmBuses(const std::string& mode, const std::string& url, const gli
   if (!b.split) return b;
   b.sim = glint::runtime::simBusUrl(url);
   for (const auto& a : config.aircraft) b.all_ids.insert(a.id);
-  b.placement = glint::swarm::busPlacement(config).overrides();
+  b.placement = glint::swarm::busPlacement(config);
   glint::runtime::linkBusUrl(url, config.scenario.numAgents() - 1);  // every aircraft's ports exist (throws)
   return b;
 }

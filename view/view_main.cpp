@@ -63,8 +63,7 @@ void feed(glint::runtime::Bus& bus, view::SharedView& shared, const std::string&
   bus.subscribe<Msg>(regex, [&bus, &shared, f](const Msg& m, const std::string& channel) {
     In in;
     const char* why = "";
-    if constexpr (std::is_same_v<In, view::EstimatesInput> || std::is_same_v<In, view::StatusInput> ||
-                  std::is_same_v<Msg, glint::pose_summary_t>)
+    if constexpr (std::is_same_v<In, view::EstimatesInput> || std::is_same_v<In, view::StatusInput>)
       why = view::toInput(m, channel, &in);
     else
       why = view::toInput(m, &in);
