@@ -107,6 +107,7 @@ void AgentProcess::onOdometry(const odometry_t& odom, const std::string& channel
     bus_.publish(state_channel_, *state);
     ++states_published_;
   }
+  bus_.countDropped(builder_.takeRangesNotCarried());
 }
 
 void AgentProcess::onFrame(const CameraImage& frame) {

@@ -1,7 +1,8 @@
 // Builds the 10 Hz agent-state broadcast from the aircraft's odometry and the ranges it takes
 // part in, on message time: a broadcast is due whenever odometry time crosses the next period
 // boundary. Velocity is the mean over the period (what the receiver integrates). Message times
-// are checked for bounds and jumps before they get here (AgentProcess).
+// are checked for bounds and jumps before they get here (AgentProcess). Ranges go out compact
+// (sanity/carried_range.hpp); one the compact record cannot hold is dropped and counted.
 #pragma once
 
 #include <glint/agent_state_t.hpp>
@@ -9,10 +10,13 @@
 #include <glint/uwb_range_t.hpp>
 #include <glint/encoded_checks.hpp>
 
+#include "sanity/carried_range.hpp"
+
 #include <array>
 #include <cmath>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace glint::agents {
@@ -61,15 +65,20 @@ class AgentStateBuilder {
     msg.utime = last_odom_utime_;
     msg.sender_id = id_;
     for (int a = 0; a < 3; ++a)
-      msg.vel_mps[a] = integrated_s_ > 0 ? displacement_m_[a] / integrated_s_ : latest_.vel_mps[a];
-    msg.height_m = latest_.height_m;
-    msg.yaw_rad = latest_.yaw_rad;
-    msg.yaw_rate_radps = latest_.yaw_rate_radps;
-    msg.ranges = std::move(ranges_);
+      msg.vel_mps[a] = static_cast<float>(integrated_s_ > 0 ? displacement_m_[a] / integrated_s_ : latest_.vel_mps[a]);
+    msg.height_m = static_cast<float>(latest_.height_m);
+    msg.yaw_rad = static_cast<float>(latest_.yaw_rad);
+    msg.yaw_rate_radps = static_cast<float>(latest_.yaw_rate_radps);
+    msg.ranges.reserve(ranges_.size());
+    for (const uwb_range_t& r : ranges_) {
+      if (auto c = sanity::carry(r, msg.utime)) msg.ranges.push_back(*c);
+      else ++ranges_not_carried_;
+    }
     msg.num_ranges = static_cast<int32_t>(msg.ranges.size());
     for (size_t k = 0; k < tags_.size(); ++k) {
-      msg.tag_id.push_back(static_cast<int32_t>(k));
-      msg.tag_offset_m.push_back({tags_[k][0], tags_[k][1], tags_[k][2]});
+      msg.tag_id.push_back(static_cast<int16_t>(k));
+      msg.tag_offset_m.push_back({static_cast<float>(tags_[k][0]), static_cast<float>(tags_[k][1]),
+                                  static_cast<float>(tags_[k][2])});
     }
     msg.num_tags = static_cast<int32_t>(msg.tag_id.size());
     ranges_.clear();
@@ -88,6 +97,10 @@ class AgentStateBuilder {
     displacement_m_[0] = displacement_m_[1] = displacement_m_[2] = 0;
     integrated_s_ = 0;
   }
+  // Ranges dropped because the compact record could not hold them (measured over 10 s from the
+  // broadcast), since the last call.
+  int64_t takeRangesNotCarried() { return std::exchange(ranges_not_carried_, 0); }
+
   void restartRanges() {
     last_range_utime_ = -1;
     ranges_.clear();
@@ -100,6 +113,7 @@ class AgentStateBuilder {
   odometry_t latest_{};
   double displacement_m_[3] = {0, 0, 0};
   double integrated_s_ = 0;
+  int64_t ranges_not_carried_ = 0;
   std::vector<uwb_range_t> ranges_;
   std::vector<std::array<double, 3>> tags_;
 };

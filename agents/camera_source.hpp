@@ -11,11 +11,13 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -90,8 +92,12 @@ class OdometryHistory {
       if (o.utime <= t_us) o0 = &o;
       else if (!o1) o1 = &o;
     }
-    if (!o0 && o1) o0 = o1;
-    if (!o0 || std::abs(t_us - o0->utime) * 1e-6 > max_age_s_) return std::nullopt;
+    // Age from the nearer of the two samples around the exposure.
+    std::int64_t age_us = std::numeric_limits<std::int64_t>::max();
+    if (o0) age_us = t_us - o0->utime;
+    if (o1) age_us = std::min(age_us, o1->utime - t_us);
+    if (age_us * 1e-6 > max_age_s_) return std::nullopt;
+    if (!o0) o0 = o1;
     ExposureAttitude a{o0->height_m, o0->roll_rad, o0->pitch_rad};
     if (o1 && o1 != o0 && o1->utime > o0->utime) {
       const double v = static_cast<double>(t_us - o0->utime) / static_cast<double>(o1->utime - o0->utime);

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "sanity/bounds.hpp"
+#include "sanity/carried_range.hpp"
 
 namespace glint::estimator {
 
@@ -15,8 +16,10 @@ AgentStateSample toSample(const glint::agent_state_t& msg) {
   s.height_m = msg.height_m;
   s.yaw_rad = msg.yaw_rad;
   s.yaw_rate_radps = msg.yaw_rate_radps;
-  for (const auto& r : msg.ranges)
+  for (const auto& c : msg.ranges) {
+    const glint::uwb_range_t r = sanity::uncarry(c, msg.utime, msg.sender_id);
     s.ranges.push_back({r.utime, r.initiator_id, r.responder_id, r.range_m, r.initiator_tag, r.responder_tag});
+  }
   for (size_t k = 0; k < msg.tag_id.size() && k < msg.tag_offset_m.size(); ++k)
     s.tags_m[msg.tag_id[k]] = Eigen::Vector3d(msg.tag_offset_m[k][0], msg.tag_offset_m[k][1], msg.tag_offset_m[k][2]);
   return s;

@@ -28,6 +28,8 @@ image_t:
 status_t:
   process: 256
   detail: 4096
+  num_channels: 64      # channels one process publishes (a table beyond is cut, the rest summed in none)
+  channel: 64
 dataset_info_t:
   format: 64
   source: 4096

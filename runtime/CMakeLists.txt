@@ -14,6 +14,7 @@ add_library(glint_runtime STATIC
   bus.cpp
   bus_placement.cpp
   process.cpp
+  traffic_table.cpp
   multicast_route.cpp
   log_file.cpp
   log_bus.cpp

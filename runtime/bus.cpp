@@ -31,7 +31,12 @@ void Bus::publishBytes(const std::string& channel, const void* data, uint32_t si
     data = outbound_buffer_.data();
     size = static_cast<uint32_t>(outbound_buffer_.size());
   }
-  if (sendBytes(channel, data, size)) ++counters_.published;
+  if (!sendBytes(channel, data, size)) return;
+  ++counters_.published;
+  auto [it, first] = sent_per_channel_.try_emplace(channel);
+  if (first) it->second.place = sendPlace(channel);
+  ++it->second.messages;
+  it->second.bytes += size;
 }
 
 void Bus::reject(const std::string& channel, const std::string& reason) {
@@ -150,6 +155,10 @@ bool LcmBus::sendBytes(const std::string& channel, const void* data, uint32_t si
   for (Endpoint* e : endpointsFor(placement_.placeOf(channel), channelId(channel)))
     sent = e->lcm->publish(channel, data, size) == 0 && sent;
   return sent;
+}
+
+BusPlace LcmBus::sendPlace(const std::string& channel) {
+  return endpointsFor(placement_.placeOf(channel), channelId(channel)).front()->place;
 }
 
 void LcmBus::addTimer(std::chrono::milliseconds period, std::function<void()> callback) {

@@ -41,6 +41,13 @@ class BusError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// What a process sent on one channel, since it started.
+struct ChannelTraffic {
+  BusPlace place = BusPlace::kSwarm;  // the bus it went on (its place, or the swarm bus for want of one)
+  int64_t messages = 0;
+  int64_t bytes = 0;  // as handed to LCM: the encoded message and any signature
+};
+
 struct BusCounters {
   int64_t received = 0;        // decoded and handed to a handler
   int64_t published = 0;
@@ -147,12 +154,15 @@ class Bus {
   void countDropped(int64_t n = 1) { counters_.dropped += n; }
   const BusCounters& counters() const { return counters_; }
   const std::map<std::string, int64_t>& decodeErrorsPerChannel() const { return decode_errors_per_channel_; }
+  const std::map<std::string, ChannelTraffic>& sentPerChannel() const { return sent_per_channel_; }
 
  protected:
   Bus() = default;
   using RawHandler = std::function<void(const void* data, uint32_t size, const std::string& channel)>;
   virtual void subscribeBytes(const std::string& channel_regex, RawHandler handler, int queue_capacity) = 0;
   virtual bool sendBytes(const std::string& channel, const void* data, uint32_t size) = 0;
+  // The bus a channel's messages go on (one bus: the swarm's).
+  virtual BusPlace sendPlace(const std::string& /*channel*/) { return BusPlace::kSwarm; }
   bool stopRequested() const { return stop_requested_; }
   void logOnce(const std::string& key, const std::string& text);
 
@@ -165,6 +175,7 @@ class Bus {
 
   BusCounters counters_;
   std::map<std::string, int64_t> decode_errors_per_channel_;
+  std::map<std::string, ChannelTraffic> sent_per_channel_;
   std::unordered_set<std::string> logged_once_;
   std::vector<uint8_t> encode_buffer_, outbound_buffer_;
   OutboundFilter outbound_;
@@ -207,6 +218,7 @@ class LcmBus final : public Bus {
  protected:
   void subscribeBytes(const std::string& channel_regex, RawHandler handler, int queue_capacity) override;
   bool sendBytes(const std::string& channel, const void* data, uint32_t size) override;
+  BusPlace sendPlace(const std::string& channel) override;
 
  private:
   struct Subscription;

@@ -22,8 +22,9 @@ inline bool parseFinite(const std::string& text, double* value) {
   const char* begin = text.c_str();
   char* end = nullptr;
   *value = std::strtod(begin, &end);
-  while (end && *end == ' ') ++end;
-  return end != begin && end && *end == '\0' && std::isfinite(*value);
+  if (end == begin) return false;  // nothing converted (blank text too)
+  while (*end == ' ') ++end;
+  return *end == '\0' && std::isfinite(*value);
 }
 inline std::string number(double v) {
   std::ostringstream s;

@@ -43,7 +43,8 @@ std::pair<std::size_t, std::size_t> portSpan(const std::string& url) {
   const std::size_t host_end = url.find('?');
   const std::size_t end = host_end == std::string::npos ? url.size() : host_end;
   const std::size_t colon = url.find(':', 7);
-  if (colon == std::string::npos || colon > end) return {end, end};
+  if (colon == std::string::npos || colon > end) return {end, end};  // no port: LCM's default
+  if (colon + 1 == end) throw std::invalid_argument("'" + url + "' has a colon but no port after it");
   return {colon + 1, end};
 }
 }  // namespace

@@ -190,6 +190,7 @@ Process::Process(std::string name, const ProcessOptions& options)
   }
   status_channel_ = statusChannel(name_, options_.id);
   start_wall_us_ = last_beat_wall_us_ = wallClockMicros();
+  traffic_ = TrafficTable(start_wall_us_);
   bus_->addTimer(std::chrono::milliseconds(1000), [this] {
     publishHeartbeat(degraded_ ? status_t::STATE_DEGRADED : status_t::STATE_RUNNING);
   });
@@ -233,6 +234,7 @@ void Process::publishHeartbeat(int8_t state) {
                   " unknown_sender=" + std::to_string(v.unknown_sender) + " not_permitted=" +
                   std::to_string(v.not_permitted) + " over_budget=" + std::to_string(v.over_budget);
   }
+  traffic_.fill(bus_->sentPerChannel(), now_us, state == status_t::STATE_STOPPING, &msg);
   last_received_ = c.received;
   last_published_ = c.published;
   last_beat_wall_us_ = now_us;

@@ -20,6 +20,7 @@
 #include "runtime/fault_spec.hpp"
 #include "runtime/service_notify.hpp"
 #include "runtime/signing.hpp"
+#include "runtime/traffic_table.hpp"
 
 namespace glint::runtime {
 
@@ -111,6 +112,7 @@ class Process {
   bool degraded_ = false;
   int64_t start_wall_us_ = 0;
   int64_t last_received_ = 0, last_published_ = 0, last_beat_wall_us_ = 0;
+  TrafficTable traffic_{0};
 };
 
 // main() for a glint process: parses the command line (CLI11), builds the Process and calls

@@ -6,6 +6,7 @@
 
 #include <glint/agent_state_t.hpp>
 #include <glint/blob_observation_t.hpp>
+#include <glint/carried_range_t.hpp>
 #include <glint/formation_t.hpp>
 #include <glint/image_t.hpp>
 #include <glint/odometry_t.hpp>
@@ -16,6 +17,7 @@
 #include <glint/velocity_cmd_t.hpp>
 
 #include "sanity/bounds.hpp"
+#include "sanity/carried_range.hpp"
 
 namespace glint::sanity {
 
@@ -46,7 +48,7 @@ inline const char* check(const glint::odometry_t& m) {
 inline const char* check(const glint::agent_state_t& m) {
   if (!utimeHolds(m.utime)) return "agent state time out of bounds";
   if (!agentIdHolds(m.sender_id)) return "agent state sender id out of bounds";
-  for (double v : m.vel_mps)
+  for (float v : m.vel_mps)
     if (!bounds::kSpeedMps.holds(v)) return "agent state velocity not finite or beyond 50 m/s";
   if (!bounds::kHeightM.holds(m.height_m)) return "agent state height not finite or out of [-10, 1000] m";
   if (!bounds::kYawRad.holds(m.yaw_rad)) return "agent state yaw not finite or out of bounds";
@@ -61,18 +63,24 @@ inline const char* check(const glint::agent_state_t& m) {
     if (m.tag_id[k] < 0 || m.tag_id[k] > bounds::kTagIdMax) return "agent state tag id out of bounds";
     for (size_t l = 0; l < k; ++l)
       if (m.tag_id[l] == m.tag_id[k]) return "agent state tag ids not distinct";
-    for (double x : m.tag_offset_m[k])
+    for (float x : m.tag_offset_m[k])
       if (!bounds::kTagOffsetM.holds(x)) return "agent state tag offset not finite or beyond 5 m";
   }
   return "";
 }
 
-// A range carried in an agent state: the range's own bounds, and measured near the state's time.
-inline const char* checkCarriedRange(const glint::uwb_range_t& r, int64_t state_utime) {
-  if (const char* why = check(r); *why) return why;
-  const int64_t d = r.utime - state_utime;  // both within bounds: no overflow
-  if (d > bounds::kRangeInStateSkewUs || d < -bounds::kRangeInStateSkewUs)
+// A range carried in an agent state: ids, tags and distance within bounds, measured near the
+// state's time (|age| <= 10 s; an int32 holds ±2147 s, so no further wrap is possible).
+inline const char* checkCarriedRange(const glint::carried_range_t& r, int64_t state_utime) {
+  if (!agentIdHolds(r.initiator_id) || !agentIdHolds(r.responder_id)) return "carried range aircraft id out of bounds";
+  if (r.initiator_tag < -1 || r.initiator_tag > bounds::kTagIdMax || r.responder_tag < -1 ||
+      r.responder_tag > bounds::kTagIdMax)
+    return "carried range tag id out of bounds";
+  if (r.range_mm < bounds::kCarriedRangeMinMm || r.range_mm > bounds::kCarriedRangeMaxMm)
+    return "carried range not in [1 mm, 1000 m]";
+  if (r.age_us > bounds::kRangeInStateSkewUs || r.age_us < -bounds::kRangeInStateSkewUs)
     return "carried range time far from its agent state's";
+  if (!utimeHolds(state_utime - r.age_us)) return "carried range time out of bounds";
   return "";
 }
 

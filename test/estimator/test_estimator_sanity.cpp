@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "estimator/estimator_node.hpp"
+#include "sanity/carried_range.hpp"
 #include "sensor_simulator.hpp"
 
 using namespace glint::estimator;
@@ -29,7 +30,7 @@ glint::agent_state_t messageOf(const AgentStateSample& s, int64_t time_shift_us 
     g.initiator_id = r.id_a;
     g.responder_id = r.id_b;
     g.range_m = r.range_m;
-    m.ranges.push_back(g);
+    m.ranges.push_back(*glint::sanity::carry(g, m.utime));
   }
   m.num_ranges = static_cast<int32_t>(m.ranges.size());
   return m;
@@ -122,11 +123,12 @@ TEST(EstimatorSanity, FarOffCarriedRangeIsDroppedAlone) {
   const FlightRun poisoned = fly(100, [](glint::agent_state_t* m) {
     m->utime -= 1;  // just before the honest one: both are in order
     m->ranges.clear();
-    glint::uwb_range_t r{};
-    r.utime = m->utime + 3600'000'000;
+    glint::carried_range_t r{};
+    r.age_us = -20'000'000;  // measured 20 s after the broadcast
     r.initiator_id = 2;
     r.responder_id = 0;
-    r.range_m = 2.0;
+    r.range_mm = 2000;
+    r.initiator_tag = r.responder_tag = -1;
     m->ranges.push_back(r);
     m->num_ranges = 1;
   });

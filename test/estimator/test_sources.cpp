@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "estimator/estimator_node.hpp"
+#include "sanity/carried_range.hpp"
 #include "estimator/localizer.hpp"
 #include "sensor_simulator.hpp"
 #include "vision/camera_frames.hpp"
@@ -301,7 +302,7 @@ CameraRun runWithCamera(double refl_yaw_rad, int steps) {
         g.initiator_id = r.id_a;
         g.responder_id = r.id_b;
         g.range_m = r.range_m;
-        m.ranges.push_back(g);
+        m.ranges.push_back(*glint::sanity::carry(g, m.utime));
       }
       m.num_ranges = static_cast<int32_t>(m.ranges.size());
       node.onAgentState(m, &run.messages);
@@ -387,8 +388,10 @@ TEST(Localizer, FusedPoseCarriesTheSourcesItUsed) {
 }
 
 TEST(Localizer, FusionGateDropsTheUwbPoseWhenTheBearingsDisagree) {
-  // The reflection 1 rad off in azimuth at the right distance: the range sides with it.
-  const CameraRun run = runWithCamera(1.0, 150);
+  // The reflection 1.4 rad off in azimuth at the right distance: the range sides with it. (The
+  // ranges are noiseless but for the millimetre an agent state carries them to, so the UWB pose's
+  // covariance is its floor's and a smaller offset sits at the gate.)
+  const CameraRun run = runWithCamera(1.4, 150);
   const NeighbourEstimates& n1 = run.last.neighbours.at(1);
   ASSERT_TRUE(n1.fused.valid);
   EXPECT_TRUE(n1.fusion.gated);

@@ -42,9 +42,13 @@ def element(mtype, target, types):
 def member(struct, mtype, mname, dims, types, limits, caps):
     lines = []
     if mtype == "string":
+        if len(dims) > 1 or (dims and dims[0].isdigit()):
+            fail("%s.%s: only string[count] arrays are supported" % (struct, mname))
         if dims:
-            fail("%s.%s: string arrays are not supported" % (struct, mname))
-        lines.append("  m.%s = anyString(rng, lim::%s_%s);" % (mname, struct, mname))
+            lines.append("  m.%s.resize(static_cast<std::size_t>(m.%s));" % (mname, dims[0]))
+            lines.append("  for (std::string& v : m.%s) v = anyString(rng, lim::%s_%s);" % (mname, struct, mname))
+        else:
+            lines.append("  m.%s = anyString(rng, lim::%s_%s);" % (mname, struct, mname))
         return lines
     if not dims:
         if mname in caps:  # a count: within its maximum

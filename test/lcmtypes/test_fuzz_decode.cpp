@@ -197,7 +197,7 @@ TEST(CraftedMessages, AgentStateWith2e7RangesIsRefused) {
   c.i64(agent_state_t::getHash());
   c.i64(1000);
   c.i32(2);
-  c.padTo(8 + 8 + 4 + 6 * 8);
+  c.padTo(8 + 8 + 4 + 6 * 4);  // fingerprint, utime, sender, six floats
   c.i32(20000000);  // num_ranges
   c.padTo(112);
   std::string why;

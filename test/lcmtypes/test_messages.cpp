@@ -29,6 +29,16 @@ Msg roundTrip(const Msg& in) {
   return out;
 }
 
+glint::carried_range_t carried(int32_t age_us, int a, int b, int32_t range_mm) {
+  glint::carried_range_t c{};
+  c.age_us = age_us;
+  c.initiator_id = static_cast<int16_t>(a);
+  c.responder_id = static_cast<int16_t>(b);
+  c.range_mm = range_mm;
+  c.initiator_tag = c.responder_tag = -1;
+  return c;
+}
+
 glint::uwb_range_t makeRange(int64_t utime, int a, int b, double range_m) {
   glint::uwb_range_t r;
   r.utime = utime;
@@ -106,16 +116,17 @@ TEST(Messages, AgentStateRoundTrip) {
   in.height_m = 1.5;
   in.yaw_rad = 0.75;
   in.yaw_rate_radps = 0.02;
-  in.ranges = {makeRange(99000, 4, 1, 1.5), makeRange(99500, 2, 4, 3.25)};
+  in.ranges = {carried(1000, 4, 1, 1500), carried(-500, 2, 4, 3250)};
   in.num_ranges = 2;
   const auto out = roundTrip(in);
   ASSERT_EQ(out.num_ranges, 2);
   ASSERT_EQ(out.ranges.size(), 2u);
-  EXPECT_DOUBLE_EQ(out.ranges[1].range_m, 3.25);
+  EXPECT_EQ(out.ranges[1].range_mm, 3250);
+  EXPECT_EQ(out.ranges[1].age_us, -500);
   EXPECT_EQ(out.ranges[1].initiator_id, 2);
-  EXPECT_DOUBLE_EQ(out.vel_mps[2], -0.3);
-  EXPECT_DOUBLE_EQ(out.height_m, 1.5);
-  EXPECT_DOUBLE_EQ(out.yaw_rad, 0.75);
+  EXPECT_FLOAT_EQ(out.vel_mps[2], -0.3f);
+  EXPECT_FLOAT_EQ(out.height_m, 1.5f);
+  EXPECT_FLOAT_EQ(out.yaw_rad, 0.75f);
 }
 
 TEST(Messages, BlobObservationRoundTrip) {
@@ -286,7 +297,7 @@ TEST(Messages, AntennasAndDatasetInfoRoundTrip) {
   glint::agent_state_t in{};
   in.utime = 100000;
   in.sender_id = 2;
-  auto r = makeRange(99000, 2, 1, 1.5);
+  auto r = carried(1000, 2, 1, 1500);
   r.initiator_tag = 1;
   r.responder_tag = 0;
   in.ranges = {r};
@@ -298,7 +309,7 @@ TEST(Messages, AntennasAndDatasetInfoRoundTrip) {
   ASSERT_EQ(out.num_tags, 2);
   EXPECT_EQ(out.ranges[0].initiator_tag, 1);
   EXPECT_EQ(out.ranges[0].responder_tag, 0);
-  EXPECT_DOUBLE_EQ(out.tag_offset_m[1][1], 0.15712);
+  EXPECT_FLOAT_EQ(out.tag_offset_m[1][1], 0.15712f);
   glint::dataset_info_t d{};
   d.utime = 1665477211000000;
   d.sender_id = -1;

@@ -17,6 +17,7 @@
 
 #include <glint/agent_state_t.hpp>
 #include <glint/blob_observation_t.hpp>
+#include <glint/carried_range_t.hpp>
 #include <glint/dataset_info_t.hpp>
 #include <glint/formation_t.hpp>
 #include <glint/image_t.hpp>
@@ -61,6 +62,10 @@ json toJson(const glint::truth_t& m) {
           {"position_m", rows3(m.position_m)}, {"vel_mps", rows3(m.vel_mps)}, {"yaw_rad", m.yaw_rad},
           {"frame_yaw_rad", m.frame_yaw_rad}};
 }
+json toJson(const glint::carried_range_t& m) {
+  return {{"age_us", m.age_us}, {"initiator_id", m.initiator_id}, {"responder_id", m.responder_id},
+          {"range_mm", m.range_mm}, {"initiator_tag", m.initiator_tag}, {"responder_tag", m.responder_tag}};
+}
 json toJson(const glint::formation_t& m) {
   return {{"utime", m.utime}, {"sender_id", m.sender_id}, {"leader_id", m.leader_id}, {"num_agents", m.num_agents},
           {"agent_id", m.agent_id}, {"offset_m", rows3(m.offset_m)}};
@@ -92,11 +97,15 @@ json toJson(const glint::velocity_cmd_t& m) {
           {"vel_mps", arr(m.vel_mps)}, {"yaw_rate_radps", m.yaw_rate_radps}};
 }
 json toJson(const glint::status_t& m) {
+  json channels = json::array();
+  for (const auto& c : m.channel) channels.push_back(hex(c));
   return {{"utime", m.utime}, {"sender_id", m.sender_id}, {"process", hex(m.process)}, {"state", m.state},
           {"uptime_s", m.uptime_s}, {"last_message_utime", m.last_message_utime},
           {"messages_received", m.messages_received}, {"messages_published", m.messages_published},
           {"decode_errors", m.decode_errors}, {"rejected_inputs", m.rejected_inputs}, {"dropped", m.dropped},
-          {"receive_rate_hz", m.receive_rate_hz}, {"publish_rate_hz", m.publish_rate_hz}, {"detail", hex(m.detail)}};
+          {"receive_rate_hz", m.receive_rate_hz}, {"publish_rate_hz", m.publish_rate_hz}, {"detail", hex(m.detail)},
+          {"traffic_period_s", m.traffic_period_s}, {"num_channels", m.num_channels}, {"channel", channels},
+          {"channel_bus", m.channel_bus}, {"channel_bytes", m.channel_bytes}};
 }
 json toJson(const glint::blob_observation_t& m) {
   json blobs = json::array();

@@ -75,7 +75,10 @@ def sample_messages(rng, n=3):
             out.append(("UWB_RANGE", r.encode()))
             a = glint.agent_state_t()
             a.utime, a.sender_id, a.vel_mps, a.height_m, a.yaw_rad, a.yaw_rate_radps = t, i, [1.0, 2.0, 3.0], 1.0, 0.1, 0.0
-            a.num_ranges, a.ranges = 2, [r, r]
+            cr = glint.carried_range_t()
+            cr.age_us, cr.initiator_id, cr.responder_id = 1000 * k, i, 1 - i
+            cr.range_mm, cr.initiator_tag, cr.responder_tag = int(r.range_m * 1000), 0, 1
+            a.num_ranges, a.ranges = 2, [cr, cr]
             a.num_tags, a.tag_id, a.tag_offset_m = 2, [3, 4], [[0.1, 0.0, 0.0], [-0.1, 0.0, 0.0]]
             out.append(("AGENT_STATE_%d" % i, a.encode()))
             rp = glint.relative_poses_t()
@@ -91,6 +94,9 @@ def sample_messages(rng, n=3):
         s.last_message_utime, s.messages_received, s.messages_published = t, 100, 50
         s.decode_errors, s.rejected_inputs, s.dropped, s.receive_rate_hz, s.publish_rate_hz = 0, 1, 2, 10.0, 5.0
         s.detail = "ok %d" % k
+        if k % 2:  # the traffic table rides every fifth heartbeat
+            s.traffic_period_s, s.num_channels = 5.0, 2
+            s.channel, s.channel_bus, s.channel_bytes = ["REL_POSE_1", "POSE_SUMMARY_1"], [1, 0], [85000, 900 + k]
         out.append(("STATUS_ESTIMATOR_1", s.encode()))
         b = glint.blob_observation_t()
         b.utime, b.sender_id, b.camera_id, b.image_height_px, b.image_width_px, b.threshold = t, 0, 0, 480, 640, 200

@@ -15,6 +15,7 @@
 #include <random>
 
 #include "runtime/identity.hpp"
+#include "sanity/carried_range.hpp"
 #include "runtime/signing.hpp"
 
 namespace {
@@ -81,7 +82,7 @@ std::vector<uint8_t> agentState() {
     r.initiator_id = 2;
     r.responder_id = k == 2 ? 4 : k;
     r.range_m = 3.0 + k;
-    s.ranges.push_back(r);
+    s.ranges.push_back(*glint::sanity::carry(r, s.utime));
   }
   return encode(s);
 }

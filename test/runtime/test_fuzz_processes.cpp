@@ -33,6 +33,7 @@
 
 #include "process_harness.hpp"
 #include "runtime/bus.hpp"
+#include "sanity/carried_range.hpp"
 
 using glint::runtime::LcmBus;
 using glint::testing::Child;
@@ -109,7 +110,7 @@ Maker agentStateMaker(int id) {
     s.vel_mps[0] = 0.1 * id;
     s.vel_mps[1] = 0.05;
     s.height_m = 1.0 + 0.1 * id;
-    for (int k = 0; k < n; ++k) s.ranges.push_back(range(t - 1000 * k, id, (id + 1 + k) % 4, 2.0 + k));
+    for (int k = 0; k < n; ++k) s.ranges.push_back(*glint::sanity::carry(range(t - 1000 * k, id, (id + 1 + k) % 4, 2.0 + k), t));
     s.num_ranges = static_cast<int32_t>(s.ranges.size());
     return encode(s);
   };
@@ -266,9 +267,9 @@ class Fuzzer {
 };
 
 bool finite(double v) { return std::isfinite(v); }
-template <std::size_t N>
-bool finite(const double (&a)[N]) {
-  for (double v : a)
+template <class T, std::size_t N>
+bool finite(const T (&a)[N]) {
+  for (T v : a)
     if (!std::isfinite(v)) return false;
   return true;
 }
@@ -278,6 +279,7 @@ bool finite(const std::vector<double>& a) {
   return true;
 }
 bool finite(const glint::uwb_range_t& m) { return finite(m.range_m); }
+bool finite(const glint::carried_range_t&) { return true; }  // integers only
 bool finite(const glint::odometry_t& m) {
   return finite(m.vel_mps) && finite(m.height_m) && finite(m.roll_rad) && finite(m.pitch_rad) && finite(m.yaw_rad) &&
          finite(m.yaw_rate_radps);
@@ -320,7 +322,8 @@ bool finite(const glint::status_t& m) {
 // commands within 100 m/s).
 template <class Msg>
 bool plausible(const Msg&) { return true; }
-bool small(const double (&v)[3], double limit) { return std::hypot(v[0], v[1], v[2]) <= limit; }
+template <class T>
+bool small(const T (&v)[3], double limit) { return std::hypot(v[0], v[1], v[2]) <= limit; }
 bool plausible(const glint::relative_poses_t& m) {
   for (const auto& p : m.poses)
     if (p.valid && !small(p.position_m, 1e4)) return false;

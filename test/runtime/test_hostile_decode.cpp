@@ -69,7 +69,7 @@ std::vector<uint8_t> hostileAgentState() {
   c.i64(glint::agent_state_t::getHash());
   c.i64(5'000'000);
   c.i32(2);
-  c.padTo(8 + 8 + 4 + 6 * 8);
+  c.padTo(8 + 8 + 4 + 6 * 4);  // fingerprint, utime, sender, six floats
   c.i32(20'000'000);
   return c.padTo(112).bytes;
 }
@@ -100,7 +100,7 @@ glint::agent_state_t goodAgentState() {
   a.sender_id = 2;
   a.num_ranges = 1;
   a.ranges.resize(1);
-  a.ranges[0].range_m = 3.5;
+  a.ranges[0].range_mm = 3500;
   return a;
 }
 
@@ -120,7 +120,7 @@ void subscribeAll(Bus& bus, Received& got) {
   }, 100);
   bus.subscribe<glint::agent_state_t>("AGENT_STATE_2", [&](const glint::agent_state_t& a, const std::string&) {
     ++got.states;
-    got.last_range = a.ranges.at(0).range_m;
+    got.last_range = a.ranges.at(0).range_mm * 1e-3;
   }, 100);
 }
 

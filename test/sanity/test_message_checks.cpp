@@ -21,19 +21,24 @@ glint::odometry_t odometry() {
   return o;
 }
 
+glint::uwb_range_t range(int64_t utime) {
+  glint::uwb_range_t r{};
+  r.utime = utime;
+  r.sender_id = -1;
+  r.initiator_id = 2;
+  r.responder_id = 0;
+  r.range_m = 3.2;
+  r.initiator_tag = r.responder_tag = -1;
+  return r;
+}
+
 glint::agent_state_t state() {
   glint::agent_state_t s{};
   s.utime = 12'345'678;
   s.sender_id = 2;
   s.vel_mps[1] = -0.4;
   s.height_m = 1.0;
-  glint::uwb_range_t r{};
-  r.utime = s.utime - 50000;
-  r.sender_id = -1;
-  r.initiator_id = 2;
-  r.responder_id = 0;
-  r.range_m = 3.2;
-  s.ranges = {r};
+  s.ranges = {*glint::sanity::carry(range(s.utime - 50000), s.utime)};
   s.num_ranges = 1;
   return s;
 }
@@ -43,7 +48,7 @@ glint::agent_state_t state() {
 TEST(MessageChecks, HonestMessagesPass) {
   EXPECT_STREQ(check(odometry()), "");
   EXPECT_STREQ(check(state()), "");
-  EXPECT_STREQ(check(state().ranges[0]), "");
+  EXPECT_STREQ(check(range(12'000'000)), "");
   EXPECT_STREQ(glint::sanity::checkCarriedRange(state().ranges[0], state().utime), "");
   glint::velocity_cmd_t c{};
   c.utime = 1;
@@ -88,13 +93,18 @@ TEST(MessageChecks, AbsurdValuesAreRefused) {
   auto s = state();
   s.num_ranges = 2;  // disagrees with the array
   EXPECT_STRNE(check(s), "");
+  auto r = range(12'000'000);
+  r.range_m = 0.0;
+  EXPECT_STRNE(check(r), "");
+  r.range_m = 5000.0;
+  EXPECT_STRNE(check(r), "");
   s = state();
-  s.ranges[0].range_m = 0.0;
-  EXPECT_STRNE(check(s.ranges[0]), "");
-  s.ranges[0].range_m = 5000.0;
-  EXPECT_STRNE(check(s.ranges[0]), "");
+  s.ranges[0].range_mm = 0;
+  EXPECT_STRNE(glint::sanity::checkCarriedRange(s.ranges[0], s.utime), "");
+  s.ranges[0].range_mm = 1'000'001;
+  EXPECT_STRNE(glint::sanity::checkCarriedRange(s.ranges[0], s.utime), "");
   s = state();
-  s.ranges[0].utime = s.utime + 60'000'000;
+  s.ranges[0].age_us = -60'000'000;
   EXPECT_STRNE(glint::sanity::checkCarriedRange(s.ranges[0], s.utime), "");
   glint::relative_poses_t p{};
   p.utime = 1;
@@ -116,7 +126,7 @@ TEST(MessageChecks, TagTablesAndRangeTagsAreBounded) {
   s.ranges[0].initiator_tag = 7;
   s.ranges[0].responder_tag = -1;
   EXPECT_STREQ(check(s), "");
-  EXPECT_STREQ(check(s.ranges[0]), "");
+  EXPECT_STREQ(glint::sanity::checkCarriedRange(s.ranges[0], s.utime), "");
   auto bad = s;
   bad.num_tags = 3;
   EXPECT_STRNE(check(bad), "");
@@ -127,14 +137,19 @@ TEST(MessageChecks, TagTablesAndRangeTagsAreBounded) {
   bad.tag_id[0] = 5000;
   EXPECT_STREQ(check(bad), "agent state tag id out of bounds");
   bad = s;
-  bad.tag_offset_m[1][2] = std::numeric_limits<double>::quiet_NaN();
+  bad.tag_offset_m[1][2] = std::numeric_limits<float>::quiet_NaN();
   EXPECT_STREQ(check(bad), "agent state tag offset not finite or beyond 5 m");
   bad = s;
   bad.tag_offset_m[0][0] = 6.0;
   EXPECT_STREQ(check(bad), "agent state tag offset not finite or beyond 5 m");
-  auto r = s.ranges[0];
+  auto r = range(12'000'000);
   r.responder_tag = -2;
   EXPECT_STREQ(check(r), "range tag id out of bounds");
   r.responder_tag = 1024;
   EXPECT_STREQ(check(r), "range tag id out of bounds");
+  auto c = s.ranges[0];
+  c.responder_tag = -2;
+  EXPECT_STREQ(glint::sanity::checkCarriedRange(c, s.utime), "carried range tag id out of bounds");
+  c.responder_tag = 1024;
+  EXPECT_STREQ(glint::sanity::checkCarriedRange(c, s.utime), "carried range tag id out of bounds");
 }

@@ -84,10 +84,11 @@ std::vector<Record> cleanRun() {
         a.height_m = 1.0;
         a.num_ranges = 1;
         a.ranges.resize(1);
-        a.ranges[0].utime = t - 1000;
+        a.ranges[0].age_us = 1000;
         a.ranges[0].initiator_id = 0;
         a.ranges[0].responder_id = 1;
-        a.ranges[0].range_m = 2.0;
+        a.ranges[0].range_mm = 2000;
+        a.ranges[0].initiator_tag = a.ranges[0].responder_tag = -1;
         out.push_back({t, "AGENT_STATE_" + std::to_string(i), encode(a)});
         glint::relative_poses_t rp{};
         rp.utime = t;
