@@ -34,3 +34,12 @@ add_dependencies(test_fuzz_processes glint-sim glint-agent glint-sim-agent glint
 # RUN_SERIAL: the floods load both cores; beside them a live swarm run (test_replay) starves and
 # loses messages.
 gtest_discover_tests(test_fuzz_processes DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 90 RUN_SERIAL TRUE LABELS multiprocess)
+
+# The runtime's plain pieces, one file each: the LCM URL arithmetic, the command-line checks, the
+# data folder lookup, the fault spec (bounds, arguments round trip), the raw serial opener on a
+# pseudo-terminal.
+add_executable(test_runtime_units test_lcm_url.cpp test_cli_checks.cpp test_data_dir.cpp test_fault_spec.cpp
+  test_serial_port.cpp)
+target_link_libraries(test_runtime_units PRIVATE glint_runtime glint_serial GTest::gtest_main)
+target_compile_definitions(test_runtime_units PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+gtest_discover_tests(test_runtime_units DISCOVERY_TIMEOUT 30)
