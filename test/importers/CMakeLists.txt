@@ -20,3 +20,8 @@ if(TARGET glint_import_mavlink)
   target_link_libraries(test_mavlink_log PRIVATE glint_import_mavlink GTest::gtest_main)
   gtest_discover_tests(test_mavlink_log TEST_PREFIX "importers.")
 endif()
+
+# The dataset structs' counts and their description (importers/dataset.hpp), plain C++.
+add_executable(test_dataset test_dataset.cpp)
+target_link_libraries(test_dataset PRIVATE glint_importers GTest::gtest_main)
+gtest_discover_tests(test_dataset TEST_PREFIX "importers." DISCOVERY_TIMEOUT 30)

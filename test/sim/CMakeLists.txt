@@ -55,3 +55,8 @@ target_compile_definitions(test_camera_capture_process PRIVATE GLINT_SOURCE_DIR=
 add_dependencies(test_camera_capture_process glint-sim glint-sim-agent glint-camera)
 gtest_discover_tests(test_camera_capture_process TEST_PREFIX "sim_camera." DISCOVERY_TIMEOUT 30
                      PROPERTIES TIMEOUT 120 LABELS multiprocess)
+
+# The simulator's events and their messages (sim/events.hpp, sim/messages.hpp), header-only.
+add_executable(test_sim_messages test_events.cpp test_messages.cpp)
+target_link_libraries(test_sim_messages PRIVATE glint_sim glint_sanity_messages GTest::gtest_main)
+gtest_discover_tests(test_sim_messages DISCOVERY_TIMEOUT 30)
