@@ -79,3 +79,11 @@ if(GLINT_BUILD_BENCHMARKS)
   add_executable(bench_scale bench_scale.cpp)
   target_link_libraries(bench_scale PRIVATE glint_estimator_node glint_agent glint_sim benchmark::benchmark)
 endif()
+
+# One file per estimator source without a test of its own: the node's message conversions, the
+# recursive objective against a brute-force sum, the range, UWB and status sources, the swarm
+# estimator's parameters and its warm restart state.
+add_executable(test_estimator_units test_node_messages.cpp test_pose_recursion.cpp test_range_source.cpp
+  test_source_status.cpp test_swarm_estimator_params.cpp test_swarm_estimator_warm.cpp test_uwb_source.cpp)
+target_link_libraries(test_estimator_units PRIVATE glint_estimator_node GTest::gtest_main)
+gtest_discover_tests(test_estimator_units TEST_PREFIX "estimator." DISCOVERY_TIMEOUT 60)
