@@ -99,3 +99,15 @@ glint_process_test(test_hang TIMEOUT 120 TOOLS glint-mavlink glint-uwb
 # A live swarm with injected faults: loss, and the leader silent (multi-process, in a namespace).
 glint_process_test(test_faulty_swarm TIMEOUT 120 TOOLS glint-eval
   DEFINITIONS GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# One file per swarm/ source without a test of its own, on hand-made inputs: the per-pair
+# figures, the FORMATION and TRUTH messages as the evaluation's shapes, the per-phase report.
+add_executable(test_swarm_units test_eval_pairs.cpp test_formation_message.cpp test_truth_message.cpp
+  test_phase_report.cpp)
+target_link_libraries(test_swarm_units PRIVATE glint_eval glint_lcmtypes nlohmann_json::nlohmann_json GTest::gtest_main)
+gtest_discover_tests(test_swarm_units TEST_PREFIX "swarm." DISCOVERY_TIMEOUT 30)
+# The log scan on logs written by the test. log_scan.cpp is compiled in directly (it needs only
+# the runtime's log reader), not through glint_swarm and everything that library links.
+add_executable(test_log_scan test_log_scan.cpp ${PROJECT_SOURCE_DIR}/swarm/log_scan.cpp)
+target_link_libraries(test_log_scan PRIVATE glint_device_summary glint_runtime glint_lcmtypes GTest::gtest_main)
+gtest_discover_tests(test_log_scan TEST_PREFIX "swarm." DISCOVERY_TIMEOUT 30)
