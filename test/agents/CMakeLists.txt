@@ -32,3 +32,9 @@ if(GLINT_BUILD_BENCHMARKS)
   target_link_libraries(bench_camera_driver PRIVATE glint_camera_driver benchmark::benchmark)
   target_compile_definitions(bench_camera_driver PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# The camera source's odometry history (height and attitude at an exposure) and the blob
+# publication, one file each, on the agent library alone.
+add_executable(test_agent_units test_camera_source.cpp test_blob_publishing.cpp)
+target_link_libraries(test_agent_units PRIVATE glint_agent GTest::gtest_main)
+gtest_discover_tests(test_agent_units TEST_PREFIX "agent." DISCOVERY_TIMEOUT 30)

@@ -33,3 +33,12 @@ if(GLINT_BUILD_BENCHMARKS)
   target_compile_definitions(bench_bridge_cpu PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   add_dependencies(bench_bridge_cpu glint-mavlink)
 endif()
+
+# The MAVLink message definitions (lengths, wire order, truncation, the id table) and the bridge's
+# message conversions, one file each.
+add_executable(test_mavlink_messages test_mavlink_messages.cpp)
+target_link_libraries(test_mavlink_messages PRIVATE glint_mavlink GTest::gtest_main)
+gtest_discover_tests(test_mavlink_messages TEST_PREFIX "mavlink.")
+add_executable(test_bridge_messages test_bridge_messages.cpp)
+target_link_libraries(test_bridge_messages PRIVATE glint_autopilot glint_lcmtypes GTest::gtest_main)
+gtest_discover_tests(test_bridge_messages TEST_PREFIX "bridge.")
