@@ -111,3 +111,11 @@ gtest_discover_tests(test_swarm_units TEST_PREFIX "swarm." DISCOVERY_TIMEOUT 30)
 add_executable(test_log_scan test_log_scan.cpp ${PROJECT_SOURCE_DIR}/swarm/log_scan.cpp)
 target_link_libraries(test_log_scan PRIVATE glint_device_summary glint_runtime glint_lcmtypes GTest::gtest_main)
 gtest_discover_tests(test_log_scan TEST_PREFIX "swarm." DISCOVERY_TIMEOUT 30)
+# glint-eval's and glint-launch's own sources (compiled into those programs, not a library): the
+# dataset and robust-range sections, the restarts section, the launcher's live recovery view.
+add_executable(test_eval_sections test_eval_dataset.cpp test_restarts_summary.cpp test_live_recovery.cpp
+  ${PROJECT_SOURCE_DIR}/swarm/eval_dataset.cpp ${PROJECT_SOURCE_DIR}/swarm/restarts_summary.cpp
+  ${PROJECT_SOURCE_DIR}/swarm/live_recovery.cpp)
+target_link_libraries(test_eval_sections PRIVATE glint_eval glint_lcmtypes nlohmann_json::nlohmann_json spdlog::spdlog
+  GTest::gtest_main)
+gtest_discover_tests(test_eval_sections TEST_PREFIX "swarm." DISCOVERY_TIMEOUT 30)
