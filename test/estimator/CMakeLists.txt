@@ -87,3 +87,7 @@ add_executable(test_estimator_units test_node_messages.cpp test_pose_recursion.c
   test_source_status.cpp test_swarm_estimator_params.cpp test_swarm_estimator_warm.cpp test_uwb_source.cpp)
 target_link_libraries(test_estimator_units PRIVATE glint_estimator_node GTest::gtest_main)
 gtest_discover_tests(test_estimator_units TEST_PREFIX "estimator." DISCOVERY_TIMEOUT 60)
+# glint-estimator's settings and options (estimator_process.cpp's plain functions), no bus.
+add_executable(test_estimator_process_options test_estimator_process.cpp)
+target_link_libraries(test_estimator_process_options PRIVATE glint_estimator_process GTest::gtest_main)
+gtest_discover_tests(test_estimator_process_options TEST_PREFIX "estimator." DISCOVERY_TIMEOUT 30)
