@@ -41,6 +41,7 @@ CHANNEL_TYPES = [
     (r"ODOM_[0-9]+", "odometry_t"),
     (r"AGENT_STATE_[0-9]+", "agent_state_t"),
     (r"REL_POSE_[0-9]+", "relative_poses_t"),
+    (r"POSE_SUMMARY_[0-9]+", "pose_summary_t"),
     (r"CMD_VEL_[0-9]+", "velocity_cmd_t"),
     (r"STATUS_.*", "status_t"),
     (r"BLOBS_[0-9]+", "blob_observation_t"),

@@ -21,6 +21,7 @@
 #include <glint/formation_t.hpp>
 #include <glint/image_t.hpp>
 #include <glint/odometry_t.hpp>
+#include <glint/pose_summary_t.hpp>
 #include <glint/relative_poses_t.hpp>
 #include <glint/status_t.hpp>
 #include <glint/truth_t.hpp>
@@ -98,6 +99,15 @@ json toJson(const glint::status_t& m) {
           {"decode_errors", m.decode_errors}, {"rejected_inputs", m.rejected_inputs}, {"dropped", m.dropped},
           {"receive_rate_hz", m.receive_rate_hz}, {"publish_rate_hz", m.publish_rate_hz}, {"detail", hex(m.detail)}};
 }
+json toJson(const glint::pose_summary_t& m) {
+  // sigma_code is byte[n][4]: each row as hex, as the other byte arrays.
+  json sigma_code = json::array();
+  for (const auto& row : m.sigma_code) sigma_code.push_back(hex(row));
+  return {{"utime", m.utime}, {"sender_id", m.sender_id}, {"num_neighbours", m.num_neighbours},
+          {"num_poses", m.num_poses}, {"target_id", m.target_id}, {"flags", m.flags}, {"sources", m.sources},
+          {"position_cm", rows3(m.position_cm)}, {"yaw_mrad", m.yaw_mrad}, {"sigma_code", sigma_code},
+          {"xy_correlation_pct", m.xy_correlation_pct}};
+}
 json toJson(const glint::blob_observation_t& m) {
   json blobs = json::array();
   for (const auto& b : m.blobs)
@@ -147,6 +157,7 @@ const std::vector<std::tuple<std::regex, const char*, Decoder>>& channelTypes() 
       {std::regex("ODOM_[0-9]+"), "odometry_t", decodeInto<glint::odometry_t>},
       {std::regex("AGENT_STATE_[0-9]+"), "agent_state_t", decodeInto<glint::agent_state_t>},
       {std::regex("REL_POSE_[0-9]+"), "relative_poses_t", decodeInto<glint::relative_poses_t>},
+      {std::regex("POSE_SUMMARY_[0-9]+"), "pose_summary_t", decodeInto<glint::pose_summary_t>},
       {std::regex("CMD_VEL_[0-9]+"), "velocity_cmd_t", decodeInto<glint::velocity_cmd_t>},
       {std::regex("STATUS_.*"), "status_t", decodeInto<glint::status_t>},
       {std::regex("BLOBS_[0-9]+"), "blob_observation_t", decodeInto<glint::blob_observation_t>},

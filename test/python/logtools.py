@@ -83,6 +83,17 @@ def sample_messages(rng, n=3):
             rp.poses = [_pose(i, j, t - 5000, rng) for j in range(k + 1)]
             rp.num_poses = len(rp.poses)
             out.append(("REL_POSE_%d" % i, rp.encode()))
+            ps = glint.pose_summary_t()
+            ps.utime, ps.sender_id, ps.num_neighbours = t, i, k + 2
+            ps.num_poses = k + 1
+            ps.target_id = [j + 2 for j in range(ps.num_poses)]
+            ps.flags = [(1 | (2 if j % 2 else 0)) if j != 1 else 0 for j in range(ps.num_poses)]
+            ps.sources = [5, 1, -128][:ps.num_poses]
+            ps.position_cm = [[rng.randint(-32768, 32767) for _ in range(3)] for _ in range(ps.num_poses)]
+            ps.yaw_mrad = [rng.randint(-3142, 3142) for _ in range(ps.num_poses)]
+            ps.sigma_code = [bytes([0, 255, rng.randrange(256), 16 * j]) for j in range(ps.num_poses)]
+            ps.xy_correlation_pct = [-100, 37, 100][:ps.num_poses]
+            out.append(("POSE_SUMMARY_%d" % i, ps.encode()))
             c = glint.velocity_cmd_t()
             c.utime, c.sender_id, c.target_id, c.mode, c.vel_mps, c.yaw_rate_radps = t, i, i, k % 2, [0.5, -0.5, 0.0], 0.1
             out.append(("CMD_VEL_%d" % i, c.encode()))
@@ -132,6 +143,11 @@ def bad_messages(rng):
     n = 1025  # over the maximum, every byte present
     out.append(("TRUTH", truth_fp + struct.pack(">qii", 1, -1, n) + bytes(n * (4 + 24 + 24 + 8 + 8))))
     out.append(("TRUTH", truth_fp + struct.pack(">qii", 1, -1, 1 << 30) + bytes(16)))   # huge, few bytes
+    ps_fp = glint.pose_summary_t._get_packed_fingerprint()
+    # utime, sender_id, num_neighbours, num_poses: 65 poses is over the maximum of 64, bytes present.
+    out.append(("POSE_SUMMARY_1", ps_fp + struct.pack(">qihi", 1, 1, 65, 65) + bytes(65 * 17)))
+    out.append(("POSE_SUMMARY_1", ps_fp + struct.pack(">qihi", 1, 1, 2, 2) + bytes(20)))  # second pose cut
+    out.append(("POSE_SUMMARY_1", ps_fp + struct.pack(">qihi", 1, 1, 0, -1)))              # negative count
     rp_fp = glint.relative_poses_t._get_packed_fingerprint()
     out.append(("REL_POSE_1", rp_fp + struct.pack(">qii", 1, 1, 2) + bytes(120)))       # second pose cut
     s = glint.status_t()

@@ -34,7 +34,7 @@ class ReaderMatchesCpp(unittest.TestCase):
         self.assertGreater(sum(log.decode_errors.values()), 10)  # the bad messages, refused alike
         self.assertEqual({r.scheme for r in log.records if r.signer}, {"hmac", "ed25519"})
         for t in ("truth_t", "formation_t", "odometry_t", "uwb_range_t", "agent_state_t", "relative_poses_t",
-                  "velocity_cmd_t", "status_t", "blob_observation_t", "image_t", "dataset_info_t"):
+                  "pose_summary_t", "velocity_cmd_t", "status_t", "blob_observation_t", "image_t", "dataset_info_t"):
             self.assertTrue(any(r.type_name == t and r.msg is not None for r in log.records), t)
 
     def test_damaged_headers(self):
