@@ -17,7 +17,7 @@ add_library(glint_view_inputs STATIC view_inputs.cpp replay.cpp)
 target_link_libraries(glint_view_inputs PUBLIC glint_view glint_geometry glint_sanity_messages glint_runtime
                       PRIVATE nlohmann_json::nlohmann_json)
 
-add_library(glint_view_http STATIC http_server.cpp)
+add_library(glint_view_http STATIC http_server.cpp bounded_server.cpp)
 target_link_libraries(glint_view_http PUBLIC glint_view PRIVATE PkgConfig::CPPHTTPLIB Threads::Threads)
 
 add_executable(glint-view view_main.cpp)

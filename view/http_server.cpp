@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "view/bounded_server.hpp"
+
 namespace glint::view {
 
 namespace {
@@ -73,7 +75,15 @@ ViewServer::ViewServer(HttpOptions options, SnapshotSource snapshot, ControlHand
     : options_(std::move(options)), snapshot_(std::move(snapshot)), control_(std::move(control)) {
   for (const auto& f : kPageFiles) files_[f.path] = {f.type, readWhole(options_.page_dir + "/" + f.file)};
   loopback_ = isLoopbackAddress(options_.bind);
-  server_ = std::make_unique<httplib::Server>();
+  ConnectionLimits limits;
+  limits.max_head_bytes = options_.max_head_bytes;
+  limits.head_timeout_ms = options_.head_timeout_ms;
+  auto server = std::make_unique<BoundedServer>(limits);
+  server->setOnRefused([this](int) {
+    ++requests_;
+    ++refused_;
+  });
+  server_ = std::move(server);
   addRoutes();
 }
 
@@ -110,8 +120,9 @@ void ViewServer::addRoutes() {
                           "connect-src 'self'; frame-ancestors 'none'"}});
 
   s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-    // cpp-httplib limits each header line and the URI (8 KiB, compiled in) and refuses those with
-    // 400; the number of lines it does not limit, so a request with too many is refused here.
+    // A head over max_head_bytes never gets here (431, view/bounded_server.hpp); within it
+    // cpp-httplib refuses a header line or URI over 8 KiB (400/414, compiled in), and the number
+    // of lines, which it does not limit, is limited here.
     if (static_cast<int>(req.headers.size()) > options_.max_headers) {
       plain(res, 431, "too many header fields");
       return httplib::Server::HandlerResponse::Handled;

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -31,6 +32,8 @@ struct HttpOptions {
   int push_period_ms = 50;       // /events: 20 Hz
   int max_event_clients = 8;     // /events streams at once; more get 503
   int max_headers = 64;          // a request with more gets 431
+  std::size_t max_head_bytes = 32 * 1024;  // request line + headers; more gets 431, unread
+  int head_timeout_ms = 5000;    // for a whole request head (408 after), not one read
 };
 
 struct HttpCounters {
