@@ -18,9 +18,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Rounded up, so a poll for it does not wake just before t.
 int msUntil(Clock::time_point t) {
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(t - Clock::now()).count();
-  return static_cast<int>(std::max<long long>(0, ms));
+  const auto us = std::chrono::duration_cast<std::chrono::microseconds>(t - Clock::now()).count();
+  return static_cast<int>(std::max<long long>(0, (us + 999) / 1000));
 }
 
 bool waitFor(int fd, short events, int timeout_ms) {
@@ -85,10 +86,11 @@ class BoundedSocketStream final : public httplib::Stream {
     if (in_head_ && head_bytes_ >= limits_.max_head_bytes) return refuse(431, "Request Header Fields Too Large");
     if (!in_head_ && body_bytes_ >= limits_.max_body_bytes) return -1;  // the library answers 413/400
     if (begin_ == end_) {
-      const int timeout_ms = in_head_ ? std::min(read_timeout_ms_, msUntil(head_deadline_)) : read_timeout_ms_;
-      if (!waitFor(fd_, POLLIN, timeout_ms)) {
-        if (in_head_ && Clock::now() >= head_deadline_) return refuse(408, "Request Timeout");
-        return -1;
+      for (;;) {
+        const bool head_deadline_first = in_head_ && msUntil(head_deadline_) <= read_timeout_ms_;
+        if (waitFor(fd_, POLLIN, head_deadline_first ? msUntil(head_deadline_) : read_timeout_ms_)) break;
+        if (!head_deadline_first) return -1;  // the library's read timeout
+        if (Clock::now() >= head_deadline_) return refuse(408, "Request Timeout");
       }
       ssize_t n;
       do n = ::recv(fd_, buffer_.data(), buffer_.size(), 0);

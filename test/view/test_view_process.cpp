@@ -3,7 +3,9 @@
 //    counts them (its heartbeat's decode errors and rejected inputs);
 //  - the page in Debian's headless Chromium against a live five-aircraft swarm (glint-launch):
 //    five aircraft drawn, another observer (?observer=2) draws other estimates, the page's message
-//    time follows the bus within 200 ms, a screenshot kept; the server's CPU measured.
+//    time follows the bus within 200 ms, a screenshot kept; the server's CPU measured;
+//  - with a swarm key it shows only the verified messages: unsigned, forged (another key),
+//    altered and replayed ones are drawn nowhere and counted as rejected in its heartbeat.
 // Chromium or glint-launch missing: those tests skip, saying so.
 #include <gtest/gtest.h>
 
@@ -27,11 +29,13 @@
 #include <mutex>
 #include <random>
 #include <regex>
+#include <set>
 #include <thread>
 
 #include "http_client.hpp"
 #include "process_harness.hpp"
 #include "runtime/bus.hpp"
+#include "runtime/signing.hpp"
 
 using glint::runtime::LcmBus;
 using glint::testing::Child;
@@ -289,4 +293,169 @@ TEST_F(InNamespace, PageShowsALiveSwarmInChromium) {
   swarm.stop(5s, SIGINT);
   view.signal(SIGINT);
   EXPECT_EQ(view.waitExit(3s), 0) << view.output();
+}
+
+namespace {
+
+std::string writeKeyFile(const std::string& name, uint64_t seed) {
+  const std::string path = ::testing::TempDir() + "/glint_view_" + name + "_" + std::to_string(getpid());
+  std::mt19937_64 rng(seed);
+  std::ofstream out(path);
+  for (int k = 0; k < 32; ++k) {
+    char hex[3];
+    std::snprintf(hex, sizeof(hex), "%02x", static_cast<unsigned>(rng() & 0xff));
+    out << hex;
+  }
+  out << "\n";
+  return path;
+}
+
+glint::relative_poses_t estimates(int64_t utime, int observer, const std::vector<int>& targets) {
+  glint::relative_poses_t m{};
+  m.utime = utime;
+  m.sender_id = observer;
+  for (int t : targets) {
+    glint::relative_pose_t p{};
+    p.utime = utime;
+    p.sender_id = observer;
+    p.target_id = t;
+    p.source = 4;  // fused
+    p.sources = 1;
+    p.valid = true;
+    p.position_m[0] = t - observer;
+    p.position_m[2] = 0.0;
+    for (int k = 0; k < 4; ++k) p.covariance[5 * k] = 0.01;
+    p.num_measurements = 10;
+    m.poses.push_back(p);
+  }
+  m.num_poses = static_cast<int32_t>(m.poses.size());
+  return m;
+}
+
+glint::status_t heartbeat(int64_t wall_utime, const std::string& process, int id) {
+  glint::status_t s{};
+  s.utime = wall_utime;
+  s.sender_id = id;
+  s.process = process;
+  s.state = glint::status_t::STATE_RUNNING;
+  s.detail = "";
+  return s;
+}
+
+// The LCM encoding of msg with a trailer from signer.
+template <class Msg>
+std::vector<uint8_t> signedBytes(glint::runtime::MessageSigner& signer, const std::string& channel, const Msg& msg) {
+  auto bytes = encode(msg);
+  signer.sign(channel, &bytes);
+  return bytes;
+}
+
+std::set<int> idsOf(const nlohmann::json& list) {
+  std::set<int> ids;
+  for (const auto& e : list) ids.insert(e["id"].get<int>());
+  return ids;
+}
+
+}  // namespace
+
+TEST_F(InNamespace, ViewWithASwarmKeyShowsOnlyVerifiedMessages) {
+  using glint::runtime::MessageSigner;
+  using glint::runtime::SwarmKey;
+  const std::string key_path = writeKeyFile("key", 11), other_key_path = writeKeyFile("other_key", 12);
+  const SwarmKey key = SwarmKey::fromFile(key_path), other_key = SwarmKey::fromFile(other_key_path);
+  Child view({viewBinary(), "--lcm-url", kTestLcmUrl, "--swarm-key", key_path, "--port", std::to_string(kPort)},
+             logPath("view_signed"));
+  // The test's own ear: the key, so it hears the view's signed heartbeat.
+  LcmBus listener(kTestLcmUrl);
+  glint::runtime::installSigning(listener, key, "glint-test", 1);
+  glint::testing::Heartbeats beats(listener, "STATUS_VIEW_ALL", "glint-view");
+  ASSERT_TRUE(beats.awaitCount(1, 5s)) << view.output();
+  const int64_t rejected_before = beats.last.rejected_inputs;
+
+  // Honest senders with the key, and an attacker's buses: none, and another key.
+  MessageSigner sim(key, "glint-sim", 1), estimator(key, "glint-estimator/1", 1), agent(key, "glint-agent/1", 1);
+  MessageSigner forger(other_key, "glint-sim", 1'000'000);
+  LcmBus out(kTestLcmUrl);
+  const auto send = [&](const std::string& channel, const std::vector<uint8_t>& bytes) {
+    out.publishBytes(channel, bytes.data(), static_cast<uint32_t>(bytes.size()));
+    std::this_thread::sleep_for(2ms);  // paced: nothing lost to a full socket buffer
+  };
+  int64_t bad = 0;
+  const int64_t wall0 = std::chrono::duration_cast<std::chrono::microseconds>(
+                            std::chrono::system_clock::now().time_since_epoch()).count();
+  for (int k = 0; k < 50; ++k) {
+    const int64_t t = 1'000'000 + k * 20'000;
+    // Verified: three aircraft, observer 1's estimates of 0 and 2, aircraft 1's estimator heartbeat.
+    send("TRUTH", signedBytes(sim, "TRUTH", truth(t, 3, 0.0)));
+    if (k % 5 == 0) send("REL_POSE_1", signedBytes(estimator, "REL_POSE_1", estimates(t, 1, {0, 2})));
+    if (k % 25 == 0)
+      send("STATUS_ESTIMATOR_1", signedBytes(estimator, "STATUS_ESTIMATOR_1", heartbeat(wall0 + k * 20'000, "glint-estimator", 1)));
+    // Unsigned: aircraft 10 and 11 (truth lists them by id), observer 5, a heartbeat.
+    glint::truth_t fake = truth(t + 1000, 2, 50.0);
+    fake.agent_id = {10, 11};
+    send("TRUTH", encode(fake));
+    send("REL_POSE_5", encode(estimates(t, 5, {0, 1})));
+    send("STATUS_FAKE_5", encode(heartbeat(wall0, "glint-fake", 5)));
+    bad += 3;
+    // Forged with another key: aircraft 20, observer 6.
+    fake.agent_id = {20, 21};
+    send("TRUTH", signedBytes(forger, "TRUTH", fake));
+    send("REL_POSE_6", signedBytes(forger, "REL_POSE_6", estimates(t, 6, {0})));
+    bad += 2;
+    // Signed with the key, then altered (aircraft 2's position moved 100 m): the HMAC fails.
+    auto altered = signedBytes(sim, "TRUTH", truth(t + 2000, 3, 0.0));
+    glint::truth_t moved = truth(t + 2000, 3, 100.0);
+    const auto moved_bytes = encode(moved);
+    std::copy(moved_bytes.begin(), moved_bytes.end(), altered.begin());  // same size: the payload swapped
+    send("TRUTH", altered);
+    // A verified message of aircraft 1's agent moved to another channel (the HMAC covers it).
+    glint::agent_state_t state{};
+    state.utime = t;
+    state.sender_id = 3;
+    send("AGENT_STATE_3", signedBytes(agent, "AGENT_STATE_1", state));
+    bad += 2;
+    // A verified message sent again: a replay.
+    if (k % 10 == 0) {
+      const auto once = signedBytes(estimator, "REL_POSE_1", estimates(t + 5000, 1, {0, 2}));
+      send("REL_POSE_1", once);
+      send("REL_POSE_1", once);
+      ++bad;
+    }
+  }
+  std::this_thread::sleep_for(300ms);
+  ASSERT_TRUE(view.alive()) << view.describeExit() << view.output();
+
+  // Drawn: what the page gets (/state, and the same on /events).
+  const auto s = state(kPort);
+  ASSERT_FALSE(s.is_null());
+  EXPECT_EQ(idsOf(s["aircraft"]), (std::set<int>{0, 1, 2})) << s["aircraft"].dump().substr(0, 400);
+  EXPECT_EQ(idsOf(s["observers"]), (std::set<int>{1}));
+  for (const auto& a : s["aircraft"]) {
+    EXPECT_LT(std::abs(a["p"][0].get<double>() - a["id"].get<int>()), 1e-6) << "an altered or forged position is shown";
+    for (const auto& p : a["trail"]) EXPECT_LT(std::abs(p[0].get<double>() - a["id"].get<int>()), 1e-2);
+  }
+  std::set<int> targets;
+  for (const auto& o : s["observers"])
+    for (const auto& e : o["estimates"]) targets.insert(e["target"].get<int>());
+  EXPECT_EQ(targets, (std::set<int>{0, 2}));
+  std::set<std::string> health;
+  for (const auto& h : s["health"]) health.insert(h["channel"].get<std::string>());
+  EXPECT_EQ(health.count("STATUS_ESTIMATOR_1"), 1u);
+  EXPECT_EQ(health.count("STATUS_FAKE_5"), 0u);
+  std::set<std::string> rate_channels;
+  for (const auto& r : s["rates"]) rate_channels.insert(r["channel"].get<std::string>());
+  EXPECT_EQ(rate_channels.count("REL_POSE_5") + rate_channels.count("REL_POSE_6") + rate_channels.count("AGENT_STATE_3"), 0u);
+
+  // Counted: every refused message is in the view's heartbeat as rejected.
+  ASSERT_TRUE(beats.awaitNext(3s));
+  ASSERT_TRUE(beats.awaitNext(3s));
+  const int64_t rejected = beats.last.rejected_inputs - rejected_before;
+  std::printf("signed view: %lld bad messages sent (unsigned, other key, altered, other channel, replayed); the view "
+              "rejected %lld, shows aircraft %s\n",
+              static_cast<long long>(bad), static_cast<long long>(rejected), s["aircraft"].size() == 3 ? "0 1 2" : "?");
+  EXPECT_EQ(rejected, bad);
+  view.signal(SIGINT);
+  EXPECT_EQ(view.waitExit(3s), 0) << view.output();
+  const std::string log = view.output();
+  EXPECT_NE(log.find("refused"), std::string::npos) << log.substr(0, 2000);
 }
