@@ -71,8 +71,8 @@ bool isLoopbackAddress(const std::string& host) {
   return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
 }
 
-ViewServer::ViewServer(HttpOptions options, SnapshotSource snapshot, ControlHandler control)
-    : options_(std::move(options)), snapshot_(std::move(snapshot)), control_(std::move(control)) {
+ViewServer::ViewServer(HttpOptions options, SnapshotSource snapshot, ControlHandler control, StreamSource stream)
+    : options_(std::move(options)), snapshot_(std::move(snapshot)), control_(std::move(control)), stream_(std::move(stream)) {
   for (const auto& f : kPageFiles) files_[f.path] = {f.type, readWhole(options_.page_dir + "/" + f.file)};
   loopback_ = isLoopbackAddress(options_.bind);
   ConnectionLimits limits;
@@ -205,12 +205,13 @@ void ViewServer::addEventsRoute() {
       return;
     }
     auto last = std::make_shared<std::shared_ptr<const std::string>>();
+    auto cursor = std::make_shared<StreamCursor>();
     auto idle_pushes = std::make_shared<int>(0);
     res.set_chunked_content_provider(
         "text/event-stream",
-        [this, last, idle_pushes, observer](size_t, httplib::DataSink& sink) {
+        [this, last, cursor, idle_pushes, observer](size_t, httplib::DataSink& sink) {
           if (stopping_) return false;
-          auto snap = snapshot_(observer);
+          auto snap = stream_ ? stream_(observer, cursor.get()) : snapshot_(observer);
           bool ok = true;
           if (snap && snap != *last) {
             const std::string event = "data: " + *snap + "\n\n";  // the JSON has no newline

@@ -19,6 +19,8 @@
 #include <string>
 #include <thread>
 
+#include "view/stream_cursor.hpp"
+
 namespace httplib {
 class Server;
 }
@@ -47,9 +49,12 @@ class ViewServer {
   using SnapshotSource = std::function<std::shared_ptr<const std::string>(int observer)>;
   // POST /control's query parameters -> the JSON reply; *status 200 or 400.
   using ControlHandler = std::function<std::string(const std::map<std::string, std::string>& params, int* status)>;
+  // One /events stream's next push (nullptr: nothing new), given where the stream is; without
+  // one, a stream is pushed the snapshot whenever SnapshotSource gives a new one.
+  using StreamSource = std::function<std::shared_ptr<const std::string>(int observer, StreamCursor* cursor)>;
 
   // Loads the page's files; throws std::runtime_error naming a missing one.
-  ViewServer(HttpOptions options, SnapshotSource snapshot, ControlHandler control = {});
+  ViewServer(HttpOptions options, SnapshotSource snapshot, ControlHandler control = {}, StreamSource stream = {});
   ~ViewServer();
   ViewServer(const ViewServer&) = delete;
   ViewServer& operator=(const ViewServer&) = delete;
@@ -68,6 +73,7 @@ class ViewServer {
   HttpOptions options_;
   SnapshotSource snapshot_;
   ControlHandler control_;
+  StreamSource stream_;
   std::map<std::string, std::pair<std::string, std::string>> files_;  // path -> (content type, body)
   std::unique_ptr<httplib::Server> server_;
   std::thread thread_;

@@ -48,6 +48,14 @@ json estimateJson(const EstimateView& e) {
 
 std::string snapshotJson(const Snapshot& s, const std::string& extra_json, int observer) {
   json j;
+  // An update (full false) carries the trails', series' and heartbeat table's news only, under
+  // other names (trail_new, series_new, health_changed): the page merges them into what it kept.
+  j["full"] = s.full;
+  j["epoch"] = s.epoch;
+  j["trail_points"] = s.trail_points;
+  j["series_points"] = s.series_points;
+  j["health_newest_wall_utime"] = s.newest_status_wall_utime;
+  j["heartbeat_silent_s"] = s.heartbeat_silent_s;
   j["revision"] = s.revision;
   j["now_utime"] = s.now_utime;
   j["has_truth"] = s.has_truth;
@@ -64,7 +72,7 @@ std::string snapshotJson(const Snapshot& s, const std::string& extra_json, int o
                         {"v", vec(a.truth.vel_mps)},
                         {"yaw", num(a.truth.yaw_rad)},
                         {"frame_yaw", num(a.truth.frame_yaw_rad)},
-                        {"trail", trail},
+                        {s.full ? "trail" : "trail_new", trail},
                         {"target", opt(a.target_m, vec)},
                         {"formation_error_m", opt(a.formation_error_m, [](double v) { return num(v); })},
                         {"stale_by", a.stale_by},
@@ -99,10 +107,11 @@ std::string snapshotJson(const Snapshot& s, const std::string& extra_json, int o
                       {"rejected", h.rejected},
                       {"dropped", h.dropped},
                       {"age_s", num(h.age_s, 0.1)},
+                      {"wall_utime", h.wall_utime},
                       {"silent", h.silent},
                       {"lost", h.lost},
                       {"detail", h.detail}});
-  j["health"] = health;
+  j[s.full ? "health" : "health_changed"] = health;
   json rates = json::array();
   for (const auto& r : s.rates)
     rates.push_back({{"channel", r.channel}, {"hz", num(r.rate_hz, 0.1)}, {"nominal_hz", num(r.nominal_hz, 0.1)}});
@@ -121,7 +130,7 @@ std::string snapshotJson(const Snapshot& s, const std::string& extra_json, int o
   }
   for (auto& [id, column] : rel.items())
     while (column.size() < s.series.size()) column.push_back(nullptr);
-  j["series"] = {{"t_s", t}, {"formation_error_m", fe}, {"rel_error_m", rel}};
+  j[s.full ? "series" : "series_new"] = {{"t_s", t}, {"formation_error_m", fe}, {"rel_error_m", rel}};
   if (!extra_json.empty()) {
     const json extra = json::parse(extra_json, nullptr, /*allow_exceptions=*/false);
     if (extra.is_object())

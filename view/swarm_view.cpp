@@ -108,11 +108,12 @@ double nominalRateHz(const std::string& channel) {
 SwarmView::SwarmView(ViewParams params) : params_(params) {}
 
 void SwarmView::reset() {
-  const int64_t keep_ignored = ignored_, keep_rebases = rebases_, keep_revision = revision_;
+  const int64_t keep_ignored = ignored_, keep_rebases = rebases_, keep_revision = revision_, keep_epoch = epoch_;
   *this = SwarmView(params_);
   ignored_ = keep_ignored;
   rebases_ = keep_rebases;
   revision_ = keep_revision + 1;
+  epoch_ = keep_epoch + 1;
 }
 
 bool SwarmView::acceptTime(int64_t utime) {
@@ -171,7 +172,7 @@ void SwarmView::onTruth(const TruthInput& m) {
     auto& last = trail_last_utime_[a.id];
     auto& trail = trails_[a.id];
     if (trail.empty() || m.utime - last >= static_cast<int64_t>(params_.trail_step_s * 1e6)) {
-      trail.push_back(a.position_m);
+      trail.push_back({a.position_m, revision_});
       last = m.utime;
       const auto max_points = static_cast<std::size_t>(params_.trail_s / params_.trail_step_s) + 1;
       while (trail.size() > max_points) trail.pop_front();
@@ -253,6 +254,7 @@ void SwarmView::onStatus(const StatusInput& m) {
   if (row.detail.size() > 200) row.detail.resize(200);  // the table shows a line, not a page
   newest_status_wall_ = std::max(newest_status_wall_, m.wall_utime);
   ++revision_;
+  status_revision_[m.channel] = revision_;
 }
 
 void SwarmView::onMessage(const std::string& channel, int64_t utime) {
@@ -326,25 +328,28 @@ void SwarmView::sampleSeries() {
     return;
   series_last_utime_ = truth_utime_;
   SeriesPoint p;
+  p.revision = revision_;
   p.t_s = truth_utime_ * 1e-6;
-  const Snapshot s = snapshot();
-  p.formation_error_m = s.formation_error_m;
-  for (const auto& o : s.observers)
+  double sq = 0;
+  int followers = 0;
+  if (formation_)
+    for (const auto& [id, truth] : truth_) {
+      const auto target = targetOf(id);
+      if (!target || id == formation_->leader_id) continue;
+      const Vec3 d{truth.position_m[0] - (*target)[0], truth.position_m[1] - (*target)[1], truth.position_m[2] - (*target)[2]};
+      sq += d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+      ++followers;
+    }
+  if (followers > 0) p.formation_error_m = std::sqrt(sq / followers);
+  for (const auto& o : observerViews())
     if (o.mean_error_m && !o.silent) p.rel_error_m[o.id] = *o.mean_error_m;
   series_.push_back(std::move(p));
   const auto max_points = static_cast<std::size_t>(params_.series_s / params_.series_step_s) + 1;
   while (series_.size() > max_points) series_.pop_front();
 }
 
-Snapshot SwarmView::snapshot() const {
-  Snapshot s;
-  s.revision = revision_;
-  s.now_utime = now_utime_;
-  s.has_truth = !truth_.empty();
-  s.ignored = ignored_;
-  s.time_rebases = rebases_;
-  if (formation_) s.leader_id = formation_->leader_id;
-
+std::vector<ObserverView> SwarmView::observerViews() const {
+  std::vector<ObserverView> views;
   for (const auto& [id, obs] : estimates_) {
     ObserverView o;
     o.id = id;
@@ -376,8 +381,27 @@ Snapshot SwarmView::snapshot() const {
       }
     }
     if (n > 0) o.mean_error_m = sum / n;
-    s.observers.push_back(std::move(o));
+    views.push_back(std::move(o));
   }
+  return views;
+}
+
+Snapshot SwarmView::snapshot(int64_t since_revision) const {
+  Snapshot s;
+  s.revision = revision_;
+  s.epoch = epoch_;
+  s.full = since_revision < 0;
+  s.since_revision = since_revision;
+  s.trail_points = static_cast<std::size_t>(params_.trail_s / params_.trail_step_s) + 1;
+  s.series_points = static_cast<std::size_t>(params_.series_s / params_.series_step_s) + 1;
+  s.newest_status_wall_utime = newest_status_wall_;
+  s.heartbeat_silent_s = params_.heartbeat_silent_s;
+  s.now_utime = now_utime_;
+  s.has_truth = !truth_.empty();
+  s.ignored = ignored_;
+  s.time_rebases = rebases_;
+  if (formation_) s.leader_id = formation_->leader_id;
+  s.observers = observerViews();
 
   // Which aircraft the heartbeats call lost (the bridge and the radio driver say so in detail).
   std::map<int, std::vector<std::string>> lost;
@@ -394,7 +418,8 @@ Snapshot SwarmView::snapshot() const {
     a.id = id;
     a.truth = truth;
     if (const auto trail = trails_.find(id); trail != trails_.end())
-      a.trail_m.assign(trail->second.begin(), trail->second.end());
+      for (const auto& point : trail->second)
+        if (point.revision > since_revision) a.trail_m.push_back(point.position_m);
     a.target_m = targetOf(id);
     if (a.target_m) {
       const Vec3 d{truth.position_m[0] - (*a.target_m)[0], truth.position_m[1] - (*a.target_m)[1],
@@ -416,12 +441,14 @@ Snapshot SwarmView::snapshot() const {
   if (followers > 0) s.formation_error_m = std::sqrt(sq / followers);
 
   for (const auto& [channel, st] : status_) {
+    if (!s.full && status_revision_.at(channel) <= since_revision) continue;
     HealthRow h;
     h.channel = channel;
     h.process = st.process.size() > 64 ? st.process.substr(0, 64) : st.process;
     h.state = stateName(st.state);
     h.detail = st.detail;
     h.sender_id = st.sender_id;
+    h.wall_utime = st.wall_utime;
     h.uptime_s = st.uptime_s;
     h.receive_rate_hz = st.receive_rate_hz;
     h.publish_rate_hz = st.publish_rate_hz;
@@ -447,7 +474,8 @@ Snapshot SwarmView::snapshot() const {
     r.nominal_hz = nominalRateHz(channel);
     s.rates.push_back(std::move(r));
   }
-  s.series.assign(series_.begin(), series_.end());
+  for (const auto& p : series_)
+    if (p.revision > since_revision) s.series.push_back(p);
   return s;
 }
 

@@ -145,6 +145,7 @@ struct AircraftView {
 struct HealthRow {
   std::string channel, process, state, detail, lost;
   int sender_id = -1;
+  int64_t wall_utime = 0;        // its heartbeat's time (the page ages the rows it keeps with it)
   double uptime_s = 0, receive_rate_hz = 0, publish_rate_hz = 0, age_s = 0;
   int64_t received = 0, published = 0, decode_errors = 0, rejected = 0, dropped = 0;
   bool silent = false;           // its heartbeat is behind the newest one by > 3 s (wall clock)
@@ -155,6 +156,7 @@ struct RateRow {
   double nominal_hz = 0;         // 0: no nominal rate for this channel
 };
 struct SeriesPoint {
+  int64_t revision = 0;          // the model's revision when it was taken
   double t_s = 0;                // message time, s
   std::optional<double> formation_error_m;
   std::map<int, double> rel_error_m;  // observer id -> mean position error of its valid estimates
@@ -162,6 +164,14 @@ struct SeriesPoint {
 
 struct Snapshot {
   int64_t revision = 0;          // changes with every accepted input
+  int64_t epoch = 0;             // changes when the model restarts (reset, time rebase)
+  // false: an update since since_revision: each aircraft's trail_m holds only the points added
+  // since, series only the points added since, health only the rows a heartbeat changed since.
+  bool full = true;
+  int64_t since_revision = -1;
+  std::size_t trail_points = 0, series_points = 0;  // the lengths kept (the page trims to them)
+  int64_t newest_status_wall_utime = -1;             // what health rows' age_s is counted from
+  double heartbeat_silent_s = 0;
   int64_t now_utime = -1;        // newest accepted message time (-1: none yet)
   bool has_truth = false;
   int leader_id = -1;
@@ -205,8 +215,12 @@ class SwarmView {
   // Forget everything (a seek backwards in a replay).
   void reset();
 
-  Snapshot snapshot() const;
+  Snapshot snapshot() const { return snapshot(-1); }
+  // since_revision >= 0: an update (Snapshot::full false) holding what changed after that
+  // revision of this epoch; -1: everything.
+  Snapshot snapshot(int64_t since_revision) const;
   int64_t revision() const { return revision_; }
+  int64_t epoch() const { return epoch_; }
   int64_t ignored() const { return ignored_; }
 
  private:
@@ -214,6 +228,7 @@ class SwarmView {
   bool acceptTime(int64_t utime);
   void noteRate(const std::string& channel, int64_t utime);
   void sampleSeries();
+  std::vector<ObserverView> observerViews() const;
   // truth: the truth sample nearest the estimates' time (so a 10 Hz estimate is not compared with
   // truth up to 100 ms newer); observer: its entry for the observer.
   EstimateView viewOf(const EstimateInput& e, const AgentTruth* observer, const TruthInput* truth) const;
@@ -223,17 +238,22 @@ class SwarmView {
 
   ViewParams params_;
   sanity::SourceClock clock_;
-  int64_t revision_ = 0, now_utime_ = -1, ignored_ = 0, rebases_ = 0;
+  int64_t revision_ = 0, now_utime_ = -1, ignored_ = 0, rebases_ = 0, epoch_ = 0;
   int64_t truth_utime_ = -1;
   std::map<int, AgentTruth> truth_;
   std::deque<TruthInput> truth_history_;  // the last truth_history_s, for the estimates' times
-  std::map<int, std::deque<Vec3>> trails_;
+  struct TrailPoint {
+    Vec3 position_m;
+    int64_t revision;  // the model's revision when it was added
+  };
+  std::map<int, std::deque<TrailPoint>> trails_;
   std::map<int, int64_t> trail_last_utime_;
   std::map<int, EstimatesInput> estimates_;
   std::map<int, int64_t> full_estimates_utime_;  // per observer: its latest REL_POSE's time
   std::optional<FormationInput> formation_;
   double formation_yaw_rad_ = 0;
   std::map<std::string, StatusInput> status_;
+  std::map<std::string, int64_t> status_revision_;  // per heartbeat row: the revision it last changed
   int64_t newest_status_wall_ = -1;
   std::map<std::string, std::deque<int64_t>> rate_times_;
   std::deque<SeriesPoint> series_;

@@ -104,7 +104,9 @@ int runLive(int argc, char** argv) {
         rate<glint::agent_state_t>(bus, shared, "AGENT_STATE_[0-9]{1,4}");
         rate<glint::odometry_t>(bus, shared, "ODOM_[0-9]{1,4}");
         rate<glint::velocity_cmd_t>(bus, shared, "CMD_VEL_[0-9]{1,4}");
-        server = std::make_unique<view::ViewServer>(o.http, [&shared](int observer) { return shared.json(observer); });
+        server = std::make_unique<view::ViewServer>(
+            o.http, [&shared](int observer) { return shared.json(observer); }, view::ViewServer::ControlHandler{},
+            [&shared](int observer, view::StreamCursor* cursor) { return shared.push(observer, cursor); });
         server->start();
         process.setBeforeHeartbeat([&process, &server] {
           const auto c = server->counters();
@@ -144,8 +146,10 @@ int runReplay(int argc, char** argv) {
       int status = 0;
       replayer.control({{"play", "0"}}, &status);
     }
-    view::ViewServer server(o.http, [&shared](int observer) { return shared.json(observer); },
-                            [&replayer](const auto& params, int* status) { return replayer.control(params, status); });
+    view::ViewServer server(
+        o.http, [&shared](int observer) { return shared.json(observer); },
+        [&replayer](const auto& params, int* status) { return replayer.control(params, status); },
+        [&shared](int observer, view::StreamCursor* cursor) { return shared.push(observer, cursor); });
     server.start();
     replayer.start();
     spdlog::info("serving http://{}:{}/ (page from {})", o.http.bind, server.port(), o.http.page_dir);

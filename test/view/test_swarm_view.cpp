@@ -306,3 +306,91 @@ TEST(SnapshotJson, IsValidJsonWithNullsForWhatIsMissing) {
   EXPECT_EQ(j["health"].size(), 1u);
   EXPECT_EQ(text.find('\n'), std::string::npos);  // one SSE data line
 }
+
+// What the page does with a stream: the whole snapshot, then updates merged in (trails and
+// series appended and cut to their lengths, heartbeat rows replaced by channel). After any
+// sequence of updates the merged picture equals the whole snapshot taken at the same moment.
+TEST(SwarmView, UpdatesMergedIntoTheFirstSnapshotEqualTheWholeOne) {
+  SwarmView v;
+  std::map<int, std::vector<Vec3>> trails;
+  std::vector<SeriesPoint> series;
+  std::map<std::string, HealthRow> health;
+  int64_t revision = -1, epoch = -1;
+  std::size_t update_trail_points = 0, update_rows = 0, updates = 0;
+  const auto pull = [&] {
+    const Snapshot s = v.snapshot(epoch == v.epoch() ? revision : -1);
+    if (s.full) {
+      trails.clear();
+      series.clear();
+      health.clear();
+    }
+    for (const auto& a : s.aircraft) {
+      auto& t = trails[a.id];
+      t.insert(t.end(), a.trail_m.begin(), a.trail_m.end());
+      if (t.size() > s.trail_points) t.erase(t.begin(), t.end() - static_cast<std::ptrdiff_t>(s.trail_points));
+      if (!s.full) update_trail_points += a.trail_m.size();
+    }
+    series.insert(series.end(), s.series.begin(), s.series.end());
+    if (series.size() > s.series_points) series.erase(series.begin(), series.end() - static_cast<std::ptrdiff_t>(s.series_points));
+    for (const auto& h : s.health) health[h.channel] = h;
+    if (!s.full) update_rows += s.health.size(), ++updates;
+    revision = s.revision;
+    epoch = s.epoch;
+  };
+  const auto expectMergedIsWhole = [&](const char* when) {
+    const Snapshot whole = v.snapshot();
+    ASSERT_EQ(trails.size(), whole.aircraft.size()) << when;
+    for (const auto& a : whole.aircraft) {
+      ASSERT_EQ(trails[a.id].size(), a.trail_m.size()) << when << " aircraft " << a.id;
+      for (std::size_t k = 0; k < a.trail_m.size(); ++k) EXPECT_EQ(trails[a.id][k], a.trail_m[k]) << when;
+    }
+    ASSERT_EQ(series.size(), whole.series.size()) << when;
+    for (std::size_t k = 0; k < series.size(); ++k) {
+      EXPECT_EQ(series[k].t_s, whole.series[k].t_s) << when;
+      EXPECT_EQ(series[k].rel_error_m, whole.series[k].rel_error_m) << when;
+    }
+    ASSERT_EQ(health.size(), whole.health.size()) << when;
+    for (const auto& h : whole.health) {
+      EXPECT_EQ(health[h.channel].wall_utime, h.wall_utime) << when << " " << h.channel;
+      EXPECT_EQ(health[h.channel].received, h.received) << when << " " << h.channel;
+    }
+  };
+  for (int k = 0; k <= 600; ++k) {  // 60 s at 10 Hz; aircraft 2 joins after 20 s
+    TruthInput t;
+    t.utime = 1'000'000 + k * 100'000;
+    t.agents = {agent(0, {0.01 * k, 0, 1}, 0), agent(1, {0, 1, 1}, 0)};
+    if (k > 200) t.agents.push_back(agent(2, {5, 0.02 * k, 1}, 0));
+    v.onTruth(t);
+    EstimatesInput e;
+    e.utime = t.utime;
+    e.observer_id = k < 300 ? 0 : 1;
+    e.poses = {estimate(2 - e.observer_id, {0.5, 1.05, 0}, 0, 0.01, 0.01)};
+    v.onEstimates(e);
+    if (k % 10 == 3) {  // heartbeats once a second, from two processes taking turns
+      StatusInput st;
+      st.channel = (k / 10) % 2 ? "STATUS_AGENT_1" : "STATUS_ESTIMATOR_1";
+      st.wall_utime = 5'000'000 + k * 100'000;
+      st.received = k;
+      v.onStatus(st);
+    }
+    if (k % 1 == 0 && k % 7 != 0) pull();  // pushes at uneven steps, some inputs between
+  }
+  expectMergedIsWhole("after 60 s of updates");
+  // Updates carry the news only: about one trail point per aircraft per 0.25 s, not the trails.
+  EXPECT_GT(updates, 400u);
+  EXPECT_LT(update_trail_points, 3u * 240u + 50u);
+  EXPECT_LT(update_rows, 70u);  // a row per heartbeat (60), not the table every push
+  // A run that restarts near time 0 restarts the model: the next pull is whole (another epoch),
+  // and the merge still equals it.
+  const int64_t epoch_before = v.epoch();
+  for (int k = 0; k < 10; ++k) {
+    TruthInput r;
+    r.utime = 100'000 + k * 20'000;
+    r.agents = {agent(7, {1, 1, 1}, 0)};
+    v.onTruth(r);
+  }
+  EXPECT_GT(v.epoch(), epoch_before);
+  pull();
+  expectMergedIsWhole("after a time rebase");
+  EXPECT_EQ(trails.count(0), 0u);
+}

@@ -1,6 +1,10 @@
 // glint-view's page: reads snapshots from /events (Server-Sent Events; /state polled if the
 // stream fails) and draws them. Everything from the server is data: it is put into the page
 // through textContent and SVG attributes only, never as HTML.
+// A stream sends the whole snapshot first (and every few seconds), then updates that carry only
+// the trails' new points, the series' new points and the heartbeat rows that changed
+// (trail_new, series_new, health_changed): merged here into what was kept, so every drawing
+// gets a whole snapshot, as /state gives it.
 'use strict';
 
 const SVG_NS = 'http://www.w3.org/2000/svg';
@@ -270,6 +274,55 @@ function drawReplay(snap) {
   if (document.activeElement !== seek) seek.value = r.position_s;
 }
 
+// What the page keeps between updates: trails per aircraft, the series' points, heartbeat rows.
+let kept = null;
+function keepLast(list, n) { if (list.length > n) list.splice(0, list.length - n); }
+function seriesPoints(series) {
+  return series.t_s.map((t, k) => {
+    const rel = {};
+    for (const [id, column] of Object.entries(series.rel_error_m)) if (column[k] !== null) rel[id] = column[k];
+    return {t, formation: series.formation_error_m[k], rel};
+  });
+}
+function merge(msg) {
+  if (msg.full !== false) {
+    kept = {epoch: msg.epoch, trails: new Map(), points: msg.series ? seriesPoints(msg.series) : [], health: new Map()};
+    for (const a of msg.aircraft) kept.trails.set(a.id, a.trail || []);
+    for (const h of msg.health || []) kept.health.set(h.channel, h);
+    return msg;  // already whole
+  }
+  if (!kept || kept.epoch !== msg.epoch) return null;  // an update for another run: wait for the next whole one
+  for (const a of msg.aircraft) {
+    const trail = kept.trails.get(a.id) || [];
+    trail.push(...a.trail_new);
+    keepLast(trail, msg.trail_points);
+    kept.trails.set(a.id, trail);
+    a.trail = trail;
+  }
+  kept.points.push(...seriesPoints(msg.series_new));
+  keepLast(kept.points, msg.series_points);
+  for (const h of msg.health_changed) kept.health.set(h.channel, h);
+  // The series as the server writes it: a column per observer present in the points kept.
+  const ids = new Set();
+  for (const p of kept.points) for (const id of Object.keys(p.rel)) ids.add(id);
+  const rel = {};
+  for (const id of ids) rel[id] = kept.points.map(p => (id in p.rel ? p.rel[id] : null));
+  msg.series = {t_s: kept.points.map(p => p.t), formation_error_m: kept.points.map(p => p.formation), rel_error_m: rel};
+  // The rows by channel, aged from the newest heartbeat as the server does.
+  const channels = Array.from(kept.health.keys()).sort((x, y) => (x < y ? -1 : x > y ? 1 : 0));
+  msg.health = channels.map(c => {
+    const h = kept.health.get(c);
+    const ageS = Math.max(0, msg.health_newest_wall_utime - h.wall_utime) * 1e-6;
+    return Object.assign({}, h, {age_s: ageS, silent: ageS > msg.heartbeat_silent_s});
+  });
+  return msg;
+}
+
+function receive(msg) {
+  const snap = merge(msg);
+  if (snap) render(snap);
+}
+
 function render(snap) {
   latest = snap;
   lastUpdateMs = performance.now();
@@ -311,7 +364,7 @@ function connect(observer) {
   if (!window.EventSource) return;
   if (source) source.close();
   source = new EventSource(observer === null ? '/events' : `/events?observer=${observer}`);
-  source.onmessage = ev => { try { render(JSON.parse(ev.data)); } catch (e) { console.error(e); } };
+  source.onmessage = ev => { try { receive(JSON.parse(ev.data)); } catch (e) { console.error(e); } };
   source.onerror = () => { /* EventSource reconnects by itself */ };
 }
 function follow(obs) {
@@ -320,7 +373,7 @@ function follow(obs) {
 }
 function poll() {
   const query = streamObserver === null ? '' : `?observer=${streamObserver}`;
-  fetch('/state' + query, {cache: 'no-store'}).then(r => r.json()).then(render).catch(() => {}).finally(() => setTimeout(poll, 200));
+  fetch('/state' + query, {cache: 'no-store'}).then(r => r.json()).then(receive).catch(() => {}).finally(() => setTimeout(poll, 200));
 }
 
 function control(query) {
