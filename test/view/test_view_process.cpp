@@ -4,6 +4,7 @@
 //  - the page in Debian's headless Chromium against a live five-aircraft swarm (glint-launch):
 //    five aircraft drawn, another observer (?observer=2) draws other estimates, the page's message
 //    time follows the bus within 200 ms, a screenshot kept; the server's CPU measured;
+//  - the replay page's buttons (play, pause, seek, speed) in Chromium driven over DevTools;
 //  - with a swarm key it shows only the verified messages: unsigned, forged (another key),
 //    altered and replayed ones are drawn nowhere and counted as rejected in its heartbeat.
 // Chromium or glint-launch missing: those tests skip, saying so.
@@ -32,9 +33,11 @@
 #include <set>
 #include <thread>
 
+#include "chromium_pipe.hpp"
 #include "http_client.hpp"
 #include "process_harness.hpp"
 #include "runtime/bus.hpp"
+#include "runtime/log_file.hpp"
 #include "runtime/signing.hpp"
 
 using glint::runtime::LcmBus;
@@ -458,4 +461,112 @@ TEST_F(InNamespace, ViewWithASwarmKeyShowsOnlyVerifiedMessages) {
   EXPECT_EQ(view.waitExit(3s), 0) << view.output();
   const std::string log = view.output();
   EXPECT_NE(log.find("refused"), std::string::npos) << log.substr(0, 2000);
+}
+
+TEST_F(InNamespace, ViewReplayButtonsPauseSeekAndChangeSpeed) {
+  if (!chromiumPresent()) GTEST_SKIP() << "chromium missing (apt-get install -y chromium): replay page test skipped";
+  // A 60 s log: three aircraft's truth at 50 Hz, log time = message time.
+  const std::string log_path = ::testing::TempDir() + "/glint_view_replay_" + std::to_string(getpid()) + ".lcmlog";
+  constexpr int64_t kFirstUs = 1'000'000;
+  {
+    glint::runtime::LogWriter log(log_path);
+    for (int k = 0; k <= 3000; ++k) {
+      const int64_t t = kFirstUs + k * 20'000;
+      const auto bytes = encode(truth(t, 3, 0.01 * k));
+      log.write(t, "TRUTH", bytes.data(), static_cast<uint32_t>(bytes.size()));
+    }
+    ASSERT_TRUE(log.sync());
+  }
+  Child view({viewBinary(), "--log", log_path, "--port", std::to_string(kPort)}, logPath("view_replay"));
+  for (int k = 0; k < 50 && state(kPort).is_null(); ++k) std::this_thread::sleep_for(100ms);
+  ASSERT_FALSE(state(kPort).is_null()) << view.output();
+
+  glint::view::testing::ChromiumPipe browser(::testing::TempDir() + "/glint_view_cdp_" + std::to_string(getpid()),
+                                            logPath("view_replay_chromium"));
+  ASSERT_TRUE(browser.started());
+  ASSERT_TRUE(browser.open("http://127.0.0.1:" + std::to_string(kPort) + "/"));
+  // The shown time: the page's message time (µs) and its replay position (s, as displayed).
+  const auto shown = [&] {
+    const auto v = browser.evaluate(
+        "JSON.stringify([Number(document.getElementById('msg-time').dataset.utime),"
+        " Number(document.getElementById('position').textContent), document.getElementById('play').textContent,"
+        " document.getElementById('replay').hidden])");
+    return v.is_string() ? nlohmann::json::parse(v.get<std::string>(), nullptr, false) : nlohmann::json(nullptr);
+  };
+  const auto shownS = [&] {
+    const auto v = shown();
+    return v.is_array() ? (v[0].get<double>() - kFirstUs) * 1e-6 : NAN;
+  };
+  const auto waitFor = [&](auto pred, std::chrono::milliseconds timeout) {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < until) {
+      if (pred()) return true;
+      std::this_thread::sleep_for(50ms);
+    }
+    return false;
+  };
+  // The rate of advance of the shown time over wall time, s/s.
+  const auto rateOver = [&](std::chrono::milliseconds wall) {
+    const double t0 = shownS();
+    const auto w0 = std::chrono::steady_clock::now();
+    std::this_thread::sleep_for(wall);
+    const double t1 = shownS();
+    return (t1 - t0) / std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  };
+  const auto press = [&](const char* id) { browser.evaluate(std::string("document.getElementById('") + id + "').click()"); };
+  const auto choose = [&](const char* id, const std::string& value) {
+    browser.evaluate(std::string("(() => { const e = document.getElementById('") + id + "'); e.value = '" + value +
+                     "'; e.dispatchEvent(new Event('change')); })()");
+  };
+
+  // Playing from the start: the replay controls are shown and time runs.
+  ASSERT_TRUE(waitFor([&] { const auto v = shown(); return v.is_array() && !v[3].get<bool>() && v[0].get<double>() > kFirstUs; }, 10s))
+      << shown().dump() << view.output();
+  // Pause: the shown time stops.
+  ASSERT_TRUE(waitFor([&] { return shown()[2] == "pause"; }, 3s));
+  press("play");
+  ASSERT_TRUE(waitFor([&] { return shown()[2] == "play"; }, 3s)) << "the page did not show the pause";
+  std::this_thread::sleep_for(300ms);
+  const double paused_at_s = shownS();
+  std::this_thread::sleep_for(1500ms);
+  const double paused_later_s = shownS();
+  EXPECT_EQ(paused_later_s, paused_at_s) << "pause did not freeze the shown time";
+  // Play: it runs again, at about real time.
+  press("play");
+  ASSERT_TRUE(waitFor([&] { return shown()[2] == "pause"; }, 3s));
+  std::this_thread::sleep_for(300ms);
+  const double rate_1 = rateOver(2000ms);
+  EXPECT_GT(shownS(), paused_at_s + 1.5);
+  EXPECT_NEAR(rate_1, 1.0, 0.3);
+  // Speed 5: five times the rate of advance.
+  choose("speed", "5");
+  std::this_thread::sleep_for(300ms);
+  const double rate_5 = rateOver(2000ms);
+  EXPECT_GT(rate_5 / rate_1, 3.8);
+  EXPECT_LT(rate_5 / rate_1, 6.2);
+  choose("speed", "0.25");
+  std::this_thread::sleep_for(300ms);
+  const double rate_quarter = rateOver(2000ms);
+  EXPECT_GT(rate_quarter / rate_1, 0.15);
+  EXPECT_LT(rate_quarter / rate_1, 0.35);
+  // Seek, paused: forward to 40 s, then back to 10 s (the model replayed from the start).
+  press("play");
+  ASSERT_TRUE(waitFor([&] { return shown()[2] == "play"; }, 3s));
+  choose("seek", "40");
+  EXPECT_TRUE(waitFor([&] { return std::abs(shownS() - 40.0) < 0.05; }, 3s)) << shownS();
+  EXPECT_NEAR(shown()[1].get<double>(), 40.0, 0.05);
+  choose("seek", "10");
+  EXPECT_TRUE(waitFor([&] { return std::abs(shownS() - 10.0) < 0.05; }, 3s)) << shownS();
+  EXPECT_NEAR(shown()[1].get<double>(), 10.0, 0.05);
+  // The page after a seek back draws the aircraft where they were at 10 s (x = 0.01 k, k = 500).
+  const auto x0 = browser.evaluate("document.querySelector('#aircraft tbody tr').children[1].textContent");
+  ASSERT_TRUE(x0.is_string());
+  EXPECT_NEAR(std::stod(x0.get<std::string>()), 5.0, 0.011);
+  std::printf("replay page: paused %.3f -> %.3f s; rate at speed 1 %.2f, at 5 %.2f (x%.2f), at 0.25 %.2f (x%.2f); "
+              "seek 40 -> %.3f, seek 10 -> %.3f s\n",
+              paused_at_s, paused_later_s, rate_1, rate_5, rate_5 / rate_1, rate_quarter, rate_quarter / rate_1, 40.0,
+              shownS());
+  EXPECT_TRUE(view.alive());
+  view.signal(SIGINT);
+  EXPECT_EQ(view.waitExit(3s), 0) << view.output();
 }
