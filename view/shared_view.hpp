@@ -50,7 +50,7 @@ class SharedView {
       std::lock_guard<std::mutex> lock(model_mutex_);
       if (c.json && (model_.revision() == c.revision || now - c.built < min_period_)) return c.json;
       c.revision = model_.revision();
-      snap = model_.snapshot();
+      snap = model_.snapshot(-1, observer);
     }
     c.json = std::make_shared<const std::string>(snapshotJson(snap, extra_ ? extra_() : std::string(), observer));
     c.built = now;
@@ -78,7 +78,7 @@ class SharedView {
       const int64_t generation = extra_generation_;
       const bool full = cursor->revision < 0 || cursor->epoch != model_.epoch() || now - cursor->last_full >= full_period_;
       if (!full && cursor->revision == model_.revision() && cursor->extra_generation == generation) return nullptr;
-      snap = model_.snapshot(full ? -1 : cursor->revision);
+      snap = model_.snapshot(full ? -1 : cursor->revision, observer);
       cursor->revision = snap.revision;
       cursor->epoch = snap.epoch;
       cursor->extra_generation = generation;

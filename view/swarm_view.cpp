@@ -290,7 +290,8 @@ std::optional<Vec3> SwarmView::targetOf(int id) const {
   return std::nullopt;
 }
 
-EstimateView SwarmView::viewOf(const EstimateInput& e, const AgentTruth* observer, const TruthInput* truth) const {
+EstimateView SwarmView::viewOf(const EstimateInput& e, const AgentTruth* observer, const TruthInput* truth,
+                              bool with_ellipses) const {
   EstimateView v;
   v.target_id = e.target_id;
   v.source = e.source;
@@ -303,15 +304,17 @@ EstimateView SwarmView::viewOf(const EstimateInput& e, const AgentTruth* observe
   v.age_s = e.age_s;
   const auto& C = e.covariance;  // row-major 4x4 over (x, y, z, yaw)
   v.sigma_z_m = (std::isfinite(C[10]) && C[10] > 0) ? std::min(std::sqrt(C[10]), kMaxEllipseAxisM) : 0.0;
-  v.ellipse_L = ellipse2Sigma(C[0], 0.5 * (C[1] + C[4]), C[5]);
+  if (with_ellipses) v.ellipse_L = ellipse2Sigma(C[0], 0.5 * (C[1] + C[4]), C[5]);
   if (!v.valid || observer == nullptr) return v;
   v.p_W = observerToWorld(*observer, e.position_m);
-  const auto W = rotateCovarianceXY(observer->frame_yaw_rad, C[0], 0.5 * (C[1] + C[4]), C[5]);
-  v.ellipse_W = ellipse2Sigma(W[0], W[1], W[2]);
-  // Side view: x_W = c x_L - s y_L, so var(x_W) is W[0] and cov(x_W, z) = c σxz - s σyz.
-  const double c = std::cos(observer->frame_yaw_rad), s = std::sin(observer->frame_yaw_rad);
-  const double cxz = c * 0.5 * (C[2] + C[8]) - s * 0.5 * (C[6] + C[9]);
-  v.ellipse_xz_W = ellipse2Sigma(W[0], cxz, C[10]);
+  if (with_ellipses) {
+    const auto W = rotateCovarianceXY(observer->frame_yaw_rad, C[0], 0.5 * (C[1] + C[4]), C[5]);
+    v.ellipse_W = ellipse2Sigma(W[0], W[1], W[2]);
+    // Side view: x_W = c x_L - s y_L, so var(x_W) is W[0] and cov(x_W, z) = c σxz - s σyz.
+    const double c = std::cos(observer->frame_yaw_rad), s = std::sin(observer->frame_yaw_rad);
+    const double cxz = c * 0.5 * (C[2] + C[8]) - s * 0.5 * (C[6] + C[9]);
+    v.ellipse_xz_W = ellipse2Sigma(W[0], cxz, C[10]);
+  }
   const auto target = std::find_if(truth->agents.begin(), truth->agents.end(),
                                    [&](const AgentTruth& a) { return a.id == e.target_id; });
   if (target != truth->agents.end()) {
@@ -341,14 +344,14 @@ void SwarmView::sampleSeries() {
       ++followers;
     }
   if (followers > 0) p.formation_error_m = std::sqrt(sq / followers);
-  for (const auto& o : observerViews())
+  for (const auto& o : observerViews(-2))
     if (o.mean_error_m && !o.silent) p.rel_error_m[o.id] = *o.mean_error_m;
   series_.push_back(std::move(p));
   const auto max_points = static_cast<std::size_t>(params_.series_s / params_.series_step_s) + 1;
   while (series_.size() > max_points) series_.pop_front();
 }
 
-std::vector<ObserverView> SwarmView::observerViews() const {
+std::vector<ObserverView> SwarmView::observerViews(int ellipses_of) const {
   std::vector<ObserverView> views;
   for (const auto& [id, obs] : estimates_) {
     ObserverView o;
@@ -362,7 +365,9 @@ std::vector<ObserverView> SwarmView::observerViews() const {
     if (truth != nullptr)
       for (const auto& a : truth->agents)
         if (a.id == id) observer = &a;
-    for (const auto& e : obs.poses) o.estimates.push_back(viewOf(e, observer, truth));
+    o.estimates.reserve(obs.poses.size());
+    const bool with_ellipses = ellipses_of == -1 || ellipses_of == id;
+    for (const auto& e : obs.poses) o.estimates.push_back(viewOf(e, observer, truth, with_ellipses));
     std::map<int, std::size_t> primary;  // target -> index of its primary estimate
     for (std::size_t k = 0; k < o.estimates.size(); ++k) {
       const EstimateView& e = o.estimates[k];
@@ -386,7 +391,7 @@ std::vector<ObserverView> SwarmView::observerViews() const {
   return views;
 }
 
-Snapshot SwarmView::snapshot(int64_t since_revision) const {
+Snapshot SwarmView::snapshot(int64_t since_revision, int estimates_of) const {
   Snapshot s;
   s.revision = revision_;
   s.epoch = epoch_;
@@ -401,7 +406,7 @@ Snapshot SwarmView::snapshot(int64_t since_revision) const {
   s.ignored = ignored_;
   s.time_rebases = rebases_;
   if (formation_) s.leader_id = formation_->leader_id;
-  s.observers = observerViews();
+  s.observers = observerViews(estimates_of < 0 ? -1 : estimates_of);
 
   // Which aircraft the heartbeats call lost (the bridge and the radio driver say so in detail).
   std::map<int, std::vector<std::string>> lost;

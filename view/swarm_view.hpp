@@ -217,8 +217,9 @@ class SwarmView {
 
   Snapshot snapshot() const { return snapshot(-1); }
   // since_revision >= 0: an update (Snapshot::full false) holding what changed after that
-  // revision of this epoch; -1: everything.
-  Snapshot snapshot(int64_t since_revision) const;
+  // revision of this epoch; -1: everything. estimates_of >= 0: only that observer's estimates
+  // get their ellipses (what one page draws; the others' errors and stale flags are all it reads).
+  Snapshot snapshot(int64_t since_revision, int estimates_of = -1) const;
   int64_t revision() const { return revision_; }
   int64_t epoch() const { return epoch_; }
   int64_t ignored() const { return ignored_; }
@@ -228,10 +229,12 @@ class SwarmView {
   bool acceptTime(int64_t utime);
   void noteRate(const std::string& channel, int64_t utime);
   void sampleSeries();
-  std::vector<ObserverView> observerViews() const;
+  // ellipses_of: the observer whose estimates get ellipses (-1: all, -2: none).
+  std::vector<ObserverView> observerViews(int ellipses_of) const;
   // truth: the truth sample nearest the estimates' time (so a 10 Hz estimate is not compared with
   // truth up to 100 ms newer); observer: its entry for the observer.
-  EstimateView viewOf(const EstimateInput& e, const AgentTruth* observer, const TruthInput* truth) const;
+  EstimateView viewOf(const EstimateInput& e, const AgentTruth* observer, const TruthInput* truth,
+                      bool with_ellipses = true) const;
   const TruthInput* truthNear(int64_t utime) const;
   std::optional<Vec3> targetOf(int id) const;
   void updateFormationFit();
