@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "view/bounded_server.hpp"
+
 namespace glint::view {
 
 namespace {
@@ -69,11 +71,19 @@ bool isLoopbackAddress(const std::string& host) {
   return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
 }
 
-ViewServer::ViewServer(HttpOptions options, SnapshotSource snapshot, ControlHandler control)
-    : options_(std::move(options)), snapshot_(std::move(snapshot)), control_(std::move(control)) {
+ViewServer::ViewServer(HttpOptions options, SnapshotSource snapshot, ControlHandler control, StreamSource stream)
+    : options_(std::move(options)), snapshot_(std::move(snapshot)), control_(std::move(control)), stream_(std::move(stream)) {
   for (const auto& f : kPageFiles) files_[f.path] = {f.type, readWhole(options_.page_dir + "/" + f.file)};
   loopback_ = isLoopbackAddress(options_.bind);
-  server_ = std::make_unique<httplib::Server>();
+  ConnectionLimits limits;
+  limits.max_head_bytes = options_.max_head_bytes;
+  limits.head_timeout_ms = options_.head_timeout_ms;
+  auto server = std::make_unique<BoundedServer>(limits);
+  server->setOnRefused([this](int) {
+    ++requests_;
+    ++refused_;
+  });
+  server_ = std::move(server);
   addRoutes();
 }
 
@@ -110,8 +120,9 @@ void ViewServer::addRoutes() {
                           "connect-src 'self'; frame-ancestors 'none'"}});
 
   s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-    // cpp-httplib limits each header line and the URI (8 KiB, compiled in) and refuses those with
-    // 400; the number of lines it does not limit, so a request with too many is refused here.
+    // A head over max_head_bytes never gets here (431, view/bounded_server.hpp); within it
+    // cpp-httplib refuses a header line or URI over 8 KiB (400/414, compiled in), and the number
+    // of lines, which it does not limit, is limited here.
     if (static_cast<int>(req.headers.size()) > options_.max_headers) {
       plain(res, 431, "too many header fields");
       return httplib::Server::HandlerResponse::Handled;
@@ -194,12 +205,13 @@ void ViewServer::addEventsRoute() {
       return;
     }
     auto last = std::make_shared<std::shared_ptr<const std::string>>();
+    auto cursor = std::make_shared<StreamCursor>();
     auto idle_pushes = std::make_shared<int>(0);
     res.set_chunked_content_provider(
         "text/event-stream",
-        [this, last, idle_pushes, observer](size_t, httplib::DataSink& sink) {
+        [this, last, cursor, idle_pushes, observer](size_t, httplib::DataSink& sink) {
           if (stopping_) return false;
-          auto snap = snapshot_(observer);
+          auto snap = stream_ ? stream_(observer, cursor.get()) : snapshot_(observer);
           bool ok = true;
           if (snap && snap != *last) {
             const std::string event = "data: " + *snap + "\n\n";  // the JSON has no newline

@@ -11,12 +11,15 @@
 #pragma once
 
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
 #include <string>
 #include <thread>
+
+#include "view/stream_cursor.hpp"
 
 namespace httplib {
 class Server;
@@ -31,6 +34,8 @@ struct HttpOptions {
   int push_period_ms = 50;       // /events: 20 Hz
   int max_event_clients = 8;     // /events streams at once; more get 503
   int max_headers = 64;          // a request with more gets 431
+  std::size_t max_head_bytes = 32 * 1024;  // request line + headers; more gets 431, unread
+  int head_timeout_ms = 5000;    // for a whole request head (408 after), not one read
 };
 
 struct HttpCounters {
@@ -44,9 +49,12 @@ class ViewServer {
   using SnapshotSource = std::function<std::shared_ptr<const std::string>(int observer)>;
   // POST /control's query parameters -> the JSON reply; *status 200 or 400.
   using ControlHandler = std::function<std::string(const std::map<std::string, std::string>& params, int* status)>;
+  // One /events stream's next push (nullptr: nothing new), given where the stream is; without
+  // one, a stream is pushed the snapshot whenever SnapshotSource gives a new one.
+  using StreamSource = std::function<std::shared_ptr<const std::string>(int observer, StreamCursor* cursor)>;
 
   // Loads the page's files; throws std::runtime_error naming a missing one.
-  ViewServer(HttpOptions options, SnapshotSource snapshot, ControlHandler control = {});
+  ViewServer(HttpOptions options, SnapshotSource snapshot, ControlHandler control = {}, StreamSource stream = {});
   ~ViewServer();
   ViewServer(const ViewServer&) = delete;
   ViewServer& operator=(const ViewServer&) = delete;
@@ -65,6 +73,7 @@ class ViewServer {
   HttpOptions options_;
   SnapshotSource snapshot_;
   ControlHandler control_;
+  StreamSource stream_;
   std::map<std::string, std::pair<std::string, std::string>> files_;  // path -> (content type, body)
   std::unique_ptr<httplib::Server> server_;
   std::thread thread_;
