@@ -2,6 +2,7 @@
 
 #include <glint/agent_state_t.hpp>
 #include <glint/odometry_t.hpp>
+#include <glint/pose_summary_t.hpp>
 #include <glint/velocity_cmd_t.hpp>
 
 #include <nlohmann/json.hpp>
@@ -53,7 +54,7 @@ Replayer::~Replayer() { stop(); }
 void Replayer::load(const std::string& path) {
   runtime::LogReader reader(path);
   if (!reader.good()) throw std::runtime_error("cannot read the log " + path);
-  static const std::regex kAircraftChannel("^(REL_POSE|AGENT_STATE|ODOM|CMD_VEL)_[0-9]{1,4}$");
+  static const std::regex kAircraftChannel("^(REL_POSE|POSE_SUMMARY|AGENT_STATE|ODOM|CMD_VEL)_[0-9]{1,4}$");
   runtime::LogRecord r;
   while (reader.next(&r)) {
     ++stats_.records;
@@ -85,6 +86,11 @@ void Replayer::load(const std::string& path) {
         glint::relative_poses_t m;
         EstimatesInput in;
         ok = lcmtypes::decodeChecked(d, n, &m) && !*toInput(m, r.channel, &in);
+        e.input = std::move(in);
+      } else if (startsWith(r.channel, "POSE_SUMMARY_")) {
+        glint::pose_summary_t m;
+        SummaryInput in;
+        ok = lcmtypes::decodeChecked(d, n, &m) && !*toInput(m, r.channel, &in.estimates);
         e.input = std::move(in);
       } else {
         ChannelTime in;
@@ -124,6 +130,7 @@ void Replayer::feedTo(int64_t log_us) {
             using T = std::decay_t<decltype(in)>;
             if constexpr (std::is_same_v<T, TruthInput>) model.onTruth(in);
             else if constexpr (std::is_same_v<T, EstimatesInput>) model.onEstimates(in);
+            else if constexpr (std::is_same_v<T, SummaryInput>) model.onSummary(in.estimates);
             else if constexpr (std::is_same_v<T, FormationInput>) model.onFormation(in);
             else if constexpr (std::is_same_v<T, StatusInput>) model.onStatus(in);
             else model.onMessage(in.channel, in.utime);

@@ -48,7 +48,10 @@ class Replayer {
   void seek(double position_s);
 
  private:
-  using Input = std::variant<TruthInput, EstimatesInput, FormationInput, StatusInput, ChannelTime>;
+  struct SummaryInput {  // a POSE_SUMMARY_<i>: drawn unless the observer's full estimates are heard
+    EstimatesInput estimates;
+  };
+  using Input = std::variant<TruthInput, EstimatesInput, SummaryInput, FormationInput, StatusInput, ChannelTime>;
   struct Event {
     int64_t log_us;
     Input input;

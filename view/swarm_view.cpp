@@ -197,16 +197,16 @@ const TruthInput* SwarmView::truthNear(int64_t utime) const {
   return (utime - earlier->utime <= later->utime - utime) ? &*earlier : &*later;
 }
 
+bool SwarmView::admitObserver(const EstimatesInput& m) {
+  if (m.observer_id < 0 || (!estimates_.count(m.observer_id) && static_cast<int>(estimates_.size()) >= kMaxAircraft)) {
+    ++ignored_;
+    return false;
+  }
+  return acceptTime(m.utime);
+}
+
 void SwarmView::onEstimates(const EstimatesInput& m) {
-  if (m.observer_id < 0) {
-    ++ignored_;
-    return;
-  }
-  if (!estimates_.count(m.observer_id) && static_cast<int>(estimates_.size()) >= kMaxAircraft) {
-    ++ignored_;
-    return;
-  }
-  if (!acceptTime(m.utime)) return;
+  if (!admitObserver(m)) return;
   noteRate("REL_POSE_" + std::to_string(m.observer_id), m.utime);
   auto& kept = estimates_[m.observer_id];
   if (m.utime < kept.utime) return;  // out of order: keep the newer
@@ -216,11 +216,7 @@ void SwarmView::onEstimates(const EstimatesInput& m) {
 }
 
 void SwarmView::onSummary(const EstimatesInput& m) {
-  if (m.observer_id < 0 || (!estimates_.count(m.observer_id) && static_cast<int>(estimates_.size()) >= kMaxAircraft)) {
-    ++ignored_;
-    return;
-  }
-  if (!acceptTime(m.utime)) return;
+  if (!admitObserver(m)) return;
   noteRate("POSE_SUMMARY_" + std::to_string(m.observer_id), m.utime);
   const auto full = full_estimates_utime_.find(m.observer_id);
   if (full != full_estimates_utime_.end() && m.utime - full->second < 2'000'000 && m.utime >= full->second) return;

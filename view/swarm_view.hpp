@@ -227,6 +227,8 @@ class SwarmView {
  private:
   // Message time through the gate; false when refused. A rebase restarts the model.
   bool acceptTime(int64_t utime);
+  // An observer's estimates or summary: a known observer, or room for one more; its time accepted.
+  bool admitObserver(const EstimatesInput& m);
   void noteRate(const std::string& channel, int64_t utime);
   void sampleSeries();
   // ellipses_of: the observer whose estimates get ellipses (-1: all, -2: none).

@@ -3,9 +3,16 @@
 // digest (the full one wins while it is heard).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
 #include "geometry/compact_covariance.hpp"
+#include "runtime/log_file.hpp"
+#include "view/replay.hpp"
+#include "view/shared_view.hpp"
 #include "view/swarm_view.hpp"
 #include "view/view_inputs.hpp"
 
@@ -70,4 +77,31 @@ TEST(ViewInputs, TheFullEstimatesWinWhileTheyAreHeard) {
   s = view.snapshot();
   ASSERT_EQ(s.observers.size(), 1u);
   EXPECT_EQ(s.observers[0].utime, 3'600'000);
+}
+
+// A ground station's log holds the summaries, not the full estimates: its replay draws them.
+TEST(ViewReplay, AGroundStationsLogShowsTheSummaries) {
+  const std::string path = ::testing::TempDir() + "/glint_view_summary_" + std::to_string(::getpid()) + ".lcmlog";
+  {
+    glint::runtime::LogWriter w(path);
+    for (int k = 0; k < 6; ++k) {
+      const auto s = summaryOf(2, 1'000'000 + 500'000 * k, 1, 3.0 + 0.1 * k);
+      std::vector<uint8_t> buf(s.getEncodedSize());
+      s.encode(buf.data(), 0, static_cast<int>(buf.size()));
+      w.write(1'700'000'000'000'000 + 500'000 * k, "POSE_SUMMARY_2", buf.data(), static_cast<uint32_t>(buf.size()));
+    }
+  }
+  SharedView shared;
+  Replayer replay(path, shared);
+  EXPECT_EQ(replay.stats().events, 6);
+  EXPECT_EQ(replay.stats().other_channels, 0);
+  replay.seek(replay.durationS());
+  shared.update([](SwarmView& view) {
+    const auto s = view.snapshot();
+    ASSERT_EQ(s.observers.size(), 1u);
+    EXPECT_EQ(s.observers[0].utime, 3'500'000);
+    ASSERT_EQ(s.observers[0].estimates.size(), 1u);
+    EXPECT_NEAR(s.observers[0].estimates[0].p_L[0], 3.5, 1e-9);
+  });
+  std::remove(path.c_str());
 }
