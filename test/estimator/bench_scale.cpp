@@ -11,6 +11,10 @@
 //  - BM_HeadingFullSolve / BM_HeadingTrack: one pairwise AML estimate() with the full 360°
 //    heading search, and one warm-started tracking update, per neighbour.
 // The curve: run with --benchmark_filter=ReplayPerObserver and read ms_per_obs_s over N.
+// Diagnosis (not timed differently): BENCH_SCALE_DURATION_S=60 flies longer than the default 40 s
+// (the accuracy counters still start at 20 s); BENCH_SCALE_TRACE=PREFIX writes PREFIX_N.csv with
+// every observer's every neighbour at each 0.5 s (time, observer, neighbour, position and heading
+// error, origin, joint, stale) and PREFIX_N_ranges.csv with every range of the flight (utime, ids).
 #include <benchmark/benchmark.h>
 
 #include <time.h>
@@ -62,7 +66,8 @@ const Flight& flight(int n) {
   if (it != cache.end()) return it->second;
   Flight f;
   f.n = n;
-  f.duration_s = 40.0;
+  const char* dur = std::getenv("BENCH_SCALE_DURATION_S");
+  f.duration_s = dur != nullptr ? std::stod(dur) : 40.0;
   auto scenario = scenarioFor(n);
   scenario.duration_s = f.duration_s;
   ge::testing::WorldSensorSimulator sensors(scenario);
@@ -181,8 +186,44 @@ std::vector<Batch> lateBatches(const Flight& f, double hold_p, double hold_max_s
 }
 
 // Every observer's estimator fed the batches, estimates() at each batch's end; counters as below.
+// BENCH_SCALE_TRACE (see the file comment): one row per neighbour of an estimates() answer.
+void tracePoses(std::FILE* out, const Flight& f, int self, const std::vector<ge::NeighbourPose>& poses, int64_t now) {
+  for (const auto& n : poses) {
+    double pos = NAN, yaw = NAN;
+    const int64_t t = n.utime >= 0 ? n.utime : now;
+    auto it = f.truth.lower_bound(t);
+    if (n.pose.valid && it != f.truth.end()) {
+      const auto& ti = it->second[self];
+      const auto& tj = it->second[n.id];
+      const Eigen::Vector3d p = glint::geometry::rotZ(-ti.frame_yaw_offset_rad, tj.position_m - ti.position_m);
+      pos = (n.pose.p_m - p).norm();
+      yaw = std::abs(glint::geometry::wrapAngle(n.pose.yaw_rad - (tj.frame_yaw_offset_rad - ti.frame_yaw_offset_rad))) * 180.0 / M_PI;
+    }
+    std::fprintf(out, "%.1f,%d,%d,%.4f,%.3f,%d,%d,%d,%d\n", now * 1e-6, self, n.id, pos, yaw, static_cast<int>(n.origin),
+                 n.joint ? 1 : 0, n.stale ? 1 : 0, n.pose.num_ranges);
+  }
+}
+
+std::FILE* openTrace(const Flight& f, const std::vector<Batch>& batches) {
+  const char* prefix = std::getenv("BENCH_SCALE_TRACE");
+  if (prefix == nullptr) return nullptr;
+  const std::string base = std::string(prefix) + "_" + std::to_string(f.n);
+  std::FILE* rf = std::fopen((base + "_ranges.csv").c_str(), "w");
+  if (rf != nullptr) {
+    std::fprintf(rf, "utime,a,b,sender\n");
+    for (const auto& b : batches)
+      for (const auto& s : b)
+        for (const auto& r : s.ranges) std::fprintf(rf, "%lld,%d,%d,%d\n", static_cast<long long>(r.utime), r.id_a, r.id_b, s.id);
+    std::fclose(rf);
+  }
+  std::FILE* out = std::fopen((base + ".csv").c_str(), "w");
+  if (out != nullptr) std::fprintf(out, "t,obs,id,pos_err,yaw_err,origin,joint,stale,num_ranges\n");
+  return out;
+}
+
 void replay(benchmark::State& state, const Flight& f, const std::vector<Batch>& batches) {
   const std::vector<int> obs = observers(f.n);
+  std::FILE* trace = openTrace(f, batches);
   double cpu_s = 0.0, pos_sum = 0.0, yaw_sum = 0.0;
   int count = 0;
   for (auto _ : state) {
@@ -196,6 +237,13 @@ void replay(benchmark::State& state, const Flight& f, const std::vector<Batch>& 
       for (size_t k = 0; k < batches.size(); ++k) {
         for (const auto& s : batches[k]) est.addAgentState(s);
         poses = est.estimates(f.end_utime[k]);
+        if (trace != nullptr && f.end_utime[k] % 500000 == 0) {
+          state.PauseTiming();
+          const double c1 = threadCpuS();
+          tracePoses(trace, f, self, poses, f.end_utime[k]);
+          cpu_s -= threadCpuS() - c1;
+          state.ResumeTiming();
+        }
         if (f.end_utime[k] >= 20000000) {
           state.PauseTiming();
           const double c1 = threadCpuS();
@@ -207,6 +255,7 @@ void replay(benchmark::State& state, const Flight& f, const std::vector<Batch>& 
       cpu_s += threadCpuS() - c0;
     }
   }
+  if (trace != nullptr) std::fclose(trace);
   state.counters["ms_per_obs_s"] = 1e3 * cpu_s / (static_cast<double>(obs.size()) * f.duration_s);
   state.counters["pos_err_m"] = count > 0 ? pos_sum / count : NAN;
   state.counters["yaw_err_deg"] = count > 0 ? yaw_sum / count * 180.0 / M_PI : NAN;
