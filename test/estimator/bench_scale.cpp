@@ -131,12 +131,20 @@ ge::SwarmEstimatorParams benchParams() {
                                    {"joint_max_ranges", &p.joint.budget.max_ranges},
                                    {"joint_max_heights", &p.joint.budget.max_heights},
                                    {"joint_neighbours_per_solve", &p.joint.neighbours_per_solve},
-                                   {"joint_restart_iterations", &p.joint.restarts.iterations}};
+                                   {"joint_restart_iterations", &p.joint.restarts.iterations},
+                                   {"joint_cold_iterations", &p.joint.cold_iterations},
+                                   {"joint_min_ranges", &p.joint.min_ranges},
+                                   {"joint_restart_thinning", &p.joint.restarts.thinning}};
+  std::map<std::string, bool*> bools{{"joint_heading_prior", &p.joint.heading_prior.enabled},
+                                     {"joint_restarts", &p.joint.restarts.enabled}};
   std::map<std::string, double*> doubles{{"joint_window_s", &p.joint.window_s},
                                          {"joint_tau_s", &p.joint.tau_s},
                                          {"joint_restart_period_s", &p.joint.restarts.period_s},
                                          {"joint_restart_settle_s", &p.joint.restarts.settle_s},
                                          {"joint_bias_sigma_mps", &p.joint.bias_sigma_mps},
+                                         {"joint_window_neighbours", &p.joint.window_neighbours},
+                                         {"joint_tracking_step", &p.joint.tracking_step},
+                                         {"joint_robust_k_sigma", &p.joint.robust_k_sigma},
                                          {"tau_s", &p.pairwise.tau_s}};
   size_t at = 0;
   while (at < spec.size()) {
@@ -147,6 +155,7 @@ ge::SwarmEstimatorParams benchParams() {
       const std::string k = item.substr(0, eq), v = item.substr(eq + 1);
       if (ints.count(k)) *ints[k] = std::stoi(v);
       else if (doubles.count(k)) *doubles[k] = std::stod(v);
+      else if (bools.count(k)) *bools[k] = std::stoi(v) != 0;
       else std::fprintf(stderr, "BENCH_SCALE_SET: unknown %s\n", k.c_str());
     }
     at = end + 1;
