@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "estimator/block_cholesky.hpp"
 #include "geometry/rotation.hpp"
@@ -57,6 +58,91 @@ double JointRefiner::observerPairCost(const std::vector<JointRange>& ranges,
     total += r.weight * cauchy(e * e, c2);
   }
   return total;
+}
+
+bool anchoredStart(const std::vector<JointRange>& ranges, const std::vector<JointAgentState>& states,
+                   const std::vector<bool>& known, int agent, double z_m, const AnchoredStartParams& params,
+                   JointAgentState* start, double* cost) {
+  // Per range with a known agent: that agent's position at the range's time (L_0), the
+  // neighbour's displacement to t_N (its frame), the range, the weight.
+  struct Row {
+    Eigen::Vector3d q, d;
+    double range, weight;
+  };
+  const Frames f = frames(states);
+  std::vector<Row> rows;
+  std::vector<int> anchors;
+  for (const auto& r : ranges) {
+    const bool a_is = r.a == agent, b_is = r.b == agent;
+    if (a_is == b_is) continue;
+    const int other = a_is ? r.b : r.a;
+    if (other < 0 || other >= static_cast<int>(known.size()) || !known[other]) continue;
+    const Eigen::Vector3d& disp_other = a_is ? r.disp_b_m : r.disp_a_m;
+    const Eigen::Vector3d q = f.p[other] - f.R[other] * (disp_other - f.b[other] * r.dt_s);
+    rows.push_back(Row{q, a_is ? r.disp_a_m : r.disp_b_m, r.range_m, r.weight});
+    if (std::find(anchors.begin(), anchors.end(), other) == anchors.end()) anchors.push_back(other);
+  }
+  if (static_cast<int>(rows.size()) < params.min_ranges || anchors.size() < 2) return false;
+  const double inv_s = 1.0 / params.range_sigma_m, c2 = params.robust_k_sigma * params.robust_k_sigma;
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<Eigen::Vector3d> c(rows.size());
+  for (int g = 0; g < params.heading_grid; ++g) {
+    const double yaw = 2 * M_PI * g / params.heading_grid;
+    const Eigen::Matrix3d R = geometry::yawRotation(yaw);
+    // p(t_k) = p − R·d_k must lie at range_k from q_k: p at range_k from c_k = q_k + R·d_k.
+    for (size_t k = 0; k < rows.size(); ++k) c[k] = rows[k].q + R * rows[k].d;
+    // Linear start (differences of the squared range equations, x and y; z given).
+    Eigen::Vector2d mean_c = Eigen::Vector2d::Zero();
+    double mean_rhs = 0.0, wsum = 0.0;
+    for (size_t k = 0; k < rows.size(); ++k) {
+      const double dz = z_m - c[k].z();
+      mean_c += rows[k].weight * c[k].head<2>();
+      mean_rhs += rows[k].weight * (rows[k].range * rows[k].range - dz * dz - c[k].head<2>().squaredNorm());
+      wsum += rows[k].weight;
+    }
+    mean_c /= wsum;
+    mean_rhs /= wsum;
+    Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d b = Eigen::Vector2d::Zero();
+    for (size_t k = 0; k < rows.size(); ++k) {
+      const double dz = z_m - c[k].z();
+      const Eigen::Vector2d row = -2.0 * (c[k].head<2>() - mean_c);
+      const double rhs = rows[k].range * rows[k].range - dz * dz - c[k].head<2>().squaredNorm() - mean_rhs;
+      A += rows[k].weight * row * row.transpose();
+      b += rows[k].weight * row * rhs;
+    }
+    Eigen::Vector2d p = mean_c;
+    if (A.determinant() > 1e-9 * (1.0 + A.squaredNorm())) p = A.ldlt().solve(b);
+    if (!p.allFinite()) p = mean_c;
+    // Robust Gauss–Newton in (x, y).
+    double total = 0.0;
+    for (int it = 0; it <= params.iterations; ++it) {
+      Eigen::Matrix2d H = Eigen::Matrix2d::Identity() * 1e-6;
+      Eigen::Vector2d grad = Eigen::Vector2d::Zero();
+      total = 0.0;
+      for (size_t k = 0; k < rows.size(); ++k) {
+        const Eigen::Vector3d v(p.x() - c[k].x(), p.y() - c[k].y(), z_m - c[k].z());
+        const double n = v.norm();
+        const double e = (n - rows[k].range) * inv_s;
+        total += rows[k].weight * 0.5 * c2 * std::log1p(e * e / c2);
+        if (n < 1e-6) continue;
+        const Eigen::Vector2d j = v.head<2>() * (inv_s / n);
+        const double w = rows[k].weight / (1.0 + e * e / c2);
+        H += w * j * j.transpose();
+        grad += w * e * j;
+      }
+      if (it == params.iterations) break;
+      p -= H.ldlt().solve(grad);
+    }
+    if (total < best) {
+      best = total;
+      start->p_m = Eigen::Vector3d(p.x(), p.y(), z_m);
+      start->yaw_rad = std::remainder(yaw, 2 * M_PI);
+      start->bias_mps.setZero();
+    }
+  }
+  if (cost != nullptr) *cost = best;
+  return std::isfinite(best);
 }
 
 namespace {

@@ -73,6 +73,27 @@ struct JointResult {
                                                   // when not asked for (params.covariance)
 };
 
+// A starting point for one neighbour (agent index `agent` ≥ 1) that the solve knows nothing good
+// of, from its ranges with agents whose state is known (known[b], index 0 = the observer, whose
+// state is the origin): at each heading of a grid the position that fits those ranges (the
+// neighbour's displacement to t_N turned by the heading, its bias taken as 0; the known agents
+// where their states put them at each range's time), robust least squares in x, y with z = z_m;
+// the heading of the lowest cost. A large swarm's schedule ranges most pairs seldom, so most of an
+// observer's neighbours have a pairwise estimate from a handful of ranges; they are ranged often
+// with others (the leader, their formation neighbours), whose states the solve knows. false when
+// the ranges with known agents are fewer than min_ranges or involve fewer than two of them (one
+// anchor is the pairwise problem again).
+struct AnchoredStartParams {
+  double range_sigma_m = 0.10;
+  double robust_k_sigma = 3.0;
+  int min_ranges = 10;
+  int heading_grid = 72;  // headings on the full circle
+  int iterations = 6;     // Gauss–Newton steps in (x, y) per heading
+};
+bool anchoredStart(const std::vector<JointRange>& ranges, const std::vector<JointAgentState>& states,
+                   const std::vector<bool>& known, int agent, double z_m, const AnchoredStartParams& params,
+                   JointAgentState* start, double* cost = nullptr);
+
 class JointRefiner {
  public:
   explicit JointRefiner(JointRefinerParams params) : params_(params) {}

@@ -151,22 +151,99 @@ bool JointScheduler::carry(const JointContext& ctx, JointProblem* jp, std::vecto
 
 std::vector<JointAgentState> JointScheduler::start(const JointContext& ctx, const JointProblem& jp,
                                                    std::vector<NeighbourPose>* out, bool* cold) const {
-  // Starting point: the last joint solution carried to t_N (with its bias), else pairwise.
+  // Starting point: the last joint solution carried to t_N (with its bias), else pairwise or
+  // anchored on the others (startUnknown).
   const int64_t window_us = static_cast<int64_t>(ctx.window_s * 1e6);
   const int64_t t_n = jp.t_n;
   const int m = static_cast<int>(jp.ids.size());
   std::vector<JointAgentState> solution(m);
+  std::vector<bool> known(m + 1, false);
+  known[0] = true;
   *cold = false;
   for (int a = 0; a < m; ++a) {
     const auto mem = memory_.find(jp.ids[a]);
     if (mem != memory_.end() && mem->second.t_utime <= t_n && mem->second.t_utime > t_n - window_us) {
       solution[a] = carried(mem->second, jp.cum_now[0], jp.cum_now[a + 1], t_n);
+      known[a + 1] = true;
     } else {
-      solution[a] = pairwiseAtTn(ctx, jp, a, out);
       *cold = true;
     }
   }
+  if (*cold) startUnknown(ctx, jp, out, &solution, &known);
   return solution;
+}
+
+void JointScheduler::startUnknown(const JointContext& ctx, const JointProblem& jp, std::vector<NeighbourPose>* out,
+                                  std::vector<JointAgentState>* solution, std::vector<bool>* known) const {
+  // A large swarm's schedule ranges most of an observer's pairs at a fraction of a hertz (forty
+  // aircraft: 34 of 39 neighbours at ~0.13 Hz, a handful of ranges in the window), so their
+  // pairwise estimates are guesses; started from them the solve settled in wrong basins (forty
+  // aircraft, the followers' two-hop neighbours 3.6 m and 47° off after 20 s, the leader's
+  // own estimates of the same aircraft 0.17 m: docs/estimator-tuning.md). Those neighbours are
+  // ranged often with their formation neighbours and the leader: placed against the agents
+  // already started, they start near the right basin.
+  const int m = static_cast<int>(jp.ids.size());
+  const std::vector<JointRange>& ranges = ctx.window.ranges();
+  // Ranges per pair of agents in the working set, (m + 1)².
+  std::vector<int> pair_count((m + 1) * (m + 1), 0);
+  for (const auto& r : ranges) {
+    if (r.a == r.b) continue;
+    ++pair_count[r.a * (m + 1) + r.b];
+    ++pair_count[r.b * (m + 1) + r.a];
+  }
+  const auto own = [&](int i) { return pair_count[i]; };  // with the observer (index 0)
+  const auto setPairwise = [&](int i) {
+    (*solution)[i - 1] = pairwiseAtTn(ctx, jp, i - 1, out);
+    (*known)[i] = true;
+  };
+  for (int i = 1; i <= m; ++i)
+    if (!(*known)[i] && own(i) >= params_.fallback.min_own_ranges) setPairwise(i);
+  // Each neighbour's height relative to the observer at t_N: its newest height pair.
+  std::vector<double> z(m + 1, std::numeric_limits<double>::quiet_NaN()), z_weight(m + 1, -1.0);
+  for (const auto& h : jp.heights)
+    if (h.weight > z_weight[h.a]) {
+      z_weight[h.a] = h.weight;
+      z[h.a] = h.dz_m + h.disp_a_z_m - h.disp_0_z_m;
+    }
+  AnchoredStartParams ap;
+  ap.range_sigma_m = range_sigma_m_;
+  ap.robust_k_sigma = params_.robust_k_sigma;
+  ap.min_ranges = std::max(1, params_.anchored_start_min_ranges);
+  std::vector<bool> tried(m + 1, false);
+  for (;;) {
+    // The unknown neighbour best supported by the known agents (at least two of them).
+    int best = -1, best_support = 0;
+    for (int i = 1; i <= m; ++i) {
+      if ((*known)[i] || tried[i]) continue;
+      int support = 0, anchors = 0;
+      for (int k = 0; k <= m; ++k) {
+        const int c = (*known)[k] ? pair_count[i * (m + 1) + k] : 0;
+        support += c;
+        anchors += c > 0;
+      }
+      // Anchored only where it has clearly more to go on than the pairwise estimate.
+      if (anchors >= 2 && support >= ap.min_ranges && support >= 2 * own(i) && support > best_support) {
+        best = i;
+        best_support = support;
+      }
+    }
+    if (best < 0) {
+      // None: the unknown neighbour the observer ranged most starts pairwise, and may anchor others.
+      int most = -1;
+      for (int i = 1; i <= m; ++i)
+        if (!(*known)[i] && (most < 0 || own(i) > own(most))) most = i;
+      if (most < 0) break;
+      setPairwise(most);
+      continue;
+    }
+    tried[best] = true;
+    JointAgentState st;
+    const double z_m = std::isfinite(z[best]) ? z[best] : pairwiseAtTn(ctx, jp, best - 1, out).p_m.z();
+    if (anchoredStart(ranges, *solution, *known, best, z_m, ap, &st)) {
+      (*solution)[best - 1] = st;
+      (*known)[best] = true;
+    }
+  }
 }
 
 bool JointScheduler::restart(const JointContext& ctx, const JointProblem& jp, std::vector<NeighbourPose>* out,
@@ -183,9 +260,12 @@ bool JointScheduler::restart(const JointContext& ctx, const JointProblem& jp, st
   tp.max_iterations = params_.restarts.iterations;
   const JointRefiner thin_refiner(tp);
   std::vector<std::vector<JointAgentState>> starts;
+  // From the pairwise estimates (the seldom-ranged neighbours anchored on the others: startUnknown).
   std::vector<JointAgentState> pw(m), mirror = *solution;
+  std::vector<bool> known(m + 1, false);
+  known[0] = true;
+  startUnknown(ctx, jp, out, &pw, &known);
   for (int a = 0; a < m; ++a) {
-    pw[a] = pairwiseAtTn(ctx, jp, a, out);
     mirror[a].p_m.y() = -mirror[a].p_m.y();
     mirror[a].yaw_rad = -mirror[a].yaw_rad;
     mirror[a].bias_mps.y() = -mirror[a].bias_mps.y();

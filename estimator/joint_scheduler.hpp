@@ -78,6 +78,12 @@ class JointScheduler {
                JointRefinerParams* rp, std::vector<JointAgentState>* solution) const;
   void publish(const JointContext& ctx, const JointProblem& jp, const JointRefiner& refiner, const JointResult& res,
                const std::vector<JointAgentState>& solution, bool compare, std::vector<NeighbourPose>* out);
+  // Starts the neighbours not known yet (known[a + 1] false; known[0], the observer, true): from
+  // the pairwise estimate when the observer ranged them often enough, else anchored on the agents
+  // started before them (anchoredStart), the best-supported first; the pairwise estimate when
+  // neither holds.
+  void startUnknown(const JointContext& ctx, const JointProblem& jp, std::vector<NeighbourPose>* out,
+                    std::vector<JointAgentState>* solution, std::vector<bool>* known) const;
   // The pairwise estimate of neighbour index a carried to t_N.
   JointAgentState pairwiseAtTn(const JointContext& ctx, const JointProblem& jp, int a,
                                std::vector<NeighbourPose>* out) const;

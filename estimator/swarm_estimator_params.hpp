@@ -99,6 +99,10 @@ struct JointParams {
   int cold_iterations = 30;     // when (re)initialised from the pairwise estimates
   double tracking_step = 0.02;  // not converged (→ pairwise) if the last step exceeds this (m, rad)
   int min_ranges = 40;          // ranges involving a neighbour in the window, else pairwise
+  // A neighbour started cold whose pairwise estimate rests on fewer than fallback.min_own_ranges
+  // of the observer's ranges is started from its ranges with the agents already started when it
+  // has at least this many with two or more of them, and twice its own (JointScheduler::startUnknown).
+  int anchored_start_min_ranges = 10;
   double max_lag_s = 0.5;       // neighbour's velocity must cover t_N − this, else pairwise
   double check_period_s = 1.0;  // message time between checks against pairwise / restarts
   JointHeightParams heights;

@@ -134,6 +134,7 @@ ge::SwarmEstimatorParams benchParams() {
                                    {"joint_restart_iterations", &p.joint.restarts.iterations},
                                    {"joint_cold_iterations", &p.joint.cold_iterations},
                                    {"joint_min_ranges", &p.joint.min_ranges},
+                                   {"joint_anchored_start_min_ranges", &p.joint.anchored_start_min_ranges},
                                    {"joint_restart_thinning", &p.joint.restarts.thinning}};
   std::map<std::string, bool*> bools{{"joint_heading_prior", &p.joint.heading_prior.enabled},
                                      {"joint_restarts", &p.joint.restarts.enabled}};
