@@ -83,11 +83,18 @@ bool anchoredStart(const std::vector<JointRange>& ranges, const std::vector<Join
     if (std::find(anchors.begin(), anchors.end(), other) == anchors.end()) anchors.push_back(other);
   }
   if (static_cast<int>(rows.size()) < params.min_ranges || anchors.size() < 2) return false;
+  // At most max_rows of them (every k-th): a start needs no more, and the search costs per row.
+  if (params.max_rows > 0 && static_cast<int>(rows.size()) > params.max_rows) {
+    const size_t k = (rows.size() + params.max_rows - 1) / params.max_rows;
+    size_t out = 0;
+    for (size_t i = 0; i < rows.size(); i += k) rows[out++] = rows[i];
+    rows.resize(out);
+  }
   const double inv_s = 1.0 / params.range_sigma_m, c2 = params.robust_k_sigma * params.robust_k_sigma;
-  double best = std::numeric_limits<double>::infinity();
   std::vector<Eigen::Vector3d> c(rows.size());
-  for (int g = 0; g < params.heading_grid; ++g) {
-    const double yaw = 2 * M_PI * g / params.heading_grid;
+  // The robust cost at the best position for one heading (Gauss–Newton in x, y; the log only at
+  // the end).
+  const auto at_heading = [&](double yaw, Eigen::Vector2d* p_out) {
     const Eigen::Matrix3d R = geometry::yawRotation(yaw);
     // p(t_k) = p − R·d_k must lie at range_k from q_k: p at range_k from c_k = q_k + R·d_k.
     for (size_t k = 0; k < rows.size(); ++k) c[k] = rows[k].q + R * rows[k].d;
@@ -114,33 +121,48 @@ bool anchoredStart(const std::vector<JointRange>& ranges, const std::vector<Join
     Eigen::Vector2d p = mean_c;
     if (A.determinant() > 1e-9 * (1.0 + A.squaredNorm())) p = A.ldlt().solve(b);
     if (!p.allFinite()) p = mean_c;
-    // Robust Gauss–Newton in (x, y).
-    double total = 0.0;
-    for (int it = 0; it <= params.iterations; ++it) {
+    for (int it = 0; it < params.iterations; ++it) {
       Eigen::Matrix2d H = Eigen::Matrix2d::Identity() * 1e-6;
       Eigen::Vector2d grad = Eigen::Vector2d::Zero();
-      total = 0.0;
       for (size_t k = 0; k < rows.size(); ++k) {
         const Eigen::Vector3d v(p.x() - c[k].x(), p.y() - c[k].y(), z_m - c[k].z());
         const double n = v.norm();
-        const double e = (n - rows[k].range) * inv_s;
-        total += rows[k].weight * 0.5 * c2 * std::log1p(e * e / c2);
         if (n < 1e-6) continue;
+        const double e = (n - rows[k].range) * inv_s;
         const Eigen::Vector2d j = v.head<2>() * (inv_s / n);
         const double w = rows[k].weight / (1.0 + e * e / c2);
         H += w * j * j.transpose();
         grad += w * e * j;
       }
-      if (it == params.iterations) break;
       p -= H.ldlt().solve(grad);
     }
-    if (total < best) {
-      best = total;
-      start->p_m = Eigen::Vector3d(p.x(), p.y(), z_m);
-      start->yaw_rad = std::remainder(yaw, 2 * M_PI);
-      start->bias_mps.setZero();
+    double total = 0.0;
+    for (size_t k = 0; k < rows.size(); ++k) {
+      const double e = (Eigen::Vector3d(p.x() - c[k].x(), p.y() - c[k].y(), z_m - c[k].z()).norm() - rows[k].range) * inv_s;
+      total += rows[k].weight * 0.5 * c2 * std::log1p(e * e / c2);
+    }
+    *p_out = p;
+    return std::isfinite(total) ? total : std::numeric_limits<double>::infinity();
+  };
+  // The grid, then halved steps around its best (the solve refines the rest).
+  double best = std::numeric_limits<double>::infinity(), best_yaw = 0.0;
+  Eigen::Vector2d best_p = Eigen::Vector2d::Zero(), p;
+  const int grid = std::max(4, params.heading_grid);
+  for (int g = 0; g < grid; ++g) {
+    const double yaw = 2 * M_PI * g / grid;
+    const double cost_g = at_heading(yaw, &p);
+    if (cost_g < best) best = cost_g, best_yaw = yaw, best_p = p;
+  }
+  for (double step = M_PI / grid; step > 0.3 * M_PI / 180.0; step *= 0.5) {
+    const double centre = best_yaw;
+    for (const double yaw : {centre - step, centre + step}) {
+      const double cost_y = at_heading(yaw, &p);
+      if (cost_y < best) best = cost_y, best_yaw = yaw, best_p = p;
     }
   }
+  start->p_m = Eigen::Vector3d(best_p.x(), best_p.y(), z_m);
+  start->yaw_rad = std::remainder(best_yaw, 2 * M_PI);
+  start->bias_mps.setZero();
   if (cost != nullptr) *cost = best;
   return std::isfinite(best);
 }

@@ -87,8 +87,9 @@ struct AnchoredStartParams {
   double range_sigma_m = 0.10;
   double robust_k_sigma = 3.0;
   int min_ranges = 10;
-  int heading_grid = 72;  // headings on the full circle
-  int iterations = 6;     // Gauss–Newton steps in (x, y) per heading
+  int heading_grid = 36;  // headings on the full circle (10°), then halved steps around the best
+  int iterations = 4;     // Gauss–Newton steps in (x, y) per heading
+  int max_rows = 80;      // ranges used at most (every k-th)
 };
 bool anchoredStart(const std::vector<JointRange>& ranges, const std::vector<JointAgentState>& states,
                    const std::vector<bool>& known, int agent, double z_m, const AnchoredStartParams& params,
