@@ -196,6 +196,11 @@ void JointScheduler::startUnknown(const JointContext& ctx, const JointProblem& j
     (*solution)[i - 1] = pairwiseAtTn(ctx, jp, i - 1, out);
     (*known)[i] = true;
   };
+  if (params_.anchored_start_min_ranges <= 0) {  // off: every one from its pairwise estimate
+    for (int i = 1; i <= m; ++i)
+      if (!(*known)[i]) setPairwise(i);
+    return;
+  }
   for (int i = 1; i <= m; ++i)
     if (!(*known)[i] && own(i) >= params_.fallback.min_own_ranges) setPairwise(i);
   // Each neighbour's height relative to the observer at t_N: its newest height pair.
@@ -208,7 +213,7 @@ void JointScheduler::startUnknown(const JointContext& ctx, const JointProblem& j
   AnchoredStartParams ap;
   ap.range_sigma_m = range_sigma_m_;
   ap.robust_k_sigma = params_.robust_k_sigma;
-  ap.min_ranges = std::max(1, params_.anchored_start_min_ranges);
+  ap.min_ranges = params_.anchored_start_min_ranges;
   std::vector<bool> tried(m + 1, false);
   for (;;) {
     // The unknown neighbour best supported by the known agents (at least two of them).

@@ -102,6 +102,7 @@ struct JointParams {
   // A neighbour started cold whose pairwise estimate rests on fewer than fallback.min_own_ranges
   // of the observer's ranges is started from its ranges with the agents already started when it
   // has at least this many with two or more of them, and twice its own (JointScheduler::startUnknown).
+  // ≤ 0: every neighbour from its pairwise estimate (the switch that shows what it is for).
   int anchored_start_min_ranges = 10;
   double max_lag_s = 0.5;       // neighbour's velocity must cover t_N − this, else pairwise
   double check_period_s = 1.0;  // message time between checks against pairwise / restarts
