@@ -20,9 +20,26 @@ void JointScheduler::refine(const JointContext& ctx, std::vector<NeighbourPose>*
   selectCandidates(ctx, out, &jp);
   if (carry(ctx, &jp, out)) return;
   const int64_t window_us = static_cast<int64_t>(ctx.window_s * 1e6);
-  ctx.window.gatherRanges(ctx.history, window_us, out, &jp);
-  if (jp.ids.empty()) return;
-  ctx.window.gatherHeights(ctx.history, window_us, &jp);
+  bool cold = false;
+  std::vector<JointAgentState> solution;
+  for (int attempt = 0;; ++attempt) {
+    ctx.window.gatherRanges(ctx.history, window_us, out, &jp);
+    if (jp.ids.empty()) return;
+    jp.heights.clear();
+    ctx.window.gatherHeights(ctx.history, window_us, &jp);
+    // A neighbour let in without a pairwise estimate (to be anchored) that found no anchors
+    // leaves the solve, which is gathered again without it.
+    std::vector<int> unplaced;
+    solution = start(ctx, jp, out, &cold, &unplaced);
+    if (unplaced.empty()) break;
+    if (attempt == 2) return;
+    std::vector<int> ids;
+    for (int a = 0; a < static_cast<int>(jp.ids.size()); ++a) {
+      if (std::find(unplaced.begin(), unplaced.end(), a + 1) == unplaced.end()) ids.push_back(jp.ids[a]);
+      else (*out)[jp.out_index.at(jp.ids[a])].origin = PoseOrigin::kNoPairwiseStart;
+    }
+    jp.ids = ids;
+  }
 
   // Once per check period (message time) the solution is compared with the pairwise estimates
   // and with other starting points; in between it is only warm-started.
@@ -30,8 +47,6 @@ void JointScheduler::refine(const JointContext& ctx, std::vector<NeighbourPose>*
   const bool check = jp.t_n / period_us != last_check_utime_ / period_us || last_check_utime_ < 0;
   if (check) last_check_utime_ = jp.t_n;
 
-  bool cold = false;
-  std::vector<JointAgentState> solution = start(ctx, jp, out, &cold);
   JointRefinerParams rp;
   rp.range_sigma_m = range_sigma_m_;
   rp.height_sigma_m = params_.heights.sigma_m > 0 ? params_.heights.sigma_m : 1.0;
@@ -98,7 +113,10 @@ void JointScheduler::selectCandidates(const JointContext& ctx, std::vector<Neigh
         continue;
       }
       ctx.ensure_pairwise(k);
-      if (!n.pose.valid) {
+      // Without a pairwise estimate (the observer ranged it too seldom yet) a neighbour still joins
+      // when it may be anchored on others (startUnknown): forty aircraft, 28 of a rim follower's
+      // 39 neighbours had no pairwise estimate 15 s into the flight.
+      if (!n.pose.valid && !anchorable(ctx, n.id)) {
         n.origin = PoseOrigin::kNoPairwiseStart;
         continue;
       }
@@ -150,7 +168,8 @@ bool JointScheduler::carry(const JointContext& ctx, JointProblem* jp, std::vecto
 }
 
 std::vector<JointAgentState> JointScheduler::start(const JointContext& ctx, const JointProblem& jp,
-                                                   std::vector<NeighbourPose>* out, bool* cold) const {
+                                                   std::vector<NeighbourPose>* out, bool* cold,
+                                                   std::vector<int>* unplaced) const {
   // Starting point: the last joint solution carried to t_N (with its bias), else pairwise or
   // anchored on the others (startUnknown).
   const int64_t window_us = static_cast<int64_t>(ctx.window_s * 1e6);
@@ -169,12 +188,21 @@ std::vector<JointAgentState> JointScheduler::start(const JointContext& ctx, cons
       *cold = true;
     }
   }
-  if (*cold) startUnknown(ctx, jp, out, &solution, &known);
+  unplaced->clear();
+  if (*cold) *unplaced = startUnknown(ctx, jp, out, &solution, &known);
   return solution;
 }
 
-void JointScheduler::startUnknown(const JointContext& ctx, const JointProblem& jp, std::vector<NeighbourPose>* out,
-                                  std::vector<JointAgentState>* solution, std::vector<bool>* known) const {
+bool JointScheduler::anchorable(const JointContext& ctx, int id) const {
+  if (params_.anchored_start_min_ranges <= 0) return false;
+  int partners = 0;
+  const int64_t from = ctx.history.at(self_id_).covered_utime - static_cast<int64_t>(ctx.window_s * 1e6);
+  return ctx.window.rangesWith(id, from, &partners) >= params_.anchored_start_min_ranges && partners >= 2;
+}
+
+std::vector<int> JointScheduler::startUnknown(const JointContext& ctx, const JointProblem& jp,
+                                              std::vector<NeighbourPose>* out, std::vector<JointAgentState>* solution,
+                                              std::vector<bool>* known) const {
   // A large swarm's schedule ranges most of an observer's pairs at a fraction of a hertz (forty
   // aircraft: 34 of 39 neighbours at ~0.13 Hz, a handful of ranges in the window), so their
   // pairwise estimates are guesses; started from them the solve settled in wrong basins (forty
@@ -192,17 +220,23 @@ void JointScheduler::startUnknown(const JointContext& ctx, const JointProblem& j
     ++pair_count[r.b * (m + 1) + r.a];
   }
   const auto own = [&](int i) { return pair_count[i]; };  // with the observer (index 0)
+  const auto pairwiseValid = [&](int i) {
+    const size_t k = jp.out_index.at(jp.ids[i - 1]);
+    ctx.ensure_pairwise(k);
+    return (*out)[k].pose.valid;
+  };
   const auto setPairwise = [&](int i) {
     (*solution)[i - 1] = pairwiseAtTn(ctx, jp, i - 1, out);
     (*known)[i] = true;
   };
+  std::vector<int> unplaced;
   if (params_.anchored_start_min_ranges <= 0) {  // off: every one from its pairwise estimate
     for (int i = 1; i <= m; ++i)
       if (!(*known)[i]) setPairwise(i);
-    return;
+    return unplaced;
   }
   for (int i = 1; i <= m; ++i)
-    if (!(*known)[i] && own(i) >= params_.fallback.min_own_ranges) setPairwise(i);
+    if (!(*known)[i] && own(i) >= params_.fallback.min_own_ranges && pairwiseValid(i)) setPairwise(i);
   // Each neighbour's height relative to the observer at t_N: its newest height pair.
   std::vector<double> z(m + 1, std::numeric_limits<double>::quiet_NaN()), z_weight(m + 1, -1.0);
   for (const auto& h : jp.heights)
@@ -233,22 +267,27 @@ void JointScheduler::startUnknown(const JointContext& ctx, const JointProblem& j
       }
     }
     if (best < 0) {
-      // None: the unknown neighbour the observer ranged most starts pairwise, and may anchor others.
+      // None: the unknown neighbour the observer ranged most starts pairwise (if it has an
+      // estimate), and may anchor others.
       int most = -1;
       for (int i = 1; i <= m; ++i)
-        if (!(*known)[i] && (most < 0 || own(i) > own(most))) most = i;
+        if (!(*known)[i] && (most < 0 || own(i) > own(most)) && pairwiseValid(i)) most = i;
       if (most < 0) break;
       setPairwise(most);
+      std::fill(tried.begin(), tried.end(), false);  // a new anchor: the failed ones may succeed now
       continue;
     }
     tried[best] = true;
     JointAgentState st;
-    const double z_m = std::isfinite(z[best]) ? z[best] : pairwiseAtTn(ctx, jp, best - 1, out).p_m.z();
+    const double z_m = std::isfinite(z[best]) ? z[best] : pairwiseValid(best) ? pairwiseAtTn(ctx, jp, best - 1, out).p_m.z() : 0.0;
     if (anchoredStart(ranges, *solution, *known, best, z_m, ap, &st)) {
       (*solution)[best - 1] = st;
       (*known)[best] = true;
     }
   }
+  for (int i = 1; i <= m; ++i)
+    if (!(*known)[i]) unplaced.push_back(i);
+  return unplaced;
 }
 
 bool JointScheduler::restart(const JointContext& ctx, const JointProblem& jp, std::vector<NeighbourPose>* out,
@@ -269,7 +308,7 @@ bool JointScheduler::restart(const JointContext& ctx, const JointProblem& jp, st
   std::vector<JointAgentState> pw(m), mirror = *solution;
   std::vector<bool> known(m + 1, false);
   known[0] = true;
-  startUnknown(ctx, jp, out, &pw, &known);
+  for (int i : startUnknown(ctx, jp, out, &pw, &known)) pw[i - 1] = (*solution)[i - 1];  // none: as it is
   for (int a = 0; a < m; ++a) {
     mirror[a].p_m.y() = -mirror[a].p_m.y();
     mirror[a].yaw_rad = -mirror[a].yaw_rad;

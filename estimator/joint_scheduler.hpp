@@ -72,8 +72,10 @@ class JointScheduler {
   // Between solves: publishes the last solution carried to the current t_N; false when a solve is
   // due (period passed, a check due, the neighbour set changed).
   bool carry(const JointContext& ctx, JointProblem* jp, std::vector<NeighbourPose>* out);
+  // *unplaced: the neighbours (index a + 1) with neither a memory, a pairwise estimate nor an
+  // anchored start (they leave the solve).
   std::vector<JointAgentState> start(const JointContext& ctx, const JointProblem& jp, std::vector<NeighbourPose>* out,
-                                     bool* cold) const;
+                                     bool* cold, std::vector<int>* unplaced) const;
   bool restart(const JointContext& ctx, const JointProblem& jp, std::vector<NeighbourPose>* out,
                JointRefinerParams* rp, std::vector<JointAgentState>* solution) const;
   void publish(const JointContext& ctx, const JointProblem& jp, const JointRefiner& refiner, const JointResult& res,
@@ -81,9 +83,12 @@ class JointScheduler {
   // Starts the neighbours not known yet (known[a + 1] false; known[0], the observer, true): from
   // the pairwise estimate when the observer ranged them often enough, else anchored on the agents
   // started before them (anchoredStart), the best-supported first; the pairwise estimate when
-  // neither holds.
-  void startUnknown(const JointContext& ctx, const JointProblem& jp, std::vector<NeighbourPose>* out,
+  // neither holds; the ones left without a start (no valid pairwise estimate) are returned.
+  std::vector<int> startUnknown(const JointContext& ctx, const JointProblem& jp, std::vector<NeighbourPose>* out,
                     std::vector<JointAgentState>* solution, std::vector<bool>* known) const;
+  // Neighbour id may join the solve without a pairwise estimate: it has anchored_start_min_ranges
+  // ranges in the window, with two or more agents.
+  bool anchorable(const JointContext& ctx, int id) const;
   // The pairwise estimate of neighbour index a carried to t_N.
   JointAgentState pairwiseAtTn(const JointContext& ctx, const JointProblem& jp, int a,
                                std::vector<NeighbourPose>* out) const;

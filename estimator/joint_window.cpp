@@ -58,6 +58,19 @@ void JointWindow::forget(int id) {
   }
 }
 
+int JointWindow::rangesWith(int id, int64_t from_utime, int* partners) const {
+  int total = 0;
+  *partners = 0;
+  for (const auto& [key, q] : pair_ranges_) {
+    if (key.first != id && key.second != id) continue;
+    const auto by_time = [](const RangeRecord& x, int64_t t) { return x.utime < t; };
+    const int c = static_cast<int>(q.end() - std::lower_bound(q.begin(), q.end(), from_utime, by_time));
+    total += c;
+    *partners += c > 0;
+  }
+  return total;
+}
+
 void JointWindow::gatherRanges(const VelocityHistory& history, int64_t window_us, std::vector<NeighbourPose>* out,
                                JointProblem* jp) {
   const AgentTrack& self_track = history.at(self_id_);

@@ -56,6 +56,8 @@ class JointWindow {
   void forget(int id);
   bool empty() const { return pair_ranges_.empty(); }
   const std::map<PairKey, std::deque<RangeRecord>>& pairRanges() const { return pair_ranges_; }
+  // Ranges of agent id since from_utime, and with how many agents (in *partners).
+  int rangesWith(int id, int64_t from_utime, int* partners) const;
 
   // The window's ranges among jp's candidates into the working set; t_N, cum_now and counts of
   // jp. Neighbours with fewer than min_ranges drop out of jp->ids (origin kTooFewRanges in *out).

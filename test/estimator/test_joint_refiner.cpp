@@ -8,8 +8,10 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <random>
 
 #include "estimator/swarm_estimator.hpp"
+#include "geometry/rotation.hpp"
 #include "sensor_simulator.hpp"
 #include "uwb_flight.hpp"
 
@@ -179,4 +181,52 @@ TEST(JointRefinement, RestartsWhileSettlingConvergeEarly) {
     sum_settled_m += mean_m[1];
   }
   EXPECT_LT(sum_settled_m, 0.5 * sum_late_m);
+}
+
+// anchoredStart: a neighbour placed from its ranges with two known agents (the observer at the
+// origin and a neighbour whose state the solve knows), its heading found from its own motion.
+TEST(JointRefinement, AnchoredStartPlacesANeighbourFromKnownAgents) {
+  using glint::estimator::JointAgentState;
+  using glint::estimator::JointRange;
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  // Truth at t_N: agent 1 (known) at (3, 0, 0) heading 0.5; agent 2 at (1.5, 2.5, 0.2) heading 2.0.
+  std::vector<JointAgentState> states(2);
+  states[0].p_m = Eigen::Vector3d(3.0, 0.0, 0.0);
+  states[0].yaw_rad = 0.5;
+  const Eigen::Vector3d p2(1.5, 2.5, 0.2);
+  const double yaw2 = 2.0;
+  // Displacements to t_N (each agent's own frame): all move along circles of 1 m.
+  const auto disp = [](int agent, double dt) {
+    const double w = 0.3 + 0.1 * agent, t = 10.0 - dt;
+    return Eigen::Vector3d(std::cos(w * 10.0) - std::cos(w * t), std::sin(w * 10.0) - std::sin(w * t), 0.0);
+  };
+  const auto pos_at = [&](int agent, double dt) -> Eigen::Vector3d {
+    if (agent == 0) return -disp(0, dt);
+    if (agent == 1) return states[0].p_m - glint::geometry::yawRotation(states[0].yaw_rad) * disp(1, dt);
+    return p2 - glint::geometry::yawRotation(yaw2) * disp(2, dt);
+  };
+  std::vector<JointRange> ranges;
+  for (int k = 0; k < 40; ++k) {
+    const double dt = 0.25 * k;
+    for (int other : {0, 1}) {
+      JointRange r;
+      r.a = other;
+      r.b = 2;
+      r.dt_s = dt;
+      r.disp_a_m = disp(other, dt);
+      r.disp_b_m = disp(2, dt);
+      r.range_m = (pos_at(2, dt) - pos_at(other, dt)).norm() + noise(rng);
+      ranges.push_back(r);
+    }
+  }
+  std::vector<JointAgentState> all = states;
+  all.emplace_back();
+  glint::estimator::AnchoredStartParams params;
+  JointAgentState start;
+  ASSERT_TRUE(glint::estimator::anchoredStart(ranges, all, {true, true, false}, 2, p2.z(), params, &start));
+  EXPECT_LT((start.p_m - p2).norm(), 0.15);
+  EXPECT_LT(std::abs(std::remainder(start.yaw_rad - yaw2, 2 * M_PI)), 0.1);
+  // One known agent is the pairwise problem: refused.
+  EXPECT_FALSE(glint::estimator::anchoredStart(ranges, all, {true, false, false}, 2, p2.z(), params, &start));
 }
