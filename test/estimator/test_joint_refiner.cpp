@@ -160,7 +160,11 @@ TEST(JointRefinement, DISABLED_HoldAndRandomMoreSeeds) {
 // The first seconds of a random flight: the first joint solves often start in a wrong basin, and
 // the restarts at every check while settling find the right one early (with restarts every 5 s
 // from the start these seeds stay in it until the 5 s restart). Errors from 3 to 8 s; measured: mean
-// 0.685 / 0.254 / 0.493 m without the settle period, 0.269 / 0.103 / 0.156 m with it.
+// 0.685 / 0.254 / 0.493 m without the settle period, 0.269 / 0.103 / 0.156 m with it. Since the
+// cold start anchors the neighbours the observer has ranged little yet on the others
+// (JointScheduler::startUnknown), seed 5 starts in the right basin and has nothing left to
+// settle: 0.723 / 0.107 / 0.553 m without, 0.280 / 0.107 / 0.216 m with; per seed the settle
+// period must not be worse, and over the three it must halve the error.
 TEST(JointRefinement, RestartsWhileSettlingConvergeEarly) {
   double sum_settled_m = 0.0, sum_late_m = 0.0;
   for (uint64_t seed : {2, 5, 6}) {
@@ -176,7 +180,7 @@ TEST(JointRefinement, RestartsWhileSettlingConvergeEarly) {
     std::printf("seed %d: mean error 3-8 s %.3f m restarting every 5 s, %.3f m settling\n", static_cast<int>(seed),
                 mean_m[0], mean_m[1]);
     EXPECT_LT(mean_m[1], 0.35) << "seed " << seed;
-    EXPECT_LT(mean_m[1], 0.7 * mean_m[0]) << "seed " << seed;
+    EXPECT_LT(mean_m[1], 1.05 * mean_m[0] + 0.01) << "seed " << seed;
     sum_late_m += mean_m[0];
     sum_settled_m += mean_m[1];
   }
