@@ -160,8 +160,9 @@ TEST(JointRefinement, DISABLED_HoldAndRandomMoreSeeds) {
 // The first seconds of a random flight: the first joint solves often start in a wrong basin, and
 // the restarts at every check while settling find the right one early (with restarts every 5 s
 // from the start these seeds stay in it until the 5 s restart). Errors from 3 to 8 s; measured: mean
-// 0.685 / 0.254 / 0.493 m without the settle period, 0.269 / 0.103 / 0.156 m with it. Since the
-// cold start anchors the neighbours the observer has ranged little yet on the others
+// 0.685 / 0.254 / 0.493 m without the settle period, 0.269 / 0.103 / 0.156 m with it (on the code
+// before the anchored start: 0.741 / 0.251 / 0.553 and 0.289 / 0.101 / 0.216 m). Since the cold
+// start anchors the neighbours the observer has ranged little yet on the others
 // (JointScheduler::startUnknown), seed 5 starts in the right basin and has nothing left to
 // settle: 0.723 / 0.107 / 0.553 m without, 0.280 / 0.107 / 0.216 m with; per seed the settle
 // period must not be worse, and over the three it must halve the error.
