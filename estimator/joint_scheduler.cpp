@@ -105,6 +105,28 @@ void JointScheduler::selectCandidates(const JointContext& ctx, std::vector<Neigh
     }
     if (ctx.history.at(n.id).covered_utime < self_track.covered_utime - max_lag_us) {
       n.origin = PoseOrigin::kNeighbourVelocityLate;
+      // Its last joint solution carried to the latest time its velocity covers (the pose's utime
+      // says when), rather than its pairwise estimate: at forty aircraft most pairwise estimates
+      // rest on a handful of ranges (bench_scale with late broadcasts: those poses were 5.2 m off,
+      // 6 % of all; the swarm's mean 0.60 m).
+      const auto mem = memory_.find(n.id);
+      const int64_t t = ctx.history.at(n.id).covered_utime;
+      Eigen::Vector3d cum_self, cum_other;
+      if (mem != memory_.end() && mem->second.t_utime <= t &&
+          t - mem->second.t_utime <= static_cast<int64_t>(ctx.window_s * 1e6) &&
+          VelocityHistory::cumulativeAt(self_track, t, &cum_self) &&
+          VelocityHistory::cumulativeAt(ctx.history.at(n.id), t, &cum_other)) {
+        const JointAgentState st = carried(mem->second, cum_self, cum_other, t);
+        n.joint = true;
+        n.utime = t;
+        n.pose.valid = true;
+        n.pose.p_m = st.p_m;
+        n.pose.yaw_rad = std::fmod(st.yaw_rad + 2 * M_PI, 2 * M_PI);
+        n.pose.cov = mem->second.cov;
+        n.pose.cost = mem->second.cost;
+        n.pose.num_ranges = mem->second.num_ranges;
+        n.pose.heading_margin = 0.0;
+      }
       continue;
     }
     if (!memory_.count(n.id)) {
