@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "estimator/block_cholesky.hpp"
 #include "geometry/rotation.hpp"
@@ -57,6 +58,113 @@ double JointRefiner::observerPairCost(const std::vector<JointRange>& ranges,
     total += r.weight * cauchy(e * e, c2);
   }
   return total;
+}
+
+bool anchoredStart(const std::vector<JointRange>& ranges, const std::vector<JointAgentState>& states,
+                   const std::vector<bool>& known, int agent, double z_m, const AnchoredStartParams& params,
+                   JointAgentState* start, double* cost) {
+  // Per range with a known agent: that agent's position at the range's time (L_0), the
+  // neighbour's displacement to t_N (its frame), the range, the weight.
+  struct Row {
+    Eigen::Vector3d q, d;
+    double range, weight;
+  };
+  const Frames f = frames(states);
+  std::vector<Row> rows;
+  std::vector<int> anchors;
+  for (const auto& r : ranges) {
+    const bool a_is = r.a == agent, b_is = r.b == agent;
+    if (a_is == b_is) continue;
+    const int other = a_is ? r.b : r.a;
+    if (other < 0 || other >= static_cast<int>(known.size()) || !known[other]) continue;
+    const Eigen::Vector3d& disp_other = a_is ? r.disp_b_m : r.disp_a_m;
+    const Eigen::Vector3d q = f.p[other] - f.R[other] * (disp_other - f.b[other] * r.dt_s);
+    rows.push_back(Row{q, a_is ? r.disp_a_m : r.disp_b_m, r.range_m, r.weight});
+    if (std::find(anchors.begin(), anchors.end(), other) == anchors.end()) anchors.push_back(other);
+  }
+  if (static_cast<int>(rows.size()) < params.min_ranges || anchors.size() < 2) return false;
+  // At most max_rows of them (every k-th): a start needs no more, and the search costs per row.
+  if (params.max_rows > 0 && static_cast<int>(rows.size()) > params.max_rows) {
+    const size_t k = (rows.size() + params.max_rows - 1) / params.max_rows;
+    size_t out = 0;
+    for (size_t i = 0; i < rows.size(); i += k) rows[out++] = rows[i];
+    rows.resize(out);
+  }
+  const double inv_s = 1.0 / params.range_sigma_m, c2 = params.robust_k_sigma * params.robust_k_sigma;
+  std::vector<Eigen::Vector3d> c(rows.size());
+  // The robust cost at the best position for one heading (Gauss–Newton in x, y; the log only at
+  // the end).
+  const auto at_heading = [&](double yaw, Eigen::Vector2d* p_out) {
+    const Eigen::Matrix3d R = geometry::yawRotation(yaw);
+    // p(t_k) = p − R·d_k must lie at range_k from q_k: p at range_k from c_k = q_k + R·d_k.
+    for (size_t k = 0; k < rows.size(); ++k) c[k] = rows[k].q + R * rows[k].d;
+    // Linear start (differences of the squared range equations, x and y; z given).
+    Eigen::Vector2d mean_c = Eigen::Vector2d::Zero();
+    double mean_rhs = 0.0, wsum = 0.0;
+    for (size_t k = 0; k < rows.size(); ++k) {
+      const double dz = z_m - c[k].z();
+      mean_c += rows[k].weight * c[k].head<2>();
+      mean_rhs += rows[k].weight * (rows[k].range * rows[k].range - dz * dz - c[k].head<2>().squaredNorm());
+      wsum += rows[k].weight;
+    }
+    mean_c /= wsum;
+    mean_rhs /= wsum;
+    Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d b = Eigen::Vector2d::Zero();
+    for (size_t k = 0; k < rows.size(); ++k) {
+      const double dz = z_m - c[k].z();
+      const Eigen::Vector2d row = -2.0 * (c[k].head<2>() - mean_c);
+      const double rhs = rows[k].range * rows[k].range - dz * dz - c[k].head<2>().squaredNorm() - mean_rhs;
+      A += rows[k].weight * row * row.transpose();
+      b += rows[k].weight * row * rhs;
+    }
+    Eigen::Vector2d p = mean_c;
+    if (A.determinant() > 1e-9 * (1.0 + A.squaredNorm())) p = A.ldlt().solve(b);
+    if (!p.allFinite()) p = mean_c;
+    for (int it = 0; it < params.iterations; ++it) {
+      Eigen::Matrix2d H = Eigen::Matrix2d::Identity() * 1e-6;
+      Eigen::Vector2d grad = Eigen::Vector2d::Zero();
+      for (size_t k = 0; k < rows.size(); ++k) {
+        const Eigen::Vector3d v(p.x() - c[k].x(), p.y() - c[k].y(), z_m - c[k].z());
+        const double n = v.norm();
+        if (n < 1e-6) continue;
+        const double e = (n - rows[k].range) * inv_s;
+        const Eigen::Vector2d j = v.head<2>() * (inv_s / n);
+        const double w = rows[k].weight / (1.0 + e * e / c2);
+        H += w * j * j.transpose();
+        grad += w * e * j;
+      }
+      p -= H.ldlt().solve(grad);
+    }
+    double total = 0.0;
+    for (size_t k = 0; k < rows.size(); ++k) {
+      const double e = (Eigen::Vector3d(p.x() - c[k].x(), p.y() - c[k].y(), z_m - c[k].z()).norm() - rows[k].range) * inv_s;
+      total += rows[k].weight * 0.5 * c2 * std::log1p(e * e / c2);
+    }
+    *p_out = p;
+    return std::isfinite(total) ? total : std::numeric_limits<double>::infinity();
+  };
+  // The grid, then halved steps around its best (the solve refines the rest).
+  double best = std::numeric_limits<double>::infinity(), best_yaw = 0.0;
+  Eigen::Vector2d best_p = Eigen::Vector2d::Zero(), p;
+  const int grid = std::max(4, params.heading_grid);
+  for (int g = 0; g < grid; ++g) {
+    const double yaw = 2 * M_PI * g / grid;
+    const double cost_g = at_heading(yaw, &p);
+    if (cost_g < best) best = cost_g, best_yaw = yaw, best_p = p;
+  }
+  for (double step = M_PI / grid; step > 0.3 * M_PI / 180.0; step *= 0.5) {
+    const double centre = best_yaw;
+    for (const double yaw : {centre - step, centre + step}) {
+      const double cost_y = at_heading(yaw, &p);
+      if (cost_y < best) best = cost_y, best_yaw = yaw, best_p = p;
+    }
+  }
+  start->p_m = Eigen::Vector3d(best_p.x(), best_p.y(), z_m);
+  start->yaw_rad = std::remainder(best_yaw, 2 * M_PI);
+  start->bias_mps.setZero();
+  if (cost != nullptr) *cost = best;
+  return std::isfinite(best);
 }
 
 namespace {

@@ -20,9 +20,26 @@ void JointScheduler::refine(const JointContext& ctx, std::vector<NeighbourPose>*
   selectCandidates(ctx, out, &jp);
   if (carry(ctx, &jp, out)) return;
   const int64_t window_us = static_cast<int64_t>(ctx.window_s * 1e6);
-  ctx.window.gatherRanges(ctx.history, window_us, out, &jp);
-  if (jp.ids.empty()) return;
-  ctx.window.gatherHeights(ctx.history, window_us, &jp);
+  bool cold = false;
+  std::vector<JointAgentState> solution;
+  for (int attempt = 0;; ++attempt) {
+    ctx.window.gatherRanges(ctx.history, window_us, out, &jp);
+    if (jp.ids.empty()) return;
+    jp.heights.clear();
+    ctx.window.gatherHeights(ctx.history, window_us, &jp);
+    // A neighbour let in without a pairwise estimate (to be anchored) that found no anchors
+    // leaves the solve, which is gathered again without it.
+    std::vector<int> unplaced;
+    solution = start(ctx, jp, out, &cold, &unplaced);
+    if (unplaced.empty()) break;
+    if (attempt == 2) return;
+    std::vector<int> ids;
+    for (int a = 0; a < static_cast<int>(jp.ids.size()); ++a) {
+      if (std::find(unplaced.begin(), unplaced.end(), a + 1) == unplaced.end()) ids.push_back(jp.ids[a]);
+      else (*out)[jp.out_index.at(jp.ids[a])].origin = PoseOrigin::kNoPairwiseStart;
+    }
+    jp.ids = ids;
+  }
 
   // Once per check period (message time) the solution is compared with the pairwise estimates
   // and with other starting points; in between it is only warm-started.
@@ -30,8 +47,6 @@ void JointScheduler::refine(const JointContext& ctx, std::vector<NeighbourPose>*
   const bool check = jp.t_n / period_us != last_check_utime_ / period_us || last_check_utime_ < 0;
   if (check) last_check_utime_ = jp.t_n;
 
-  bool cold = false;
-  std::vector<JointAgentState> solution = start(ctx, jp, out, &cold);
   JointRefinerParams rp;
   rp.range_sigma_m = range_sigma_m_;
   rp.height_sigma_m = params_.heights.sigma_m > 0 ? params_.heights.sigma_m : 1.0;
@@ -90,6 +105,28 @@ void JointScheduler::selectCandidates(const JointContext& ctx, std::vector<Neigh
     }
     if (ctx.history.at(n.id).covered_utime < self_track.covered_utime - max_lag_us) {
       n.origin = PoseOrigin::kNeighbourVelocityLate;
+      // Its last joint solution carried to the latest time its velocity covers (the pose's utime
+      // says when), rather than its pairwise estimate: at forty aircraft most pairwise estimates
+      // rest on a handful of ranges (bench_scale with late broadcasts: those poses were 5.2 m off,
+      // 6 % of all; the swarm's mean 0.60 m).
+      const auto mem = memory_.find(n.id);
+      const int64_t t = ctx.history.at(n.id).covered_utime;
+      Eigen::Vector3d cum_self, cum_other;
+      if (mem != memory_.end() && mem->second.t_utime <= t &&
+          t - mem->second.t_utime <= static_cast<int64_t>(ctx.window_s * 1e6) &&
+          VelocityHistory::cumulativeAt(self_track, t, &cum_self) &&
+          VelocityHistory::cumulativeAt(ctx.history.at(n.id), t, &cum_other)) {
+        const JointAgentState st = carried(mem->second, cum_self, cum_other, t);
+        n.joint = true;
+        n.utime = t;
+        n.pose.valid = true;
+        n.pose.p_m = st.p_m;
+        n.pose.yaw_rad = std::fmod(st.yaw_rad + 2 * M_PI, 2 * M_PI);
+        n.pose.cov = mem->second.cov;
+        n.pose.cost = mem->second.cost;
+        n.pose.num_ranges = mem->second.num_ranges;
+        n.pose.heading_margin = 0.0;
+      }
       continue;
     }
     if (!memory_.count(n.id)) {
@@ -98,7 +135,10 @@ void JointScheduler::selectCandidates(const JointContext& ctx, std::vector<Neigh
         continue;
       }
       ctx.ensure_pairwise(k);
-      if (!n.pose.valid) {
+      // Without a pairwise estimate (the observer ranged it too seldom yet) a neighbour still joins
+      // when it may be anchored on others (startUnknown): forty aircraft, 28 of a rim follower's
+      // 39 neighbours had no pairwise estimate 15 s into the flight.
+      if (!n.pose.valid && !anchorable(ctx, n.id)) {
         n.origin = PoseOrigin::kNoPairwiseStart;
         continue;
       }
@@ -150,23 +190,126 @@ bool JointScheduler::carry(const JointContext& ctx, JointProblem* jp, std::vecto
 }
 
 std::vector<JointAgentState> JointScheduler::start(const JointContext& ctx, const JointProblem& jp,
-                                                   std::vector<NeighbourPose>* out, bool* cold) const {
-  // Starting point: the last joint solution carried to t_N (with its bias), else pairwise.
+                                                   std::vector<NeighbourPose>* out, bool* cold,
+                                                   std::vector<int>* unplaced) const {
+  // Starting point: the last joint solution carried to t_N (with its bias), else pairwise or
+  // anchored on the others (startUnknown).
   const int64_t window_us = static_cast<int64_t>(ctx.window_s * 1e6);
   const int64_t t_n = jp.t_n;
   const int m = static_cast<int>(jp.ids.size());
   std::vector<JointAgentState> solution(m);
+  std::vector<bool> known(m + 1, false);
+  known[0] = true;
   *cold = false;
   for (int a = 0; a < m; ++a) {
     const auto mem = memory_.find(jp.ids[a]);
     if (mem != memory_.end() && mem->second.t_utime <= t_n && mem->second.t_utime > t_n - window_us) {
       solution[a] = carried(mem->second, jp.cum_now[0], jp.cum_now[a + 1], t_n);
+      known[a + 1] = true;
     } else {
-      solution[a] = pairwiseAtTn(ctx, jp, a, out);
       *cold = true;
     }
   }
+  unplaced->clear();
+  if (*cold) *unplaced = startUnknown(ctx, jp, out, &solution, &known);
   return solution;
+}
+
+bool JointScheduler::anchorable(const JointContext& ctx, int id) const {
+  if (params_.anchored_start_min_ranges <= 0) return false;
+  int partners = 0;
+  const int64_t from = ctx.history.at(self_id_).covered_utime - static_cast<int64_t>(ctx.window_s * 1e6);
+  return ctx.window.rangesWith(id, from, &partners) >= params_.anchored_start_min_ranges && partners >= 2;
+}
+
+std::vector<int> JointScheduler::startUnknown(const JointContext& ctx, const JointProblem& jp,
+                                              std::vector<NeighbourPose>* out, std::vector<JointAgentState>* solution,
+                                              std::vector<bool>* known) const {
+  // A large swarm's schedule ranges most of an observer's pairs at a fraction of a hertz (forty
+  // aircraft: 34 of 39 neighbours at ~0.13 Hz, a handful of ranges in the window), so their
+  // pairwise estimates are guesses; started from them the solve settled in wrong basins (forty
+  // aircraft, the followers' two-hop neighbours 3.6 m and 47° off after 20 s, the leader's
+  // own estimates of the same aircraft 0.17 m: docs/estimator-tuning.md). Those neighbours are
+  // ranged often with their formation neighbours and the leader: placed against the agents
+  // already started, they start near the right basin.
+  const int m = static_cast<int>(jp.ids.size());
+  const std::vector<JointRange>& ranges = ctx.window.ranges();
+  // Ranges per pair of agents in the working set, (m + 1)².
+  std::vector<int> pair_count((m + 1) * (m + 1), 0);
+  for (const auto& r : ranges) {
+    if (r.a == r.b) continue;
+    ++pair_count[r.a * (m + 1) + r.b];
+    ++pair_count[r.b * (m + 1) + r.a];
+  }
+  const auto own = [&](int i) { return pair_count[i]; };  // with the observer (index 0)
+  const auto pairwiseValid = [&](int i) {
+    const size_t k = jp.out_index.at(jp.ids[i - 1]);
+    ctx.ensure_pairwise(k);
+    return (*out)[k].pose.valid;
+  };
+  const auto setPairwise = [&](int i) {
+    (*solution)[i - 1] = pairwiseAtTn(ctx, jp, i - 1, out);
+    (*known)[i] = true;
+  };
+  std::vector<int> unplaced;
+  if (params_.anchored_start_min_ranges <= 0) {  // off: every one from its pairwise estimate
+    for (int i = 1; i <= m; ++i)
+      if (!(*known)[i]) setPairwise(i);
+    return unplaced;
+  }
+  for (int i = 1; i <= m; ++i)
+    if (!(*known)[i] && own(i) >= params_.fallback.min_own_ranges && pairwiseValid(i)) setPairwise(i);
+  // Each neighbour's height relative to the observer at t_N: its newest height pair.
+  std::vector<double> z(m + 1, std::numeric_limits<double>::quiet_NaN()), z_weight(m + 1, -1.0);
+  for (const auto& h : jp.heights)
+    if (h.weight > z_weight[h.a]) {
+      z_weight[h.a] = h.weight;
+      z[h.a] = h.dz_m + h.disp_a_z_m - h.disp_0_z_m;
+    }
+  AnchoredStartParams ap;
+  ap.range_sigma_m = range_sigma_m_;
+  ap.robust_k_sigma = params_.robust_k_sigma;
+  ap.min_ranges = params_.anchored_start_min_ranges;
+  std::vector<bool> tried(m + 1, false);
+  for (;;) {
+    // The unknown neighbour best supported by the known agents (at least two of them).
+    int best = -1, best_support = 0;
+    for (int i = 1; i <= m; ++i) {
+      if ((*known)[i] || tried[i]) continue;
+      int support = 0, anchors = 0;
+      for (int k = 0; k <= m; ++k) {
+        const int c = (*known)[k] ? pair_count[i * (m + 1) + k] : 0;
+        support += c;
+        anchors += c > 0;
+      }
+      // Anchored only where it has clearly more to go on than the pairwise estimate.
+      if (anchors >= 2 && support >= ap.min_ranges && support >= 2 * own(i) && support > best_support) {
+        best = i;
+        best_support = support;
+      }
+    }
+    if (best < 0) {
+      // None: the unknown neighbour the observer ranged most starts pairwise (if it has an
+      // estimate), and may anchor others.
+      int most = -1;
+      for (int i = 1; i <= m; ++i)
+        if (!(*known)[i] && (most < 0 || own(i) > own(most)) && pairwiseValid(i)) most = i;
+      if (most < 0) break;
+      setPairwise(most);
+      std::fill(tried.begin(), tried.end(), false);  // a new anchor: the failed ones may succeed now
+      continue;
+    }
+    tried[best] = true;
+    JointAgentState st;
+    const double z_m = std::isfinite(z[best]) ? z[best] : pairwiseValid(best) ? pairwiseAtTn(ctx, jp, best - 1, out).p_m.z() : 0.0;
+    if (anchoredStart(ranges, *solution, *known, best, z_m, ap, &st)) {
+      (*solution)[best - 1] = st;
+      (*known)[best] = true;
+    }
+  }
+  for (int i = 1; i <= m; ++i)
+    if (!(*known)[i]) unplaced.push_back(i);
+  return unplaced;
 }
 
 bool JointScheduler::restart(const JointContext& ctx, const JointProblem& jp, std::vector<NeighbourPose>* out,
@@ -183,9 +326,12 @@ bool JointScheduler::restart(const JointContext& ctx, const JointProblem& jp, st
   tp.max_iterations = params_.restarts.iterations;
   const JointRefiner thin_refiner(tp);
   std::vector<std::vector<JointAgentState>> starts;
+  // From the pairwise estimates (the seldom-ranged neighbours anchored on the others: startUnknown).
   std::vector<JointAgentState> pw(m), mirror = *solution;
+  std::vector<bool> known(m + 1, false);
+  known[0] = true;
+  for (int i : startUnknown(ctx, jp, out, &pw, &known)) pw[i - 1] = (*solution)[i - 1];  // none: as it is
   for (int a = 0; a < m; ++a) {
-    pw[a] = pairwiseAtTn(ctx, jp, a, out);
     mirror[a].p_m.y() = -mirror[a].p_m.y();
     mirror[a].yaw_rad = -mirror[a].yaw_rad;
     mirror[a].bias_mps.y() = -mirror[a].bias_mps.y();

@@ -8,8 +8,10 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <random>
 
 #include "estimator/swarm_estimator.hpp"
+#include "geometry/rotation.hpp"
 #include "sensor_simulator.hpp"
 #include "uwb_flight.hpp"
 
@@ -158,7 +160,12 @@ TEST(JointRefinement, DISABLED_HoldAndRandomMoreSeeds) {
 // The first seconds of a random flight: the first joint solves often start in a wrong basin, and
 // the restarts at every check while settling find the right one early (with restarts every 5 s
 // from the start these seeds stay in it until the 5 s restart). Errors from 3 to 8 s; measured: mean
-// 0.685 / 0.254 / 0.493 m without the settle period, 0.269 / 0.103 / 0.156 m with it.
+// 0.685 / 0.254 / 0.493 m without the settle period, 0.269 / 0.103 / 0.156 m with it (on the code
+// before the anchored start: 0.741 / 0.251 / 0.553 and 0.289 / 0.101 / 0.216 m). Since the cold
+// start anchors the neighbours the observer has ranged little yet on the others
+// (JointScheduler::startUnknown), seed 5 starts in the right basin and has nothing left to
+// settle: 0.723 / 0.107 / 0.553 m without, 0.280 / 0.107 / 0.216 m with; per seed the settle
+// period must not be worse, and over the three it must halve the error.
 TEST(JointRefinement, RestartsWhileSettlingConvergeEarly) {
   double sum_settled_m = 0.0, sum_late_m = 0.0;
   for (uint64_t seed : {2, 5, 6}) {
@@ -174,9 +181,57 @@ TEST(JointRefinement, RestartsWhileSettlingConvergeEarly) {
     std::printf("seed %d: mean error 3-8 s %.3f m restarting every 5 s, %.3f m settling\n", static_cast<int>(seed),
                 mean_m[0], mean_m[1]);
     EXPECT_LT(mean_m[1], 0.35) << "seed " << seed;
-    EXPECT_LT(mean_m[1], 0.7 * mean_m[0]) << "seed " << seed;
+    EXPECT_LT(mean_m[1], 1.05 * mean_m[0] + 0.01) << "seed " << seed;
     sum_late_m += mean_m[0];
     sum_settled_m += mean_m[1];
   }
   EXPECT_LT(sum_settled_m, 0.5 * sum_late_m);
+}
+
+// anchoredStart: a neighbour placed from its ranges with two known agents (the observer at the
+// origin and a neighbour whose state the solve knows), its heading found from its own motion.
+TEST(JointRefinement, AnchoredStartPlacesANeighbourFromKnownAgents) {
+  using glint::estimator::JointAgentState;
+  using glint::estimator::JointRange;
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  // Truth at t_N: agent 1 (known) at (3, 0, 0) heading 0.5; agent 2 at (1.5, 2.5, 0.2) heading 2.0.
+  std::vector<JointAgentState> states(2);
+  states[0].p_m = Eigen::Vector3d(3.0, 0.0, 0.0);
+  states[0].yaw_rad = 0.5;
+  const Eigen::Vector3d p2(1.5, 2.5, 0.2);
+  const double yaw2 = 2.0;
+  // Displacements to t_N (each agent's own frame): all move along circles of 1 m.
+  const auto disp = [](int agent, double dt) {
+    const double w = 0.3 + 0.1 * agent, t = 10.0 - dt;
+    return Eigen::Vector3d(std::cos(w * 10.0) - std::cos(w * t), std::sin(w * 10.0) - std::sin(w * t), 0.0);
+  };
+  const auto pos_at = [&](int agent, double dt) -> Eigen::Vector3d {
+    if (agent == 0) return -disp(0, dt);
+    if (agent == 1) return states[0].p_m - glint::geometry::yawRotation(states[0].yaw_rad) * disp(1, dt);
+    return p2 - glint::geometry::yawRotation(yaw2) * disp(2, dt);
+  };
+  std::vector<JointRange> ranges;
+  for (int k = 0; k < 40; ++k) {
+    const double dt = 0.25 * k;
+    for (int other : {0, 1}) {
+      JointRange r;
+      r.a = other;
+      r.b = 2;
+      r.dt_s = dt;
+      r.disp_a_m = disp(other, dt);
+      r.disp_b_m = disp(2, dt);
+      r.range_m = (pos_at(2, dt) - pos_at(other, dt)).norm() + noise(rng);
+      ranges.push_back(r);
+    }
+  }
+  std::vector<JointAgentState> all = states;
+  all.emplace_back();
+  glint::estimator::AnchoredStartParams params;
+  JointAgentState start;
+  ASSERT_TRUE(glint::estimator::anchoredStart(ranges, all, {true, true, false}, 2, p2.z(), params, &start));
+  EXPECT_LT((start.p_m - p2).norm(), 0.15);
+  EXPECT_LT(std::abs(std::remainder(start.yaw_rad - yaw2, 2 * M_PI)), 0.1);
+  // One known agent is the pairwise problem: refused.
+  EXPECT_FALSE(glint::estimator::anchoredStart(ranges, all, {true, false, false}, 2, p2.z(), params, &start));
 }
