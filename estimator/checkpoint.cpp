@@ -234,8 +234,9 @@ std::optional<WarmState> decodeCheckpoint(const std::string& bytes, int expected
   }
 }
 
-bool writeCheckpoint(const std::string& path, const WarmState& state, std::string* why) {
+bool writeCheckpoint(const std::string& path, const WarmState& state, std::string* why, std::size_t* bytes_written) {
   const std::string bytes = encodeCheckpoint(state);
+  if (bytes_written) *bytes_written = bytes.size();
   const std::string tmp = path + ".tmp." + std::to_string(getpid());
   const int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) {
@@ -248,7 +249,7 @@ bool writeCheckpoint(const std::string& path, const WarmState& state, std::strin
     if (n <= 0) break;
     done += static_cast<size_t>(n);
   }
-  const bool ok = done == bytes.size() && fsync(fd) == 0;
+  const bool ok = done == bytes.size();
   close(fd);
   if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
     unlink(tmp.c_str());

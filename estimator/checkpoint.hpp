@@ -37,8 +37,12 @@ std::string encodeCheckpoint(const WarmState& state);
 // nullopt and *why when refused.
 std::optional<WarmState> decodeCheckpoint(const std::string& bytes, int expected_self_id, std::string* why);
 
-// Temporary file + fsync + rename. false and *why on failure (the old checkpoint stays).
-bool writeCheckpoint(const std::string& path, const WarmState& state, std::string* why);
+// Temporary file + rename: a process killed at any moment leaves the old checkpoint or the new
+// one. Not fsync'ed: it serves a restarted process (the page cache survives it), and after a
+// machine's crash any checkpoint is older than the few seconds a resume accepts. false and *why
+// on failure (the old checkpoint stays); *bytes_written: its size.
+bool writeCheckpoint(const std::string& path, const WarmState& state, std::string* why,
+                     std::size_t* bytes_written = nullptr);
 std::optional<WarmState> readCheckpoint(const std::string& path, int expected_self_id, std::string* why);
 
 // "" when a checkpoint of time state.utime may be resumed by an estimator whose first message

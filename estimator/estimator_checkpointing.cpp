@@ -3,6 +3,7 @@
 // (estimator/checkpoint.hpp).
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "estimator/checkpoint.hpp"
@@ -45,13 +46,24 @@ void EstimatorProcess::resumeOrBootstrap(int64_t first_utime) {
   checkpoint_.reset();
 }
 
+// The period grows with the checkpoint's size, so that writing one costs a bounded share of the
+// estimator: at most kCheckpointBytesPerS of checkpoint per second of message time (five
+// aircraft, ~300 kB: every 0.5 s; forty, ~2 MB: every 2.5 s, where every 0.5 s was JSON-encoding
+// 4 MB a second in each of 40 estimators), and never beyond half the oldest age a resume accepts.
+double EstimatorProcess::checkpointPeriodS() const {
+  constexpr double kCheckpointBytesPerS = 800e3;
+  const double by_size_s = static_cast<double>(checkpoint_bytes_) / kCheckpointBytesPerS;
+  return std::max(settings_.checkpoint_period_s, std::min(by_size_s, 0.5 * settings_.checkpoint_max_age_s));
+}
+
 void EstimatorProcess::maybeCheckpoint(int64_t utime) {
-  const int64_t period_us = static_cast<int64_t>(settings_.checkpoint_period_s * 1e6);
+  const int64_t period_us = static_cast<int64_t>(checkpointPeriodS() * 1e6);
   if (checkpoint_utime_ >= 0 && utime - checkpoint_utime_ < period_us && utime >= checkpoint_utime_) return;
   const SwarmEstimator& swarm = node_.localizer().uwb().swarm();
   checkpoint_utime_ = utime;
   std::string why;
-  if (!writeCheckpoint(checkpointPath(settings_.checkpoint_dir, node_.selfId()), swarm.warmState(), &why) &&
+  if (!writeCheckpoint(checkpointPath(settings_.checkpoint_dir, node_.selfId()), swarm.warmState(), &why,
+                       &checkpoint_bytes_) &&
       !checkpoint_write_failed_) {
     checkpoint_write_failed_ = true;  // logged once
     spdlog::warn("checkpoint not written: {}", why);

@@ -71,6 +71,7 @@ class EstimatorProcess {
   void loadCheckpoint();
   void resumeOrBootstrap(int64_t first_utime);
   void maybeCheckpoint(int64_t utime);
+  double checkpointPeriodS() const;
 
   runtime::Bus& bus_;
   EstimatorNode node_;
@@ -86,6 +87,7 @@ class EstimatorProcess {
   std::optional<WarmState> checkpoint_;  // read at start, until the first own broadcast judges its age
   bool judged_checkpoint_ = false;
   int64_t checkpoint_utime_ = -1;  // message time of the last checkpoint written
+  std::size_t checkpoint_bytes_ = 0;  // its size (the period grows with it)
   bool checkpoint_write_failed_ = false;
 };
 
