@@ -149,11 +149,11 @@ bool anchoredStart(const std::vector<JointRange>& ranges, const std::vector<Join
   Eigen::Vector2d best_p = Eigen::Vector2d::Zero(), p;
   const int grid = std::max(4, params.heading_grid);
   for (int g = 0; g < grid; ++g) {
-    const double yaw = 2 * M_PI * g / grid;
+    const double yaw = 2 * geometry::kPi * g / grid;
     const double cost_g = at_heading(yaw, &p);
     if (cost_g < best) best = cost_g, best_yaw = yaw, best_p = p;
   }
-  for (double step = M_PI / grid; step > 0.3 * M_PI / 180.0; step *= 0.5) {
+  for (double step = geometry::kPi / grid; step > 0.3 * geometry::kPi / 180.0; step *= 0.5) {
     const double centre = best_yaw;
     for (const double yaw : {centre - step, centre + step}) {
       const double cost_y = at_heading(yaw, &p);
@@ -161,7 +161,7 @@ bool anchoredStart(const std::vector<JointRange>& ranges, const std::vector<Join
     }
   }
   start->p_m = Eigen::Vector3d(best_p.x(), best_p.y(), z_m);
-  start->yaw_rad = std::remainder(best_yaw, 2 * M_PI);
+  start->yaw_rad = std::remainder(best_yaw, 2 * geometry::kPi);
   start->bias_mps.setZero();
   if (cost != nullptr) *cost = best;
   return std::isfinite(best);

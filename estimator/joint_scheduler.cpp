@@ -9,6 +9,20 @@
 namespace glint::estimator {
 
 namespace {
+// A neighbour's pose from the joint solve (solved or carried), stamped utime; origin is the caller's.
+void setJointPose(const JointAgentState& st, int64_t utime, const Eigen::Matrix4d& cov, double cost, int num_ranges,
+                  NeighbourPose* n) {
+  n->joint = true;
+  n->utime = utime;
+  n->pose.valid = true;
+  n->pose.p_m = st.p_m;
+  n->pose.yaw_rad = std::fmod(st.yaw_rad + 2 * M_PI, 2 * M_PI);
+  n->pose.cov = cov;
+  n->pose.cost = cost;
+  n->pose.num_ranges = num_ranges;
+  n->pose.heading_margin = 0.0;  // not computed by the joint solve
+}
+
 // A restart that turns a heading by more than this has found another basin (the mirror image, a
 // neighbour turned round): its heading prior goes. Smaller moves are the same basin's optimum.
 constexpr double kHeadingBasinRad = 0.2;
@@ -116,16 +130,8 @@ void JointScheduler::selectCandidates(const JointContext& ctx, std::vector<Neigh
           t - mem->second.t_utime <= static_cast<int64_t>(ctx.window_s * 1e6) &&
           VelocityHistory::cumulativeAt(self_track, t, &cum_self) &&
           VelocityHistory::cumulativeAt(ctx.history.at(n.id), t, &cum_other)) {
-        const JointAgentState st = carried(mem->second, cum_self, cum_other, t);
-        n.joint = true;
-        n.utime = t;
-        n.pose.valid = true;
-        n.pose.p_m = st.p_m;
-        n.pose.yaw_rad = std::fmod(st.yaw_rad + 2 * M_PI, 2 * M_PI);
-        n.pose.cov = mem->second.cov;
-        n.pose.cost = mem->second.cost;
-        n.pose.num_ranges = mem->second.num_ranges;
-        n.pose.heading_margin = 0.0;
+        const Memory& jm = mem->second;
+        setJointPose(carried(jm, cum_self, cum_other, t), t, jm.cov, jm.cost, jm.num_ranges, &n);
       }
       continue;
     }
@@ -175,16 +181,8 @@ bool JointScheduler::carry(const JointContext& ctx, JointProblem* jp, std::vecto
   for (int a = 0; a < m; ++a) {
     const Memory& jm = memory_.at(jp->ids[a]);
     NeighbourPose& n = (*out)[jp->out_index.at(jp->ids[a])];
-    n.joint = true;
-    n.utime = t_n;
     n.origin = PoseOrigin::kJoint;
-    n.pose.valid = true;
-    n.pose.p_m = states[a].p_m;
-    n.pose.yaw_rad = std::fmod(states[a].yaw_rad + 2 * M_PI, 2 * M_PI);
-    n.pose.cov = jm.cov;
-    n.pose.cost = jm.cost;
-    n.pose.num_ranges = jm.num_ranges;
-    n.pose.heading_margin = 0.0;
+    setJointPose(states[a], t_n, jm.cov, jm.cost, jm.num_ranges, &n);
   }
   return true;
 }
@@ -398,17 +396,9 @@ void JointScheduler::publish(const JointContext& ctx, const JointProblem& jp, co
       n.origin = PoseOrigin::kJointNotConverged;
       continue;
     }
-    n.joint = true;
     last_joint_ids_.push_back(id);
-    n.utime = jp.t_n;
     n.origin = PoseOrigin::kJoint;
-    n.pose.valid = true;
-    n.pose.p_m = solution[a].p_m;
-    n.pose.yaw_rad = std::fmod(solution[a].yaw_rad + 2 * M_PI, 2 * M_PI);
-    n.pose.cov = cov;
-    n.pose.cost = cost_joint;
-    n.pose.num_ranges = jp.counts[a + 1];
-    n.pose.heading_margin = 0.0;  // not computed by the joint solve
+    setJointPose(solution[a], jp.t_n, cov, cost_joint, jp.counts[a + 1], &n);
   }
 }
 

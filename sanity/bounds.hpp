@@ -44,6 +44,9 @@ inline constexpr Bound kPixel{-1e5, 1e5};            // a blob's centroid or ext
 // A range inside an agent state: measured at most this long before or after the state's time
 // (a broadcast carries the ranges of its last period).
 inline constexpr int64_t kRangeInStateSkewUs = 10'000'000;
+// Its distance in whole mm (carried_range_t): one that rounds below 1 mm is carried as 1 mm.
+inline constexpr int32_t kCarriedRangeMinMm = 1;
+inline constexpr int32_t kCarriedRangeMaxMm = 1'000'000;
 }  // namespace bounds
 
 inline bool utimeHolds(int64_t t) { return t >= bounds::kUtimeMinUs && t <= bounds::kUtimeMaxUs; }

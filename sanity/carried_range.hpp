@@ -2,7 +2,7 @@
 // carry() is what a sender may put on the bus: it refuses a range whose distance or time the
 // compact fields cannot hold, rather than wrap an int32; uncarry() restores the range the
 // receiver integrates (distance to the millimetre, time exact). Bounds checked on receipt are in
-// message_checks.hpp (checkCarriedRange).
+// message_checks.hpp (checkCarriedRange), as are a range's own (check), which carry() applies.
 #pragma once
 
 #include <glint/carried_range_t.hpp>
@@ -13,23 +13,15 @@
 #include <optional>
 
 #include "sanity/bounds.hpp"
+#include "sanity/message_checks.hpp"
 
 namespace glint::sanity {
 
-namespace bounds {
-inline constexpr int32_t kCarriedRangeMinMm = 1;  // a range that rounds below 1 mm is carried as 1 mm
-inline constexpr int32_t kCarriedRangeMaxMm = 1'000'000;
-}  // namespace bounds
-
-// The range as carried by a state stamped state_utime; nullopt when it does not fit: the distance
-// not in (0, 1000] m, an id or tag beyond the bounds, or measured more than 10 s from the state.
+// The range as carried by a state stamped state_utime; nullopt when it does not fit: a range its
+// own check refuses (the distance not in (0, 1000] m, an id or tag beyond the bounds), or one
+// measured more than 10 s from the state.
 inline std::optional<glint::carried_range_t> carry(const glint::uwb_range_t& r, int64_t state_utime) {
-  if (!bounds::kRangeM.holds(r.range_m) || !(r.range_m > 0)) return std::nullopt;
-  if (!agentIdHolds(r.initiator_id) || !agentIdHolds(r.responder_id)) return std::nullopt;
-  if (r.initiator_tag < -1 || r.initiator_tag > bounds::kTagIdMax || r.responder_tag < -1 ||
-      r.responder_tag > bounds::kTagIdMax)
-    return std::nullopt;
-  if (!utimeHolds(r.utime) || !utimeHolds(state_utime)) return std::nullopt;
+  if (*check(r) || !utimeHolds(state_utime)) return std::nullopt;
   const int64_t age_us = state_utime - r.utime;
   if (age_us > bounds::kRangeInStateSkewUs || age_us < -bounds::kRangeInStateSkewUs) return std::nullopt;
   glint::carried_range_t c{};

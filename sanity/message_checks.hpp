@@ -17,7 +17,6 @@
 #include <glint/velocity_cmd_t.hpp>
 
 #include "sanity/bounds.hpp"
-#include "sanity/carried_range.hpp"
 
 namespace glint::sanity {
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "sanity/carried_range.hpp"
 #include "sanity/message_checks.hpp"
 
 using glint::sanity::check;
