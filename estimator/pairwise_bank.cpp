@@ -41,6 +41,7 @@ void PairwiseBank::feed(const VelocityHistory& history, int64_t latest_utime, in
   const AgentTrack* self = history.find(self_id_);
   if (self == nullptr) return;
   for (auto& [other, p] : pairs_) {
+    if (p.queue.empty()) continue;  // most pairs, most of the time: no lookup for them
     const AgentTrack* neighbour = history.find(other);
     while (!p.queue.empty()) {
       const RangeSample r = p.queue.front();

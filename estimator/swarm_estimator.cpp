@@ -80,32 +80,34 @@ double SwarmEstimator::jointWindowS() const {
   return params_.joint.window_s * (per > 0 ? std::max(1.0, neighbours / per) : 1.0);
 }
 
-int64_t SwarmEstimator::jointKeepUs() const {
-  return static_cast<int64_t>((jointWindowS() + params_.stale_after_s + 1.0) * 1e6);
+int64_t SwarmEstimator::jointKeepUs(double window_s) const {
+  return static_cast<int64_t>((window_s + params_.stale_after_s + 1.0) * 1e6);
 }
 
-int64_t SwarmEstimator::pairwiseHistoryUs() const {
-  const double joint_keep_s = params_.joint.enabled ? jointWindowS() + params_.stale_after_s + 1.0 : 0.0;
+int64_t SwarmEstimator::pairwiseHistoryUs(double window_s) const {
+  const double joint_keep_s = params_.joint.enabled ? window_s + params_.stale_after_s + 1.0 : 0.0;
   return static_cast<int64_t>(std::max(60.0, joint_keep_s) * 1e6);
 }
 
 void SwarmEstimator::processQueue(std::vector<std::string>* reasons) {
   if (history_.find(self_id_) == nullptr) return;
   const int64_t stale_us = static_cast<int64_t>(params_.stale_after_s * 1e6);
-  bank_.feed(history_, latest_utime_, stale_us, pairwiseHistoryUs(), reasons, &robust_counts_);
+  const double window_s = jointWindowS();  // a walk over every track: once per broadcast
+  const int64_t pair_history_us = pairwiseHistoryUs(window_s);
+  bank_.feed(history_, latest_utime_, stale_us, pair_history_us, reasons, &robust_counts_);
   // Forget velocity no pending or future range can need (keep 5 s of margin).
   int64_t keep_from = latest_utime_ - 5000000;
-  const int64_t joint_keep_us = jointKeepUs();
+  const int64_t joint_keep_us = jointKeepUs(window_s);
   if (params_.joint.enabled) {
     keep_from = std::min(keep_from, latest_utime_ - joint_keep_us);
     // The window's ranges are kept as long as the velocities, so the later drop changes no solve.
     window_.prune(latest_utime_, joint_keep_us);
   }
   // A pair's next range integrates both velocities from its last one, unless that is older than
-  // pairwiseHistoryUs() (the pair restarts then): a neighbour never ranged again, or gone for
+  // pairwiseHistoryUs (the pair restarts then): a neighbour never ranged again, or gone for
   // good, would make every track's history grow without bound. Queued ranges are at most
   // stale_after_s behind, hence the margin.
-  const int64_t pair_keep_from = latest_utime_ - pairwiseHistoryUs() - stale_us - 1000000;
+  const int64_t pair_keep_from = latest_utime_ - pair_history_us - stale_us - 1000000;
   history_.dropBefore(bank_.neededFrom(keep_from, pair_keep_from));
 }
 

@@ -91,12 +91,12 @@ class SwarmEstimator {
   // forgotten, and would keep a shrunk swarm's window (and CPU) long.
   double jointWindowS() const;
   // The joint window's ranges and velocities are kept this much longer than the window (µs), so
-  // a late drop changes no solve.
-  int64_t jointKeepUs() const;
+  // a late drop changes no solve; window_s: jointWindowS().
+  int64_t jointKeepUs(double window_s) const;
   // The longest gap between two ranges of a pair over which its pairwise estimator integrates
   // the odometry (µs): 60 s, or the joint window's history when longer; after a longer gap the
   // pair restarts.
-  int64_t pairwiseHistoryUs() const;
+  int64_t pairwiseHistoryUs(double window_s) const;
   void gateWhileResuming(std::vector<NeighbourPose>* out);
 
   int self_id_;

@@ -26,7 +26,7 @@ WarmState SwarmEstimator::warmState() const {
   w.utime = latest_utime_;
   if (!params_.joint.enabled) return w;
   // What the next solve can use: the window before the latest time, and the stale margin.
-  const int64_t from = latest_utime_ - jointKeepUs();
+  const int64_t from = latest_utime_ - jointKeepUs(jointWindowS());
   for (const auto& [id, track] : history_.tracks()) {
     WarmTrack t{id, {}};
     for (const auto& s : track.segments)

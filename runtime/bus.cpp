@@ -22,7 +22,7 @@ std::string resolveLcmUrl(const std::string& cli_url) {
 
 // ---- Bus: what both backends share.
 
-void Bus::publishBytes(const std::string& channel, const void* data, uint32_t size) {
+void Bus::publishBytes(const std::string& channel, const void* data, uint32_t size, int link_id) {
   if (faults_ != nullptr && !faults_->allowSend(channel, data, size)) return;  // muted on purpose
   if (outbound_) {
     const auto* bytes = static_cast<const uint8_t*>(data);
@@ -31,7 +31,7 @@ void Bus::publishBytes(const std::string& channel, const void* data, uint32_t si
     data = outbound_buffer_.data();
     size = static_cast<uint32_t>(outbound_buffer_.size());
   }
-  if (!sendBytes(channel, data, size)) return;
+  if (!sendBytes(channel, data, size, link_id)) return;
   ++counters_.published;
   auto [it, first] = sent_per_channel_.try_emplace(channel);
   if (first) it->second.place = sendPlace(channel);
@@ -97,6 +97,8 @@ LcmBus::LcmBus(const BusUrls& urls) : url_(urls.swarm), placement_(urls.placemen
   for (const auto& url : urls.onboard) endpoints_.push_back(Endpoint{BusPlace::kOnboard, url, openLcm(url)});
   if (!urls.sim.empty()) endpoints_.push_back(Endpoint{BusPlace::kSim, urls.sim, openLcm(urls.sim)});
   for (const auto& [id, url] : urls.links) endpoints_.push_back(Endpoint{BusPlace::kLink, url, openLcm(url), id});
+  if (!urls.telemetry.empty()) endpoints_.push_back(Endpoint{BusPlace::kTelemetry, urls.telemetry, openLcm(urls.telemetry)});
+  if (!urls.command.empty()) endpoints_.push_back(Endpoint{BusPlace::kCommand, urls.command, openLcm(urls.command)});
 }
 
 LcmBus::~LcmBus() {
@@ -150,9 +152,9 @@ void LcmBus::subscribeRecording(const std::string& channel_regex, RecordHandler 
   addSubscription(channel_regex, std::move(sub), queue_capacity);
 }
 
-bool LcmBus::sendBytes(const std::string& channel, const void* data, uint32_t size) {
+bool LcmBus::sendBytes(const std::string& channel, const void* data, uint32_t size, int link_id) {
   bool sent = true;
-  for (Endpoint* e : endpointsFor(placement_.placeOf(channel), channelId(channel)))
+  for (Endpoint* e : endpointsFor(placement_.placeOf(channel), link_id >= 0 ? link_id : channelId(channel)))
     sent = e->lcm->publish(channel, data, size) == 0 && sent;
   return sent;
 }

@@ -108,7 +108,20 @@ class Bus {
     publishBytes(channel, encode_buffer_.data(), static_cast<uint32_t>(size));
   }
   // An already encoded message (tools, and tests that send garbage on purpose).
-  void publishBytes(const std::string& channel, const void* data, uint32_t size);
+  void publishBytes(const std::string& channel, const void* data, uint32_t size) { publishBytes(channel, data, size, -1); }
+  // A message for one aircraft on a channel whose name says none (the simulator's range, for each
+  // of its two ends): on that aircraft's link when the channel lives on the links here, else as
+  // publish() sends it.
+  template <class Msg>
+  void publishForAircraft(int aircraft_id, const std::string& channel, const Msg& msg) {
+    const int size = msg.getEncodedSize();
+    if (size < 0) return;
+    encode_buffer_.resize(static_cast<std::size_t>(size));
+    if (msg.encode(encode_buffer_.data(), 0, size) < 0) return;
+    publishBytes(channel, encode_buffer_.data(), static_cast<uint32_t>(size), aircraft_id);
+  }
+  // Whether channel goes on the aircraft's links here (not the swarm bus for want of them).
+  bool onLinks(const std::string& channel) { return sendPlace(channel) == BusPlace::kLink; }
 
   // Hooks on every message, whatever the backend. An outbound filter may rewrite what is sent
   // (e.g. append a signature); an inbound filter sees every received message before it is
@@ -160,13 +173,15 @@ class Bus {
   Bus() = default;
   using RawHandler = std::function<void(const void* data, uint32_t size, const std::string& channel)>;
   virtual void subscribeBytes(const std::string& channel_regex, RawHandler handler, int queue_capacity) = 0;
-  virtual bool sendBytes(const std::string& channel, const void* data, uint32_t size) = 0;
+  // link_id >= 0: that aircraft's link for a channel placed on the links (-1: the channel's id).
+  virtual bool sendBytes(const std::string& channel, const void* data, uint32_t size, int link_id) = 0;
   // The bus a channel's messages go on (one bus: the swarm's).
   virtual BusPlace sendPlace(const std::string& /*channel*/) { return BusPlace::kSwarm; }
   bool stopRequested() const { return stop_requested_; }
   void logOnce(const std::string& key, const std::string& text);
 
  private:
+  void publishBytes(const std::string& channel, const void* data, uint32_t size, int link_id);
   template <class Msg>
   void deliver(const Handler<Msg>& handler, const Relevance<Msg>& relevant, const void* data, uint32_t size,
                const std::string& channel);
@@ -195,6 +210,8 @@ struct BusUrls {
   // Per aircraft id, its link to the simulator: an aircraft's process its own, the simulator and
   // a ground tool every one.
   std::map<int, std::string> links = {};
+  std::string telemetry = {};  // heartbeats and pose summaries to the ground; empty: none
+  std::string command = {};    // the ground's formation to the aircraft; empty: none
 };
 
 // Live LCM: udpm:// or memq://, on one bus or several (BusUrls): a message is published on the
@@ -217,7 +234,7 @@ class LcmBus final : public Bus {
 
  protected:
   void subscribeBytes(const std::string& channel_regex, RawHandler handler, int queue_capacity) override;
-  bool sendBytes(const std::string& channel, const void* data, uint32_t size) override;
+  bool sendBytes(const std::string& channel, const void* data, uint32_t size, int link_id) override;
   BusPlace sendPlace(const std::string& channel) override;
 
  private:

@@ -5,9 +5,16 @@
 //  - onboard: one per aircraft, never leaves it (ttl=0): odometry, commands, blobs, images, the
 //    full relative poses, the radio's ranges;
 //  - sim: the simulator's world (truth; the ranges when the simulator is the radios);
-//  - link: one per aircraft, the simulator standing in for that aircraft's autopilot (its
-//    odometry and commands when it drives the aircraft directly instead of through an emulated
-//    autopilot): each aircraft's processes hear only their own aircraft's.
+//  - link: one per aircraft, the simulator standing in for that aircraft's autopilot and radio
+//    (its odometry and commands when it drives the aircraft directly instead of through an
+//    emulated autopilot, its ranges when it is the radios): each aircraft's processes hear only
+//    their own aircraft's;
+//  - telemetry: what the aircraft tell the ground (heartbeats, pose summaries), which no
+//    aircraft's process listens to;
+//  - command: what the ground tells the aircraft (the formation), apart from the agent states so
+//    that a controller wakes for its 1 Hz formation only.
+// Telemetry and command cross hosts like the swarm bus (they are the same radio) but are groups
+// of their own, so that each process is woken only by the datagrams it wants.
 // One table (the swarm configuration's, `--bus-placement`) says which base name lives where; a
 // channel whose place a process has no bus for goes on the swarm bus, so a process given one URL
 // runs on one bus as before.
@@ -19,19 +26,21 @@
 
 namespace glint::runtime {
 
-enum class BusPlace { kSwarm, kOnboard, kSim, kLink };
+enum class BusPlace { kSwarm, kOnboard, kSim, kLink, kTelemetry, kCommand };
 
 const char* toString(BusPlace place);
-// "swarm" | "onboard" | "sim" | "link"; throws std::invalid_argument otherwise.
+// "swarm" | "onboard" | "sim" | "link" | "telemetry" | "command"; throws std::invalid_argument otherwise.
 BusPlace parseBusPlace(const std::string& text);
 
 class BusPlacement {
  public:
   // A real aircraft's: odometry, commands, blobs, images, relative poses and ranges onboard (its
-  // drivers publish them there), truth on the simulator's bus, everything else on the swarm bus.
+  // drivers publish them there), truth on the simulator's bus, heartbeats (every STATUS_*) and
+  // pose summaries on telemetry, the formation on command, everything else on the swarm bus.
   BusPlacement();
 
-  // The base's place: "ODOM" -> kOnboard; a base not in the table -> kSwarm.
+  // The base's place: "ODOM" -> kOnboard; a base not in the table takes the place of the longest
+  // entry it extends by "_..." ("STATUS_ESTIMATOR" -> STATUS's), else kSwarm.
   BusPlace placeOfBase(const std::string& base) const;
   // A concrete channel's: "ODOM_3" -> placeOfBase("ODOM").
   BusPlace placeOf(const std::string& channel) const;
@@ -52,6 +61,8 @@ class BusPlacement {
   bool operator==(const BusPlacement& other) const { return table_ == other.table_; }
 
  private:
+  // The table's entry a base falls under (itself, or the longest entry it extends); nullptr: none.
+  const std::string* entryFor(const std::string& base) const;
   std::map<std::string, BusPlace> table_;
 };
 

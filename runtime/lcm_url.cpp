@@ -79,4 +79,8 @@ std::string linkBusUrl(const std::string& swarm_url, int aircraft_id) {
   return withPort(swarm_url, udpmPort(swarm_url) + 1026 + aircraft_id);
 }
 
+std::string telemetryBusUrl(const std::string& swarm_url) { return withPort(swarm_url, udpmPort(swarm_url) + 2050); }
+
+std::string commandBusUrl(const std::string& swarm_url) { return withPort(swarm_url, udpmPort(swarm_url) + 2051); }
+
 }  // namespace glint::runtime

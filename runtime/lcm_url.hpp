@@ -25,5 +25,9 @@ std::string onboardBusUrl(const std::string& swarm_url, int aircraft_id);
 // Aircraft i's link to the simulator on port + 1026 + i, the swarm's TTL (the simulator may be
 // on another host).
 std::string linkBusUrl(const std::string& swarm_url, int aircraft_id);
+// Telemetry (aircraft to ground: heartbeats, pose summaries) on port + 2050 and command (ground to
+// aircraft: the formation) on port + 2051, the swarm's TTL: past every aircraft's link.
+std::string telemetryBusUrl(const std::string& swarm_url);
+std::string commandBusUrl(const std::string& swarm_url);
 
 }  // namespace glint::runtime

@@ -32,7 +32,7 @@ const std::vector<size_t>& LogBus::subscribersOf(const std::string& channel) {
   return routes_.emplace(channel, std::move(matching)).first->second;
 }
 
-bool LogBus::sendBytes(const std::string& channel, const void* data, uint32_t size) {
+bool LogBus::sendBytes(const std::string& channel, const void* data, uint32_t size, int /*link_id*/) {
   if (writer_) writer_->write(now_us_, channel, data, size);
   // Looped back only where someone on this bus listens (the route is cached per channel): a
   // replay publishes far more than its processes hear back.

@@ -60,7 +60,7 @@ class LogBus final : public Bus {
 
  protected:
   void subscribeBytes(const std::string& channel_regex, RawHandler handler, int queue_capacity) override;
-  bool sendBytes(const std::string& channel, const void* data, uint32_t size) override;
+  bool sendBytes(const std::string& channel, const void* data, uint32_t size, int link_id) override;
 
  private:
   struct Subscription {

@@ -68,6 +68,10 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
   app.add_option("--link-url", options.link_urls,
                  "ID=URL: aircraft ID's link to the simulator (its odometry and commands when the simulator drives it "
                  "directly); an aircraft's process its own, the simulator every one");
+  app.add_option("--telemetry-url", options.telemetry_url,
+                 "the bus of what the aircraft tell the ground (heartbeats, pose summaries); none: the swarm bus");
+  app.add_option("--command-url", options.command_url,
+                 "the bus of what the ground tells the aircraft (the formation); none: the swarm bus");
   app.add_option("--bus-placement", options.bus_placement,
                  "which bus a channel base lives on, over the default table, e.g. ODOM=link,CMD_VEL=link")
       ->check([](const std::string& text) {
@@ -99,7 +103,7 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
 
 BusUrls busUrls(const ProcessOptions& options) {
   BusUrls urls{resolveLcmUrl(options.lcm_url), options.onboard_urls, options.sim_url,
-               BusPlacement::parse(options.bus_placement)};
+               BusPlacement::parse(options.bus_placement), {}, options.telemetry_url, options.command_url};
   for (const auto& item : options.link_urls) {
     const std::size_t eq = item.find('=');
     const std::string id = eq == std::string::npos ? "" : item.substr(0, eq);

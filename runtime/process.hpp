@@ -34,6 +34,8 @@ struct ProcessOptions {
   std::string sim_url;
   std::vector<std::string> link_urls;  // "ID=URL": aircraft ID's link to the simulator
   std::string bus_placement;     // --bus-placement overrides of the default table
+  std::string telemetry_url;     // heartbeats and pose summaries to the ground
+  std::string command_url;       // the formation from the ground
   int id = -1;                   // agent id; -1 for swarm-wide processes
   std::string log_level = "info";
   std::string swarm_key_path;    // empty: no signing (messages as LCM encodes them)

@@ -96,6 +96,9 @@ def main():
     port_bus[port(buses["swarm"])] = "swarm"
     if buses.get("mode") == "split":
         port_bus[port(buses["sim"])] = "sim"
+        for name in ("telemetry", "command"):
+            if name in buses:
+                port_bus[port(buses[name])] = name
         for aid, url in buses.get("onboard", {}).items():
             port_bus[port(url)] = "onboard_" + aid
         for aid, url in buses.get("link", {}).items():
@@ -128,6 +131,10 @@ def main():
     swarm = per_bus.get("swarm", [0, 0])[0] / span
     out["swarm_bytes_per_s"] = swarm
     out["swarm_bytes_per_s_per_aircraft"] = swarm / aircraft
+    # What a real radio carries: the swarm bus, the aircraft's telemetry down and the commands up.
+    radio = sum(per_bus.get(b, [0, 0])[0] for b in ("swarm", "telemetry", "command")) / span
+    out["radio_bytes_per_s"] = radio
+    out["radio_bytes_per_s_per_aircraft"] = radio / aircraft
     links = sum(v[0] for b, v in per_bus.items() if b.startswith("link_"))
     out["sim_bytes_per_s"] = (per_bus.get("sim", [0, 0])[0] + links) / span
     out["onboard_bytes_per_s_mean"] = sum(v[0] for v in onboard.values()) / span / max(len(onboard), 1) if onboard else 0.0
@@ -136,6 +143,14 @@ def main():
     print("  swarm bus   %9.1f kB/s in all, %6.2f kB/s per aircraft" % (swarm / 1e3, swarm / aircraft / 1e3))
     for c, v in sorted(per_bus_channel.get("swarm", {}).items(), key=lambda kv: -kv[1]):
         print("      %-20s %8.2f kB/s" % (c, v / span / 1e3))
+    for name in ("telemetry", "command"):
+        if name in per_bus:
+            b = per_bus[name][0] / span
+            print("  %-11s %9.1f kB/s in all, %6.2f kB/s per aircraft" % (name, b / 1e3, b / aircraft / 1e3))
+            for c, v in sorted(per_bus_channel[name].items(), key=lambda kv: -kv[1]):
+                print("      %-20s %8.2f kB/s" % (c, v / span / 1e3))
+    print("  radio       %9.1f kB/s in all, %6.2f kB/s per aircraft (swarm + telemetry + command)"
+          % (radio / 1e3, radio / aircraft / 1e3))
     if "sim" in per_bus:
         print("  sim bus     %9.1f kB/s with the aircraft's links to it (the simulator's world: absent on a real aircraft)"
               % (out["sim_bytes_per_s"] / 1e3))

@@ -1,4 +1,5 @@
-// glint-sim: the simulated world. Publishes UWB_RANGE (every exchange, ~250 Hz in all), ODOM_<i>
+// glint-sim: the simulated world. Publishes UWB_RANGE (every exchange, ~250 Hz in all; with the
+// ranges placed on the links, each on both ends' links with sender_id = that end), ODOM_<i>
 // (50 Hz), TRUTH (50 Hz) and FORMATION (the scenario's shape, at start and every second), and
 // applies CMD_VEL_<i>. Paced against the wall clock by --speed (the only glint process that
 // reads the wall clock for its logic); message times are simulation time.
@@ -253,7 +254,17 @@ class SimProcess {
 
   void publish(const glint::sim::StepEvents& events) {
     auto& bus = process_.bus();
-    if (radios_.empty()) {
+    if (radios_.empty() && bus.onLinks("UWB_RANGE")) {
+      // Each end's radio reports the exchange on its own aircraft's link, as a driver would
+      // onboard: an agent wakes for its own ranges only, not the swarm's 250 a second.
+      for (const auto& r : events.ranges) {
+        glint::uwb_range_t msg = glint::sim::toMessage(r);
+        for (const int id : {r.id_a, r.id_b}) {
+          msg.sender_id = id;
+          bus.publishForAircraft(id, "UWB_RANGE", msg);
+        }
+      }
+    } else if (radios_.empty()) {
       for (const auto& r : events.ranges) bus.publish("UWB_RANGE", glint::sim::toMessage(r));
     } else {
       for (const auto& r : events.ranges) {  // both ends' modules hear the exchange

@@ -21,7 +21,6 @@
 #include <glint/relative_poses_t.hpp>
 #include <glint/status_t.hpp>
 #include <glint/truth_t.hpp>
-#include <glint/uwb_range_t.hpp>
 #include <glint/velocity_cmd_t.hpp>
 #include <nlohmann/json.hpp>
 #include <signal.h>
@@ -123,11 +122,12 @@ void subscribeRecovery(glint::runtime::Bus& bus, Progress& p) {
 void subscribeProgress(glint::runtime::Bus& bus, Progress& p) {
   bus.subscribe<glint::truth_t>("TRUTH", [&](const glint::truth_t& t, const std::string&) { onTruth(t, &p); }, 200);
   bus.subscribe<glint::formation_t>("FORMATION", [&](const glint::formation_t& f, const std::string&) { onFormation(f, &p); }, 10);
-  // Exchanges: the simulator publishes each once; radio drivers (a scenario's uwb device) report
-  // each from both ends: the lower id's report counts.
-  bus.subscribe<glint::uwb_range_t>("UWB_RANGE", [&](const glint::uwb_range_t& r, const std::string&) {
-    if (r.sender_id < 0 || r.sender_id == std::min(r.initiator_id, r.responder_id)) ++p.ranges;
-  }, 5000);
+  // Exchanges, as the agents carry them on the swarm bus (each by both ends: the lower id's copy
+  // counts). Not UWB_RANGE itself: it lives on the aircraft's own buses or links, and hearing
+  // those would wake the launcher for every odometry and command of the swarm.
+  bus.subscribe<glint::agent_state_t>("AGENT_STATE_[0-9]+", [&](const glint::agent_state_t& m, const std::string&) {
+    for (const auto& r : m.ranges) p.ranges += m.sender_id == std::min(r.initiator_id, r.responder_id);
+  }, 1000);
   bus.subscribe<glint::relative_poses_t>("REL_POSE_[0-9]+", [&](const glint::relative_poses_t& m, const std::string& c) {
     ++p.poses;
     if (p.recovery && c == "REL_POSE_" + std::to_string(m.sender_id)) p.recovery->onRelPoses(m.sender_id, m, c);
@@ -170,11 +170,12 @@ void absoluteIdentities(glint::runtime::ProcessOptions& options) {
 }
 
 // The swarm's buses (docs/buses.md): with --buses split on udpm, the swarm bus (the URL), the
-// simulator's on the next port and each aircraft's link to it (the URL's TTL: they reach the
-// aircraft of other hosts), each aircraft's onboard bus (ttl=0); otherwise the URL alone.
+// simulator's on the next port and each aircraft's link to it, telemetry and command (the URL's
+// TTL: they reach the aircraft of other hosts), each aircraft's onboard bus (ttl=0); otherwise the
+// URL alone.
 struct SwarmBuses {
   bool split = false;
-  std::string swarm, sim;
+  std::string swarm, sim, telemetry, command;
   glint::runtime::BusPlacement placement;
   std::set<int> all_ids;
   std::string onboard(int id) const { return glint::runtime::onboardBusUrl(swarm, id); }
@@ -196,6 +197,8 @@ struct SwarmBuses {
     glint::runtime::ProcessOptions o;
     if (!split) return o;
     o.sim_url = sim;
+    o.telemetry_url = telemetry;
+    o.command_url = command;
     std::set<int> onboards = ground_ids, links = link_ids;
     if (id >= 0) onboards.insert(id);
     links.insert(onboards.begin(), onboards.end());
@@ -208,7 +211,7 @@ struct SwarmBuses {
   std::vector<std::string> args(int id, const std::set<int>& ground_ids = {}, const std::set<int>& link_ids = {}) const {
     if (!split) return {};
     const glint::runtime::ProcessOptions o = options(id, ground_ids, link_ids);
-    std::vector<std::string> out{"--sim-url", o.sim_url};
+    std::vector<std::string> out{"--sim-url", o.sim_url, "--telemetry-url", o.telemetry_url, "--command-url", o.command_url};
     for (const auto& u : o.onboard_urls) out.insert(out.end(), {"--onboard-url", u});
     for (const auto& l : o.link_urls) out.insert(out.end(), {"--link-url", l});
     if (!o.bus_placement.empty()) out.insert(out.end(), {"--bus-placement", o.bus_placement});
@@ -219,6 +222,8 @@ struct SwarmBuses {
     nlohmann::json j{{"mode", split ? "split" : "one"}, {"swarm", swarm}};
     if (split) {
       j["sim"] = sim;
+      j["telemetry"] = telemetry;
+      j["command"] = command;
       for (const int id : ids) j["onboard"][std::to_string(id)] = onboard(id);
       for (const int id : ids) j["link"][std::to_string(id)] = glint::runtime::linkBusUrl(swarm, id);
       j["placement"] = placement.overrides();
@@ -233,6 +238,8 @@ struct SwarmBuses {
     if (!split) return;
     const glint::runtime::ProcessOptions o = options(-1, ground_ids, link_ids);
     into.sim_url = o.sim_url;
+    into.telemetry_url = o.telemetry_url;
+    into.command_url = o.command_url;
     into.onboard_urls = o.onboard_urls;
     into.link_urls = o.link_urls;
     into.bus_placement = o.bus_placement;
@@ -245,6 +252,8 @@ SwarmBuses swarmBuses(const std::string& mode, const std::string& url, const gli
   b.split = mode == "split" && url.rfind("udpm://", 0) == 0;
   if (!b.split) return b;
   b.sim = glint::runtime::simBusUrl(url);
+  b.telemetry = glint::runtime::telemetryBusUrl(url);
+  b.command = glint::runtime::commandBusUrl(url);
   for (const auto& a : config.aircraft) b.all_ids.insert(a.id);
   b.placement = glint::swarm::busPlacement(config);
   glint::runtime::linkBusUrl(url, config.scenario.numAgents() - 1);  // every aircraft's ports exist (throws)

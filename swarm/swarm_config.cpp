@@ -114,7 +114,8 @@ runtime::BusPlacement busPlacement(const SwarmConfig& config) {
     placement.set("ODOM", runtime::BusPlace::kLink);
     placement.set("CMD_VEL", runtime::BusPlace::kLink);
   }
-  if (!usesLinkTrack(config)) placement.set("UWB_RANGE", runtime::BusPlace::kSim);
+  // The simulator as the radios: each range on its two ends' links (glint-sim).
+  if (!usesLinkTrack(config)) placement.set("UWB_RANGE", runtime::BusPlace::kLink);
   return placement;
 }
 

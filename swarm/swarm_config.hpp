@@ -82,7 +82,7 @@ bool usesLinkTrack(const SwarmConfig& config);
 // Which bus each channel lives on in this swarm (runtime/bus_placement.hpp, docs/buses.md): the
 // default table, but where the simulator stands in for an aircraft's hardware directly (no
 // emulated autopilot: odometry and commands, on each aircraft's link; no emulated radio: ranges,
-// on the simulator's bus) those channels are where the simulator publishes and listens.
+// on both ends' links) those channels are where the simulator publishes and listens.
 runtime::BusPlacement busPlacement(const SwarmConfig& config);
 
 // The arguments of aircraft id's glint-uwb on its radio's terminal `device` (the slave's path the

@@ -30,14 +30,16 @@ inline constexpr const char* kTestLcmUrl = "udpm://239.255.76.67:7667?ttl=0&recv
 
 // The placement glint-launch gives a scenario whose simulator drives the aircraft directly (no
 // emulated autopilot or radio; swarm::busPlacement): odometry and commands on each aircraft's
-// link, ranges on the simulator's bus.
-inline constexpr const char* kDirectSimPlacement = "CMD_VEL=link,ODOM=link,UWB_RANGE=sim";
+// link, ranges on both ends' links.
+inline constexpr const char* kDirectSimPlacement = "CMD_VEL=link,ODOM=link,UWB_RANGE=link";
 
 // Every bus glint-launch --buses split gives a swarm of `aircraft` on kTestLcmUrl (docs/buses.md),
 // for a test process that must reach them all from the aircraft's host: a probe, an attacker.
 inline glint::runtime::BusUrls launchedBuses(int aircraft, const std::string& placement = kDirectSimPlacement) {
   glint::runtime::BusUrls urls{kTestLcmUrl, {}, glint::runtime::simBusUrl(kTestLcmUrl),
                                glint::runtime::BusPlacement::parse(placement)};
+  urls.telemetry = glint::runtime::telemetryBusUrl(kTestLcmUrl);
+  urls.command = glint::runtime::commandBusUrl(kTestLcmUrl);
   for (int id = 0; id < aircraft; ++id) {
     urls.onboard.push_back(glint::runtime::onboardBusUrl(kTestLcmUrl, id));
     urls.links[id] = glint::runtime::linkBusUrl(kTestLcmUrl, id);
@@ -59,6 +61,8 @@ inline glint::runtime::BusUrls busesOfRun(const std::string& run_dir) {
   if (!j.is_object() || j.value("mode", "") != "split") return urls;
   urls.swarm = j.value("swarm", std::string(kTestLcmUrl));
   urls.sim = j.value("sim", std::string());
+  urls.telemetry = j.value("telemetry", std::string());
+  urls.command = j.value("command", std::string());
   if (j.contains("onboard") && j["onboard"].is_object())
     for (const auto& [id, url] : j["onboard"].items()) urls.onboard.push_back(url.get<std::string>());
   if (j.contains("link") && j["link"].is_object())
@@ -69,7 +73,9 @@ inline glint::runtime::BusUrls busesOfRun(const std::string& run_dir) {
 
 // The same as a ground tool's command-line options (after --lcm-url kTestLcmUrl).
 inline std::vector<std::string> launchedBusArgs(int aircraft, const std::string& placement = kDirectSimPlacement) {
-  std::vector<std::string> args{"--sim-url", glint::runtime::simBusUrl(kTestLcmUrl), "--bus-placement", placement};
+  std::vector<std::string> args{"--sim-url", glint::runtime::simBusUrl(kTestLcmUrl), "--bus-placement", placement,
+                                "--telemetry-url", glint::runtime::telemetryBusUrl(kTestLcmUrl),
+                                "--command-url", glint::runtime::commandBusUrl(kTestLcmUrl)};
   for (int id = 0; id < aircraft; ++id)
     args.insert(args.end(), {"--onboard-url", glint::runtime::onboardBusUrl(kTestLcmUrl, id), "--link-url",
                              std::to_string(id) + "=" + glint::runtime::linkBusUrl(kTestLcmUrl, id)});

@@ -19,8 +19,12 @@ TEST(BusPlacement, DefaultTableKeepsAnAircraftsOwnChannelsOnboard) {
   const BusPlacement p;
   for (const char* c : {"ODOM_3", "CMD_VEL_0", "BLOBS_12", "CAMERA_7", "REL_POSE_1", "UWB_RANGE"})
     EXPECT_EQ(p.placeOf(c), BusPlace::kOnboard) << c;
-  for (const char* c : {"AGENT_STATE_3", "POSE_SUMMARY_3", "FORMATION", "STATUS_ESTIMATOR_3", "STATUS_SIM_ALL", "DATASET"})
-    EXPECT_EQ(p.placeOf(c), BusPlace::kSwarm) << c;
+  for (const char* c : {"AGENT_STATE_3", "DATASET", "STATUSX_3", "FORMATIONS"}) EXPECT_EQ(p.placeOf(c), BusPlace::kSwarm) << c;
+  // Heartbeats (a family: STATUS_<PROCESS>_<id>) and summaries go down to the ground, the
+  // formation comes up from it: neither wakes the estimators listening to the agent states.
+  for (const char* c : {"POSE_SUMMARY_3", "STATUS_ESTIMATOR_3", "STATUS_SIM_ALL", "STATUS_LAUNCH_ALL"})
+    EXPECT_EQ(p.placeOf(c), BusPlace::kTelemetry) << c;
+  EXPECT_EQ(p.placeOf("FORMATION"), BusPlace::kCommand);
   EXPECT_EQ(p.placeOf("TRUTH"), BusPlace::kSim);
   EXPECT_EQ(glint::runtime::channelBase("STATUS_ESTIMATOR_3"), "STATUS_ESTIMATOR");
   EXPECT_EQ(glint::runtime::channelBase("REL_POSE_"), "REL_POSE_");
@@ -34,13 +38,18 @@ TEST(BusPlacement, ARegexListensWhereItsChannelsCanBe) {
   EXPECT_EQ(p.placesFor("ODOM_3"), V{BusPlace::kSim});
   EXPECT_EQ(p.placesFor("REL_POSE_[0-9]{1,4}"), V{BusPlace::kOnboard});
   EXPECT_EQ(p.placesFor("AGENT_STATE_[0-9]+"), V{BusPlace::kSwarm});
-  EXPECT_EQ(p.placesFor("STATUS_.*"), V{BusPlace::kSwarm});
+  EXPECT_EQ(p.placesFor("STATUS_.*"), V{BusPlace::kTelemetry});
+  EXPECT_EQ(p.placesFor("STATUS_ESTIMATOR_[0-9]+"), V{BusPlace::kTelemetry});
+  EXPECT_EQ(p.placesFor("POSE_SUMMARY_[0-9]+"), V{BusPlace::kTelemetry});
+  EXPECT_EQ(p.placesFor("FORMATION"), V{BusPlace::kCommand});
   EXPECT_EQ(p.placesFor("TRUTH"), V{BusPlace::kSim});
   // A head that could start channels of every bus listens on every bus.
   const V all = p.placesFor(".*");
-  EXPECT_EQ(all.size(), 3u);
+  EXPECT_EQ(all.size(), 5u);  // swarm, onboard, sim, telemetry, command
   const V c = p.placesFor("C.*");  // CMD_VEL (sim), CAMERA (onboard), and any swarm channel
   EXPECT_EQ(c.size(), 3u);
+  const V s = p.placesFor("S.*");  // STATUS_* (telemetry), and any swarm channel
+  EXPECT_EQ(s, (V{BusPlace::kSwarm, BusPlace::kTelemetry}));
 }
 
 TEST(BusPlacement, OverridesParseAndPrintBack) {
@@ -52,6 +61,11 @@ TEST(BusPlacement, OverridesParseAndPrintBack) {
   EXPECT_THROW(BusPlacement::parse("ODOM=radio"), std::invalid_argument);
   EXPECT_THROW(BusPlacement::parse("odom=sim"), std::invalid_argument);
   EXPECT_THROW(BusPlacement::parse("=sim"), std::invalid_argument);
+  // A longer entry wins over the family it extends.
+  const BusPlacement q = BusPlacement::parse("STATUS_SIM_ALL=swarm");
+  EXPECT_EQ(q.placeOf("STATUS_SIM_ALL"), BusPlace::kSwarm);
+  EXPECT_EQ(q.placeOf("STATUS_AGENT_2"), BusPlace::kTelemetry);
+  EXPECT_EQ(BusPlacement::parse("FORMATION=swarm,STATUS=swarm").overrides(), "FORMATION=swarm,STATUS=swarm");
 }
 
 TEST(BusUrls, SimAndOnboardBusesSitBesideTheSwarmsPort) {
@@ -64,6 +78,39 @@ TEST(BusUrls, SimAndOnboardBusesSitBesideTheSwarmsPort) {
   EXPECT_THROW(glint::runtime::udpmPort("udpm://239.255.76.67:x"), std::invalid_argument);
   EXPECT_THROW(glint::runtime::simBusUrl("memq://"), std::invalid_argument);
   EXPECT_THROW(glint::runtime::onboardBusUrl(swarm, -1), std::invalid_argument);
+  // Telemetry and command past the last aircraft's link (id 1023 on port + 2049), the swarm's TTL.
+  EXPECT_EQ(glint::runtime::linkBusUrl(swarm, 1023), "udpm://239.255.76.67:9716?ttl=1&recv_buf_size=4194304");
+  EXPECT_EQ(glint::runtime::telemetryBusUrl(swarm), "udpm://239.255.76.67:9717?ttl=1&recv_buf_size=4194304");
+  EXPECT_EQ(glint::runtime::commandBusUrl(swarm), "udpm://239.255.76.67:9718?ttl=1&recv_buf_size=4194304");
+  EXPECT_THROW(glint::runtime::telemetryBusUrl("udpm://239.255.76.67:64000"), std::invalid_argument);
+}
+
+// The telemetry and command buses: an aircraft's heartbeat and the ground's formation each go on
+// their own bus, and a process listening to the agent states hears neither.
+TEST(LcmBusRouting, HeartbeatsAndFormationKeepOffTheAgentStates) {
+  glint::runtime::BusUrls sender{"memq://", {}, "", BusPlacement()};
+  sender.telemetry = "memq://";
+  sender.command = "memq://";
+  glint::runtime::LcmBus bus(sender);
+  int states = 0, status = 0, formation = 0;
+  bus.subscribeRecording("AGENT_STATE_[0-9]+", [&](int64_t, const void*, uint32_t, const std::string&) { ++states; }, 10);
+  bus.subscribeRecording("STATUS_.*", [&](int64_t, const void*, uint32_t, const std::string&) { ++status; }, 10);
+  bus.subscribeRecording("FORMATION", [&](int64_t, const void*, uint32_t, const std::string&) { ++formation; }, 10);
+  glint::status_t s{};
+  bus.publish("STATUS_ESTIMATOR_2", s);
+  bus.publish("FORMATION", s);  // the bytes do not matter to a recording subscription
+  bus.publish("AGENT_STATE_2", s);
+  for (int k = 0; k < 10; ++k) bus.spinOnce(0);
+  EXPECT_EQ(states, 1);
+  EXPECT_EQ(status, 1);
+  EXPECT_EQ(formation, 1);
+  EXPECT_EQ(bus.sentPerChannel().at("STATUS_ESTIMATOR_2").place, BusPlace::kTelemetry);
+  EXPECT_EQ(bus.sentPerChannel().at("FORMATION").place, BusPlace::kCommand);
+  EXPECT_EQ(bus.sentPerChannel().at("AGENT_STATE_2").place, BusPlace::kSwarm);
+  // Without those buses a process sends both on the swarm bus, as on one bus.
+  glint::runtime::LcmBus plain(glint::runtime::BusUrls{"memq://", {}, "", BusPlacement()});
+  plain.publish("STATUS_ESTIMATOR_2", s);
+  EXPECT_EQ(plain.sentPerChannel().at("STATUS_ESTIMATOR_2").place, BusPlace::kSwarm);
 }
 
 // memq:// gives each LCM instance its own queue: three buses in one process.
@@ -104,4 +151,24 @@ TEST(BusPlacement, LinksCarryOneAircraftsChannels) {
   for (int k = 0; k < 10; ++k) bus.spinOnce(0);
   EXPECT_EQ(odom3, 1);
   EXPECT_EQ(all_odom, 2);
+}
+
+// A range names no aircraft in its channel: the simulator sends it for each end on that end's
+// link, and an aircraft's process (its own link only) hears its own ranges alone.
+TEST(BusPlacement, ARangeGoesOnTheLinkOfTheAircraftItIsFor) {
+  const BusPlacement p = BusPlacement::parse("UWB_RANGE=link");
+  glint::runtime::BusUrls sim_urls{"memq://", {}, "", p, {{2, "memq://"}, {3, "memq://"}, {4, "memq://"}}};
+  glint::runtime::LcmBus sim(sim_urls);
+  EXPECT_TRUE(sim.onLinks("UWB_RANGE"));
+  int all = 0;
+  sim.subscribeRecording("UWB_RANGE", [&](int64_t, const void*, uint32_t, const std::string&) { ++all; }, 10);
+  glint::status_t s{};
+  sim.publishForAircraft(2, "UWB_RANGE", s);
+  sim.publishForAircraft(4, "UWB_RANGE", s);
+  for (int k = 0; k < 10; ++k) sim.spinOnce(0);
+  EXPECT_EQ(all, 2);  // one copy on link 2, one on link 4, none on link 3
+  EXPECT_EQ(sim.sentPerChannel().at("UWB_RANGE").messages, 2);
+  // One bus: no links here, so the channel is not on the links (the simulator then sends it once).
+  glint::runtime::LcmBus one(glint::runtime::BusUrls{"memq://", {}, "", p});
+  EXPECT_FALSE(one.onLinks("UWB_RANGE"));
 }
