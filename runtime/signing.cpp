@@ -248,21 +248,32 @@ MessageVerifier::MessageVerifier(std::shared_ptr<const Permissions> permissions,
 
 MessageVerifier::~MessageVerifier() = default;
 
-bool MessageVerifier::fresh(const Window& w, uint64_t counter) {
-  if (counter > w.highest) return true;
-  const uint64_t behind = w.highest - counter;
-  return behind < static_cast<uint64_t>(kReplayWindow) && (w.seen & (uint64_t{1} << behind)) == 0;
+bool MessageVerifier::fresh(const SenderWindows& w, const std::string& channel, uint64_t counter) {
+  if (counter + kStaleHorizon < w.newest) return false;  // far behind what the sender has sent since
+  const auto it = w.channels.find(channel);
+  if (it == w.channels.end()) return true;
+  const Window& c = it->second;
+  if (counter > c.highest) return true;
+  const uint64_t behind = c.highest - counter;
+  return behind < static_cast<uint64_t>(kReplayWindow) && !c.seen.test(behind);
 }
 
-void MessageVerifier::note(Window* w, uint64_t counter) {
-  if (counter > w->highest) {
-    const uint64_t shift = counter - w->highest;
-    w->seen = shift >= static_cast<uint64_t>(kReplayWindow) ? 0 : w->seen << shift;
-    w->seen |= 1;
-    w->highest = counter;
-  } else {
-    w->seen |= uint64_t{1} << (w->highest - counter);
+bool MessageVerifier::note(SenderWindows* w, const std::string& channel, uint64_t counter) {
+  auto it = w->channels.find(channel);
+  if (it == w->channels.end()) {
+    if (w->channels.size() >= kMaxChannelsPerSender) return false;
+    it = w->channels.emplace(channel, Window{counter, {}}).first;
   }
+  Window& c = it->second;
+  if (counter > c.highest) {
+    const uint64_t shift = counter - c.highest;
+    if (shift >= static_cast<uint64_t>(kReplayWindow)) c.seen.reset();
+    else c.seen <<= shift;
+    c.highest = counter;
+  }
+  c.seen.set(c.highest - counter);
+  w->newest = std::max(w->newest, counter);
+  return true;
 }
 
 MessageVerifier::Result MessageVerifier::checkIdentity(const std::string& channel, const uint8_t* data,
@@ -273,7 +284,7 @@ MessageVerifier::Result MessageVerifier::checkIdentity(const std::string& channe
   if (index < 0) return Result::kUnknownSender;
   if (!permissions_->mayPublish(static_cast<std::size_t>(index), channel)) return Result::kNotPermitted;
   IdentityState& state = identity_states_[static_cast<std::size_t>(index)];
-  if (state.heard && !fresh(state.window, t.counter)) return Result::kReplayed;
+  if (state.heard && !fresh(state.windows, channel, t.counter)) return Result::kReplayed;
   // Then the budget: a suspect's messages are verified only while the shared tokens last.
   const int64_t now = budget_enabled_ ? budget_clock_() : -1;
   if (now >= 0 && now - state.last_failure_us < static_cast<int64_t>(budget_.suspect_s * 1e6)) {
@@ -291,8 +302,8 @@ MessageVerifier::Result MessageVerifier::checkIdentity(const std::string& channe
     if (now >= 0) state.last_failure_us = now;
     return Result::kBadSignature;
   }
-  if (!state.heard) state.heard = true, state.window = Window{t.counter, 0};
-  note(&state.window, t.counter);
+  if (!note(&state.windows, channel, t.counter)) return Result::kTooManySenders;
+  state.heard = true;
   return Result::kAccepted;
 }
 
@@ -345,11 +356,11 @@ MessageVerifier::Result MessageVerifier::check(const std::string& channel, const
       auto it = windows_.find(t.sender);
       if (it == windows_.end()) {
         if (windows_.size() >= kMaxSenders) return Result::kTooManySenders;
-        windows_.emplace(t.sender, Window{t.counter, 1});
-      } else {
-        if (!fresh(it->second, t.counter)) return Result::kReplayed;
-        note(&it->second, t.counter);
+        it = windows_.emplace(t.sender, SenderWindows{}).first;
+      } else if (!fresh(it->second, channel, t.counter)) {
+        return Result::kReplayed;
       }
+      if (!note(&it->second, channel, t.counter)) return Result::kTooManySenders;
     }
   }
   have_last_ = true;
@@ -370,7 +381,7 @@ std::string MessageVerifier::describe(Result result, const std::string& sender) 
     case Result::kTruncated: return "truncated swarm signature";
     case Result::kBadSignature: return "bad signature (another key, or altered)";
     case Result::kReplayed: return "replayed or too old (counter already seen from " + sender + ")";
-    case Result::kTooManySenders: return "too many signed senders";
+    case Result::kTooManySenders: return "too many signed senders (or channels of one sender)";
     case Result::kUnknownSender: return "signed by an unknown identity (" + sender + ")";
     case Result::kNotPermitted: return sender + " may not publish on this channel";
     case Result::kOverBudget: return "not verified: over the budget for suspect senders (" + sender + ")";

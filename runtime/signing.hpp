@@ -22,11 +22,18 @@
 // On a log the counter starts at 1 and counts messages, so a replay writes the same bytes every
 // time.
 //
-// Replay protection, per sender: a counter above the highest accepted is accepted; one up to 63
-// below it is accepted once (a 64-message reorder window, kept as a bitmap); anything older or
-// already seen is refused. Limit: a receiver that has not yet heard a sender accepts its first
-// signed message whatever its counter, so a message captured earlier can be replayed once to a
-// process that starts after it was sent (and before the real sender speaks again).
+// Replay protection, per sender and channel (the signature binds the channel, so a message can
+// only be replayed on its own): a counter above the channel's highest accepted is accepted; one
+// up to kReplayWindow - 1 below it is accepted once (a reorder window, kept as a bitmap); one
+// older or already seen is refused, and so is one more than kStaleHorizon below the newest the
+// sender was heard with on any channel. Per channel because one sender's channels travel on
+// different buses (the simulator's odometry on each aircraft's link, its truth and formation on
+// buses of their own): each bus keeps its own order, but a receiver of several hears them
+// interleaved by its sockets' scheduling, hundreds of counters apart at forty aircraft. Limit: a
+// receiver that has not yet heard a sender accepts its first signed message whatever its
+// counter (and a sender's first on a channel, within the horizon), so a message captured earlier
+// can be replayed once to a process that starts after it was sent (and before the real sender
+// speaks again).
 //
 // With identities a message's cheap checks come before its signature (an Ed25519 verification
 // costs ~70 us, an HMAC ~1 us): the sender must be a known identity, the channel one it may
@@ -38,6 +45,7 @@
 // while it lasts. A log (replay, evaluation) has no budget: it verifies everything.
 #pragma once
 
+#include <bitset>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -57,7 +65,8 @@ inline constexpr char kIdentitySignatureMagic[4] = {'G', 'L', 'E', '1'};
 inline constexpr std::size_t kHmacBytes = 32;
 inline constexpr std::size_t kMinSwarmKeyBytes = 32;
 inline constexpr std::size_t kMaxSenderTagBytes = 255;
-inline constexpr int kReplayWindow = 64;
+inline constexpr int kReplayWindow = 1024;                  // counters, per sender and channel
+inline constexpr uint64_t kStaleHorizon = uint64_t{1} << 20;  // counters behind the sender's newest
 
 class SwarmKeyError : public std::runtime_error {
  public:
@@ -156,6 +165,7 @@ class MessageVerifier {
     kOverBudget, kWrongScheme
   };
   static constexpr std::size_t kMaxSenders = 4096;
+  static constexpr std::size_t kMaxChannelsPerSender = 4096;  // beyond: refused as too many senders
 
   explicit MessageVerifier(const SwarmKey& key);
   // Identities: only GLE1 trailers of known identities on channels they may publish.
@@ -182,21 +192,27 @@ class MessageVerifier {
  private:
   struct Window {
     uint64_t highest = 0;
-    uint64_t seen = 0;  // bit k: highest - k was accepted
+    std::bitset<kReplayWindow> seen;  // bit k: highest - k was accepted
+  };
+  // One sender's windows: per channel, and the newest counter on any of them.
+  struct SenderWindows {
+    uint64_t newest = 0;
+    std::map<std::string, Window> channels;
   };
   Result check(const std::string& channel, const uint8_t* data, uint32_t size, uint32_t* payload_size,
                std::string* sender);
   Result checkIdentity(const std::string& channel, const uint8_t* data, const SignatureTrailer& t);
-  // Replay window: may this counter be accepted (no change), and note it as accepted.
-  static bool fresh(const Window& w, uint64_t counter);
-  static void note(Window* w, uint64_t counter);
+  // Replay windows: may this counter be accepted on channel (no change; a first message from
+  // the sender is), and note it as accepted (false: no room for another channel).
+  static bool fresh(const SenderWindows& w, const std::string& channel, uint64_t counter);
+  static bool note(SenderWindows* w, const std::string& channel, uint64_t counter);
 
   std::unique_ptr<Hmac> hmac_;
-  std::map<std::string, Window> windows_;
+  std::map<std::string, SenderWindows> windows_;
   // Identities: per identity index its window and when its last signature failed.
   std::shared_ptr<const Permissions> permissions_;
   struct IdentityState {
-    Window window;
+    SenderWindows windows;
     bool heard = false;
     int64_t last_failure_us = INT64_MIN / 2;
   };

@@ -41,5 +41,6 @@ gtest_discover_tests(test_fuzz_processes DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT
 add_executable(test_runtime_units test_lcm_url.cpp test_cli_checks.cpp test_data_dir.cpp test_fault_spec.cpp
   test_serial_port.cpp)
 target_link_libraries(test_runtime_units PRIVATE glint_runtime glint_serial GTest::gtest_main)
-target_compile_definitions(test_runtime_units PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+target_compile_definitions(test_runtime_units PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+                                                    GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_runtime_units DISCOVERY_TIMEOUT 30)

@@ -1,10 +1,14 @@
 // runtime/lcm_url.cpp: the TTL and the port of a udpm:// URL read and rewritten, the buses beside
 // a swarm bus (simulator port + 1, onboard port + 2 + i at ttl=0, link port + 1026 + i at the
-// swarm's TTL), and the refusals (not udpm://, ttl outside 0..255, port outside 1..65535).
+// swarm's TTL, telemetry + 2050 and command + 2051), the same URLs from scripts/spy --bus, and
+// the refusals (not udpm://, ttl outside 0..255, port outside 1..65535).
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "runtime/lcm_url.hpp"
 
@@ -114,4 +118,37 @@ TEST(LcmUrl, EmptyPortAfterColonIsRefused) {
   EXPECT_THROW(udpmPort("udpm://239.255.76.67:"), std::invalid_argument);
   EXPECT_THROW(udpmPort("udpm://239.255.76.67:?ttl=1"), std::invalid_argument);
   EXPECT_THROW(withPort("udpm://239.255.76.67:", 7700), std::invalid_argument);
+}
+
+// scripts/spy --bus computes a split swarm's bus URLs in bash: they must be the ones the
+// processes use (these functions), or lcm-spy would watch an empty group.
+TEST(LcmUrl, SpyScriptNamesTheSameBusesAsTheProcesses) {
+  const std::string swarm = "udpm://239.255.76.67:7667?ttl=1&recv_buf_size=4194304";
+  const std::pair<std::string, std::string> cases[] = {
+      {"swarm", swarm},
+      {"sim", simBusUrl(swarm)},
+      {"telemetry", telemetryBusUrl(swarm)},
+      {"command", commandBusUrl(swarm)},
+      {"onboard:3", onboardBusUrl(swarm, 3)},
+      {"onboard:1023", onboardBusUrl(swarm, 1023)},
+      {"link:4", linkBusUrl(swarm, 4)},
+      {"link:0", linkBusUrl(swarm, 0)},
+  };
+  for (const auto& [bus, want] : cases) {
+    const std::string command = std::string("bash ") + GLINT_SOURCE_DIR + "/scripts/spy --print-url --bus=" + bus +
+                                " '--lcm-url=" + swarm + "' 2>&1";
+    FILE* pipe = ::popen(command.c_str(), "r");
+    ASSERT_NE(pipe, nullptr);
+    char line[512] = {};
+    const bool read = std::fgets(line, sizeof(line), pipe) != nullptr;
+    const int status = ::pclose(pipe);
+    ASSERT_TRUE(read) << bus;
+    std::string got(line);
+    while (!got.empty() && got.back() == '\n') got.pop_back();
+    EXPECT_EQ(got, want) << bus;
+    EXPECT_EQ(status, 0) << bus;
+  }
+  // A bus it does not know is refused, not guessed.
+  const std::string bad = std::string("bash ") + GLINT_SOURCE_DIR + "/scripts/spy --print-url --bus=radio >/dev/null 2>&1";
+  EXPECT_NE(std::system(bad.c_str()), 0);
 }

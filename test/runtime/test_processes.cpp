@@ -201,7 +201,7 @@ TEST_F(InNamespace, LaunchNamesAProcessThatDies) {
   Child launch({glint::testing::binDir() + "/glint-launch", "--lcm-url", glint::testing::kTestLcmUrl, "--agents", "3",
                 "--duration", "60", "--speed", "1", "--out", out, "--restart-budget", "0"},
                logPath("launch_dies"));
-  LcmBus bus(glint::testing::kTestLcmUrl);
+  LcmBus bus(glint::testing::launchedBuses(3));  // the heartbeats are on the run's telemetry bus
   bool estimator_up = false;
   bus.subscribe<glint::status_t>("STATUS_ESTIMATOR_1", [&](const glint::status_t&, const std::string&) { estimator_up = true; }, 100);
   ASSERT_TRUE(spinUntil(bus, [&] { return estimator_up; }, 10000ms)) << launch.output();

@@ -1,5 +1,6 @@
 // Signed messages: the signer's trailer, the verifier's refusals (bad tag, wrong key, truncated,
-// unsigned, replayed, too old, another channel), its reorder window, a restarted sender, key
+// unsigned, replayed, too old, another channel), its reorder window per channel and the sender's
+// stale horizon, a restarted sender, key
 // files, and an LcmBus over memq:// with a key refusing what a keyless publisher sends.
 #include <gtest/gtest.h>
 
@@ -176,17 +177,45 @@ TEST_F(Fixture, OneMessageToSeveralSubscriptionsOfALogIsOneDelivery) {
 }
 
 TEST_F(Fixture, ReorderWithinTheWindowIsAcceptedOnce) {
+  const int w = glint::runtime::kReplayWindow;
   std::vector<std::vector<uint8_t>> sent;
-  for (int k = 0; k < 70; ++k) sent.push_back(signedMessage("REL_POSE_0", payload(30)));
-  // 0..69 sent; received: 63 first, then the others, newest first.
-  EXPECT_EQ(verify("REL_POSE_0", sent[63]), Result::kAccepted);
-  for (int k = 62; k >= 0; --k) EXPECT_EQ(verify("REL_POSE_0", sent[k]), Result::kAccepted) << k;
-  for (int k = 62; k >= 0; --k) EXPECT_EQ(verify("REL_POSE_0", sent[k]), Result::kReplayed) << k;
-  EXPECT_EQ(verify("REL_POSE_0", sent[69]), Result::kAccepted);
-  // Now 69 is the highest: 6..68 are in the window, 0..5 are not.
-  EXPECT_EQ(verify("REL_POSE_0", sent[66]), Result::kAccepted);
+  for (int k = 0; k < w + 6; ++k) sent.push_back(signedMessage("REL_POSE_0", payload(30)));
+  // 0..w+5 sent; received: w-1 first, then the others, newest first.
+  EXPECT_EQ(verify("REL_POSE_0", sent[w - 1]), Result::kAccepted);
+  for (int k = w - 2; k >= 0; --k) EXPECT_EQ(verify("REL_POSE_0", sent[k]), Result::kAccepted) << k;
+  for (int k = w - 2; k >= 0; --k) EXPECT_EQ(verify("REL_POSE_0", sent[k]), Result::kReplayed) << k;
+  EXPECT_EQ(verify("REL_POSE_0", sent[w + 5]), Result::kAccepted);
+  // Now w+5 is the highest: 6..w+4 are in the window, 0..5 are not.
+  EXPECT_EQ(verify("REL_POSE_0", sent[w + 2]), Result::kAccepted);
   EXPECT_EQ(verify("REL_POSE_0", sent[5]), Result::kReplayed);
-  EXPECT_EQ(verifier.counts().accepted, 66);
+  EXPECT_EQ(verifier.counts().accepted, w + 2);
+}
+
+// One sender's channels on different buses reach a receiver of several interleaved by its
+// sockets' scheduling: each channel's own order is what counts, however far the others ran
+// ahead; a replay is still refused on its channel, and a capture far older than the sender's
+// newest is refused on a channel not heard before.
+TEST_F(Fixture, ChannelsOfOneSenderKeepTheirOwnOrder) {
+  std::vector<std::vector<uint8_t>> odom, truth;
+  for (int k = 0; k < 3000; ++k) {
+    odom.push_back(signedMessage("ODOM_1", payload(40)));
+    truth.push_back(signedMessage("TRUTH", payload(60)));
+  }
+  for (const auto& m : truth) EXPECT_EQ(verify("TRUTH", m), Result::kAccepted);  // 6000 counters ahead
+  for (const auto& m : odom) EXPECT_EQ(verify("ODOM_1", m), Result::kAccepted);
+  EXPECT_EQ(verify("ODOM_1", odom[2999]), Result::kReplayed);
+  EXPECT_EQ(verify("TRUTH", truth[10]), Result::kReplayed);
+  EXPECT_EQ(verifier.counts().accepted, 6000);
+  // The horizon: a first message on a new channel more than kStaleHorizon below the newest.
+  const auto old_formation = signedMessage("FORMATION", payload(28));
+  MessageSigner later(key, "glint-sim", signer.nextCounter() + glint::runtime::kStaleHorizon + 1);
+  std::vector<uint8_t> status = payload(8);
+  later.sign("STATUS_SIM_ALL", &status);
+  EXPECT_EQ(verify("STATUS_SIM_ALL", status), Result::kAccepted);
+  EXPECT_EQ(verify("FORMATION", old_formation), Result::kReplayed);
+  std::vector<uint8_t> formation = payload(28);
+  later.sign("FORMATION", &formation);
+  EXPECT_EQ(verify("FORMATION", formation), Result::kAccepted);
 }
 
 TEST_F(Fixture, RestartedSenderGoesOnAboveItsLastCounter) {

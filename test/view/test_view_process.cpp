@@ -225,10 +225,11 @@ TEST_F(InNamespace, PageShowsALiveSwarmInChromium) {
   if (access(launch.c_str(), X_OK) != 0) GTEST_SKIP() << launch << " missing (build it, or set GLINT_BIN_DIR)";
   const std::string run_dir = ::testing::TempDir() + "/glint_view_run_" + std::to_string(getpid());
   BusClock clock;
-  // A ground station's view: the swarm bus (states, the estimators' pose summaries, heartbeats)
-  // and the simulator's truth; no aircraft's onboard bus.
-  Child view({viewBinary(), "--lcm-url", kTestLcmUrl, "--sim-url", glint::runtime::simBusUrl(kTestLcmUrl), "--port",
-              std::to_string(kPort)},
+  // A ground station's view: the swarm bus (states), telemetry (the estimators' pose summaries,
+  // heartbeats), command (the formation) and the simulator's truth; no aircraft's onboard bus.
+  Child view({viewBinary(), "--lcm-url", kTestLcmUrl, "--sim-url", glint::runtime::simBusUrl(kTestLcmUrl),
+              "--telemetry-url", glint::runtime::telemetryBusUrl(kTestLcmUrl), "--command-url",
+              glint::runtime::commandBusUrl(kTestLcmUrl), "--port", std::to_string(kPort)},
              logPath("view_page"));
   Child swarm({launch, "--scenario", "formation-converge", "--duration", "20", "--speed", "1", "--out", run_dir,
                "--lcm-url", kTestLcmUrl},
