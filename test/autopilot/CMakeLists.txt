@@ -42,3 +42,9 @@ gtest_discover_tests(test_mavlink_messages TEST_PREFIX "mavlink.")
 add_executable(test_bridge_messages test_bridge_messages.cpp)
 target_link_libraries(test_bridge_messages PRIVATE glint_autopilot glint_lcmtypes GTest::gtest_main)
 gtest_discover_tests(test_bridge_messages TEST_PREFIX "bridge.")
+
+# glint-mavlink's object in this process (memq:// bus, loopback UDP to an emulated PX4): odometry
+# out, commands flown, the heartbeat's counts; its key file, options and checked configuration.
+add_executable(test_bridge_process test_bridge_process.cpp)
+target_link_libraries(test_bridge_process PRIVATE glint_autopilot_process GTest::gtest_main)
+gtest_discover_tests(test_bridge_process TEST_PREFIX "bridge." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)

@@ -82,12 +82,19 @@ endif()
 
 # One file per estimator source without a test of its own: the node's message conversions, the
 # recursive objective against a brute-force sum, the range, UWB and status sources, the swarm
-# estimator's parameters and its warm restart state.
+# estimator's parameters and its warm restart state, the AML estimator's heading track and gate,
+# the marker-baseline and reflection sources.
 add_executable(test_estimator_units test_node_messages.cpp test_pose_recursion.cpp test_range_source.cpp
-  test_source_status.cpp test_swarm_estimator_params.cpp test_swarm_estimator_warm.cpp test_uwb_source.cpp)
+  test_source_status.cpp test_swarm_estimator_params.cpp test_swarm_estimator_warm.cpp test_uwb_source.cpp
+  test_aml_pose_estimator.cpp test_marker_baseline_source.cpp test_reflection_source.cpp)
 target_link_libraries(test_estimator_units PRIVATE glint_estimator_node GTest::gtest_main)
 gtest_discover_tests(test_estimator_units TEST_PREFIX "estimator." DISCOVERY_TIMEOUT 60)
 # glint-estimator's settings and options (estimator_process.cpp's plain functions), no bus.
 add_executable(test_estimator_process_options test_estimator_process.cpp)
 target_link_libraries(test_estimator_process_options PRIVATE glint_estimator_process GTest::gtest_main)
 gtest_discover_tests(test_estimator_process_options TEST_PREFIX "estimator." DISCOVERY_TIMEOUT 30)
+# EstimatorProcess's warm restart (estimator_checkpointing.cpp) over memq://: the checkpoint's
+# period, resumed, refused and replaced checkpoints.
+add_executable(test_estimator_checkpointing test_estimator_checkpointing.cpp)
+target_link_libraries(test_estimator_checkpointing PRIVATE glint_estimator_process GTest::gtest_main)
+gtest_discover_tests(test_estimator_checkpointing TEST_PREFIX "estimator." DISCOVERY_TIMEOUT 30)

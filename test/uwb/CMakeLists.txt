@@ -32,3 +32,9 @@ target_link_libraries(test_antenna_calibration PRIVATE glint_uwb_calibration gli
 target_compile_definitions(test_antenna_calibration PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(test_antenna_calibration glint-uwb-calibrate)
 gtest_discover_tests(test_antenna_calibration TEST_PREFIX "uwb." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
+
+# UwbProcess in this process over memq:// (a fast capture file to UWB_RANGE exactly, the stopping
+# heartbeat's counts), its options and the driver configuration they give.
+add_executable(test_uwb_process test_uwb_process.cpp)
+target_link_libraries(test_uwb_process PRIVATE glint_uwb_process GTest::gtest_main)
+gtest_discover_tests(test_uwb_process TEST_PREFIX "uwb." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)

@@ -15,6 +15,14 @@ target_link_libraries(test_view_http PRIVATE glint_view_http GTest::gtest_main T
 target_compile_definitions(test_view_http PRIVATE GLINT_VIEW_PAGE_DIR="${PROJECT_SOURCE_DIR}/view/page")
 gtest_discover_tests(test_view_http DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
 
+# BoundedServer alone, small limits: the head's limit to the byte and per request, its timeout,
+# the body's limit, the refusals reported. Its header needs cpp-httplib's compile flags.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPPHTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+add_executable(test_bounded_server test_bounded_server.cpp)
+target_link_libraries(test_bounded_server PRIVATE glint_view_http PkgConfig::CPPHTTPLIB GTest::gtest_main Threads::Threads)
+gtest_discover_tests(test_bounded_server DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+
 # The process (flood) and the page in headless Chromium against a live swarm, in private network
 # namespaces. glint-launch and the swarm's processes come from GLINT_BIN_DIR (default: this build's
 # bin/); the page test skips without chromium or glint-launch.
