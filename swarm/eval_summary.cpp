@@ -136,8 +136,12 @@ json readProcesses(const std::string& path) {
     std::ifstream in(path);
     if (!in) throw std::runtime_error("cannot open");
     const json j = json::parse(in);
-    out["started"] = j.at("started").get<int>();
-    out["crashed"] = j.at("crashed").get<int>();
+    // Both counts read before either is set: a file with "started" but a bad "crashed" left
+    // started at the file's value while the warning said both stayed at zero.
+    const int started = j.at("started").get<int>();
+    const int crashed = j.at("crashed").get<int>();
+    out["started"] = started;
+    out["crashed"] = crashed;
     if (j.contains("names")) out["names"] = j.at("names");
     for (const auto& [key, value] : j.items()) {
       if (!out.contains(key)) out[key] = value;  // anything else the launcher noted

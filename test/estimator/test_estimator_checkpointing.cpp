@@ -1,12 +1,15 @@
 // EstimatorProcess's warm restart (estimator/estimator_checkpointing.cpp) over a memq:// bus, in
 // one process: the checkpoint written on the first own broadcast and then once per period of
-// message time (only on own broadcasts); a checkpoint found at start resumed when the first
-// message is at most checkpoint_max_age_s after it, refused when older, from the future or
-// corrupt (then the estimator bootstraps, still marked restarted, and the next checkpoint
-// replaces the bad file); no folder to write in costs the checkpoint, never the estimates.
+// message time (only on own broadcasts), the period grown with the checkpoint's size; a
+// checkpoint found at start resumed when the first message is at most checkpoint_max_age_s after
+// it, refused when older, from the future or corrupt (then the estimator bootstraps, still
+// marked restarted, and the next checkpoint replaces the bad file); no folder to write in costs
+// the checkpoint, never the estimates.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -106,6 +109,51 @@ TEST(EstimatorCheckpointing, WrittenOnTheFirstOwnBroadcastThenOncePerPeriod) {
     deliver(bus, 3, 13'000'000 + period_us + 100'000);
     EXPECT_EQ(checkpointUtime(dir), 13'000'000);
   }
+}
+
+// A large state (many ranges in the joint window): the period grows to the checkpoint's bytes
+// over 800 kB per second of message time, capped at half the oldest age a resume accepts.
+TEST(EstimatorCheckpointing, ThePeriodGrowsWithTheCheckpointsSize) {
+  const fs::path dir = freshDir("size");
+  const ge::EstimatorSettings settings = settingsIn(dir);
+  LcmBus bus("memq://");
+  ge::EstimatorProcess process(bus, kSelf, settings);
+  const std::string path = ge::checkpointPath(dir.string(), kSelf);
+  int64_t last_write = -1;
+  std::uintmax_t last_bytes = 0;
+  int writes = 0, longer = 0;
+  for (int k = 0; k <= 80; ++k) {  // 8 s of own states, each with 400 ranges to four neighbours
+    const int64_t utime = 10'000'000 + 100'000LL * k;
+    glint::agent_state_t s = stateOf(kSelf, utime);
+    for (int r = 0; r < 400; ++r) {
+      glint::carried_range_t c{};
+      c.age_us = 99'000 - 240 * r;  // spread over the broadcast period
+      c.initiator_id = kSelf;
+      c.responder_id = static_cast<int16_t>(1 + r % 4);
+      c.range_mm = 5000 + r;
+      c.initiator_tag = c.responder_tag = -1;
+      s.ranges.push_back(c);
+    }
+    s.num_ranges = static_cast<int32_t>(s.ranges.size());
+    bus.publish("AGENT_STATE_2", s);
+    while (bus.spinOnce(0) > 0) {
+    }
+    const int64_t u = checkpointUtime(dir);
+    if (u == last_write) continue;
+    ASSERT_EQ(u, utime);
+    if (last_write >= 0) {
+      // Written at the first own broadcast at least the period after the last one.
+      const double period_s = std::max(0.5, std::min(static_cast<double>(last_bytes) / 800e3, 2.5));
+      EXPECT_GE(utime - last_write, static_cast<int64_t>(period_s * 1e6)) << "write " << writes;
+      EXPECT_LT(utime - last_write - 100'000, static_cast<int64_t>(period_s * 1e6)) << "write " << writes;
+      if (period_s > 0.5) ++longer;
+    }
+    last_write = u;
+    last_bytes = fs::file_size(path);
+    ++writes;
+  }
+  std::printf("checkpoints: %d written, the last %ju bytes, %d after a period over 0.5 s\n", writes, last_bytes, longer);
+  EXPECT_GT(longer, 0) << "the state never grew past 400 kB: the size rule is untested";
 }
 
 TEST(EstimatorCheckpointing, AFreshCheckpointIsResumedOnTheFirstMessage) {

@@ -119,3 +119,16 @@ add_executable(test_eval_sections test_eval_dataset.cpp test_restarts_summary.cp
 target_link_libraries(test_eval_sections PRIVATE glint_eval glint_lcmtypes nlohmann_json::nlohmann_json spdlog::spdlog
   GTest::gtest_main)
 gtest_discover_tests(test_eval_sections TEST_PREFIX "swarm." DISCOVERY_TIMEOUT 30)
+# glint-eval's own reading and writing (compiled into that program, not a library) on a small log
+# and a hand-built run: the log's contents, the CSV files and the plots step, summary.json.
+add_executable(test_eval_files test_eval_log.cpp test_eval_output.cpp test_eval_summary.cpp
+  ${PROJECT_SOURCE_DIR}/swarm/eval_log.cpp ${PROJECT_SOURCE_DIR}/swarm/eval_output.cpp
+  ${PROJECT_SOURCE_DIR}/swarm/eval_summary.cpp ${PROJECT_SOURCE_DIR}/swarm/eval_dataset.cpp
+  ${PROJECT_SOURCE_DIR}/swarm/restarts_summary.cpp)
+target_link_libraries(test_eval_files PRIVATE glint_eval glint_device_summary glint_runtime glint_lcmtypes
+  nlohmann_json::nlohmann_json spdlog::spdlog GTest::gtest_main)
+gtest_discover_tests(test_eval_files TEST_PREFIX "swarm." DISCOVERY_TIMEOUT 30)
+# Which swarm key a launched run signs with (swarm_key.hpp): hostile key files named with the scenario.
+add_executable(test_swarm_key test_swarm_key.cpp)
+target_link_libraries(test_swarm_key PRIVATE glint_swarm GTest::gtest_main)
+gtest_discover_tests(test_swarm_key TEST_PREFIX "swarm." DISCOVERY_TIMEOUT 30)
