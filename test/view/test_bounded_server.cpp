@@ -21,15 +21,15 @@ using namespace glint::view::testing;
 
 namespace {
 
-constexpr std::size_t kHeadLimit = 1024;
-constexpr std::size_t kBodyLimit = 2048;
+constexpr std::size_t kHeadLimitBytes = 1024;
+constexpr std::size_t kBodyLimitBytes = 2048;
 
 class BoundedServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ConnectionLimits limits;
-    limits.max_head_bytes = kHeadLimit;
-    limits.max_body_bytes = kBodyLimit;
+    limits.max_head_bytes = kHeadLimitBytes;
+    limits.max_body_bytes = kBodyLimitBytes;
     limits.head_timeout_ms = 300;
     server_ = std::make_unique<BoundedServer>(limits);
     server_->setOnRefused([this](int status) {
@@ -106,11 +106,11 @@ std::string trickle(int port, const std::vector<std::string>& pieces, int gap_ms
 }  // namespace
 
 TEST_F(BoundedServerTest, AHeadOfExactlyTheLimitIsServedOneByteMoreIs431) {
-  ASSERT_EQ(headOf(kHeadLimit).size(), kHeadLimit);
-  const std::string at_limit = rawRequest(port_, headOf(kHeadLimit));
+  ASSERT_EQ(headOf(kHeadLimitBytes).size(), kHeadLimitBytes);
+  const std::string at_limit = rawRequest(port_, headOf(kHeadLimitBytes));
   EXPECT_EQ(statusOf(at_limit), 200) << at_limit.substr(0, 200);
   EXPECT_EQ(body(at_limit), "ok");
-  const std::string over = rawRequest(port_, headOf(kHeadLimit + 1));
+  const std::string over = rawRequest(port_, headOf(kHeadLimitBytes + 1));
   EXPECT_EQ(statusOf(over), 431) << over.substr(0, 200);
   EXPECT_NE(over.find("Connection: close\r\n"), std::string::npos);
   EXPECT_EQ(body(over), "431 Request Header Fields Too Large\n");
@@ -155,11 +155,11 @@ TEST_F(BoundedServerTest, ABodyIsReadUpToItsLimitAndNoFurther) {
     return "POST /echo HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\nContent-Length: " + std::to_string(length) +
            "\r\n\r\n" + std::string(length, 'b');
   };
-  const std::string small = rawRequest(port_, post(kBodyLimit));
+  const std::string small = rawRequest(port_, post(kBodyLimitBytes));
   EXPECT_EQ(statusOf(small), 200) << small.substr(0, 200);
-  EXPECT_EQ(body(small), std::to_string(kBodyLimit));  // the whole body, at the limit
+  EXPECT_EQ(body(small), std::to_string(kBodyLimitBytes));  // the whole body, at the limit
   EXPECT_EQ(posts_, 1);
-  const std::string big = rawRequest(port_, post(kBodyLimit + 1));
+  const std::string big = rawRequest(port_, post(kBodyLimitBytes + 1));
   const int code = statusOf(big);
   EXPECT_TRUE(code == 400 || code == 413 || code == -1) << big.substr(0, 200);
   EXPECT_EQ(posts_, 1) << "the handler saw a body over the limit";
