@@ -260,7 +260,7 @@ TEST(BridgeProcessLoop, OdometryOutCommandsFlownAndCountedOverLoopbackUdp) {
   EXPECT_GE(bus.counters().rejected, 1);  // the foreign command
   ASSERT_FALSE(beats.empty());
   const std::string d = beats.back().detail;
-  for (const std::string part : {std::string("state=offboard "), std::string("armed=1 "),
+  for (const std::string& part : {std::string("state=offboard "), std::string("armed=1 "),
                                  " odom=" + std::to_string(odom_before_last_beat) + " ", std::string("crc_errors=0 "),
                                  std::string("signature_failures=0 "), std::string("lost=0 ")})
     EXPECT_NE(d.find(part), std::string::npos) << part << " not in: " << d;
