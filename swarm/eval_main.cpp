@@ -85,6 +85,9 @@ void printSummary(const ev::RunReport& report, const json& summary, const fs::pa
               showOpt(h.heading_after, "deg", 1).c_str());
   std::printf("  formation error    mean %s, after convergence %s\n", showOpt(report.formation_err_mean_m, "m").c_str(),
               showOpt(report.formation_err_after_m, "m").c_str());
+  if (const json& r = summary["estimator_rates"]; !r["min"].is_null())
+    std::printf("  estimator rates    min %.1f %%, mean %.1f %% of one estimate per own broadcast\n",
+                100 * r["min"].get<double>(), 100 * r["mean"].get<double>());
   if (const json& d = summary["dataset"]; !d.is_null())
     std::printf("  dataset            %s, %s, heights %s\n", d["format"].get<std::string>().c_str(),
                 d["odometry"].get<std::string>().c_str(), d["heights"].get<std::string>().c_str());

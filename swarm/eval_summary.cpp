@@ -129,6 +129,30 @@ std::optional<json> readRecorder(const std::string& log_path) {
   return out;
 }
 
+// Each estimator publishes once per broadcast of its own aircraft: its REL_POSE_<i> over its
+// AGENT_STATE_<i> in the log is the share of its nominal rate it kept up with (1 when it missed
+// none). Null for an aircraft whose states are not in the log.
+json estimatorRatesJson(const std::map<std::string, int64_t>& messages) {
+  json per = json::object();
+  std::optional<double> lowest;
+  double sum = 0;
+  int n = 0;
+  for (const auto& [channel, states] : messages) {
+    if (runtime::channelBase(channel) != "AGENT_STATE" || states <= 0) continue;
+    const std::string id = std::to_string(runtime::channelId(channel));
+    const auto poses = messages.find("REL_POSE_" + id);
+    const double share = static_cast<double>(poses == messages.end() ? 0 : poses->second) / static_cast<double>(states);
+    per[id] = share;
+    lowest = std::min(lowest.value_or(share), share);
+    sum += share;
+    ++n;
+  }
+  return {{"per_observer", per},
+          {"min", lowest ? json(*lowest) : json(nullptr)},
+          {"mean", n > 0 ? json(sum / n) : json(nullptr)},
+          {"definition", "REL_POSE_<i> messages over AGENT_STATE_<i> messages in the log (1: one estimate per own broadcast)"}};
+}
+
 json readProcesses(const std::string& path) {
   json out = {{"started", 0}, {"crashed", 0}};
   if (path.empty()) return out;
@@ -324,6 +348,7 @@ void addLogFacts(const ev::RunReport& report, const LogContents& log, const Summ
   summary["truncated_tail_bytes"] = log.truncated_tail_bytes;
   summary["fused_sources"] = log.fused_sources;  // what the valid fused poses rested on (relative_pose_t.sources)
   summary["messages"] = log.messages;
+  summary["estimator_rates"] = estimatorRatesJson(log.messages);
   summary["traffic"] = trafficJson(log, summary["agent_ids"].size(), readBusPlacement(options.log_path));
   json heartbeats = json::object();
   for (const auto& [channel, s] : log.last_status) heartbeats[channel] = statusJson(s);

@@ -166,7 +166,7 @@ TEST(EvalSummary, TrafficPerChannelKindAndBusOverTheRecordedSpan) {
     EXPECT_FALSE(t.contains("per_bus"));  // no buses.json: one bus
   }
   // A split run (buses.json as glint-launch writes it, the default placement): relative poses
-  // onboard, truth on the simulator's bus, heartbeats on the swarm bus.
+  // onboard, truth on the simulator's bus, heartbeats on telemetry.
   writeText(dir / "buses.json", R"({"mode": "split", "placement": ""})");
   const json bus = summaryIn(dir, run)["traffic"]["per_bus"];
   EXPECT_DOUBLE_EQ(bus["onboard"]["bytes_per_s"].get<double>(), 2000.0);
@@ -174,7 +174,8 @@ TEST(EvalSummary, TrafficPerChannelKindAndBusOverTheRecordedSpan) {
   EXPECT_DOUBLE_EQ(bus["onboard"]["per_aircraft_bytes_per_s"]["0"].get<double>(), 500.0);
   EXPECT_DOUBLE_EQ(bus["onboard"]["per_aircraft_bytes_per_s"]["1"].get<double>(), 1500.0);
   EXPECT_DOUBLE_EQ(bus["sim"]["bytes_per_s"].get<double>(), 3000.0);
-  EXPECT_DOUBLE_EQ(bus["swarm"]["per_kind_bytes_per_s"]["STATUS_ESTIMATOR"].get<double>(), 100.0);
+  EXPECT_DOUBLE_EQ(bus["telemetry"]["per_kind_bytes_per_s"]["STATUS_ESTIMATOR"].get<double>(), 100.0);
+  EXPECT_FALSE(bus.contains("swarm"));  // the tiny log has no agent state
   // A bad buses.json is no split: nothing made up.
   for (const char* bad : {"not json", R"({"mode": "one"})", R"({"mode": "split", "placement": 3})",
                           R"({"mode": "split", "placement": "ODOM=moon"})", "[1, 2]"}) {
@@ -239,4 +240,23 @@ TEST(EvalSummary, ProcessesFileKeepsTheLaunchersNotesAndNothingHalfRead) {
   const json missing = summaryIn(dir, run, (dir / "none.json").string())["processes"];
   EXPECT_EQ(missing["started"], 0);
   EXPECT_EQ(missing["error"], "cannot open");
+}
+
+// An estimator publishes once per broadcast of its own aircraft: the share it kept up with is its
+// relative poses over its aircraft's states in the log.
+TEST(EvalSummary, EstimatorRatesAreRelativePosesOverOwnBroadcasts) {
+  TinyRun run;
+  run.log.messages = {{"AGENT_STATE_0", 100}, {"REL_POSE_0", 100}, {"AGENT_STATE_1", 200},
+                      {"REL_POSE_1", 150}, {"AGENT_STATE_2", 50}, {"STATUS_ESTIMATOR_2", 9}};
+  const json r = summaryIn(runDir("rates"), run)["estimator_rates"];
+  EXPECT_DOUBLE_EQ(r["per_observer"]["0"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(r["per_observer"]["1"].get<double>(), 0.75);
+  EXPECT_DOUBLE_EQ(r["per_observer"]["2"].get<double>(), 0.0);  // its estimator published nothing
+  EXPECT_DOUBLE_EQ(r["min"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(r["mean"].get<double>(), 1.75 / 3);
+  // No states in the log (a dataset without broadcasts): no figure, not a zero.
+  run.log.messages = {{"REL_POSE_0", 10}};
+  const json none = summaryIn(runDir("rates_none"), run)["estimator_rates"];
+  EXPECT_TRUE(none["min"].is_null());
+  EXPECT_TRUE(none["per_observer"].empty());
 }
