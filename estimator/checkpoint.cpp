@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <charconv>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -31,12 +33,6 @@ uint64_t fnv1a64(const std::string& s) {
     h *= 1099511628211ULL;
   }
   return h;
-}
-
-json vec(const Eigen::VectorXd& v) {
-  json a = json::array();
-  for (int k = 0; k < v.size(); ++k) a.push_back(v[k]);
-  return a;
 }
 
 // Each reader throws std::runtime_error naming the field.
@@ -177,29 +173,83 @@ std::string checkpointPath(const std::string& dir, int self_id) {
   return dir + "/estimator-" + std::to_string(self_id) + ".ckpt";
 }
 
+namespace {
+
+// The payload is written as text directly, not built as a JSON document first: at forty aircraft
+// a checkpoint holds ~40 000 ranges and every estimator writes one each 2.5 s, and the document's
+// allocations cost more than the estimator's own work. Doubles in their shortest form that reads
+// back exactly (std::to_chars; a whole number keeps its ".0"), keys in the order json::dump sorts
+// them: the layout a document gave, numbers perhaps spelled otherwise (1e-04 for 0.0001) but read
+// back the same.
+class PayloadText {
+ public:
+  explicit PayloadText(std::size_t reserve) { out_.reserve(reserve); }
+  PayloadText& raw(const char* text) {
+    out_ += text;
+    return *this;
+  }
+  PayloadText& integer(int64_t v) {
+    char buf[24];
+    const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+    out_.append(buf, r.ptr);
+    return *this;
+  }
+  PayloadText& real(double v) {
+    if (!std::isfinite(v)) return raw("null");  // as json::dump writes it; the reader refuses it
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+    out_.append(buf, r.ptr);
+    // A whole number keeps its ".0", as json::dump writes it: still a real when read back.
+    if (std::find_if(buf, r.ptr, [](char c) { return c == '.' || c == 'e'; }) == r.ptr) out_ += ".0";
+    return *this;
+  }
+  template <class Vec>
+  PayloadText& reals(const Vec& v) {
+    raw("[");
+    for (int k = 0; k < v.size(); ++k) (k ? raw(",") : *this).real(v[k]);
+    return raw("]");
+  }
+  std::string take() { return std::move(out_); }
+
+ private:
+  std::string out_;
+};
+
+}  // namespace
+
 std::string encodeCheckpoint(const WarmState& w) {
-  json j;
-  j["self_id"] = w.self_id;
-  j["utime"] = w.utime;
-  j["neighbours"] = json::array();
-  for (const auto& n : w.neighbours) {
-    json nj = {{"id", n.id}, {"utime", n.utime}, {"p_m", vec(n.p_m)}, {"yaw_rad", n.yaw_rad}, {"bias_mps", vec(n.bias_mps)}};
+  std::size_t segments = 0;
+  for (const auto& t : w.tracks) segments += t.segments.size();
+  PayloadText j(256 + 160 * w.neighbours.size() + 96 * segments + 56 * w.ranges.size());
+  j.raw("{\"neighbours\":[");
+  for (std::size_t k = 0; k < w.neighbours.size(); ++k) {
+    const auto& n = w.neighbours[k];
+    j.raw(k ? ",{" : "{").raw("\"bias_mps\":").reals(n.bias_mps);
     if (n.heading_prior_info_per_rad2 > 0)
-      nj["heading_prior"] = {{"yaw_rad", n.heading_prior_yaw_rad},
-                             {"info_per_rad2", n.heading_prior_info_per_rad2},
-                             {"utime", n.heading_prior_utime}};
-    j["neighbours"].push_back(nj);
+      j.raw(",\"heading_prior\":{\"info_per_rad2\":").real(n.heading_prior_info_per_rad2).raw(",\"utime\":")
+          .integer(n.heading_prior_utime).raw(",\"yaw_rad\":").real(n.heading_prior_yaw_rad).raw("}");
+    j.raw(",\"id\":").integer(n.id).raw(",\"p_m\":").reals(n.p_m).raw(",\"utime\":").integer(n.utime);
+    j.raw(",\"yaw_rad\":").real(n.yaw_rad).raw("}");
   }
-  j["tracks"] = json::array();
-  for (const auto& t : w.tracks) {
-    json segs = json::array();
-    for (const auto& s : t.segments)
-      segs.push_back({s.start_utime, s.end_utime, s.vel_mps.x(), s.vel_mps.y(), s.vel_mps.z(), s.height_m});
-    j["tracks"].push_back({{"id", t.id}, {"segments", std::move(segs)}});
+  j.raw("],\"ranges\":[");
+  for (std::size_t k = 0; k < w.ranges.size(); ++k) {
+    const auto& r = w.ranges[k];
+    j.raw(k ? ",[" : "[").integer(r.utime).raw(",").integer(r.id_lo).raw(",").integer(r.id_hi).raw(",");
+    j.integer(r.tag_lo).raw(",").integer(r.tag_hi).raw(",").real(r.range_m).raw("]");
   }
-  j["ranges"] = json::array();
-  for (const auto& r : w.ranges) j["ranges"].push_back({r.utime, r.id_lo, r.id_hi, r.tag_lo, r.tag_hi, r.range_m});
-  const std::string payload = j.dump();
+  j.raw("],\"self_id\":").integer(w.self_id).raw(",\"tracks\":[");
+  for (std::size_t k = 0; k < w.tracks.size(); ++k) {
+    const auto& t = w.tracks[k];
+    j.raw(k ? ",{" : "{").raw("\"id\":").integer(t.id).raw(",\"segments\":[");
+    for (std::size_t m = 0; m < t.segments.size(); ++m) {
+      const auto& g = t.segments[m];
+      j.raw(m ? ",[" : "[").integer(g.start_utime).raw(",").integer(g.end_utime).raw(",").real(g.vel_mps.x()).raw(",");
+      j.real(g.vel_mps.y()).raw(",").real(g.vel_mps.z()).raw(",").real(g.height_m).raw("]");
+    }
+    j.raw("]}");
+  }
+  j.raw("],\"utime\":").integer(w.utime).raw("}");
+  const std::string payload = j.take();
   char header[96];
   std::snprintf(header, sizeof(header), "GLINTCKPT %d %zu %016" PRIx64 "\n", kCheckpointVersion, payload.size(),
                 fnv1a64(payload));

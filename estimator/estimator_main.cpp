@@ -7,6 +7,8 @@
 #include "estimator/estimator_process.hpp"
 #include "runtime/process.hpp"
 
+#include <chrono>
+
 int main(int argc, char** argv) {
   glint::estimator::EstimatorSettings settings;
   std::unique_ptr<glint::estimator::EstimatorProcess> estimator;
@@ -15,5 +17,9 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) { glint::estimator::addEstimatorOptions(app, settings); },
       [&](glint::runtime::Process& process) {
         estimator = std::make_unique<glint::estimator::EstimatorProcess>(process.bus(), process.id(), settings, &process);
+        // It hears every aircraft's state (400 a second at forty aircraft) and publishes at
+        // 10 Hz: in batches of 10 ms it wakes 100 times a second, not 400, its estimates at most
+        // 10 ms later.
+        process.bus().setBatchCycle(std::chrono::milliseconds(10));
       });
 }

@@ -2,6 +2,8 @@
 
 #include <poll.h>
 
+#include <thread>
+
 #include <lcm/lcm-cpp.hpp>
 #include <spdlog/spdlog.h>
 
@@ -221,11 +223,17 @@ int LcmBus::spinEndpoints(int timeout_ms) {
   const int ready = ::poll(fds.data(), fds.size(), std::max(timeout_ms, 0));
   if (ready < 0) return errno == EINTR ? 0 : -1;
   int status = 0;
+  // Each ready bus is drained (up to a bound, so that one flooded bus cannot hold up the others
+  // for long): a message per poll would cost a poll per message.
+  constexpr int kMaxPerBusAndCycle = 256;
   for (std::size_t k = 0; k < polled.size(); ++k) {
     if (fds[k].fd < 0 || (fds[k].revents & POLLIN)) {
-      const int handled = polled[k]->handleTimeout(0);
-      if (handled < 0) return handled;
-      status += handled;
+      for (int n = 0; n < kMaxPerBusAndCycle; ++n) {
+        const int handled = polled[k]->handleTimeout(0);
+        if (handled < 0) return handled;
+        if (handled == 0) break;
+        status += handled;
+      }
     }
   }
   for (std::size_t k = polled.size(); k < fds.size(); ++k)
@@ -236,10 +244,18 @@ int LcmBus::spinEndpoints(int timeout_ms) {
 
 int LcmBus::run(const std::atomic<bool>* stop_flag) {
   while (!stopRequested() && (stop_flag == nullptr || !*stop_flag)) {
-    if (spinOnce(millisecondsToNextTimer()) < 0) {
+    const auto began = std::chrono::steady_clock::now();
+    const int handled = spinOnce(millisecondsToNextTimer());
+    if (handled < 0) {
       if (errno == EINTR) continue;  // a signal: the loop condition decides
       spdlog::error("LCM handle failed on {}", url_);
       return -1;
+    }
+    if (handled > 0 && batch_cycle_.count() > 0) {
+      // Let the cycle's messages gather; a timer due sooner ends the wait.
+      const auto until = std::min(began + batch_cycle_, std::chrono::steady_clock::now() +
+                                                            std::chrono::milliseconds(millisecondsToNextTimer()));
+      std::this_thread::sleep_until(until);
     }
   }
   return 0;

@@ -139,6 +139,13 @@ class Bus {
   // Injected faults (nullptr: none, the default); not owned, must outlive the bus's dispatching.
   void setFaults(BusFaults* faults) { faults_ = faults; }
 
+  // Live buses: after a cycle that handled messages, wait until `cycle` has passed since it
+  // began before looking again, so a process fed hundreds of small messages a second (an
+  // estimator hears every agent state) takes them in batches, one wake-up per cycle instead of
+  // one per message; what it publishes is then at most `cycle` late. 0 (the default): none. A log
+  // has no wall clock to wait on: ignored.
+  virtual void setBatchCycle(std::chrono::milliseconds /*cycle*/) {}
+
   // Periodic callbacks: on the wall clock for live buses (heartbeats, watchdogs), on message time
   // for a log.
   virtual void addTimer(std::chrono::milliseconds period, std::function<void()> callback) = 0;
@@ -231,6 +238,7 @@ class LcmBus final : public Bus {
   int run(const std::atomic<bool>* stop_flag = nullptr) override;
   int spinOnce(int timeout_ms) override;
   void subscribeRecording(const std::string& channel_regex, RecordHandler handler, int queue_capacity) override;
+  void setBatchCycle(std::chrono::milliseconds cycle) override { batch_cycle_ = cycle; }
 
  protected:
   void subscribeBytes(const std::string& channel_regex, RawHandler handler, int queue_capacity) override;
@@ -264,6 +272,7 @@ class LcmBus final : public Bus {
   std::vector<std::unique_ptr<Subscription>> subscriptions_;
   std::vector<Timer> timers_;
   std::vector<std::pair<int, std::function<void()>>> readables_;
+  std::chrono::milliseconds batch_cycle_{0};
 };
 
 // The backend for a URL: file://PATH[?...] -> a LogBus reading PATH (no output log); anything

@@ -19,6 +19,8 @@
 #include <glint/uwb_range_t.hpp>
 #include <glint/velocity_cmd_t.hpp>
 
+#include <sys/resource.h>
+
 #include <cmath>
 #include <cerrno>
 #include <cstdio>
@@ -87,6 +89,7 @@ class SimProcess {
     world_ = std::make_unique<glint::sim::World>(scenario, 0);
     spdlog::info("scenario {} ({} agents, {:.0f} s, seed {}), speed x{}", scenario.name, scenario.numAgents(),
                  scenario.duration_s, scenario.seed, options.speed);
+    raisePriority();
 
     auto& bus = process.bus();
     if (scenario.uwb.device == "linktrack") openRadios(scenario);
@@ -280,6 +283,18 @@ class SimProcess {
       for (const auto& o : events.odometry) bus.publish(glint::runtime::channel("ODOM", o.id), glint::sim::toMessage(o));
     }
     for (const auto& t : events.truth) bus.publish("TRUTH", glint::sim::toMessage(t));
+  }
+
+  // The simulator is the world's clock, and physics does not wait: on a host shared with the
+  // aircraft's processes (each would have a computer of its own) it asks to be scheduled first,
+  // so a busy swarm falls behind the world instead of slowing it. Without the privilege
+  // (CAP_SYS_NICE) it runs as before.
+  static void raisePriority() {
+    constexpr int kNice = -5;
+    if (::setpriority(PRIO_PROCESS, 0, kNice) == 0)
+      spdlog::info("scheduling priority raised to nice {} (the world's clock before the swarm's processes)", kNice);
+    else
+      spdlog::info("scheduling priority not raised ({}): the simulator shares the CPU equally", std::strerror(errno));
   }
 
   Process& process_;

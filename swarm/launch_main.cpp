@@ -128,10 +128,15 @@ void subscribeProgress(glint::runtime::Bus& bus, Progress& p) {
   bus.subscribe<glint::agent_state_t>("AGENT_STATE_[0-9]+", [&](const glint::agent_state_t& m, const std::string&) {
     for (const auto& r : m.ranges) p.ranges += m.sender_id == std::min(r.initiator_id, r.responder_id);
   }, 1000);
-  bus.subscribe<glint::relative_poses_t>("REL_POSE_[0-9]+", [&](const glint::relative_poses_t& m, const std::string& c) {
-    ++p.poses;
-    if (p.recovery && c == "REL_POSE_" + std::to_string(m.sender_id)) p.recovery->onRelPoses(m.sender_id, m, c);
-  }, 500);
+  if (p.recovery) {
+    bus.subscribe<glint::relative_poses_t>("REL_POSE_[0-9]+", [&](const glint::relative_poses_t& m, const std::string& c) {
+      ++p.poses;
+      if (c == "REL_POSE_" + std::to_string(m.sender_id)) p.recovery->onRelPoses(m.sender_id, m, c);
+    }, 500);
+  } else {
+    // Only counted: not decoded (at forty aircraft they are 4 MB a second).
+    bus.subscribeRecording("REL_POSE_[0-9]+", [&](int64_t, const void*, uint32_t, const std::string&) { ++p.poses; }, 500);
+  }
   if (p.recovery) subscribeRecovery(bus, p);
   bus.subscribe<glint::status_t>("STATUS_.*", [&](const glint::status_t& s, const std::string& c) {
     if (s.process != "glint-launch") p.heard.insert(c);

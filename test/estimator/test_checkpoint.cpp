@@ -13,6 +13,8 @@
 #include <fstream>
 #include <limits>
 
+#include <nlohmann/json.hpp>
+
 #include "estimator/checkpoint.hpp"
 
 namespace fs = std::filesystem;
@@ -113,6 +115,49 @@ TEST(Checkpoint, RoundTripIsExact) {
   EXPECT_EQ(back->ranges[1].tag_lo, 0);
   EXPECT_EQ(back->ranges[1].tag_hi, 1);
   EXPECT_EQ(back->ranges[0].tag_lo, -1);
+}
+
+// The payload is written as text, not through a JSON document: it must be the document the
+// state makes, number for number (awkward values included), and read back bit for bit.
+TEST(Checkpoint, PayloadIsTheStatesJsonDocument) {
+  WarmState w = sample();
+  w.neighbours[0].yaw_rad = 1e-4;  // spelled 1e-04 here, 0.0001 by json::dump: the same number
+  w.neighbours[0].p_m = Eigen::Vector3d(-0.0, 987.125, 1e-300);
+  w.tracks[0].segments[0].height_m = 2.0;  // whole: still a real
+  w.ranges[0].range_m = 0.1 + 0.2;
+  const std::string bytes = encodeCheckpoint(w);
+  const nlohmann::json got = nlohmann::json::parse(bytes.substr(bytes.find('\n') + 1));
+  nlohmann::json want;
+  want["self_id"] = w.self_id;
+  want["utime"] = w.utime;
+  want["neighbours"] = nlohmann::json::array();
+  for (const auto& n : w.neighbours) {
+    nlohmann::json nj = {{"id", n.id}, {"utime", n.utime}, {"p_m", {n.p_m.x(), n.p_m.y(), n.p_m.z()}},
+                         {"yaw_rad", n.yaw_rad}, {"bias_mps", {n.bias_mps.x(), n.bias_mps.y()}}};
+    if (n.heading_prior_info_per_rad2 > 0)
+      nj["heading_prior"] = {{"yaw_rad", n.heading_prior_yaw_rad}, {"info_per_rad2", n.heading_prior_info_per_rad2},
+                             {"utime", n.heading_prior_utime}};
+    want["neighbours"].push_back(nj);
+  }
+  want["tracks"] = nlohmann::json::array();
+  for (const auto& t : w.tracks) {
+    nlohmann::json segs = nlohmann::json::array();
+    for (const auto& g : t.segments)
+      segs.push_back({g.start_utime, g.end_utime, g.vel_mps.x(), g.vel_mps.y(), g.vel_mps.z(), g.height_m});
+    want["tracks"].push_back({{"id", t.id}, {"segments", segs}});
+  }
+  want["ranges"] = nlohmann::json::array();
+  for (const auto& r : w.ranges) want["ranges"].push_back({r.utime, r.id_lo, r.id_hi, r.tag_lo, r.tag_hi, r.range_m});
+  EXPECT_EQ(got, want);
+  EXPECT_TRUE(got["tracks"][0]["segments"][0][5].is_number_float());
+  EXPECT_EQ(got.dump(), want.dump());  // the keys in the same order, every number the same
+  std::string why;
+  const auto back = decodeCheckpoint(bytes, 2, &why);
+  ASSERT_TRUE(back) << why;
+  EXPECT_EQ(back->neighbours[0].yaw_rad, 1e-4);
+  EXPECT_EQ(back->neighbours[0].p_m, w.neighbours[0].p_m);
+  EXPECT_TRUE(std::signbit(back->neighbours[0].p_m.x()));
+  EXPECT_EQ(back->ranges[0].range_m, 0.1 + 0.2);
 }
 
 TEST(Checkpoint, CorruptTruncatedAndForeignAreRefusedWithAReason) {
