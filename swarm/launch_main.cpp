@@ -64,7 +64,9 @@ struct LaunchOptions {
   bool capture = false;  // the emulated devices' bytes into RUN/capture
   int view_port = 0;     // > 0: glint-view on 127.0.0.1:view_port beside the swarm
   std::string recorder = "glint-record";  // or lcm-logger
-  double hang_timeout_s = 2.0;  // a supervised process silent on its watchdog this long is restarted
+  // A supervised process silent on its watchdog this long is restarted; < 0 (the default): 2 s,
+  // or 40 ms per process this host starts when more (hangTimeoutFor).
+  double hang_timeout_s = -1.0;
   double tau_s = 0.0;  // > 0: override the swarm's forgetting time
   double rejoin_after_s = -1.0;  // >= 0: override every estimator's rejoin silence
   bool record = true;
@@ -282,6 +284,17 @@ std::vector<std::string> withBus(std::vector<std::string> argv, int id, const st
 
 constexpr const char* kViewProcessName = "glint-view";
 
+// The default watchdog: 2 s, longer on a host crowded with processes. A loop that is merely not
+// scheduled is not hung: at forty aircraft 121 processes share two cores, and a joint solve that
+// takes 0.2 s of CPU can take seconds of wall time; a 2 s watchdog then killed healthy estimators
+// in waves (each restart's resume adding to the load).
+double hangTimeoutFor(const glint::swarm::SwarmConfig& config, const std::set<int>& local_ids) {
+  std::size_t processes = 1;  // the simulator
+  for (const auto& a : config.aircraft)
+    if (local_ids.count(a.id)) processes += glint::swarm::aircraftProcesses(config, a, "", "").size();
+  return std::max(2.0, 0.04 * static_cast<double>(processes));
+}
+
 class Launcher {
  public:
   Launcher(const LaunchOptions& opt, glint::swarm::SwarmConfig config, std::string url, SwarmBuses buses)
@@ -483,7 +496,8 @@ void parse(CLI::App& app, LaunchOptions& opt) {
                  "listen and every host's bridges send (default: the scenario's autopilot.address)")
       ->check(CLI::ValidIPV4);
   app.add_option("--hang-timeout", opt.hang_timeout_s,
-                 "restart a process whose loop stopped pinging its watchdog for this long, s (wall clock; 0: off)")
+                 "restart a process whose loop stopped pinging its watchdog for this long, s (wall clock; 0: off; default 2, "
+                 "or 40 ms per process this host starts when more: 4.8 s at forty aircraft)")
       ->check(glint::runtime::cli::InRange(0.0, 3600.0));
   app.add_option("--restart-budget", opt.restart.budget, "restarts allowed per process over the run (0: a death fails the run)")
       ->check(CLI::Range(0, 1000));
@@ -714,6 +728,7 @@ int main(int argc, char** argv) {
   auto& bus = self->bus();
   const std::string log_path = (fs::path(opt.out_dir) / "swarm.lcmlog").string();
   buses.write(opt.out_dir, opt.local_ids);
+  if (opt.hang_timeout_s < 0) opt.hang_timeout_s = hangTimeoutFor(config, opt.local_ids);
   Launcher launcher(opt, std::move(config), url, buses);
   if (const std::string missing = launcher.missingBinary(); !missing.empty()) {
     std::cerr << "glint-launch: error: " << missing << " is missing or not executable (build it: cmake --build build)\n";
