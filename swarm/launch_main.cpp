@@ -593,7 +593,9 @@ std::string watch(glint::runtime::Bus& bus, Launcher& launcher, Progress& p, dou
   }
   // The final lines: the whole run's mean, which summary.json's formation_error_m.mean equals
   // (the same function over the same TRUTH samples, unless the recorder lost one).
-  std::printf("%s%s\n", tty ? "\r" : "", progressLine(p, duration_s, 1.0).c_str());
+  // Over the time since the last line: its counts are since then (a fixed second overstated them).
+  const double since_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_print).count();
+  std::printf("%s%s\n", tty ? "\r" : "", progressLine(p, duration_s, std::max(since_s, 1e-3)).c_str());
   if (const auto mean = p.formation.mean()) std::printf("formation error over the run: mean %.6f m (%zu samples)\n", *mean, p.formation.count());
   return died;
 }
