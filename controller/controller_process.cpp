@@ -29,6 +29,15 @@ void addControllerOptions(CLI::App& app, ControllerNodeOptions& o) {
       ->check(Positive(60.0));
   app.add_option("--leader-silent-after", o.leader_silent_after_s, "follower: hover when the leader is unmeasured this long, s")
       ->check(Positive(60.0));
+  app.add_option_function<std::string>(
+         "--leader-weight",
+         [&o](const std::string& text) {
+           o.params.leader_weight.reset();
+           if (text != "auto") o.params.leader_weight = std::stod(text);
+         },
+         "follower: the leader's weight against each other neighbour's (1: the paper; auto: as much as all the "
+         "others in use, the default)")
+      ->check(CLI::IsMember({"auto"}) | Positive(1000.0));
 }
 
 std::vector<std::string> controllerArgs(const ControllerNodeOptions& o) {
@@ -37,7 +46,8 @@ std::vector<std::string> controllerArgs(const ControllerNodeOptions& o) {
   a.insert(a.end(), {"--k-xy", runtime::exactArg(o.params.k_xy_1ps), "--k-z", runtime::exactArg(o.params.k_z_1ps), "--v-max",
                      runtime::exactArg(o.params.v_sat_mps), "--timeout", runtime::exactArg(o.params.estimate_timeout_s),
                      "--silent-after", runtime::exactArg(o.silent_after_s), "--leader-silent-after",
-                     runtime::exactArg(o.leader_silent_after_s)});
+                     runtime::exactArg(o.leader_silent_after_s), "--leader-weight",
+                     o.params.leader_weight ? runtime::exactArg(*o.params.leader_weight) : std::string("auto")});
   return a;
 }
 

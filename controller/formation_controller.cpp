@@ -1,5 +1,6 @@
 #include "controller/formation_controller.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -90,8 +91,8 @@ FormationController::FormationController(int self_id, ControllerParams params)
     : self_id_(self_id), params_(params) {
   if (!(params_.v_sat_mps >= 0.0) || !std::isfinite(params_.v_sat_mps) ||
       !std::isfinite(params_.k_xy_1ps) || !std::isfinite(params_.k_z_1ps) ||
-      !(params_.estimate_timeout_s > 0.0) || !(params_.leader_weight > 0.0) ||
-      !std::isfinite(params_.leader_weight)) {
+      !(params_.estimate_timeout_s > 0.0) ||
+      (params_.leader_weight && (!(*params_.leader_weight > 0.0) || !std::isfinite(*params_.leader_weight)))) {
     throw std::invalid_argument("FormationController: invalid parameters");
   }
 }
@@ -171,8 +172,10 @@ VelocityCommand FormationController::compute(int64_t now_utime,
   std::vector<Eigen::Vector3d> points{Eigen::Vector3d::Zero()}, targets{f_self};
   std::vector<Eigen::Vector3d> rel, deltas;
   std::vector<double> weights;
+  const auto others = static_cast<double>(use.size() - use.count(shape_.leader_id));
+  const double leader_weight = params_.leader_weight.value_or(std::max(1.0, others));
   for (const auto& [id, e] : use) {
-    weights.push_back(id == shape_.leader_id ? params_.leader_weight : 1.0);
+    weights.push_back(id == shape_.leader_id ? leader_weight : 1.0);
     points.push_back(e->rel_position_m);
     targets.push_back(shape_.offsets_m.at(id));
     rel.push_back(e->rel_position_m);

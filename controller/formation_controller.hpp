@@ -34,10 +34,12 @@ struct ControllerParams {
   double estimate_timeout_s = 1.0;   // older estimates are ignored; none left -> hover
   double max_estimate_range_m = 1000.0;  // farther (or non-finite) estimates are treated as corrupt
   bool leader_hold_position = false; // leader: P-control to an anchor if its own position is given
-  // Weight of the leader's term in Eq. 32 relative to the other neighbours (1 = the paper).
-  // The paper's equal weights make the whole swarm follow a drifting leader with the time
-  // constant (N-1)/k_xy; N-1 makes it 2/k_xy (the leader counts as much as all the others).
-  double leader_weight = 1.0;
+  // Weight of the leader's term in Eq. 32 relative to each other neighbour's (1 = the paper).
+  // With the paper's equal weights the swarm as a whole follows the leader with the time constant
+  // (n-1)/k_xy for n neighbours in use, so a leader drifting at v (its own odometry's bias) leaves
+  // the formation v (n-1)/k_xy behind it: 0.2-0.3 m at 20 aircraft. Unset (the default): the
+  // leader weighs as much as all the others in use together, which makes it 2/k_xy at any size.
+  std::optional<double> leader_weight;
 };
 
 enum class CommandMode { kFollow, kLeaderHold, kHover };

@@ -284,7 +284,7 @@ MessageVerifier::Result MessageVerifier::checkIdentity(const std::string& channe
   if (index < 0) return Result::kUnknownSender;
   if (!permissions_->mayPublish(static_cast<std::size_t>(index), channel)) return Result::kNotPermitted;
   IdentityState& state = identity_states_[static_cast<std::size_t>(index)];
-  if (state.heard && !fresh(state.windows, channel, t.counter)) return Result::kReplayed;
+  if (!fresh(state.windows, channel, t.counter)) return Result::kReplayed;
   // Then the budget: a suspect's messages are verified only while the shared tokens last.
   const int64_t now = budget_enabled_ ? budget_clock_() : -1;
   if (now >= 0 && now - state.last_failure_us < static_cast<int64_t>(budget_.suspect_s * 1e6)) {
@@ -303,7 +303,6 @@ MessageVerifier::Result MessageVerifier::checkIdentity(const std::string& channe
     return Result::kBadSignature;
   }
   if (!note(&state.windows, channel, t.counter)) return Result::kTooManySenders;
-  state.heard = true;
   return Result::kAccepted;
 }
 

@@ -212,8 +212,7 @@ class MessageVerifier {
   // Identities: per identity index its window and when its last signature failed.
   std::shared_ptr<const Permissions> permissions_;
   struct IdentityState {
-    SenderWindows windows;
-    bool heard = false;
+    SenderWindows windows;  // empty until its first accepted message: fresh() accepts any
     int64_t last_failure_us = INT64_MIN / 2;
   };
   std::vector<IdentityState> identity_states_;

@@ -289,6 +289,8 @@ constexpr const char* kViewProcessName = "glint-view";
 // takes 0.2 s of CPU can take seconds of wall time; a 2 s watchdog then killed healthy estimators
 // in waves (each restart's resume adding to the load).
 double hangTimeoutFor(const glint::swarm::SwarmConfig& config, const std::set<int>& local_ids) {
+  // Counted from the very lists the launcher starts (argv and all: cheap), so the count cannot
+  // drift from what runs when an aircraft gains a bridge or a driver.
   std::size_t processes = 1;  // the simulator
   for (const auto& a : config.aircraft)
     if (local_ids.count(a.id)) processes += glint::swarm::aircraftProcesses(config, a, "", "").size();

@@ -98,6 +98,64 @@ TEST(ControllerClosedLoop, KinematicSwarmConvergesToTheShape) {
   EXPECT_LT(flyKinematic(sim::resizeScenario(five, 10), 90.0), 0.05);
 }
 
+// The kinematic swarm again, but the leader drifts at leader_vel_mps (world frame) the way its
+// odometry's bias makes it drift; the followers use params. The mean follower error (Eq. 34,
+// leader-anchored) over the last 20 s.
+double driftingLeaderLag(const sim::Scenario& s, const controller::ControllerParams& params,
+                         const Eigen::Vector3d& leader_vel_mps, double duration_s) {
+  const int n = s.numAgents();
+  std::vector<Eigen::Vector3d> p(n);
+  std::vector<FormationController> ctl;
+  for (int i = 0; i < n; ++i) {
+    p[i] = s.agents[i].position_m;
+    ctl.emplace_back(i, params);
+    ctl.back().setShape(shapeOf(s));
+  }
+  const double dt = 0.1;
+  double sum = 0.0;
+  int count = 0;
+  for (int k = 0; k * dt < duration_s; ++k) {
+    const int64_t now = static_cast<int64_t>(k) * 100000;
+    std::vector<Eigen::Vector3d> v(n, leader_vel_mps);
+    for (int i = 0; i < n; ++i) {
+      if (i == s.leader_id) continue;
+      std::vector<NeighbourEstimate> est;
+      for (int j = 0; j < n; ++j) {
+        if (j != i) est.push_back({j, p[j] - p[i], now, true});
+      }
+      v[i] = ctl[i].compute(now, est).vel_mps;
+    }
+    for (int i = 0; i < n; ++i) p[i] += v[i] * dt;
+    if (k * dt >= duration_s - 20.0) {
+      sum += formationError(p, s, true);
+      ++count;
+    }
+  }
+  return sum / count;
+}
+
+TEST(ControllerClosedLoop, TheSwarmKeepsUpWithADriftingLeader) {
+  // A leader drifting at 2 cm/s. With the paper's equal weights the swarm as a whole follows it
+  // with the time constant (n-1)/k_xy and settles v (n-1)/k_xy behind: 0.08 m at five aircraft,
+  // 0.38 m at twenty. The default weighs the leader as much as all the others: 2 v / k_xy.
+  const sim::Scenario five = sim::loadScenario(kScenarioDir + "formation-converge.yaml");
+  const Eigen::Vector3d drift(0.02, 0.0, 0.0);
+  controller::ControllerParams paper;
+  paper.leader_weight = 1.0;
+  for (int n : {5, 20}) {
+    const sim::Scenario s = n == 5 ? five : sim::resizeScenario(five, n);
+    const double lag_paper = driftingLeaderLag(s, paper, drift, 120.0);
+    const double lag_auto = driftingLeaderLag(s, controller::ControllerParams{}, drift, 120.0);
+    // The yaw fit absorbs a little of a common shift: at most the shift, not much less.
+    EXPECT_LT(lag_paper, 0.02 * (n - 1) * 1.02) << n;
+    EXPECT_GT(lag_paper, 0.02 * (n - 1) * 0.7) << n;
+    EXPECT_LT(lag_auto, 0.04 * 1.02) << n;
+    EXPECT_GT(lag_auto, 0.04 * 0.7) << n;
+    RecordProperty("lag_paper_m_" + std::to_string(n), std::to_string(lag_paper));
+    RecordProperty("lag_auto_m_" + std::to_string(n), std::to_string(lag_auto));
+  }
+}
+
 struct FlightResult {
   double final_error_m = 0.0;  // largest follower error at the end
   double mean_error_m = 0.0;   // mean over followers and over time after settle_s

@@ -127,8 +127,11 @@ TEST(ControllerCommand, Eq32DisplacementAndGains) {
   }
   EXPECT_LT((targetDisplacement(rel, deltas, 0.7) + error).norm(), 1e-12);
   // Through the controller: Eq. 32 at the fitted yaw (which, with itself among the points,
-  // explains part of its own error as a rotation), gains 1 / 1 / 0.5, below saturation.
-  FormationController c(1);
+  // explains part of its own error as a rotation), gains 1 / 1 / 0.5, below saturation, the
+  // paper's equal weights.
+  ControllerParams paper;
+  paper.leader_weight = 1.0;
+  FormationController c(1, paper);
   c.setShape(shape);
   const VelocityCommand cmd = c.compute(kNow, est);
   ASSERT_EQ(cmd.mode, CommandMode::kFollow);
@@ -164,8 +167,32 @@ TEST(ControllerCommand, LeaderWeightWeighsTheLeadersTerm) {
     const VelocityCommand cmd = c.compute(kNow, est);
     EXPECT_LT((cmd.displacement_m - targetDisplacement(rel, deltas, cmd.formation_yaw_rad, weights)).norm(), 1e-12);
   }
-  EXPECT_THROW(FormationController(1, [] { ControllerParams p; p.leader_weight = 0.0; return p; }()),
-               std::invalid_argument);
+  // Unset (the default): the leader weighs as much as all the others in use together.
+  {
+    ControllerParams p;
+    p.v_sat_mps = 10.0;
+    FormationController c(1, p);
+    c.setShape(shape);
+    for (int dropped : {-1, 2}) {  // three others (weight 3), then two (weight 2)
+      std::vector<Eigen::Vector3d> rel, deltas;
+      std::vector<double> weights;
+      std::vector<NeighbourEstimate> used;
+      for (const auto& e : est) {
+        if (e.id == dropped) continue;
+        used.push_back(e);
+        rel.push_back(e.rel_position_m);
+        deltas.push_back(shape.offsets_m.at(e.id) - shape.offsets_m.at(1));
+        weights.push_back(e.id == 0 ? (dropped < 0 ? 3.0 : 2.0) : 1.0);
+      }
+      const VelocityCommand cmd = c.compute(kNow, used);
+      EXPECT_LT((cmd.displacement_m - targetDisplacement(rel, deltas, cmd.formation_yaw_rad, weights)).norm(), 1e-12);
+      EXPECT_NEAR(targetDisplacement(rel, deltas, 0.0, weights).x(), 0.2, 1e-12);  // half of it
+    }
+  }
+  for (double bad : {0.0, -1.0, std::nan(""), HUGE_VAL}) {
+    EXPECT_THROW(FormationController(1, [bad] { ControllerParams p; p.leader_weight = bad; return p; }()),
+                 std::invalid_argument);
+  }
 }
 
 TEST(ControllerCommand, SaturatesTheNormKeepingTheDirection) {

@@ -18,6 +18,7 @@
 #include <glint/relative_poses_t.hpp>
 #include <glint/truth_t.hpp>
 
+#include "eval_fixture.hpp"
 #include "swarm/eval.hpp"
 
 namespace fs = std::filesystem;
@@ -26,7 +27,9 @@ using nlohmann::json;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr int64_t kT0 = 1700000000000000;  // µs, an arbitrary epoch: t_s counts from the first TRUTH
+using glint::eval::testing::kT0;  // t_s counts from the first TRUTH
+using glint::eval::testing::writeEvent;
+using glint::eval::testing::writeMsg;
 
 // The synthetic world: three agents flying together at a constant velocity, in a shape turned
 // 0.5 rad in W, agent 2 0.2 m too high; odometry frames drifting at 0.01 rad/s, agent 2's across ±pi.
@@ -46,23 +49,6 @@ struct World {
     return base[id] + 0.01 * t_s;
   }
 };
-
-void writeEvent(lcm::LogFile& log, const std::string& channel, int64_t utime, const std::vector<uint8_t>& bytes) {
-  lcm::LogEvent event;
-  event.eventnum = 0;
-  event.timestamp = utime;
-  event.channel = channel;
-  event.datalen = static_cast<int32_t>(bytes.size());
-  event.data = const_cast<uint8_t*>(bytes.data());
-  ASSERT_EQ(log.writeEvent(&event), 0);
-}
-
-template <typename Msg>
-void writeMsg(lcm::LogFile& log, const std::string& channel, const Msg& msg) {
-  std::vector<uint8_t> bytes(static_cast<std::size_t>(msg.getEncodedSize()));
-  ASSERT_GE(msg.encode(bytes.data(), 0, static_cast<int>(bytes.size())), 0);
-  writeEvent(log, channel, msg.utime, bytes);
-}
 
 // big_offset_until_s: estimates are (3, 4, 0) m off in L_i before it, (0.3, 0.4, 0) m after.
 // The heading is 5° off throughout.

@@ -104,6 +104,19 @@ TEST(SwarmConfig, ArgumentsCarryTheSettingsExactly) {
   EXPECT_EQ(cb.anchor_after_s, c.anchor_after_s);
   EXPECT_EQ(cb.params.k_xy_1ps, c.params.k_xy_1ps);
   EXPECT_EQ(cb.params.v_sat_mps, c.params.v_sat_mps);
+  EXPECT_FALSE(cb.params.leader_weight.has_value());  // auto, the default
+  c.params.leader_weight = std::nextafter(1.0, 2.0);
+  const auto fixed = parsed<glint::controller::ControllerNodeOptions>(
+      glint::controller::controllerArgs(c), [](CLI::App& app, auto& s) { glint::controller::addControllerOptions(app, s); });
+  ASSERT_TRUE(fixed.params.leader_weight.has_value());
+  EXPECT_EQ(*fixed.params.leader_weight, *c.params.leader_weight);
+  for (const char* bad : {"0", "-1", "nan", "1e9", "automatic", ""}) {
+    EXPECT_THROW((parsed<glint::controller::ControllerNodeOptions>(
+                     {"--leader-weight", bad},
+                     [](CLI::App& app, auto& s) { glint::controller::addControllerOptions(app, s); })),
+                 std::exception)
+        << bad;
+  }
 }
 
 // Antennas: the scenario's tags reach every agent, and --tag / --ignore-lever-arms carry them exactly.
