@@ -21,6 +21,7 @@ add_library(glint_runtime STATIC
   child_process.cpp
   service_notify.cpp
   lcm_url.cpp
+  buses_file.cpp
   signing.cpp
   identity.cpp
   fault_injector.cpp)

@@ -6,6 +6,7 @@
 
 #include <cstdio>
 
+#include "runtime/buses_file.hpp"
 #include "runtime/cli_checks.hpp"
 #include "runtime/identity.hpp"
 #include "runtime/lcm_url.hpp"
@@ -72,6 +73,10 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
                  "the bus of what the aircraft tell the ground (heartbeats, pose summaries); none: the swarm bus");
   app.add_option("--command-url", options.command_url,
                  "the bus of what the ground tells the aircraft (the formation); none: the swarm bus");
+  app.add_option("--buses-file", options.buses_path,
+                 "a launched run's buses.json: every bus URL and the placement this process does not get from its "
+                 "other options (an aircraft's process its own onboard bus and link; a ground tool every one)")
+      ->check(CLI::ExistingFile);
   app.add_option("--bus-placement", options.bus_placement,
                  "which bus a channel base lives on, over the default table, e.g. ODOM=link,CMD_VEL=link")
       ->check([](const std::string& text) {
@@ -101,7 +106,34 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
   if (with_id) app.add_option("--id", options.id, "agent id (>= 0)")->required()->check(cli::InRange(0, kMaxAgentId));
 }
 
-BusUrls busUrls(const ProcessOptions& options) {
+namespace {
+
+// The URLs and placement a buses file gives where the command line gave none.
+ProcessOptions withBusesFile(ProcessOptions o) {
+  if (o.buses_path.empty()) return o;
+  const BusesFile f = readBusesFile(o.buses_path, kMaxAgentId);
+  const auto fill = [](std::string& field, const std::string& from_file) {
+    if (field.empty()) field = from_file;
+  };
+  fill(o.lcm_url, f.swarm);
+  fill(o.sim_url, f.sim);
+  fill(o.telemetry_url, f.telemetry);
+  fill(o.command_url, f.command);
+  fill(o.bus_placement, f.placement);
+  const auto own = [&o](const std::map<int, std::string>& per_aircraft, std::vector<std::string>* field, bool with_id) {
+    if (!field->empty()) return;
+    for (const auto& [id, url] : per_aircraft)
+      if (o.id < 0 || id == o.id) field->push_back(with_id ? std::to_string(id) + "=" + url : url);
+  };
+  own(f.onboard, &o.onboard_urls, false);
+  own(f.link, &o.link_urls, true);
+  return o;
+}
+
+}  // namespace
+
+BusUrls busUrls(const ProcessOptions& given) {
+  const ProcessOptions options = withBusesFile(given);
   BusUrls urls{resolveLcmUrl(options.lcm_url), options.onboard_urls, options.sim_url,
                BusPlacement::parse(options.bus_placement), {}, options.telemetry_url, options.command_url};
   for (const auto& item : options.link_urls) {

@@ -36,6 +36,7 @@ struct ProcessOptions {
   std::string bus_placement;     // --bus-placement overrides of the default table
   std::string telemetry_url;     // heartbeats and pose summaries to the ground
   std::string command_url;       // the formation from the ground
+  std::string buses_path;        // a run's buses.json (runtime/buses_file.hpp): the URLs not given
   int id = -1;                   // agent id; -1 for swarm-wide processes
   std::string log_level = "info";
   std::string swarm_key_path;    // empty: no signing (messages as LCM encodes them)
@@ -62,7 +63,8 @@ IdentityFiles identityFiles(const ProcessOptions& options, const std::string& se
 void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id = true);
 
 // The buses the options name: the swarm bus (resolveLcmUrl), the onboard and simulator buses,
-// the placement. Throws std::invalid_argument for a bad placement.
+// the placement; a --buses-file gives the ones not named. Throws std::invalid_argument for a bad
+// placement, std::runtime_error for a bad buses file.
 BusUrls busUrls(const ProcessOptions& options);
 
 // "glint-estimator", 3 -> "STATUS_ESTIMATOR_3"; id -1 -> "STATUS_ESTIMATOR_ALL".

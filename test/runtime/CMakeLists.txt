@@ -38,7 +38,7 @@ gtest_discover_tests(test_fuzz_processes DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT
 # The runtime's plain pieces, one file each: the LCM URL arithmetic, the command-line checks, the
 # data folder lookup, the fault spec (bounds, arguments round trip), the raw serial opener on a
 # pseudo-terminal.
-add_executable(test_runtime_units test_lcm_url.cpp test_cli_checks.cpp test_data_dir.cpp test_fault_spec.cpp
+add_executable(test_runtime_units test_lcm_url.cpp test_buses_file.cpp test_cli_checks.cpp test_data_dir.cpp test_fault_spec.cpp
   test_serial_port.cpp)
 target_link_libraries(test_runtime_units PRIVATE glint_runtime glint_serial GTest::gtest_main)
 target_compile_definitions(test_runtime_units PRIVATE GLINT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"

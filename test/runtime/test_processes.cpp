@@ -213,3 +213,29 @@ TEST_F(InNamespace, LaunchNamesAProcessThatDies) {
   EXPECT_NE(launch.output().find("glint-estimator-1"), std::string::npos) << launch.output();
   EXPECT_NE(launch.output().find("killed by signal 9"), std::string::npos) << launch.output();
 }
+
+// A ground tool started by hand joins a launched run through the run's buses.json: the launched
+// swarm's heartbeats are on its telemetry bus, which the swarm URL alone does not reach.
+TEST_F(InNamespace, AHandStartedToolJoinsALaunchedRunThroughItsBusesFile) {
+  const std::string out = ::testing::TempDir() + "/glint_launch_buses_" + std::to_string(getpid());
+  Child launch({glint::testing::binDir() + "/glint-launch", "--lcm-url", glint::testing::kTestLcmUrl, "--agents", "2",
+                "--duration", "30", "--speed", "1", "--out", out},
+               logPath("launch_buses"));
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (!std::ifstream(out + "/buses.json") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(100ms);
+  ASSERT_TRUE(std::ifstream(out + "/buses.json")) << launch.output();
+  std::this_thread::sleep_for(2s);  // every process up and beating
+  Child joined({glint::testing::binDir() + "/glint-status", "--buses-file", out + "/buses.json", "--duration", "2.5"},
+               logPath("status_buses"));
+  Child swarm_only({glint::testing::binDir() + "/glint-status", "--lcm-url", glint::testing::kTestLcmUrl, "--duration", "2.5"},
+                   logPath("status_swarm_only"));
+  ASSERT_EQ(joined.waitExit(10000ms), 0) << joined.output();
+  ASSERT_EQ(swarm_only.waitExit(10000ms), 0) << swarm_only.output();
+  for (const char* ch : {"STATUS_ESTIMATOR_1", "STATUS_CONTROLLER_0", "STATUS_AGENT_1"}) {
+    EXPECT_NE(joined.output().find(ch), std::string::npos) << ch << " not heard with --buses-file:\n" << joined.output();
+    EXPECT_EQ(swarm_only.output().find(ch), std::string::npos) << ch << " heard on the swarm bus:\n" << swarm_only.output();
+  }
+  launch.signal(SIGINT);
+  EXPECT_EQ(launch.waitExit(15000ms), 0) << launch.output();
+}
