@@ -36,15 +36,20 @@ std::map<int, std::string> perAircraft(const YAML::Node& node, const std::string
   if (!node.IsMap()) fail(path, key + " is not an object of aircraft id to URL");
   for (const auto& item : node) {
     const std::string id_text = item.first.IsScalar() ? item.first.as<std::string>() : "";
-    if (id_text.empty() || id_text.size() > 4 || id_text.find_first_not_of("0123456789") != std::string::npos ||
-        std::stoi(id_text) > max_id)
-      fail(path, key + ": '" + id_text + "' is not an aircraft id 0.." + std::to_string(max_id));
-    out[std::stoi(id_text)] = url(item.second, key + "." + id_text, path);
+    const std::optional<int> id = parseAircraftId(id_text, max_id);
+    if (!id) fail(path, key + ": '" + id_text + "' is not an aircraft id 0.." + std::to_string(max_id));
+    out[*id] = url(item.second, key + "." + id_text, path);
   }
   return out;
 }
 
 }  // namespace
+
+std::optional<int> parseAircraftId(const std::string& text, int max_id) {
+  if (text.empty() || text.size() > 4 || text.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+  const int id = std::stoi(text);
+  return id <= max_id ? std::optional<int>(id) : std::nullopt;
+}
 
 BusesFile readBusesFile(const std::string& path, int max_id) {
   std::error_code ec;

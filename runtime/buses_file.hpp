@@ -4,6 +4,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 
 namespace glint::runtime {
@@ -16,6 +17,10 @@ struct BusesFile {
 
 // The largest buses.json read: a 1024-aircraft swarm's file is about 150 kB.
 inline constexpr long long kMaxBusesFileBytes = 1 << 20;
+
+// An aircraft id written as text (a buses file's keys, --link-url's ID=): 0..max_id in at most four
+// decimal digits, else nullopt.
+std::optional<int> parseAircraftId(const std::string& text, int max_id);
 
 // Reads and checks the file: an object whose URLs are udpm:// with a port and ttl LCM accepts,
 // aircraft ids 0..max_id. Throws std::runtime_error naming the file and what is wrong in it.

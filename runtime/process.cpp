@@ -108,10 +108,9 @@ void addCommonOptions(CLI::App& app, ProcessOptions& options, bool with_id) {
 
 namespace {
 
-// The URLs and placement a buses file gives where the command line gave none.
-ProcessOptions withBusesFile(ProcessOptions o) {
-  if (o.buses_path.empty()) return o;
-  const BusesFile f = readBusesFile(o.buses_path, kMaxAgentId);
+// The URLs and placement a buses file gives where the command line gave none (the links: in
+// busUrls, straight into its map).
+ProcessOptions withBusesFile(ProcessOptions o, const BusesFile& f) {
   const auto fill = [](std::string& field, const std::string& from_file) {
     if (field.empty()) field = from_file;
   };
@@ -120,30 +119,30 @@ ProcessOptions withBusesFile(ProcessOptions o) {
   fill(o.telemetry_url, f.telemetry);
   fill(o.command_url, f.command);
   fill(o.bus_placement, f.placement);
-  const auto own = [&o](const std::map<int, std::string>& per_aircraft, std::vector<std::string>* field, bool with_id) {
-    if (!field->empty()) return;
-    for (const auto& [id, url] : per_aircraft)
-      if (o.id < 0 || id == o.id) field->push_back(with_id ? std::to_string(id) + "=" + url : url);
-  };
-  own(f.onboard, &o.onboard_urls, false);
-  own(f.link, &o.link_urls, true);
+  if (o.onboard_urls.empty())
+    for (const auto& [id, url] : f.onboard)
+      if (o.id < 0 || id == o.id) o.onboard_urls.push_back(url);
   return o;
 }
 
 }  // namespace
 
 BusUrls busUrls(const ProcessOptions& given) {
-  const ProcessOptions options = withBusesFile(given);
+  const std::optional<BusesFile> file =
+      given.buses_path.empty() ? std::nullopt : std::optional<BusesFile>(readBusesFile(given.buses_path, kMaxAgentId));
+  const ProcessOptions options = file ? withBusesFile(given, *file) : given;
   BusUrls urls{resolveLcmUrl(options.lcm_url), options.onboard_urls, options.sim_url,
                BusPlacement::parse(options.bus_placement), {}, options.telemetry_url, options.command_url};
   for (const auto& item : options.link_urls) {
     const std::size_t eq = item.find('=');
-    const std::string id = eq == std::string::npos ? "" : item.substr(0, eq);
-    if (id.empty() || id.size() > 4 || id.find_first_not_of("0123456789") != std::string::npos ||
-        std::stoi(id) > kMaxAgentId)
+    const std::optional<int> id = parseAircraftId(eq == std::string::npos ? "" : item.substr(0, eq), kMaxAgentId);
+    if (!id)
       throw std::invalid_argument("--link-url " + item + ": not ID=URL with an aircraft id 0.." + std::to_string(kMaxAgentId));
-    urls.links[std::stoi(id)] = item.substr(eq + 1);
+    urls.links[*id] = item.substr(eq + 1);
   }
+  if (file && options.link_urls.empty())
+    for (const auto& [id, url] : file->link)
+      if (options.id < 0 || id == options.id) urls.links[id] = url;
   return urls;
 }
 
